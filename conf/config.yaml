@@ -1,0 +1,27 @@
+# One run = robot + env + control + reward + constraints + ppo + train budget + eval protocol.
+# Every group's schema is in gait_sweep/config.py; `python -m gait_sweep --cfg job` prints the result.
+defaults:
+  - gait_sweep_schema
+  - robot: anymal_c
+  - env: flat
+  - control: pd
+  - reward: tuned
+  - constraints: soft
+  - ppo: paper
+  - train: default
+  - eval: paper
+  - _self_
+
+seed: 0
+device: cpu            # network device: cpu | cuda (physics always runs on the CPU in MuJoCo)
+torch_threads: 2       # collection and learning alternate, so torch and the rollout pool can share cores
+evaluate_after_training: true
+
+hydra:
+  run:
+    dir: runs/${now:%Y-%m-%d}/${now:%H-%M-%S}
+  sweep:
+    dir: runs/multirun/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.override_dirname}
+  job:
+    chdir: false

@@ -1,0 +1,23 @@
+# Flat ground, 200 Hz physics, 50 Hz policy (dt = 0.02 s, the paper's Delta t).
+# Contact settings: see docs/contact.md (a 10 s stand must hold: tests/test_robot.py).
+timestep: 0.005
+decimation: 4
+episode_length_s: 20.0
+nthread: 2
+contact:
+  solref: [0.01, 1.0]
+  solimp: [0.99, 0.999, 0.001, 0.5, 2.0]
+  cone: pyramidal
+  impratio: 1.0
+  condim: 3
+  noslip_iterations: 0
+solver:
+  solver: newton
+  iterations: 8
+  ls_iterations: 8
+command:               # sampled uniformly once per episode
+  vx: [0.0, 3.0]
+  vy: [0.0, 0.0]
+  yaw_rate: [0.0, 0.0]
+init_joint_noise: 0.1
+init_velocity_noise: 0.1

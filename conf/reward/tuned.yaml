@@ -1,0 +1,38 @@
+# Eq. 4's terms and weights, with the constants changed where the printed ones do not train
+# (docs/rewards.md has the measurements behind each change):
+# - lin_vel: the error scale c_v2 is a plain 4 (1/(m/s)) instead of 4 Delta t, so LK(4 |v - v_des|)
+#   falls from -0.25 at zero error to -0.018 at 1 m/s; the printed scale keeps it within 0.4% of -0.25
+#   for any error up to 3 m/s and the policy learns to stand still.
+# - ang_vel: weight 10 (from 1), so heading drift costs as much as the torque penalty.
+# - foot_clearance: the product form (p_des - p)^2 |v_xy|; the printed (p_des - p)^2 - v^2, weighted
+#   -100, pays the policy for swinging its feet fast.
+# - z_acc: weight -0.02 (from -0.1): a walking gait's vertical bounce otherwise dominates the sum.
+name: tuned
+weights:
+  lin_vel: 130.0
+  ang_vel: 10.0
+  joint_torque: -10.0
+  joint_speed: -10.0
+  foot_clearance: -100.0
+  foot_slip: -100.0
+  smoothness: -0.1
+  orientation: -1000.0
+  air_time: 0.2
+  z_acc: -0.02
+constants:
+  c_v1: -10.0
+  c_v2: -4.0
+  v_scale_dt: false
+  c_w: -6.0
+  c_tau: 0.0005
+  c_vj: 0.003
+  c_fcc: 0.1
+  c_vf: 2.0
+  c_sc: 0.04
+  c_boc: 0.04
+  c_atc: 2.0
+  foot_clearance_height: 0.1
+  foot_clearance_form: product
+  air_time_offset: 0.5
+  air_time_limit: 1.5
+  only_positive: false

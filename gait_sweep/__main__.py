@@ -1,0 +1,43 @@
+"""`python -m gait_sweep [overrides]`: compose the config, train, then evaluate, in one run directory."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import hydra
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig
+
+from gait_sweep.config import ConfigError, register_schemas, validate
+
+CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")
+register_schemas()
+
+
+@hydra.main(config_path=CONF_DIR, config_name="config", version_base="1.3")
+def run(dcfg: DictConfig) -> None:
+    try:
+        cfg = validate(dcfg)
+    except ConfigError as exc:
+        print(f"config error: {exc}", file=sys.stderr)
+        sys.exit(2)
+    run_dir = Path(HydraConfig.get().runtime.output_dir)
+    from gait_sweep.evaluate import evaluate_checkpoint, print_report
+    from gait_sweep.train import train
+
+    print(f"run directory: {run_dir}", flush=True)
+    checkpoint = train(cfg, run_dir)
+    if cfg.evaluate_after_training:
+        results = evaluate_checkpoint(cfg, checkpoint)
+        (run_dir / "eval.json").write_text(json.dumps(results, indent=2))
+        print_report(results)
+
+
+def main() -> None:
+    run()
+
+
+if __name__ == "__main__":
+    main()

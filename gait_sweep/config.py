@@ -1,0 +1,386 @@
+"""Typed schemas for every Hydra config group.
+
+Each group file under conf/ is merged into one of these dataclasses at compose time, so a misspelled
+key or a value of the wrong type fails before anything runs, with Hydra naming the key. Fields whose
+value must come from the YAML (the robot's numbers) are MISSING here; `validate` turns a missing or
+malformed one into an error that names the group file and the field.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Dict, List, Optional
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, DictConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
+
+LEGS = ("LF", "RF", "LH", "RH")
+JOINTS = ("HAA", "HFE", "KFE")
+
+
+class ConfigError(ValueError):
+    """A config value is missing or malformed; the message names the file and the field."""
+
+
+def _check_vec(where: str, value: List[float], n: int) -> None:
+    if len(value) != n:
+        raise ConfigError(f"{where}: expected {n} numbers, got {len(value)} ({list(value)})")
+
+
+# --------------------------------------------------------------------------------------------- robot
+@dataclass
+class InertiaConfig:
+    """Inertia tensor about the link's centre of mass, in base-frame axes (kg m^2)."""
+
+    ixx: float = MISSING
+    iyy: float = MISSING
+    izz: float = MISSING
+    ixy: float = MISSING
+    ixz: float = MISSING
+    iyz: float = MISSING
+
+
+@dataclass
+class JointConfig:
+    """One leg joint and the link it drives, all in the base frame at zero joint angles."""
+
+    anchor: List[float] = MISSING
+    axis: List[float] = MISSING
+    range: Optional[List[float]] = None  # None: unlimited
+    link_mass: float = MISSING
+    link_com: List[float] = MISSING
+    link_inertia: InertiaConfig = MISSING
+
+
+@dataclass
+class LegConfig:
+    HAA: JointConfig = MISSING
+    HFE: JointConfig = MISSING
+    KFE: JointConfig = MISSING
+    foot_centre: List[float] = MISSING
+
+
+@dataclass
+class BaseLinkConfig:
+    mass: float = MISSING
+    com: List[float] = MISSING
+    inertia: InertiaConfig = MISSING
+    collision_hint: str = ""
+
+
+@dataclass
+class FootConfig:
+    radius: float = MISSING
+    friction: float = MISSING
+
+
+@dataclass
+class ActuatorConfig:
+    peak_torque: float = MISSING  # N m
+    max_velocity: float = MISSING  # rad/s
+    joint_damping: float = MISSING  # N m s / rad, passive
+
+
+@dataclass
+class StandingPoseConfig:
+    """Joint angles (HAA, HFE, KFE) per leg and the base height with the feet on the ground."""
+
+    LF: List[float] = MISSING
+    RF: List[float] = MISSING
+    LH: List[float] = MISSING
+    RH: List[float] = MISSING
+    base_height: float = MISSING
+
+
+@dataclass
+class CollisionConfig:
+    """Collision shapes of the non-foot links: a modelling choice, used to detect wrong contacts."""
+
+    base_radius: float = 0.1  # cylinder along x (the URDF's collision shape)
+    base_length: float = 0.75
+    hip_radius: float = 0.07  # sphere at the hip link's centre of mass
+    thigh_radius: float = 0.04  # capsule from HFE to KFE
+    shank_radius: float = 0.03  # capsule from KFE towards the foot...
+    shank_fraction: float = 0.6  # ...covering this fraction of the way, so a planted foot never trips it
+
+
+@dataclass
+class RobotConfig:
+    """The robot's physical numbers (conf/robot/*.yaml, taken from shared/robots/anymal_c.yaml)."""
+
+    total_mass: float = MISSING
+    base: BaseLinkConfig = MISSING
+    legs: Dict[str, LegConfig] = MISSING
+    foot: FootConfig = MISSING
+    actuators: ActuatorConfig = MISSING
+    standing_pose: StandingPoseConfig = MISSING
+    collision: CollisionConfig = field(default_factory=CollisionConfig)
+    notes: List[str] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        if sorted(self.legs) != sorted(LEGS):
+            raise ConfigError(f"robot.legs: expected legs {list(LEGS)}, got {sorted(self.legs)}")
+        _check_vec("robot.base.com", self.base.com, 3)
+        for leg_name, leg in self.legs.items():
+            _check_vec(f"robot.legs.{leg_name}.foot_centre", leg.foot_centre, 3)
+            for j in JOINTS:
+                joint: JointConfig = getattr(leg, j)
+                for vec in ("anchor", "axis", "link_com"):
+                    _check_vec(f"robot.legs.{leg_name}.{j}.{vec}", getattr(joint, vec), 3)
+                if joint.range is not None:
+                    _check_vec(f"robot.legs.{leg_name}.{j}.range", joint.range, 2)
+                if joint.link_mass <= 0:
+                    raise ConfigError(f"robot.legs.{leg_name}.{j}.link_mass: must be > 0")
+            _check_vec(f"robot.standing_pose.{leg_name}", getattr(self.standing_pose, leg_name), 3)
+        if self.base.mass <= 0:
+            raise ConfigError("robot.base.mass: must be > 0")
+
+
+# ----------------------------------------------------------------------------------------------- env
+@dataclass
+class ContactConfig:
+    """Floor contact settings (see docs/contact.md for why these values)."""
+
+    solref: List[float] = field(default_factory=lambda: [0.01, 1.0])  # stiffer than MuJoCo's 0.02
+    solimp: List[float] = field(default_factory=lambda: [0.99, 0.999, 0.001, 0.5, 2.0])  # harder than 0.9/0.95
+    cone: str = "pyramidal"  # pyramidal | elliptic
+    impratio: float = 1.0
+    condim: int = 3
+    noslip_iterations: int = 0  # >0 removes residual creep entirely, at ~20% more physics time
+
+
+@dataclass
+class SolverConfig:
+    solver: str = "newton"  # newton | cg | pgs
+    iterations: int = 8
+    ls_iterations: int = 8
+    tolerance: float = 1e-8
+
+
+@dataclass
+class CommandConfig:
+    """Velocity commands (vx, vy, yaw rate), sampled uniformly once per episode."""
+
+    vx: List[float] = field(default_factory=lambda: [0.0, 3.0])  # m/s
+    vy: List[float] = field(default_factory=lambda: [0.0, 0.0])  # m/s
+    yaw_rate: List[float] = field(default_factory=lambda: [0.0, 0.0])  # rad/s
+
+    def __post_init__(self) -> None:
+        for name in ("vx", "vy", "yaw_rate"):
+            lo_hi = getattr(self, name)
+            _check_vec(f"env.command.{name}", lo_hi, 2)
+            if lo_hi[0] > lo_hi[1]:
+                raise ConfigError(f"env.command.{name}: low {lo_hi[0]} > high {lo_hi[1]}")
+
+
+@dataclass
+class EnvConfig:
+    timestep: float = 0.005  # s, physics step (200 Hz)
+    decimation: int = 4  # physics steps per policy step (50 Hz policy, the paper's dt = 0.02)
+    episode_length_s: float = 20.0
+    nthread: int = 2  # mujoco.rollout worker threads
+    contact: ContactConfig = field(default_factory=ContactConfig)
+    solver: SolverConfig = field(default_factory=SolverConfig)
+    command: CommandConfig = field(default_factory=CommandConfig)
+    init_joint_noise: float = 0.1  # rad, uniform noise on the stance joint angles at reset
+    init_velocity_noise: float = 0.1  # m/s and rad/s, uniform noise on the base twist at reset
+
+    @property
+    def dt(self) -> float:
+        return self.timestep * self.decimation
+
+
+# ------------------------------------------------------------------------------------------- control
+@dataclass
+class ControlConfig:
+    """How the 12 policy outputs become joint torques.
+
+    torque: tau = clip(action_scale * a, +-peak_torque)  (the paper)
+    pd:     q_target = q_stance + action_scale * a, tau = clip(kp (q_target - q) - kd qdot, +-peak_torque),
+            evaluated by MuJoCo at every physics step.
+    """
+
+    mode: str = "pd"  # torque | pd
+    action_scale: float = 0.5  # rad per unit action (pd) or N m per unit action (torque)
+    kp: float = 80.0
+    kd: float = 2.0
+    action_clip: float = 10.0  # |a| bound before scaling, as rsl-rl Gaussian samples are unbounded
+
+    def __post_init__(self) -> None:
+        if self.mode not in ("torque", "pd"):
+            raise ConfigError(f"control.mode: must be 'torque' or 'pd', got {self.mode!r}")
+
+
+# ------------------------------------------------------------------------------------------ rewards
+@dataclass
+class RewardWeights:
+    """Eq. 4's weights, one per term; 0 switches a term off."""
+
+    lin_vel: float = 130.0
+    ang_vel: float = 1.0
+    joint_torque: float = -10.0
+    joint_speed: float = -10.0
+    foot_clearance: float = -100.0
+    foot_slip: float = -100.0
+    smoothness: float = -0.1
+    orientation: float = -1000.0
+    air_time: float = 0.2
+    z_acc: float = -0.1
+
+
+@dataclass
+class RewardConstants:
+    """Eq. 5-14's constants. Those named c_* are in units of the policy step dt (the paper's Delta t)."""
+
+    c_v1: float = -10.0
+    c_v2: float = -4.0
+    c_w: float = -6.0
+    c_tau: float = 0.0005
+    c_vj: float = 0.003
+    c_fcc: float = 0.1
+    c_vf: float = 2.0
+    c_sc: float = 0.04
+    c_boc: float = 0.04
+    c_atc: float = 2.0
+    # eq. 5's error scale is c_v2 * dt; `v_scale_dt` False uses c_v2 as a plain factor (1/m/s)
+    v_scale_dt: bool = True
+    foot_clearance_height: float = 0.1  # m, p_des of eq. 9: swing-foot height above the floor
+    foot_clearance_form: str = "printed"  # printed: (dz^2 - v^2) | product: dz^2 * |v_xy|
+    air_time_offset: float = 0.5  # s, eq. 13
+    air_time_limit: float = 1.5  # s, eq. 13
+    only_positive: bool = False  # clip the per-step total at 0 (legged_gym's trick against early aborts)
+
+    def __post_init__(self) -> None:
+        if self.foot_clearance_form not in ("printed", "product"):
+            raise ConfigError(
+                f"reward.constants.foot_clearance_form: 'printed' or 'product', got {self.foot_clearance_form!r}"
+            )
+
+
+@dataclass
+class RewardConfig:
+    name: str = "paper"
+    weights: RewardWeights = field(default_factory=RewardWeights)
+    constants: RewardConstants = field(default_factory=RewardConstants)
+
+
+# ----------------------------------------------------------------------------------- constraints
+@dataclass
+class ConstraintsConfig:
+    """Episode aborts (Section 3.4) applied during training."""
+
+    name: str = "soft"
+    aborts: List[str] = field(default_factory=lambda: ["wrong_contact", "height"])
+    height_below: float = 0.2  # m below the initial base height (eq. 17)
+    height_above: float = 0.1  # m above it
+    grace_steps: int = 0  # policy steps after reset during which no abort fires
+
+
+# ----------------------------------------------------------------------------------------- PPO
+@dataclass
+class PPOConfig:
+    """Table 1, plus what rsl-rl needs that the paper does not print."""
+
+    learning_rate: float = 5e-4
+    gamma: float = 0.998
+    num_learning_epochs: int = 4
+    lam: float = 0.95
+    clip_param: float = 0.2
+    entropy_coef: float = 0.0
+    num_mini_batches: int = 4
+    schedule: str = "adaptive"  # adaptive (KL-driven learning rate, Figure 3a) | fixed
+    desired_kl: float = 0.01
+    value_loss_coef: float = 1.0
+    max_grad_norm: float = 1.0
+    use_clipped_value_loss: bool = True
+    init_noise_std: float = 1.0
+    actor_hidden_dims: List[int] = field(default_factory=lambda: [256, 128, 64])
+    critic_hidden_dims: List[int] = field(default_factory=lambda: [256, 128, 64])
+    activation: str = "elu"
+    obs_normalization: bool = True
+
+
+@dataclass
+class TrainConfig:
+    num_envs: int = 1024
+    num_steps_per_env: int = 24
+    max_iterations: int = 600
+    save_interval: int = 50
+    max_wall_s: float = 0.0  # >0: stop after this many seconds, whatever max_iterations says
+
+
+@dataclass
+class EvalConfig:
+    commands: List[List[float]] = field(default_factory=lambda: [[3.0, 0.0, 0.0], [2.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    duration_s: float = 10.0
+    num_envs: int = 1  # per command
+    checkpoint: str = "last"  # last | path to a model_*.pt
+
+
+@dataclass
+class Config:
+    robot: RobotConfig = MISSING
+    env: EnvConfig = MISSING
+    control: ControlConfig = MISSING
+    reward: RewardConfig = MISSING
+    constraints: ConstraintsConfig = MISSING
+    ppo: PPOConfig = MISSING
+    train: TrainConfig = MISSING
+    eval: EvalConfig = MISSING
+    seed: int = 0
+    device: str = "cpu"  # cpu | cuda | cuda:N (the network; physics is MuJoCo on the CPU)
+    torch_threads: int = 2
+    evaluate_after_training: bool = True
+
+
+GROUPS = ("robot", "env", "control", "reward", "constraints", "ppo", "train", "eval")
+
+
+def register_schemas() -> None:
+    ConfigStore.instance().store(name="gait_sweep_schema", node=Config)
+
+
+def _group_file(cfg: DictConfig, key: str) -> str:
+    """The conf/ file a top-level key came from, read from Hydra's record of the chosen options."""
+    try:
+        from hydra.core.hydra_config import HydraConfig
+
+        choice = HydraConfig.get().runtime.choices.get(key)
+    except (ValueError, ImportError):
+        choice = None
+    conf = Path(__file__).resolve().parent.parent / "conf"
+    return str(conf / key / f"{choice}.yaml") if choice else "the composed config"
+
+
+def validate(cfg: DictConfig) -> Config:
+    """Build typed objects from a composed config; a bad field raises ConfigError naming file and field."""
+    try:
+        obj = OmegaConf.to_object(cfg)
+    except ConfigError as exc:
+        key = str(exc).split(".", 1)[0]
+        raise ConfigError(f"{_group_file(cfg, key)}: {exc}") from None
+    except OmegaConfBaseException as exc:
+        full_key = getattr(exc, "full_key", None) or ""
+        key = full_key.split(".", 1)[0]
+        msg = str(exc).splitlines()[0]
+        raise ConfigError(f"{_group_file(cfg, key)}: field '{full_key}': {msg}") from None
+    assert isinstance(obj, Config)
+    return obj
+
+
+def load_robot(path: str | Path) -> RobotConfig:
+    """Load and check a robot YAML file on its own (outside Hydra); errors name the file and the field."""
+    path = Path(path)
+    try:
+        raw: Any = OmegaConf.load(path)
+        merged = OmegaConf.merge(OmegaConf.structured(RobotConfig), raw)
+        robot = OmegaConf.to_object(merged)
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from None
+    except OmegaConfBaseException as exc:
+        msg = str(exc).splitlines()[0]
+        raise ConfigError(f"{path}: field 'robot.{getattr(exc, 'full_key', '')}': {msg}") from None
+    assert isinstance(robot, RobotConfig)
+    return robot

@@ -1,0 +1,309 @@
+"""The vectorised ANYmal C environment: rsl_rl's VecEnv over N MuJoCo worlds stepped by mujoco.rollout.
+
+All per-env state lives in (N, ...) numpy arrays; one `Rollout.rollout` call advances every env by
+`decimation` physics steps in MuJoCo's C++ thread pool; rewards, aborts, resets and observations are
+array operations over all envs (no Python loop over envs).
+
+Observation "policy" (float32, dim 52 + gait reference), in this order:
+  base linear velocity, base frame (3)    state estimator
+  base angular velocity, base frame (3)   IMU gyro
+  projected gravity, base frame (3)       IMU orientation
+  joint positions - stance (12)           encoders, LF RF LH RH x HAA HFE KFE
+  joint velocities (12)                   encoders
+  foot contacts (4)                       foot contact sensing, 0/1
+  command vx, vy, yaw rate (3)
+  previous action (12)
+  gait reference (gait_reference_dim)     filled by the gait module; 0 wide without a gait
+
+Timing note: MuJoCo evaluates sensors at the start of each physics step, so the sensor row of the
+last sub-step describes the state 1 physics step (5 ms) before the returned state. Observations are
+therefore computed from the returned state itself; contacts, foot kinematics and torques come from
+the sensors (the torque is the one applied during the last sub-step).
+"""
+
+from __future__ import annotations
+
+import mujoco
+import mujoco.rollout
+import numpy as np
+import torch
+from tensordict import TensorDict
+
+from rsl_rl.env import VecEnv
+
+from gait_sweep.config import Config
+from gait_sweep.constraints import AbortState, check_aborts, evaluate_aborts
+from gait_sweep.rewards import RewardTable, Signals
+from gait_sweep.robot import SensorLayout, build_model, stance_qpos
+
+STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+
+def quat_rotate_inverse(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Rotate world vectors v (N, 3) into the frames of unit quaternions q (N, 4, w x y z)."""
+    w, u = q[:, :1], q[:, 1:]
+    t = 2.0 * np.cross(u, v)
+    return v - w * t + np.cross(u, t)
+
+
+def quat_to_rpy(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return roll, pitch, yaw
+
+
+class GaitEnv(VecEnv):
+    """rsl_rl VecEnv for ANYmal C on flat ground; see the module docstring for the observation."""
+
+    def __init__(self, cfg: Config, num_envs: int, device: str = "cpu", seed: int = 0):
+        self.cfg = cfg
+        self.num_envs = num_envs
+        self.num_actions = 12
+        self.device = device
+        self.dt = cfg.env.dt
+        self.max_episode_length = int(round(cfg.env.episode_length_s / self.dt))
+        self.episode_length_buf = torch.zeros(num_envs, dtype=torch.long, device=device)
+        self.rng = np.random.default_rng(seed)
+
+        check_aborts(cfg.constraints)
+        self.rewards = RewardTable(cfg.reward)
+        self.model = build_model(cfg.robot, cfg.control, cfg.env)
+        self.layout = SensorLayout.of(self.model)
+        self.nthread = max(1, cfg.env.nthread)
+        self.datas = [mujoco.MjData(self.model) for _ in range(self.nthread)]
+        self.rollout = mujoco.rollout.Rollout(nthread=self.nthread if self.nthread > 1 else 0)
+        self._init_state_template()
+
+        n, m, dec = num_envs, self.model, cfg.env.decimation
+        nstate = mujoco.mj_stateSize(m, STATE_SPEC)
+        self.state = np.tile(self.template, (n, 1))
+        self._state_out = np.zeros((n, dec, nstate))
+        self._sensor_out = np.zeros((n, dec, m.nsensordata))
+        self._control = np.zeros((n, dec, m.nu))
+        self.sensors = np.zeros((n, m.nsensordata))
+        # skip_checks=True wants the model list and chunk size spelled out (rollout's own defaults)
+        self._models = [m] * n
+        self._chunk = max(1, n // (self.nthread * 10))
+
+        self.stance_joints = stance_qpos(cfg.robot)[7:]
+        self.base_height_init = cfg.robot.standing_pose.base_height
+        self.foot_radius = cfg.robot.foot.radius
+        self.torque_limit = cfg.robot.actuators.peak_torque
+        self.command = np.zeros((n, 3))
+        self.actions = np.zeros((n, 12))
+        self.prev_actions = np.zeros((n, 12))
+        self.joint_torque = np.zeros((n, 12))
+        self.prev_joint_vel = np.zeros((n, 12))
+        self.prev_base_vz = np.zeros(n)
+        self.contact = np.zeros((n, 4), dtype=bool)
+        self.air_time = np.zeros((n, 4))
+        self.episode_sums = {name: np.zeros(n) for name in self.rewards.names}
+        self.gait_reference_dim = 0
+        self.fixed_command: np.ndarray | None = None  # (N, 3): evaluation pins each env's command
+
+        self._reset_envs(np.arange(n))
+        self._obs = self._compute_obs()
+
+    # ------------------------------------------------------------------------------------ state
+    def _init_state_template(self) -> None:
+        m = self.model
+        d = mujoco.MjData(m)
+        d.qpos[:] = stance_qpos(self.cfg.robot)
+        mujoco.mj_forward(m, d)
+        self.template = np.zeros(mujoco.mj_stateSize(m, STATE_SPEC))
+        mujoco.mj_getState(m, d, self.template, STATE_SPEC)
+        qpos_at = mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_TIME)
+        self.qpos_slice = slice(qpos_at, qpos_at + m.nq)
+        self.qvel_slice = slice(qpos_at + m.nq, qpos_at + m.nq + m.nv)
+
+    @property
+    def qpos(self) -> np.ndarray:
+        return self.state[:, self.qpos_slice]
+
+    @property
+    def qvel(self) -> np.ndarray:
+        return self.state[:, self.qvel_slice]
+
+    def _reset_envs(self, ids: np.ndarray) -> None:
+        if ids.size == 0:
+            return
+        e, k = self.cfg.env, ids.size
+        state = np.tile(self.template, (k, 1))
+        qpos = state[:, self.qpos_slice]
+        qvel = state[:, self.qvel_slice]
+        qpos[:, 7:] += self.rng.uniform(-e.init_joint_noise, e.init_joint_noise, (k, 12))
+        qvel[:, :6] = self.rng.uniform(-e.init_velocity_noise, e.init_velocity_noise, (k, 6))
+        self.state[ids] = state
+        c = e.command
+        if self.fixed_command is not None:
+            self.command[ids] = self.fixed_command[ids]
+        else:
+            self.command[ids] = np.stack(
+                [self.rng.uniform(*c.vx, k), self.rng.uniform(*c.vy, k), self.rng.uniform(*c.yaw_rate, k)], axis=1
+            )
+        for buf in (self.actions, self.prev_actions, self.joint_torque, self.prev_joint_vel, self.air_time):
+            buf[ids] = 0.0
+        self.prev_base_vz[ids] = 0.0
+        self.contact[ids] = False  # the stance keyframe holds the feet 1 mm above the floor
+        self.episode_length_buf[torch.as_tensor(ids, device=self.device)] = 0
+        for s in self.episode_sums.values():
+            s[ids] = 0.0
+
+    def set_commands(self, command: np.ndarray) -> None:
+        """Pin each env's command (vx, vy, yaw rate), now and across resets (evaluation)."""
+        self.fixed_command = np.broadcast_to(np.asarray(command, dtype=float), self.command.shape).copy()
+        self.command[:] = self.fixed_command
+        self._obs = self._compute_obs()
+
+    # ----------------------------------------------------------------------------------- control
+    def _control_from_actions(self, actions: np.ndarray) -> np.ndarray:
+        c = self.cfg.control
+        if c.mode == "torque":
+            return np.clip(c.action_scale * actions, -self.torque_limit, self.torque_limit)
+        return self.stance_joints + c.action_scale * actions
+
+    # ---------------------------------------------------------------------------------- stepping
+    def physics_step(self, ctrl: np.ndarray) -> None:
+        """Advance every env by `decimation` physics steps under constant ctrl (N, nu)."""
+        self._control[:] = ctrl[:, None, :]
+        self.rollout.rollout(
+            self._models, self.datas, self.state, self._control, nstep=self._control.shape[1],
+            state=self._state_out, sensordata=self._sensor_out, skip_checks=True, chunk_size=self._chunk,
+        )
+        self.state[:] = self._state_out[:, -1]
+        self.sensors = self._sensor_out[:, -1]
+
+    def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
+        a = actions.detach().to("cpu", torch.float64).numpy()
+        a = np.clip(a, -self.cfg.control.action_clip, self.cfg.control.action_clip)
+        self.prev_actions[:] = self.actions
+        self.actions[:] = a
+        self.physics_step(self._control_from_actions(a))
+        self.episode_length_buf += 1
+
+        signals, non_foot = self._signals()
+        reward, terms = self.rewards.compute(signals)
+        for name, value in terms.items():
+            self.episode_sums[name] += value
+        aborts = evaluate_aborts(
+            self.cfg.constraints,
+            AbortState(non_foot_contact=non_foot, base_height=signals.base_height,
+                       base_height_init=self.base_height_init),
+        )
+        self.last_aborts = aborts
+        terminated = np.zeros(self.num_envs, dtype=bool)
+        if self.cfg.constraints.grace_steps:
+            armed = self.episode_length_buf.numpy() > self.cfg.constraints.grace_steps
+        else:
+            armed = True
+        for hit in aborts.values():
+            terminated |= hit & armed
+        time_out = self.episode_length_buf.cpu().numpy() >= self.max_episode_length
+        done = terminated | time_out
+
+        extras = {"time_outs": torch.as_tensor(time_out & ~terminated, device=self.device),
+                  "log": self._log(done, aborts, signals)}
+        self.prev_joint_vel[:] = signals.joint_vel
+        self.prev_base_vz[:] = signals.base_vz
+        self._reset_envs(np.flatnonzero(done))
+        self._obs = self._compute_obs()
+        return (self._obs, torch.as_tensor(reward, dtype=torch.float32, device=self.device),
+                torch.as_tensor(done, dtype=torch.long, device=self.device), extras)
+
+    def _signals(self) -> tuple[Signals, np.ndarray]:
+        L, sens = self.layout, self.sensors
+        quat = self.qpos[:, 3:7]
+        lin_vel_w = self.qvel[:, :3]
+        roll, pitch, _ = quat_to_rpy(quat)
+        n = self.num_envs
+        contact_rows = sens[:, L.foot_contact].reshape(n, 4, 4)
+        contact = contact_rows[:, :, 0] > 0
+        touchdown = contact & ~self.contact
+        self.air_time += self.dt
+        swing_time = np.where(touchdown, self.air_time, 0.0)
+        self.air_time[contact] = 0.0
+        self.contact = contact
+        prev_torque = self.joint_torque.copy()
+        self.joint_torque = sens[:, L.joint_torque].copy()
+        foot_pos = sens[:, L.foot_pos].reshape(n, 4, 3)
+        cmd = self.command
+        s = Signals(
+            dt=self.dt,
+            base_lin_vel=quat_rotate_inverse(quat, lin_vel_w),
+            lin_vel_cmd=np.stack([cmd[:, 0], cmd[:, 1], np.zeros(n)], axis=1),
+            base_ang_vel=self.qvel[:, 3:6],  # MuJoCo's free-joint angular velocity is in the body frame
+            ang_vel_cmd=np.stack([np.zeros(n), np.zeros(n), cmd[:, 2]], axis=1),
+            joint_torque=self.joint_torque,
+            prev_joint_torque=prev_torque,
+            joint_vel=self.qvel[:, 6:],
+            prev_joint_vel=self.prev_joint_vel,
+            foot_height=foot_pos[:, :, 2] - self.foot_radius,
+            foot_vel=sens[:, L.foot_vel].reshape(n, 4, 3),
+            contact=contact,
+            touchdown=touchdown,
+            air_time=swing_time,
+            roll=roll,
+            pitch=pitch,
+            base_height=self.qpos[:, 2].copy(),
+            base_height_target=self.base_height_init,
+            base_vz=lin_vel_w[:, 2].copy(),
+            prev_base_vz=self.prev_base_vz,
+        )
+        non_foot = np.any(self._sensor_out[:, :, L.non_foot_contact] > 0, axis=(1, 2))
+        self.last_signals = s
+        return s, non_foot
+
+    def _log(self, done: np.ndarray, aborts: dict[str, np.ndarray], s: Signals) -> dict:
+        log: dict[str, float] = {
+            "Metrics/lin_vel_error": float(np.mean(np.linalg.norm((s.base_lin_vel - s.lin_vel_cmd)[:, :2], axis=1))),
+            "Metrics/forward_speed": float(np.mean(s.base_lin_vel[:, 0])),
+        }
+        if done.any():
+            for name, sums in self.episode_sums.items():
+                log[f"Episode_Reward/{name}"] = float(np.mean(sums[done]))
+            for name, hit in aborts.items():
+                log[f"Episode_Termination/{name}"] = float(np.mean(hit[done]))
+        return log
+
+    # ------------------------------------------------------------------------------ observations
+    def gait_reference(self) -> np.ndarray:
+        """The observation's gait-reference slot (N, gait_reference_dim); empty until a gait is set."""
+        return np.zeros((self.num_envs, self.gait_reference_dim))
+
+    def _compute_obs(self) -> TensorDict:
+        quat = self.qpos[:, 3:7]
+        n = self.num_envs
+        gravity = quat_rotate_inverse(quat, np.tile([0.0, 0.0, -1.0], (n, 1)))
+        obs = np.concatenate(
+            [
+                quat_rotate_inverse(quat, self.qvel[:, :3]),
+                self.qvel[:, 3:6],
+                gravity,
+                self.qpos[:, 7:] - self.stance_joints,
+                self.qvel[:, 6:],
+                self.contact.astype(float),
+                self.command,
+                self.actions,
+                self.gait_reference(),
+            ],
+            axis=1,
+        )
+        policy = torch.as_tensor(obs, dtype=torch.float32, device=self.device)
+        return TensorDict({"policy": policy}, batch_size=[n], device=self.device)
+
+    def get_observations(self) -> TensorDict:
+        return self._obs
+
+    def reset(self) -> TensorDict:
+        self._reset_envs(np.arange(self.num_envs))
+        self._obs = self._compute_obs()
+        return self._obs
+
+    def close(self) -> None:
+        self.rollout.close()
+
+    @property
+    def obs_dim(self) -> int:
+        return int(self._obs["policy"].shape[1])

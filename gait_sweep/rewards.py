@@ -1,0 +1,168 @@
+"""The paper's reward terms (eq. 3-14) as pure functions over batched numpy arrays, and the term table.
+
+Each term takes the step's `Signals` (all envs at once) and the reward constants and returns one
+unweighted value per env. `RewardTable` pairs each term with its eq. 4 weight; a weight of 0 leaves
+the term out of the sum (its episode sum is still logged, at zero cost to learning).
+
+Where the printed equations are ambiguous, the reading taken is stated in the term's docstring.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Callable
+
+import numpy as np
+
+from gait_sweep.config import RewardConfig, RewardConstants
+
+
+@dataclass
+class Signals:
+    """What the reward terms see after one policy step, batched over N envs."""
+
+    dt: float  # policy step (the paper's Delta t)
+    base_lin_vel: np.ndarray  # (N, 3) base frame
+    lin_vel_cmd: np.ndarray  # (N, 3) base frame (vx, vy, 0)
+    base_ang_vel: np.ndarray  # (N, 3) base frame
+    ang_vel_cmd: np.ndarray  # (N, 3) (0, 0, yaw rate)
+    joint_torque: np.ndarray  # (N, 12)
+    prev_joint_torque: np.ndarray  # (N, 12)
+    joint_vel: np.ndarray  # (N, 12)
+    prev_joint_vel: np.ndarray  # (N, 12)
+    foot_height: np.ndarray  # (N, 4) height of the foot sphere's lowest point above the floor
+    foot_vel: np.ndarray  # (N, 4, 3) world frame
+    contact: np.ndarray  # (N, 4) bool
+    touchdown: np.ndarray  # (N, 4) bool, foot made contact in this step
+    air_time: np.ndarray  # (N, 4) s, duration of the swing that ended at touchdown (0 elsewhere)
+    roll: np.ndarray  # (N,)
+    pitch: np.ndarray  # (N,)
+    base_height: np.ndarray  # (N,)
+    base_height_target: float
+    base_vz: np.ndarray  # (N,) world frame
+    prev_base_vz: np.ndarray  # (N,)
+
+
+def logistic_kernel(x: np.ndarray) -> np.ndarray:
+    """Eq. 3: LK(x) = -1 / (e^x + 2 + e^-x), in [-0.25, 0), maximal (-0.25) at x = 0."""
+    x = np.clip(x, -50.0, 50.0)  # beyond this LK is 0 to double precision; avoids overflow warnings
+    return -1.0 / (np.exp(x) + 2.0 + np.exp(-x))
+
+
+def lin_vel_tracking(s: Signals, k: RewardConstants) -> np.ndarray:
+    """Eq. 5: r_bv = c_v1 LK(|c_v2 (v - v_des)|), v = [vx, vy, vz] (Euclidean norm of the error)."""
+    scale = k.c_v2 * s.dt if k.v_scale_dt else k.c_v2
+    err = np.linalg.norm(s.base_lin_vel - s.lin_vel_cmd, axis=-1)
+    return k.c_v1 * s.dt * logistic_kernel(np.abs(scale * err))
+
+
+def ang_vel_tracking(s: Signals, k: RewardConstants) -> np.ndarray:
+    """Eq. 6: r_bw = c_w LK(|w - w_des|), w = [wx, wy, wz]."""
+    err = np.linalg.norm(s.base_ang_vel - s.ang_vel_cmd, axis=-1)
+    return k.c_w * s.dt * logistic_kernel(err)
+
+
+def joint_torque(s: Signals, k: RewardConstants) -> np.ndarray:
+    """Eq. 7: r_jt = c_tau sum tau_i^2."""
+    return k.c_tau * s.dt * np.sum(s.joint_torque**2, axis=-1)
+
+
+def joint_speed(s: Signals, k: RewardConstants) -> np.ndarray:
+    """Eq. 8: r_jv = c_vj sum v_j^2."""
+    return k.c_vj * s.dt * np.sum(s.joint_vel**2, axis=-1)
+
+
+def foot_clearance(s: Signals, k: RewardConstants) -> np.ndarray:
+    """Eq. 9 over swing feet: c_fcc sum ((p_des - p)^2 - v^2) as printed, or the `product` form
+    (p_des - p)^2 |v_xy| of Lee et al. 2020, which the text's intent ("penalize raising the foot too
+    high") suggests. p is the foot's height, p_des `foot_clearance_height`."""
+    dz2 = (k.foot_clearance_height - s.foot_height) ** 2
+    if k.foot_clearance_form == "printed":
+        per_foot = dz2 - np.sum(s.foot_vel**2, axis=-1)
+    else:
+        per_foot = dz2 * np.linalg.norm(s.foot_vel[..., :2], axis=-1)
+    return k.c_fcc * s.dt * np.sum(per_foot * ~s.contact, axis=-1)
+
+
+def foot_slip(s: Signals, k: RewardConstants) -> np.ndarray:
+    """Eq. 10 over stance feet: c_vf sum v_f^2."""
+    return k.c_vf * s.dt * np.sum(np.sum(s.foot_vel**2, axis=-1) * s.contact, axis=-1)
+
+
+def smoothness(s: Signals, k: RewardConstants) -> np.ndarray:
+    """Eq. 11: c_sc sum ((tau_t - tau_t-1)^2 + (v_t - v_t-1)^2)."""
+    d_tau = s.joint_torque - s.prev_joint_torque
+    d_vel = s.joint_vel - s.prev_joint_vel
+    return k.c_sc * s.dt * np.sum(d_tau**2 + d_vel**2, axis=-1)
+
+
+def body_orientation(s: Signals, k: RewardConstants) -> np.ndarray:
+    """Eq. 12: c_boc (theta_x + theta_y + (p_z - p_z_des)^2), the angles read as magnitudes |roll|,
+    |pitch| (the text penalises deviations; signed angles would reward a tilt)."""
+    dz2 = (s.base_height - s.base_height_target) ** 2
+    return k.c_boc * s.dt * (np.abs(s.roll) + np.abs(s.pitch) + dz2)
+
+
+def air_time(s: Signals, k: RewardConstants) -> np.ndarray:
+    """Eq. 13, paid once per swing at touchdown (t_f the swing's duration): c_atc sum (t_f - 0.5),
+    less e^t_f once t_f exceeds 1.5 s."""
+    t = s.air_time
+    per_foot = t - k.air_time_offset - np.where(t > k.air_time_limit, np.exp(np.minimum(t, 50.0)), 0.0)
+    return k.c_atc * s.dt * np.sum(per_foot * s.touchdown, axis=-1)
+
+
+def body_z_acceleration(s: Signals, k: RewardConstants) -> np.ndarray:
+    """Eq. 14: (v_z,t - v_z,t-1) / dt, read as a magnitude (the text penalises the acceleration)."""
+    return np.abs(s.base_vz - s.prev_base_vz) / s.dt
+
+
+RewardFn = Callable[[Signals, RewardConstants], np.ndarray]
+
+# term name (a field of RewardWeights) -> function; a later issue's terms (r_gg) join here
+TERMS: dict[str, RewardFn] = {
+    "lin_vel": lin_vel_tracking,
+    "ang_vel": ang_vel_tracking,
+    "joint_torque": joint_torque,
+    "joint_speed": joint_speed,
+    "foot_clearance": foot_clearance,
+    "foot_slip": foot_slip,
+    "smoothness": smoothness,
+    "orientation": body_orientation,
+    "air_time": air_time,
+    "z_acc": body_z_acceleration,
+}
+
+
+@dataclass(frozen=True)
+class RewardTerm:
+    name: str
+    fn: RewardFn
+    weight: float
+
+
+class RewardTable:
+    """Eq. 4: r_final = sum_i w_i r_i, with each weighted term kept for logging."""
+
+    def __init__(self, cfg: RewardConfig):
+        names = [f.name for f in fields(cfg.weights)]
+        missing = [n for n in names if n not in TERMS]
+        if missing:
+            raise KeyError(f"reward.weights: no reward function for {missing}")
+        self.terms = [RewardTerm(n, TERMS[n], getattr(cfg.weights, n)) for n in names]
+        self.constants = cfg.constants
+
+    @property
+    def names(self) -> list[str]:
+        return [t.name for t in self.terms]
+
+    def compute(self, s: Signals) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """Total reward (N,) and each term's weighted contribution (N,)."""
+        weighted = {}
+        total = np.zeros(s.base_height.shape[0])
+        for t in self.terms:
+            value = t.weight * t.fn(s, self.constants) if t.weight != 0.0 else np.zeros_like(total)
+            weighted[t.name] = value
+            total += value
+        if self.constants.only_positive:
+            total = np.maximum(total, 0.0)
+        return total, weighted

@@ -1,0 +1,126 @@
+"""Training: rsl-rl's OnPolicyRunner over GaitEnv, with TensorBoard and checkpoints in the run directory."""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import io
+import random
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from rsl_rl.runners import OnPolicyRunner
+from rsl_rl.utils.logger import Logger
+
+from gait_sweep.config import Config
+from gait_sweep.env import GaitEnv
+
+
+def runner_config(cfg: Config) -> dict:
+    """The rsl-rl 5.x train config for our PPO group (a fresh dict: the runner edits what it gets)."""
+    p = cfg.ppo
+
+    def model(hidden: list[int], stochastic: bool) -> dict:
+        m = {"class_name": "MLPModel", "hidden_dims": list(hidden), "activation": p.activation,
+             "obs_normalization": p.obs_normalization}
+        if stochastic:
+            m["distribution_cfg"] = {"class_name": "GaussianDistribution", "init_std": p.init_noise_std}
+        return m
+
+    return copy.deepcopy({
+        "num_steps_per_env": cfg.train.num_steps_per_env,
+        "save_interval": cfg.train.save_interval,
+        "obs_groups": {"actor": ["policy"], "critic": ["policy"]},
+        "actor": model(p.actor_hidden_dims, stochastic=True),
+        "critic": model(p.critic_hidden_dims, stochastic=False),
+        "algorithm": {
+            "class_name": "PPO",
+            "learning_rate": p.learning_rate,
+            "gamma": p.gamma,
+            "lam": p.lam,
+            "num_learning_epochs": p.num_learning_epochs,
+            "num_mini_batches": p.num_mini_batches,
+            "clip_param": p.clip_param,
+            "entropy_coef": p.entropy_coef,
+            "value_loss_coef": p.value_loss_coef,
+            "max_grad_norm": p.max_grad_norm,
+            "use_clipped_value_loss": p.use_clipped_value_loss,
+            "schedule": p.schedule,
+            "desired_kl": p.desired_kl,
+        },
+        "logger": "tensorboard",
+        "check_for_nan": True,
+    })
+
+
+class ProgressLogger(Logger):
+    """rsl-rl's logger, with its per-iteration block replaced by one line: throughput, reward,
+    tracking error and ETA (the TensorBoard scalars are unchanged)."""
+
+    def log(self, it, start_it, total_it, collect_time, learn_time, loss_dict, learning_rate, action_std,
+            rnd_weight, print_minimal=False, width=80, pad=40):
+        errs = [float(e["Metrics/lin_vel_error"]) for e in self.ep_extras if "Metrics/lin_vel_error" in e]
+        with contextlib.redirect_stdout(io.StringIO()):
+            super().log(it, start_it, total_it, collect_time, learn_time, loss_dict, learning_rate,
+                        action_std, rnd_weight, print_minimal, width, pad)
+        steps = self.cfg["num_steps_per_env"] * self.num_envs
+        done = it + 1 - start_it
+        eta = self.tot_time / done * (total_it - start_it - done)
+        reward = f"{np.mean(self.rewbuffer):8.2f}" if self.rewbuffer else "     n/a"
+        ep_len = f"{np.mean(self.lenbuffer):6.0f}" if self.lenbuffer else "   n/a"
+        err = f"{np.mean(errs):.3f}" if errs else "n/a"
+        print(f"it {it + 1:5d}/{total_it} | {steps / (collect_time + learn_time):7.0f} steps/s "
+              f"(collect {collect_time:.2f}s learn {learn_time:.2f}s) | reward {reward} | ep len {ep_len} | "
+              f"vel err {err} m/s | lr {learning_rate:.1e} | ETA {eta / 60:5.1f} min", flush=True)
+
+
+def seed_everything(seed: int) -> None:
+    random.seed(seed)
+    np.random.seed(seed)
+    torch.manual_seed(seed)
+
+
+def make_runner(cfg: Config, run_dir: Path | None, num_envs: int | None = None) -> tuple[OnPolicyRunner, GaitEnv]:
+    seed_everything(cfg.seed)
+    torch.set_num_threads(cfg.torch_threads)
+    env = GaitEnv(cfg, num_envs or cfg.train.num_envs, device="cpu", seed=cfg.seed)
+    with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints both networks in full
+        runner = OnPolicyRunner(env, runner_config(cfg), log_dir=str(run_dir) if run_dir else None,
+                                device=cfg.device)
+    print(f"env: {env.num_envs} x ANYmal C, obs {env.obs_dim}, control={cfg.control.mode}, "
+          f"reward={cfg.reward.name}; actor {cfg.ppo.actor_hidden_dims}, critic {cfg.ppo.critic_hidden_dims}",
+          flush=True)
+    old = runner.logger
+    runner.logger = ProgressLogger(
+        log_dir=old.log_dir, cfg=old.cfg, env_cfg=old.env_cfg, num_envs=old.num_envs,
+        is_distributed=runner.is_distributed, gpu_world_size=runner.gpu_world_size,
+        gpu_global_rank=runner.gpu_global_rank, device=old.device,
+    )
+    runner.logger.git_status_repos = [str(Path(__file__).resolve())]
+    return runner, env
+
+
+def train(cfg: Config, run_dir: Path) -> Path:
+    """Train for cfg.train.max_iterations; returns the last checkpoint's path."""
+    run_dir.mkdir(parents=True, exist_ok=True)
+    runner, env = make_runner(cfg, run_dir)
+    t0 = time.time()
+    try:
+        runner.learn(cfg.train.max_iterations, init_at_random_ep_len=True)
+    finally:
+        env.close()
+    print(f"training took {time.time() - t0:.1f} s", flush=True)
+    return last_checkpoint(run_dir)
+
+
+def checkpoints(run_dir: Path) -> list[Path]:
+    return sorted(Path(run_dir).glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+
+
+def last_checkpoint(run_dir: Path) -> Path:
+    found = checkpoints(run_dir)
+    if not found:
+        raise FileNotFoundError(f"{run_dir}: no model_*.pt checkpoint")
+    return found[-1]

@@ -143,12 +143,12 @@ class RobotConfig:
 class ContactConfig:
     """Floor contact settings (see docs/contact.md for why these values)."""
 
-    solref: List[float] = field(default_factory=lambda: [0.01, 1.0])  # stiffer than MuJoCo's 0.02
-    solimp: List[float] = field(default_factory=lambda: [0.99, 0.999, 0.001, 0.5, 2.0])  # harder than 0.9/0.95
+    solref: List[float] = field(default_factory=lambda: [0.02, 1.0])  # MuJoCo's default
+    solimp: List[float] = field(default_factory=lambda: [0.9, 0.95, 0.001, 0.5, 2.0])  # MuJoCo's default
     cone: str = "pyramidal"  # pyramidal | elliptic
     impratio: float = 1.0
     condim: int = 3
-    noslip_iterations: int = 0  # >0 removes residual creep entirely, at ~20% more physics time
+    noslip_iterations: int = 2  # the noslip pass removes the soft contacts' creep of planted feet
 
 
 @dataclass
@@ -342,16 +342,23 @@ def register_schemas() -> None:
     ConfigStore.instance().store(name="gait_sweep_schema", node=Config)
 
 
-def _group_file(cfg: DictConfig, key: str) -> str:
-    """The conf/ file a top-level key came from, read from Hydra's record of the chosen options."""
+def _group_file(key: str) -> str:
+    """The group file a top-level key came from: Hydra's chosen option, looked up on its search path."""
     try:
         from hydra.core.hydra_config import HydraConfig
 
-        choice = HydraConfig.get().runtime.choices.get(key)
-    except (ValueError, ImportError):
-        choice = None
-    conf = Path(__file__).resolve().parent.parent / "conf"
-    return str(conf / key / f"{choice}.yaml") if choice else "the composed config"
+        runtime = HydraConfig.get().runtime
+    except ValueError:  # composed outside a Hydra app
+        return "the composed config"
+    choice = runtime.choices.get(key)
+    if not choice:
+        return "the composed config"
+    for source in runtime.config_sources:
+        if source.schema == "file":
+            candidate = Path(source.path) / key / f"{choice}.yaml"
+            if candidate.is_file():
+                return str(candidate)
+    return f"{key}/{choice}.yaml"
 
 
 def validate(cfg: DictConfig) -> Config:
@@ -360,12 +367,12 @@ def validate(cfg: DictConfig) -> Config:
         obj = OmegaConf.to_object(cfg)
     except ConfigError as exc:
         key = str(exc).split(".", 1)[0]
-        raise ConfigError(f"{_group_file(cfg, key)}: {exc}") from None
+        raise ConfigError(f"{_group_file(key)}: {exc}") from None
     except OmegaConfBaseException as exc:
         full_key = getattr(exc, "full_key", None) or ""
         key = full_key.split(".", 1)[0]
         msg = str(exc).splitlines()[0]
-        raise ConfigError(f"{_group_file(cfg, key)}: field '{full_key}': {msg}") from None
+        raise ConfigError(f"{_group_file(key)}: field '{full_key}': {msg}") from None
     assert isinstance(obj, Config)
     return obj
 

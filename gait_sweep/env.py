@@ -251,7 +251,9 @@ class GaitEnv(VecEnv):
             base_vz=lin_vel_w[:, 2].copy(),
             prev_base_vz=self.prev_base_vz,
         )
-        non_foot = np.any(self._sensor_out[:, :, L.non_foot_contact] > 0, axis=(1, 2))
+        sub = self._sensor_out  # any sub-step in which the floor touched more than the feet
+        foot_found = sub[:, :, L.foot_contact].reshape(n, sub.shape[1], 4, 4)[..., 0].sum(axis=2)
+        non_foot = np.any(sub[:, :, L.floor_contacts.start] > foot_found, axis=1)
         self.last_signals = s
         return s, non_foot
 

@@ -86,13 +86,11 @@ def _add_leg(spec: mujoco.MjSpec, base: mujoco.MjsBody, robot: RobotConfig, leg:
             radius = col.thigh_radius if link == "THIGH" else col.shank_radius
             geom = body.add_geom(type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0, 0, 0, *end], size=[radius, 0, 0])
         geom.name = f"{leg}_{link}"
-        geom.contype, geom.conaffinity = 0, 1  # collide with the floor only
         geom.mass = 0.0  # link mass is the explicit inertial above
         parent, parent_origin = body, origin
     foot = np.asarray(cfg.foot_centre) - parent_origin
     g = parent.add_geom(name=foot_name(leg), type=mujoco.mjtGeom.mjGEOM_SPHERE, pos=foot,
                         size=[robot.foot.radius, 0, 0])
-    g.contype, g.conaffinity = 0, 1
     g.friction = [robot.foot.friction, 0.005, 0.0001]
     g.mass = 0.0
     parent.add_site(name=foot_name(leg), pos=foot)
@@ -111,10 +109,17 @@ def _set_contact_and_solver(spec: mujoco.MjSpec, env: EnvConfig) -> None:
     opt.ls_iterations = env.solver.ls_iterations
     opt.tolerance = env.solver.tolerance
     opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST  # stable with joint damping at 200 Hz
+    # Contacts are explicit floor pairs (the robot never collides with itself): MuJoCo then skips
+    # its broad phase, a tenth of a physics step here.
     for g in spec.geoms:
-        g.condim = env.contact.condim
-        g.solref = env.contact.solref
-        g.solimp = env.contact.solimp
+        g.contype, g.conaffinity = 0, 0
+        if g.name == FLOOR:
+            continue
+        pair = spec.add_pair(geomname1=FLOOR, geomname2=g.name)
+        pair.condim = env.contact.condim
+        pair.solref = env.contact.solref
+        pair.solimp = env.contact.solimp
+        pair.friction = [g.friction[0], g.friction[0], g.friction[1], g.friction[2], g.friction[2]]
 
 
 def _add_sensor(spec, name, stype, objtype, objname, reftype=None, refname="", intprm=None):
@@ -149,9 +154,8 @@ def _add_sensors(spec: mujoco.MjSpec) -> None:
     for leg in LEGS:
         _add_sensor(spec, f"{leg}_foot_contact", S.mjSENS_CONTACT, O.mjOBJ_GEOM, foot_name(leg),
                     O.mjOBJ_GEOM, FLOOR, intprm=[3, 3, 1])
-    for geom in NON_FOOT_GEOMS:
-        _add_sensor(spec, f"{geom}_contact", S.mjSENS_CONTACT, O.mjOBJ_GEOM, geom,
-                    O.mjOBJ_GEOM, FLOOR, intprm=[1, 0, 1])
+    # one sensor counts every floor contact; those beyond the feet' are wrong contacts (eq. 16)
+    _add_sensor(spec, "floor_contacts", S.mjSENS_CONTACT, O.mjOBJ_GEOM, FLOOR, intprm=[1, 0, 1])
 
 
 def build_spec(robot: RobotConfig, control: ControlConfig, env: EnvConfig) -> mujoco.MjSpec:
@@ -159,7 +163,6 @@ def build_spec(robot: RobotConfig, control: ControlConfig, env: EnvConfig) -> mu
     spec.modelname = "anymal_c"
     spec.compiler.degree = False  # joint ranges in the YAML are radians
     floor = spec.worldbody.add_geom(name=FLOOR, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05])
-    floor.contype, floor.conaffinity = 1, 0
     floor.friction = [robot.foot.friction, 0.005, 0.0001]
     spec.worldbody.add_light(pos=[0, 0, 3], dir=[0, 0, -1])
 
@@ -172,7 +175,7 @@ def build_spec(robot: RobotConfig, control: ControlConfig, env: EnvConfig) -> mu
     half = robot.collision.base_length / 2
     bg = base.add_geom(name=BASE, type=mujoco.mjtGeom.mjGEOM_CYLINDER, fromto=[-half, 0, 0, half, 0, 0],
                        size=[robot.collision.base_radius, 0, 0])
-    bg.contype, bg.conaffinity, bg.mass = 0, 1, 0.0
+    bg.mass = 0.0
     base.add_site(name=IMU_SITE)
     for leg in LEGS:
         _add_leg(spec, base, robot, leg)
@@ -203,7 +206,7 @@ class SensorLayout:
     foot_pos: slice  # 4 x 3, LEGS order
     foot_vel: slice  # 4 x 3
     foot_contact: slice  # 4 x (found, fx, fy, fz)
-    non_foot_contact: slice  # one 'found' count per NON_FOOT_GEOMS entry
+    floor_contacts: slice  # number of contacts of anything with the floor
 
     @staticmethod
     def of(model: mujoco.MjModel) -> "SensorLayout":
@@ -224,5 +227,5 @@ class SensorLayout:
             joint_torque=span(f"{j0}_torque", f"{j1}_torque"),
             foot_pos=span(f"{l0}_foot_pos", f"{l1}_foot_pos"), foot_vel=span(f"{l0}_foot_vel", f"{l1}_foot_vel"),
             foot_contact=span(f"{l0}_foot_contact", f"{l1}_foot_contact"),
-            non_foot_contact=span(f"{NON_FOOT_GEOMS[0]}_contact", f"{NON_FOOT_GEOMS[-1]}_contact"),
+            floor_contacts=one("floor_contacts"),
         )

@@ -61,6 +61,8 @@ class ProgressLogger(Logger):
 
     def log(self, it, start_it, total_it, collect_time, learn_time, loss_dict, learning_rate, action_std,
             rnd_weight, print_minimal=False, width=80, pad=40):
+        self.collect_s = getattr(self, "collect_s", 0.0) + collect_time
+        self.learn_s = getattr(self, "learn_s", 0.0) + learn_time
         errs = [float(e["Metrics/lin_vel_error"]) for e in self.ep_extras if "Metrics/lin_vel_error" in e]
         with contextlib.redirect_stdout(io.StringIO()):
             super().log(it, start_it, total_it, collect_time, learn_time, loss_dict, learning_rate,

@@ -5,12 +5,12 @@ decimation: 4
 episode_length_s: 20.0
 nthread: 2
 contact:
-  solref: [0.01, 1.0]
-  solimp: [0.99, 0.999, 0.001, 0.5, 2.0]
+  solref: [0.02, 1.0]
+  solimp: [0.9, 0.95, 0.001, 0.5, 2.0]
   cone: pyramidal
   impratio: 1.0
   condim: 3
-  noslip_iterations: 0
+  noslip_iterations: 2
 solver:
   solver: newton
   iterations: 8

@@ -6,6 +6,11 @@
 # - ang_vel: weight 10 (from 1), so heading drift costs as much as the torque penalty.
 # - foot_clearance: the product form (p_des - p)^2 |v_xy|; the printed (p_des - p)^2 - v^2, weighted
 #   -100, pays the policy for swinging its feet fast.
+# - foot_slip: weight -10 (from -100): at -100 an exploring policy's slipping feet cost ~30 per step,
+#   five times the best tracking reward, and ending the episode early becomes the best policy.
+# - smoothness: weight -0.01 (from -0.1): PD torque steps between policy steps are tens of N m.
+# - only_positive: the per-step total is clipped at 0 (legged_gym's device), so ending an episode
+#   early is never better than living; without it the policy learned to touch down its knees.
 # - z_acc: weight -0.02 (from -0.1): a walking gait's vertical bounce otherwise dominates the sum.
 name: tuned
 weights:
@@ -14,8 +19,8 @@ weights:
   joint_torque: -10.0
   joint_speed: -10.0
   foot_clearance: -100.0
-  foot_slip: -100.0
-  smoothness: -0.1
+  foot_slip: -10.0
+  smoothness: -0.01
   orientation: -1000.0
   air_time: 0.2
   z_acc: -0.02
@@ -35,4 +40,4 @@ constants:
   foot_clearance_form: product
   air_time_offset: 0.5
   air_time_limit: 1.5
-  only_positive: false
+  only_positive: true

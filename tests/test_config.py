@@ -1,0 +1,113 @@
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+from hydra.errors import ConfigCompositionException
+from omegaconf.errors import ConfigKeyError, ValidationError
+
+from gait_sweep.config import Config, ConfigError, load_robot
+
+ROOT = Path(__file__).resolve().parent.parent
+GROUP_OPTIONS = {
+    group: sorted(p.stem for p in (ROOT / "conf" / group).glob("*.yaml"))
+    for group in ("robot", "env", "control", "reward", "constraints", "ppo", "train", "eval")
+}
+
+
+@pytest.mark.parametrize("group,option", [(g, o) for g, opts in GROUP_OPTIONS.items() for o in opts])
+def test_every_group_option_composes(compose, group, option):
+    cfg = compose([f"{group}={option}"])
+    assert isinstance(cfg, Config)
+
+
+def test_default_composition(compose):
+    cfg = compose([])
+    assert cfg.control.mode == "pd" and cfg.reward.name == "tuned"
+    assert cfg.env.dt == pytest.approx(0.02)
+    assert cfg.ppo.learning_rate == 5e-4 and cfg.ppo.gamma == 0.998 and cfg.ppo.num_mini_batches == 4
+    paper = compose(["reward=paper"]).reward
+    assert paper.weights.lin_vel == 130 and paper.weights.orientation == -1000
+    assert paper.constants.c_v2 == -4.0 and paper.constants.v_scale_dt
+
+
+def test_unknown_group_option_fails(compose):
+    with pytest.raises(ConfigCompositionException, match="control"):
+        compose(["control=velocity"])
+
+
+def test_misspelled_key_fails(compose):
+    with pytest.raises(ConfigCompositionException):
+        compose(["reward.weights.torqe=1.0"])
+
+
+def test_wrong_type_fails(compose):
+    with pytest.raises((ConfigCompositionException, ValidationError, ConfigKeyError)):
+        compose(["train.num_envs=many"])
+
+
+def _robot_yaml(tmp_path: Path, edit) -> Path:
+    data = yaml.safe_load((ROOT / "conf" / "robot" / "anymal_c.yaml").read_text())
+    edit(data)
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_robot_yaml_loads():
+    robot = load_robot(ROOT / "conf" / "robot" / "anymal_c.yaml")
+    assert robot.total_mass == pytest.approx(44.9652)
+
+
+def test_robot_yaml_missing_field_names_it(tmp_path):
+    path = _robot_yaml(tmp_path, lambda d: d["legs"]["LH"]["KFE"].pop("link_mass"))
+    with pytest.raises(ConfigError, match=r"robot\.yaml.*legs\.LH\.KFE\.link_mass"):
+        load_robot(path)
+
+
+def test_robot_yaml_non_numeric_field_names_it(tmp_path):
+    def edit(d):
+        d["base"]["mass"] = "heavy"
+
+    with pytest.raises(ConfigError, match=r"robot\.yaml.*base\.mass"):
+        load_robot(_robot_yaml(tmp_path, edit))
+
+
+def test_robot_yaml_short_vector_names_it(tmp_path):
+    def edit(d):
+        d["legs"]["RF"]["HFE"]["anchor"] = [0.1, 0.2]
+
+    with pytest.raises(ConfigError, match=r"legs\.RF\.HFE\.anchor"):
+        load_robot(_robot_yaml(tmp_path, edit))
+
+
+def _run_main(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
+    env = dict(os.environ, HYDRA_FULL_ERROR="0")
+    return subprocess.run([sys.executable, "-m", "gait_sweep", *args], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=120)
+
+
+def test_cli_rejects_bad_robot_field_before_training(tmp_path):
+    """A bad value in a group file stops the CLI at start, naming the field; nothing is trained."""
+    out = tmp_path / "run"
+    r = _run_main(["robot.base.mass=abc", "train=smoke", f"hydra.run.dir={out}"], tmp_path)
+    assert r.returncode != 0
+    assert "robot.base.mass" in r.stderr
+    assert not list(out.glob("model_*.pt"))
+
+
+def test_cli_rejects_robot_file_with_missing_field(tmp_path):
+    """A user's robot file (on an extra config dir) that lacks a field is named with the field."""
+    broken = _robot_yaml(tmp_path, lambda d: d["foot"].pop("radius"))
+    (tmp_path / "extra" / "robot").mkdir(parents=True)
+    broken.rename(tmp_path / "extra" / "robot" / "broken.yaml")
+    out = tmp_path / "run"
+    r = _run_main(["--config-dir", str(tmp_path / "extra"), "robot=broken", "train=smoke",
+                   f"hydra.run.dir={out}"], tmp_path)
+    assert r.returncode == 2, r.stderr
+    assert "robot.foot.radius" in r.stderr and str(tmp_path / "extra" / "robot" / "broken.yaml") in r.stderr
+    assert not list(out.glob("model_*.pt"))

@@ -1,0 +1,115 @@
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gait_sweep import rewards as R
+from gait_sweep.config import RewardConfig, RewardConstants
+
+DT = 0.02
+K = RewardConstants()  # the paper's constants
+
+
+def signals(n: int = 2, **over) -> R.Signals:
+    z3, z12, z4 = np.zeros((n, 3)), np.zeros((n, 12)), np.zeros((n, 4))
+    base = dict(
+        dt=DT, base_lin_vel=z3.copy(), lin_vel_cmd=z3.copy(), base_ang_vel=z3.copy(), ang_vel_cmd=z3.copy(),
+        joint_torque=z12.copy(), prev_joint_torque=z12.copy(), joint_vel=z12.copy(), prev_joint_vel=z12.copy(),
+        foot_height=z4.copy(), foot_vel=np.zeros((n, 4, 3)), contact=np.ones((n, 4), dtype=bool),
+        touchdown=np.zeros((n, 4), dtype=bool), air_time=z4.copy(), roll=np.zeros(n), pitch=np.zeros(n),
+        base_height=np.full(n, 0.56), base_height_target=0.56, base_vz=np.zeros(n), prev_base_vz=np.zeros(n),
+    )
+    base.update(over)
+    return R.Signals(**base)
+
+
+def test_logistic_kernel_range():
+    x = np.linspace(-30, 30, 10001)
+    lk = R.logistic_kernel(x)
+    assert lk.min() == pytest.approx(-0.25) and R.logistic_kernel(np.array([0.0]))[0] == -0.25
+    assert np.all(lk < 0) and np.all(lk >= -0.25)
+    assert R.logistic_kernel(np.array([1.0]))[0] == pytest.approx(-1 / (np.e + 2 + 1 / np.e))
+    assert np.isfinite(R.logistic_kernel(np.array([1e6]))).all()
+
+
+def test_lin_vel_tracking_paper_constants_are_nearly_flat():
+    s = signals(base_lin_vel=np.array([[1.0, 0, 0], [0.0, 0, 0]]), lin_vel_cmd=np.array([[1.0, 0, 0], [3.0, 0, 0]]))
+    r = R.lin_vel_tracking(s, K)
+    assert r[0] == pytest.approx(-10 * DT * -0.25)  # zero error: c_v1 * LK(0)
+    x = 4 * DT * 3.0  # |c_v2 dt * err| with err 3 m/s
+    assert r[1] == pytest.approx(-10 * DT * -1 / (np.exp(x) + 2 + np.exp(-x)))
+    assert 130 * (r[0] - r[1]) < 0.1  # the documented flatness
+
+
+def test_lin_vel_tracking_plain_scale():
+    k = RewardConstants(v_scale_dt=False)
+    s = signals(base_lin_vel=np.array([[0.0, 0, 0]]), lin_vel_cmd=np.array([[1.0, 0, 0]]))
+    assert R.lin_vel_tracking(s, k)[0] == pytest.approx(-10 * DT * -1 / (np.exp(4) + 2 + np.exp(-4)))
+
+
+def test_ang_vel_tracking():
+    s = signals(n=1, base_ang_vel=np.array([[0.3, 0.0, 0.4]]))  # |err| = 0.5
+    assert R.ang_vel_tracking(s, K)[0] == pytest.approx(-6 * DT * -1 / (np.exp(0.5) + 2 + np.exp(-0.5)))
+
+
+def test_joint_torque_and_speed():
+    tau = np.zeros((1, 12)); tau[0, :3] = [10.0, -20.0, 5.0]
+    qd = np.zeros((1, 12)); qd[0, 5] = 3.0
+    s = signals(n=1, joint_torque=tau, joint_vel=qd)
+    assert R.joint_torque(s, K)[0] == pytest.approx(0.0005 * DT * 525.0)
+    assert R.joint_speed(s, K)[0] == pytest.approx(0.003 * DT * 9.0)
+
+
+def test_foot_clearance_swing_feet_only():
+    contact = np.array([[True, False, True, True]])
+    height = np.array([[0.0, 0.04, 0.3, 0.0]])  # the stance feet's heights must not count
+    vel = np.zeros((1, 4, 3)); vel[0, 1] = [0.6, 0.8, 0.0]
+    s = signals(n=1, contact=contact, foot_height=height, foot_vel=vel)
+    assert R.foot_clearance(s, K)[0] == pytest.approx(0.1 * DT * ((0.1 - 0.04) ** 2 - 1.0))
+    prod = RewardConstants(foot_clearance_form="product")
+    assert R.foot_clearance(s, prod)[0] == pytest.approx(0.1 * DT * (0.1 - 0.04) ** 2 * 1.0)
+
+
+def test_foot_slip_stance_feet_only():
+    contact = np.array([[True, False, False, False]])
+    vel = np.zeros((1, 4, 3)); vel[0, 0] = [0.1, 0.2, 0.0]; vel[0, 1] = [5.0, 0, 0]
+    s = signals(n=1, contact=contact, foot_vel=vel)
+    assert R.foot_slip(s, K)[0] == pytest.approx(2.0 * DT * 0.05)
+
+
+def test_smoothness():
+    tau, tau0 = np.full((1, 12), 2.0), np.full((1, 12), 1.0)
+    qd, qd0 = np.full((1, 12), 0.5), np.zeros((1, 12))
+    s = signals(n=1, joint_torque=tau, prev_joint_torque=tau0, joint_vel=qd, prev_joint_vel=qd0)
+    assert R.smoothness(s, K)[0] == pytest.approx(0.04 * DT * 12 * (1.0 + 0.25))
+
+
+def test_body_orientation():
+    s = signals(n=1, roll=np.array([-0.1]), pitch=np.array([0.2]), base_height=np.array([0.46]))
+    assert R.body_orientation(s, K)[0] == pytest.approx(0.04 * DT * (0.1 + 0.2 + 0.01))
+
+
+def test_air_time_paid_at_touchdown():
+    touchdown = np.array([[True, True, False, False]])
+    t = np.array([[0.3, 2.0, 0.9, 0.0]])  # third foot has not landed: no pay
+    s = signals(n=1, touchdown=touchdown, air_time=t)
+    expected = 2.0 * DT * ((0.3 - 0.5) + (2.0 - 0.5 - np.exp(2.0)))
+    assert R.air_time(s, K)[0] == pytest.approx(expected)
+
+
+def test_body_z_acceleration():
+    s = signals(n=2, base_vz=np.array([0.1, -0.2]), prev_base_vz=np.array([0.0, 0.0]))
+    np.testing.assert_allclose(R.body_z_acceleration(s, K), [0.1 / DT, 0.2 / DT])
+
+
+def test_table_weights_and_switch_off():
+    cfg = RewardConfig()
+    cfg.weights.joint_torque = 0.0
+    table = R.RewardTable(cfg)
+    tau = np.full((1, 12), 10.0)
+    s = signals(n=1, joint_torque=tau, base_lin_vel=np.zeros((1, 3)))
+    total, terms = table.compute(s)
+    assert terms["joint_torque"][0] == 0.0
+    assert terms["lin_vel"][0] == pytest.approx(130 * -10 * DT * -0.25)
+    assert total[0] == pytest.approx(sum(v[0] for v in terms.values()))
+    assert set(table.names) == set(R.TERMS)

@@ -31,31 +31,39 @@ def compose_config(overrides: list[str]) -> Config:
         return validate(compose(config_name="config", overrides=overrides))
 
 
-def bench_raw(env: GaitEnv, steps: int) -> float:
-    """Policy steps per second of mujoco.rollout alone, from the env's own model and thread pool."""
-    n, dec = env.num_envs, env.cfg.env.decimation
-    m = env.model
-    state = np.tile(env.template, (n, 1))
-    ctrl = np.tile(env._control_from_actions(np.zeros((1, 12))), (n, dec, 1))
-    out_s = np.zeros((n, dec, mujoco.mj_stateSize(m, STATE_SPEC)))
-    out_d = np.zeros((n, dec, m.nsensordata))
-    models = [m] * n
-    chunk = max(1, n // (env.nthread * 10))
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        env.rollout.rollout(models, env.datas, state, ctrl, nstep=dec, state=out_s, sensordata=out_d,
-                            skip_checks=True, chunk_size=chunk)
-        state[:] = out_s[:, -1]
-    return n * steps / (time.perf_counter() - t0)
-
-
-def bench_env(env: GaitEnv, steps: int) -> float:
+def record_env(env: GaitEnv, steps: int) -> tuple[float, list[tuple[np.ndarray, np.ndarray]]]:
+    """GaitEnv.step throughput under random actions; also records each step's start state and ctrl."""
     gen = torch.Generator().manual_seed(0)
     actions = [0.3 * torch.randn(env.num_envs, 12, generator=gen) for _ in range(8)]
-    t0 = time.perf_counter()
+    record = []
+    t_env = 0.0
     for i in range(steps):
+        start = env.state.copy()
+        t0 = time.perf_counter()
         env.step(actions[i % 8])
-    return env.num_envs * steps / (time.perf_counter() - t0)
+        t_env += time.perf_counter() - t0
+        record.append((start, env._control[:, 0].copy()))
+    return env.num_envs * steps / t_env, record
+
+
+def bench_raw(env: GaitEnv, record: list[tuple[np.ndarray, np.ndarray]]) -> float:
+    """mujoco.rollout alone, replaying the env's recorded states and controls: the same physics work
+    on the same model, N and thread pool, with nothing of ours around it."""
+    n, dec = env.num_envs, env.cfg.env.decimation
+    m = env.model
+    out_s = np.zeros((n, dec, mujoco.mj_stateSize(m, STATE_SPEC)))
+    out_d = np.zeros((n, dec, m.nsensordata))
+    ctrl = np.zeros((n, dec, m.nu))
+    models = [m] * n
+    chunk = max(1, n // (env.nthread * 10))
+    elapsed = 0.0
+    for state, c in record:
+        ctrl[:] = c[:, None, :]
+        t0 = time.perf_counter()
+        env.rollout.rollout(models, env.datas, state, ctrl, nstep=dec, state=out_s, sensordata=out_d,
+                            skip_checks=True, chunk_size=chunk)
+        elapsed += time.perf_counter() - t0
+    return n * len(record) / elapsed
 
 
 def bench_train(cfg: Config, iterations: int) -> dict:
@@ -92,12 +100,13 @@ def main(argv: list[str] | None = None) -> None:
     torch.set_num_threads(args.threads)
     env = GaitEnv(cfg, args.num_envs)
     dec = cfg.env.decimation
-    bench_env(env, 5)  # warm-up
-    raw = bench_raw(env, args.steps)
-    stepped = bench_env(env, args.steps)
-    raw2 = bench_raw(env, args.steps)  # again, so drift in machine load shows up
+    record_env(env, 5)  # warm-up
+    stepped, record = record_env(env, args.steps)
+    raw = bench_raw(env, record)
+    stepped2, record2 = record_env(env, args.steps)  # interleaved, so drift in machine load shows up
+    raw2 = bench_raw(env, record2)
     env.close()
-    raw_mean = 0.5 * (raw + raw2)
+    raw_mean, stepped = 0.5 * (raw + raw2), 0.5 * (stepped + stepped2)
     print(f"N={args.num_envs} threads={args.threads} decimation={dec} ({cfg.env.timestep * 1e3:g} ms physics)")
     print(f"raw mujoco.rollout : {raw_mean:10.0f} env-steps/s ({raw_mean * dec:10.0f} physics steps/s)"
           f"  [runs: {raw:.0f}, {raw2:.0f}]")

@@ -209,7 +209,7 @@ class GaitEnv(VecEnv):
         self.prev_base_vz[:] = signals.base_vz
         self._reset_envs(np.flatnonzero(done))
         self._obs = self._compute_obs()
-        return (self._obs, torch.as_tensor(reward, dtype=torch.float32, device=self.device),
+        return (self._obs, torch.from_numpy(reward.astype(np.float32)).to(self.device),
                 torch.as_tensor(done, dtype=torch.long, device=self.device), extras)
 
     def _signals(self) -> tuple[Signals, np.ndarray]:
@@ -292,7 +292,7 @@ class GaitEnv(VecEnv):
             ],
             axis=1,
         )
-        policy = torch.as_tensor(obs, dtype=torch.float32, device=self.device)
+        policy = torch.from_numpy(obs.astype(np.float32)).to(self.device)
         return TensorDict({"policy": policy}, batch_size=[n], device=self.device)
 
     def get_observations(self) -> TensorDict:

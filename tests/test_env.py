@@ -1,0 +1,117 @@
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from gait_sweep.env import GaitEnv, quat_rotate_inverse, quat_to_rpy
+
+OBS_DIM = 52
+
+
+@pytest.fixture(scope="module")
+def env():
+    from gait_sweep.bench import compose_config
+
+    e = GaitEnv(compose_config([]), num_envs=8, seed=3)
+    yield e
+    e.close()
+
+
+def test_vecenv_api_shapes_and_dtypes(env):
+    obs = env.get_observations()
+    assert obs["policy"].shape == (8, OBS_DIM) and obs["policy"].dtype == torch.float32
+    assert env.num_actions == 12 and env.max_episode_length == 1000
+    obs, rew, done, extras = env.step(torch.zeros(8, 12))
+    assert obs["policy"].shape == (8, OBS_DIM)
+    assert rew.shape == (8,) and rew.dtype == torch.float32
+    assert done.shape == (8,) and done.dtype == torch.long
+    assert extras["time_outs"].shape == (8,) and extras["time_outs"].dtype == torch.bool
+    assert "Metrics/lin_vel_error" in extras["log"]
+    assert env.episode_length_buf.shape == (8,)
+
+
+def test_observation_layout(env):
+    env.set_commands([1.5, 0.0, 0.0])
+    obs = env.reset()["policy"].numpy()
+    np.testing.assert_allclose(obs[:, 6:9], [[0, 0, -1]] * 8, atol=1e-6)  # projected gravity, upright
+    np.testing.assert_allclose(obs[:, 37:40], [[1.5, 0, 0]] * 8)  # command
+    np.testing.assert_allclose(obs[:, 40:52], 0.0)  # previous action after reset
+    assert np.all(np.abs(obs[:, 9:21]) <= env.cfg.env.init_joint_noise + 1e-6)  # joints near stance
+    env.fixed_command = None
+
+
+def test_time_out_is_not_a_termination(compose):
+    cfg = compose(["env.episode_length_s=0.1"])  # 5 policy steps
+    e = GaitEnv(cfg, num_envs=4, seed=0)
+    for _ in range(4):
+        _, _, done, extras = e.step(torch.zeros(4, 12))
+        assert not done.any()
+    _, _, done, extras = e.step(torch.zeros(4, 12))
+    assert done.all() and extras["time_outs"].all()
+    assert int(e.episode_length_buf.max()) == 0  # all reset, no Python loop needed
+    e.close()
+
+
+def test_aborted_envs_reset_others_untouched(compose):
+    cfg = compose([])
+    e = GaitEnv(cfg, num_envs=4, seed=0)
+    for _ in range(3):
+        e.step(torch.zeros(4, 12))
+    e.state[1, e.qpos_slice.start + 2] = 0.2  # env 1's base far below the height bound
+    x_before = e.qpos[[0, 2, 3], 0].copy()
+    _, _, done, extras = e.step(torch.zeros(4, 12))
+    assert done.tolist() == [0, 1, 0, 0] and not extras["time_outs"][1]
+    assert extras["log"]["Episode_Termination/height"] == 1.0
+    assert e.episode_length_buf.tolist() == [4, 0, 4, 4]
+    assert e.qpos[1, 2] == pytest.approx(cfg.robot.standing_pose.base_height)
+    assert np.all(np.abs(e.qpos[[0, 2, 3], 0] - x_before) < 0.05)
+    e.close()
+
+
+def test_same_seed_same_rollout(compose):
+    cfg = compose([])
+
+    def run(seed):
+        e = GaitEnv(cfg, num_envs=6, seed=seed)
+        g = torch.Generator().manual_seed(0)
+        out = []
+        for _ in range(10):
+            obs, rew, _, _ = e.step(0.5 * torch.randn(6, 12, generator=g))
+            out.append((obs["policy"].clone(), rew.clone()))
+        e.close()
+        return out
+
+    a, b, c = run(1), run(1), run(2)
+    for (oa, ra), (ob, rb) in zip(a, b):
+        assert torch.equal(oa, ob) and torch.equal(ra, rb)
+    assert not torch.equal(a[0][0], c[0][0])
+
+
+def test_commands_cover_configured_range(compose):
+    e = GaitEnv(compose([]), num_envs=512, seed=0)
+    vx = e.command[:, 0]
+    assert vx.min() >= 0.0 and vx.max() <= 3.0 and vx.max() > 2.8 and vx.min() < 0.2
+    e.close()
+
+
+def test_torque_mode_applies_scaled_clipped_torques(compose):
+    cfg = compose(["control=torque"])
+    e = GaitEnv(cfg, num_envs=2, seed=0)
+    a = torch.zeros(2, 12)
+    a[0, 0] = 1.0
+    a[1, 0] = 100.0  # clipped at the 80 N m peak
+    e.step(a)
+    tau = e.last_signals.joint_torque
+    assert tau[0, 0] == pytest.approx(cfg.control.action_scale)
+    assert tau[1, 0] == pytest.approx(cfg.robot.actuators.peak_torque)
+    e.close()
+
+
+def test_quaternion_helpers():
+    yaw = 0.7
+    q = np.array([[np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)]])
+    v = quat_rotate_inverse(q, np.array([[1.0, 0.0, 0.0]]))
+    np.testing.assert_allclose(v, [[np.cos(yaw), -np.sin(yaw), 0]], atol=1e-12)
+    r, p, y = quat_to_rpy(q)
+    assert y[0] == pytest.approx(yaw) and r[0] == pytest.approx(0) and p[0] == pytest.approx(0)

@@ -1,0 +1,71 @@
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+from gait_sweep.train import make_runner
+
+
+def _scalars(run_dir: Path) -> dict[str, list[float]]:
+    ea = EventAccumulator(str(run_dir))
+    ea.Reload()
+    return {t: [e.value for e in ea.Scalars(t)] for t in ea.Tags()["scalars"]}
+
+
+def test_smoke_run_writes_tensorboard_checkpoints_and_eval(tmp_path):
+    """`python -m gait_sweep train=smoke` end to end, from another working directory."""
+    out = tmp_path / "run"
+    r = subprocess.run([sys.executable, "-m", "gait_sweep", "train=smoke", "eval.duration_s=0.5",
+                        f"hydra.run.dir={out}"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "it     2/2" in r.stdout and "steps/s" in r.stdout and "vel err" in r.stdout
+    tags = _scalars(out)
+    for tag in ("Loss/learning_rate", "Policy/mean_std", "Loss/surrogate", "Loss/value"):
+        assert len(tags[tag]) == 2, tag
+    reward_terms = {t.split("/")[1] for t in tags if t.startswith("Episode_Reward/")}
+    from gait_sweep.rewards import TERMS
+
+    assert reward_terms == set(TERMS)
+    assert sorted(p.name for p in out.glob("model_*.pt")) == ["model_0.pt", "model_1.pt"]
+    results = json.loads((out / "eval.json").read_text())
+    assert [c["command"] for c in results["commands"]] == [[3, 0, 0], [2, 0, 0], [1, 0, 0]]
+    assert (out / ".hydra" / "config.yaml").is_file()
+
+    # the standalone evaluator re-reads the run's own config
+    r2 = subprocess.run([sys.executable, "-m", "gait_sweep.evaluate", str(out), "--duration", "0.3"],
+                        cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert r2.returncode == 0, r2.stderr[-3000:]
+    assert "{1, 0, 0}" in r2.stdout
+
+
+def test_same_seed_same_first_iterations(compose, tmp_path):
+    cfg = compose(["train=smoke"])
+
+    def first_losses(tag: str):
+        runner, env = make_runner(cfg, tmp_path / tag)
+        runner.learn(2)
+        env.close()
+        params = torch.cat([p.detach().flatten() for p in runner.alg.actor.parameters()])
+        return params, _scalars(tmp_path / tag)["Loss/surrogate"]
+
+    pa, la = first_losses("a")
+    pb, lb = first_losses("b")
+    assert torch.equal(pa, pb)
+    assert la == pytest.approx(lb)
+
+
+def test_runner_config_is_a_fresh_copy(compose):
+    from gait_sweep.train import runner_config
+
+    cfg = compose([])
+    a, b = runner_config(cfg), runner_config(cfg)
+    a["algorithm"]["learning_rate"] = 1.0
+    assert b["algorithm"]["learning_rate"] == 5e-4
+    assert a["obs_groups"] == {"actor": ["policy"], "critic": ["policy"]}
+    assert b["algorithm"]["schedule"] == "adaptive" and b["algorithm"]["gamma"] == 0.998

@@ -2,7 +2,8 @@
 
 `python -m gait_sweep.evaluate RUN_DIR [--checkpoint PATH] [--duration S]` re-reads the run's own
 config (RUN_DIR/.hydra/config.yaml) and prints, per command, the mean forward speed, the mean
-horizontal tracking error and whether (and when) the run was aborted. Results go to RUN_DIR/eval.json.
+horizontal tracking error and whether (and when) the run was aborted. Results go to RUN_DIR/eval.json
+(the last checkpoint) or RUN_DIR/eval_model_N.json (--checkpoint).
 """
 
 from __future__ import annotations
@@ -110,7 +111,9 @@ def main(argv: list[str] | None = None) -> None:
         sys.exit(2)
     checkpoint = args.checkpoint or last_checkpoint(args.run_dir)
     results = evaluate_checkpoint(cfg, checkpoint, args.duration)
-    (args.run_dir / "eval.json").write_text(json.dumps(results, indent=2))
+    # eval.json belongs to the run's own (last) checkpoint; others get their own file
+    name = "eval.json" if args.checkpoint is None else f"eval_{checkpoint.stem}.json"
+    (args.run_dir / name).write_text(json.dumps(results, indent=2))
     print_report(results)
 
 

@@ -361,18 +361,24 @@ def _group_file(key: str) -> str:
     return f"{key}/{choice}.yaml"
 
 
+def _to_object(build, where, prefix: str = ""):
+    """Run an OmegaConf build step; a bad field becomes a ConfigError naming its file and field.
+
+    `where(key)` names the file of a top-level key; `prefix` is prepended to OmegaConf's key path.
+    """
+    try:
+        return build()
+    except ConfigError as exc:
+        raise ConfigError(f"{where(str(exc).split('.', 1)[0])}: {exc}") from None
+    except OmegaConfBaseException as exc:
+        full_key = prefix + (getattr(exc, "full_key", None) or "")
+        msg = str(exc).splitlines()[0]
+        raise ConfigError(f"{where(full_key.split('.', 1)[0])}: field '{full_key}': {msg}") from None
+
+
 def validate(cfg: DictConfig) -> Config:
     """Build typed objects from a composed config; a bad field raises ConfigError naming file and field."""
-    try:
-        obj = OmegaConf.to_object(cfg)
-    except ConfigError as exc:
-        key = str(exc).split(".", 1)[0]
-        raise ConfigError(f"{_group_file(key)}: {exc}") from None
-    except OmegaConfBaseException as exc:
-        full_key = getattr(exc, "full_key", None) or ""
-        key = full_key.split(".", 1)[0]
-        msg = str(exc).splitlines()[0]
-        raise ConfigError(f"{_group_file(key)}: field '{full_key}': {msg}") from None
+    obj = _to_object(lambda: OmegaConf.to_object(cfg), _group_file)
     assert isinstance(obj, Config)
     return obj
 
@@ -380,14 +386,11 @@ def validate(cfg: DictConfig) -> Config:
 def load_robot(path: str | Path) -> RobotConfig:
     """Load and check a robot YAML file on its own (outside Hydra); errors name the file and the field."""
     path = Path(path)
-    try:
-        raw: Any = OmegaConf.load(path)
-        merged = OmegaConf.merge(OmegaConf.structured(RobotConfig), raw)
-        robot = OmegaConf.to_object(merged)
-    except ConfigError as exc:
-        raise ConfigError(f"{path}: {exc}") from None
-    except OmegaConfBaseException as exc:
-        msg = str(exc).splitlines()[0]
-        raise ConfigError(f"{path}: field 'robot.{getattr(exc, 'full_key', '')}': {msg}") from None
+
+    def build() -> Any:
+        merged = OmegaConf.merge(OmegaConf.structured(RobotConfig), OmegaConf.load(path))
+        return OmegaConf.to_object(merged)
+
+    robot = _to_object(build, lambda _key: str(path), prefix="robot.")
     assert isinstance(robot, RobotConfig)
     return robot

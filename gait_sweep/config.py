@@ -308,7 +308,6 @@ class TrainConfig:
     num_steps_per_env: int = 24
     max_iterations: int = 600
     save_interval: int = 50
-    max_wall_s: float = 0.0  # >0: stop after this many seconds, whatever max_iterations says
 
 
 @dataclass
@@ -316,7 +315,6 @@ class EvalConfig:
     commands: List[List[float]] = field(default_factory=lambda: [[3.0, 0.0, 0.0], [2.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
     duration_s: float = 10.0
     num_envs: int = 1  # per command
-    checkpoint: str = "last"  # last | path to a model_*.pt
 
 
 @dataclass

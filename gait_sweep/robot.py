@@ -22,7 +22,6 @@ FLOOR = "floor"
 BASE = "base"
 IMU_SITE = "imu"
 LINKS = ("HIP", "THIGH", "SHANK")
-NON_FOOT_GEOMS = (BASE,) + tuple(f"{leg}_{link}" for leg in LEGS for link in LINKS)
 
 
 def joint_names() -> list[str]:

@@ -93,7 +93,6 @@ class GaitEnv(VecEnv):
         self.torque_limit = cfg.robot.actuators.peak_torque
         self.command = np.zeros((n, 3))
         self.actions = np.zeros((n, 12))
-        self.prev_actions = np.zeros((n, 12))
         self.joint_torque = np.zeros((n, 12))
         self.prev_joint_vel = np.zeros((n, 12))
         self.prev_base_vz = np.zeros(n)
@@ -143,7 +142,7 @@ class GaitEnv(VecEnv):
             self.command[ids] = np.stack(
                 [self.rng.uniform(*c.vx, k), self.rng.uniform(*c.vy, k), self.rng.uniform(*c.yaw_rate, k)], axis=1
             )
-        for buf in (self.actions, self.prev_actions, self.joint_torque, self.prev_joint_vel, self.air_time):
+        for buf in (self.actions, self.joint_torque, self.prev_joint_vel, self.air_time):
             buf[ids] = 0.0
         self.prev_base_vz[ids] = 0.0
         self.contact[ids] = False  # the stance keyframe holds the feet 1 mm above the floor
@@ -178,7 +177,6 @@ class GaitEnv(VecEnv):
     def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
         a = actions.detach().to("cpu", torch.float64).numpy()
         a = np.clip(a, -self.cfg.control.action_clip, self.cfg.control.action_clip)
-        self.prev_actions[:] = self.actions
         self.actions[:] = a
         self.physics_step(self._control_from_actions(a))
         self.episode_length_buf += 1
@@ -193,14 +191,12 @@ class GaitEnv(VecEnv):
                        base_height_init=self.base_height_init),
         )
         self.last_aborts = aborts
+        ep_len = self.episode_length_buf.cpu().numpy()
+        armed = ep_len > self.cfg.constraints.grace_steps
         terminated = np.zeros(self.num_envs, dtype=bool)
-        if self.cfg.constraints.grace_steps:
-            armed = self.episode_length_buf.numpy() > self.cfg.constraints.grace_steps
-        else:
-            armed = True
         for hit in aborts.values():
             terminated |= hit & armed
-        time_out = self.episode_length_buf.cpu().numpy() >= self.max_episode_length
+        time_out = ep_len >= self.max_episode_length
         done = terminated | time_out
 
         extras = {"time_outs": torch.as_tensor(time_out & ~terminated, device=self.device),

@@ -1,4 +1,4 @@
-# One run = robot + env + control + reward + constraints + ppo + train budget + eval protocol.
+# One run = robot + env + control + reward + constraints + gait + ppo + train budget + eval protocol.
 # Every group's schema is in gait_sweep/config.py; `python -m gait_sweep --cfg job` prints the result.
 defaults:
   - gait_sweep_schema
@@ -7,6 +7,7 @@ defaults:
   - control: pd
   - reward: tuned
   - constraints: soft
+  - gait: none
   - ppo: paper
   - train: default
   - eval: paper
@@ -21,7 +22,10 @@ hydra:
   run:
     dir: runs/${now:%Y-%m-%d}/${now:%H-%M-%S}
   sweep:
-    dir: runs/multirun/${now:%Y-%m-%d_%H-%M-%S}
+    dir: runs/multirun  # jobs land in runs/multirun/<their overrides>: the same grid, the same dirs
     subdir: ${hydra.job.override_dirname}
   job:
     chdir: false
+    config:
+      override_dirname:  # a multirun job's directory: its overrides, e.g. constraints=soft,gait=trot
+        exclude_keys: [experiment]

@@ -1,4 +1,5 @@
-"""`python -m gait_sweep [overrides]`: compose the config, train, then evaluate, in one run directory."""
+"""`python -m gait_sweep [overrides]`: compose the config, train, select the best checkpoint and
+evaluate it, all in one run directory (a multirun job's directory is named after its overrides)."""
 
 from __future__ import annotations
 
@@ -25,12 +26,15 @@ def run(dcfg: DictConfig) -> None:
         sys.exit(2)
     run_dir = Path(HydraConfig.get().runtime.output_dir)
     from gait_sweep.evaluate import evaluate_checkpoint, print_report
+    from gait_sweep.select import print_selection, select_checkpoint
     from gait_sweep.train import train
 
     print(f"run directory: {run_dir}", flush=True)
-    checkpoint = train(cfg, run_dir)
+    train(cfg, run_dir)
     if cfg.evaluate_after_training:
-        results = evaluate_checkpoint(cfg, checkpoint)
+        selection = select_checkpoint(cfg, run_dir)
+        print_selection(selection)
+        results = evaluate_checkpoint(cfg, run_dir / selection["chosen"])
         (run_dir / "eval.json").write_text(json.dumps(results, indent=2))
         print_report(results)
 

@@ -18,6 +18,8 @@ from omegaconf.errors import OmegaConfBaseException
 
 LEGS = ("LF", "RF", "LH", "RH")
 JOINTS = ("HAA", "HFE", "KFE")
+# the abort functions of gait_sweep.constraints (Section 3.4), by the names configs use
+ABORT_NAMES = ("wrong_contact", "height", "yaw_60", "yaw_40", "corridor")
 
 
 class ConfigError(ValueError):
@@ -177,8 +179,8 @@ class CommandConfig:
 
 @dataclass
 class EnvConfig:
-    timestep: float = 0.005  # s, physics step (200 Hz)
-    decimation: int = 4  # physics steps per policy step (50 Hz policy, the paper's dt = 0.02)
+    timestep: float = 0.01  # s, physics step (100 Hz; docs/results.md compares 200 Hz)
+    decimation: int = 2  # physics steps per policy step (50 Hz policy, the paper's dt = 0.02)
     episode_length_s: float = 20.0
     nthread: int = 2  # mujoco.rollout worker threads
     contact: ContactConfig = field(default_factory=ContactConfig)
@@ -228,6 +230,7 @@ class RewardWeights:
     orientation: float = -1000.0
     air_time: float = 0.2
     z_acc: float = -0.1
+    gait: float = 0.5  # r_gg, eq. 15 (0 without a gait reference)
 
 
 @dataclass
@@ -269,13 +272,69 @@ class RewardConfig:
 # ----------------------------------------------------------------------------------- constraints
 @dataclass
 class ConstraintsConfig:
-    """Episode aborts (Section 3.4) applied during training."""
+    """A set of episode aborts (Section 3.4): training's (conf/constraints/) or the final evaluation's."""
 
     name: str = "soft"
-    aborts: List[str] = field(default_factory=lambda: ["wrong_contact", "height"])
+    aborts: List[str] = field(default_factory=lambda: ["wrong_contact", "height", "yaw_60"])
     height_below: float = 0.2  # m below the initial base height (eq. 17)
     height_above: float = 0.1  # m above it
+    corridor_x_min: float = -0.3  # m, eq. 20: no further back than this from the start
+    corridor_y_max: float = 0.1  # m, eq. 20: no further sideways than this from the start line
     grace_steps: int = 0  # policy steps after reset during which no abort fires
+
+    def __post_init__(self) -> None:
+        for i, name in enumerate(self.aborts):
+            if name not in ABORT_NAMES:
+                raise ConfigError(f"constraints.aborts[{i}]: unknown abort {name!r}; known: {list(ABORT_NAMES)}")
+
+
+# ----------------------------------------------------------------------------------------- gaits
+@dataclass
+class GaitConfig:
+    """A reference gait: a cyclic list of foot-ground contact sets (Section 2.3), and how it is tracked.
+
+    free (the paper): the desired set is the tracker's current state; the tracker moves on when the
+    measured contact set equals the next state (or, with `max_skip` > 0, one of the states after it);
+    the policy sets the timing. clocked: the desired state follows a fixed cycle, state k of K during
+    phase [k/K, (k+1)/K) of `period_s`. See gait_sweep/gaits.py and docs/gaits.md.
+    """
+
+    name: str = "none"
+    # contact sets over LF RF LH RH; [] = none. Typed Any so that a malformed entry gets our message
+    # naming its index (OmegaConf's nested-list errors lose the path).
+    sequence: List[Any] = field(default_factory=list)
+    mode: str = "free"  # free | clocked
+    period_s: float = 0.5  # clocked: stride period
+    max_skip: int = 0  # free: states the tracker may jump over in one policy step
+    max_state_s: float = 0.5  # free: r_gg stops paying after this long in one state (no parking)
+
+    def __post_init__(self) -> None:
+        if self.mode not in ("free", "clocked"):
+            raise ConfigError(f"gait.mode: 'free' or 'clocked', got {self.mode!r}")
+        if self.name != "none" and not self.sequence:
+            raise ConfigError("gait.sequence: empty; a gait needs at least two contact sets (use gait=none for no reference)")
+        if len(self.sequence) == 1:
+            raise ConfigError("gait.sequence: a single contact set is a pose, not a gait; give at least two")
+        for i, entry in enumerate(self.sequence):
+            if not isinstance(entry, list) or not all(isinstance(leg, str) for leg in entry):
+                raise ConfigError(f"gait.sequence[{i}]: expected a list of leg names such as [LF, RH], got {entry!r}")
+            for leg in entry:
+                if leg not in LEGS:
+                    raise ConfigError(f"gait.sequence[{i}]: unknown leg {leg!r} in {list(entry)}; legs are {list(LEGS)}")
+            if len(set(entry)) != len(entry):
+                raise ConfigError(f"gait.sequence[{i}]: a leg is listed twice in {list(entry)}")
+        k = len(self.sequence)
+        for i in range(k):
+            j = (i + 1) % k
+            if set(self.sequence[i]) == set(self.sequence[j]):
+                where = f"gait.sequence[{i}] and [{j}]" + (" (the cycle wraps around)" if j == 0 else "")
+                raise ConfigError(f"{where}: the same contact set {list(self.sequence[i])} twice in a row")
+        if self.period_s <= 0:
+            raise ConfigError(f"gait.period_s: must be > 0, got {self.period_s}")
+        if not 0 <= self.max_skip <= max(0, k - 2):
+            raise ConfigError(f"gait.max_skip: must be in [0, {max(0, k - 2)}] for {k} states, got {self.max_skip}")
+        if self.max_state_s <= 0:
+            raise ConfigError(f"gait.max_state_s: must be > 0, got {self.max_state_s}")
 
 
 # ----------------------------------------------------------------------------------------- PPO
@@ -311,10 +370,32 @@ class TrainConfig:
 
 
 @dataclass
+class SelectConfig:
+    """Retrospective best-checkpoint selection (Section 5): every saved checkpoint is run through the
+    evaluation protocol and scored; the best one is recorded in RUN_DIR/selection.json.
+
+    score: per eval command, survived fraction x speed accuracy (1 - |v - v_cmd| / v_cmd, floored at 0)
+    x (gait_weight: the gait-match fraction, if the run has a gait), averaged over commands.
+    last: the final checkpoint, as most codebases do.
+    """
+
+    criterion: str = "score"  # score | last
+    gait_weight: bool = True  # multiply in the gait-match fraction (runs with a reference gait)
+    duration_s: float = 5.0  # s per command when scoring (the final evaluation uses eval.duration_s)
+
+    def __post_init__(self) -> None:
+        if self.criterion not in ("score", "last"):
+            raise ConfigError(f"eval.select.criterion: 'score' or 'last', got {self.criterion!r}")
+
+
+@dataclass
 class EvalConfig:
     commands: List[List[float]] = field(default_factory=lambda: [[3.0, 0.0, 0.0], [2.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
     duration_s: float = 10.0
     num_envs: int = 1  # per command
+    # footnote 3: the abort set of the final CoT measurements
+    aborts: ConstraintsConfig = field(default_factory=lambda: ConstraintsConfig(name="final"))
+    select: SelectConfig = field(default_factory=SelectConfig)
 
 
 @dataclass
@@ -324,6 +405,7 @@ class Config:
     control: ControlConfig = MISSING
     reward: RewardConfig = MISSING
     constraints: ConstraintsConfig = MISSING
+    gait: GaitConfig = MISSING
     ppo: PPOConfig = MISSING
     train: TrainConfig = MISSING
     eval: EvalConfig = MISSING
@@ -333,7 +415,7 @@ class Config:
     evaluate_after_training: bool = True
 
 
-GROUPS = ("robot", "env", "control", "reward", "constraints", "ppo", "train", "eval")
+GROUPS = ("robot", "env", "control", "reward", "constraints", "gait", "ppo", "train", "eval")
 
 
 def register_schemas() -> None:
@@ -369,7 +451,8 @@ def _to_object(build, where, prefix: str = ""):
     except ConfigError as exc:
         raise ConfigError(f"{where(str(exc).split('.', 1)[0])}: {exc}") from None
     except OmegaConfBaseException as exc:
-        full_key = prefix + (getattr(exc, "full_key", None) or "")
+        key = getattr(exc, "full_key", None)
+        full_key = prefix + str(key) if key not in (None, "") else prefix.rstrip(".")
         msg = str(exc).splitlines()[0]
         raise ConfigError(f"{where(full_key.split('.', 1)[0])}: field '{full_key}': {msg}") from None
 
@@ -381,14 +464,25 @@ def validate(cfg: DictConfig) -> Config:
     return obj
 
 
-def load_robot(path: str | Path) -> RobotConfig:
-    """Load and check a robot YAML file on its own (outside Hydra); errors name the file and the field."""
+def load_group_file(path: str | Path, schema: type, key: str) -> Any:
+    """Load and check one group file on its own (outside Hydra) against its schema; errors name the
+    file and the field, e.g. `load_group_file("conf/gait/trot.yaml", GaitConfig, "gait")`."""
     path = Path(path)
 
     def build() -> Any:
-        merged = OmegaConf.merge(OmegaConf.structured(RobotConfig), OmegaConf.load(path))
+        merged = OmegaConf.merge(OmegaConf.structured(schema), OmegaConf.load(path))
         return OmegaConf.to_object(merged)
 
-    robot = _to_object(build, lambda _key: str(path), prefix="robot.")
+    return _to_object(build, lambda _key: str(path), prefix=f"{key}.")
+
+
+def load_robot(path: str | Path) -> RobotConfig:
+    robot = load_group_file(path, RobotConfig, "robot")
     assert isinstance(robot, RobotConfig)
     return robot
+
+
+def load_gait(path: str | Path) -> GaitConfig:
+    gait = load_group_file(path, GaitConfig, "gait")
+    assert isinstance(gait, GaitConfig)
+    return gait

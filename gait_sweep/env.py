@@ -13,10 +13,15 @@ Observation "policy" (float32, dim 52 + gait reference), in this order:
   foot contacts (4)                       foot contact sensing, 0/1
   command vx, vy, yaw rate (3)
   previous action (12)
-  gait reference (gait_reference_dim)     filled by the gait module; 0 wide without a gait
+  gait reference (gait_reference_dim)     GaitTracker.observation(): desired and next contact set
+                                          (4 + 4) and time in state (free, 1) or stride phase sin/cos
+                                          (clocked, 2); 0 wide with gait=none
+
+Every episode starts at the origin heading along +x, so the base's world x, y and yaw are the
+"relative to the start" quantities the corridor and yaw aborts (eq. 18-20) need.
 
 Timing note: MuJoCo evaluates sensors at the start of each physics step, so the sensor row of the
-last sub-step describes the state 1 physics step (5 ms) before the returned state. Observations are
+last sub-step describes the state 1 physics step before the returned state. Observations are
 therefore computed from the returned state itself; contacts, foot kinematics and torques come from
 the sensors (the torque is the one applied during the last sub-step).
 """
@@ -32,7 +37,8 @@ from tensordict import TensorDict
 from rsl_rl.env import VecEnv
 
 from gait_sweep.config import Config
-from gait_sweep.constraints import AbortState, check_aborts, evaluate_aborts
+from gait_sweep.constraints import AbortState, evaluate_aborts
+from gait_sweep.gaits import GaitTracker
 from gait_sweep.rewards import RewardTable, Signals
 from gait_sweep.robot import SensorLayout, build_model, stance_qpos
 
@@ -67,7 +73,6 @@ class GaitEnv(VecEnv):
         self.episode_length_buf = torch.zeros(num_envs, dtype=torch.long, device=device)
         self.rng = np.random.default_rng(seed)
 
-        check_aborts(cfg.constraints)
         self.rewards = RewardTable(cfg.reward)
         self.model = build_model(cfg.robot, cfg.control, cfg.env)
         self.layout = SensorLayout.of(self.model)
@@ -99,7 +104,9 @@ class GaitEnv(VecEnv):
         self.contact = np.zeros((n, 4), dtype=bool)
         self.air_time = np.zeros((n, 4))
         self.episode_sums = {name: np.zeros(n) for name in self.rewards.names}
-        self.gait_reference_dim = 0
+        self.gait = GaitTracker(cfg.gait, n, self.dt)
+        self.gait_reference_dim = self.gait.observation_dim
+        self.gait_match = np.zeros(n, dtype=bool)
         self.fixed_command: np.ndarray | None = None  # (N, 3): evaluation pins each env's command
 
         self._reset_envs(np.arange(n))
@@ -145,6 +152,7 @@ class GaitEnv(VecEnv):
         for buf in (self.actions, self.joint_torque, self.prev_joint_vel, self.air_time):
             buf[ids] = 0.0
         self.prev_base_vz[ids] = 0.0
+        self.gait.reset(ids)
         self.contact[ids] = False  # the stance keyframe holds the feet 1 mm above the floor
         self.episode_length_buf[torch.as_tensor(ids, device=self.device)] = 0
         for s in self.episode_sums.values():
@@ -181,15 +189,11 @@ class GaitEnv(VecEnv):
         self.physics_step(self._control_from_actions(a))
         self.episode_length_buf += 1
 
-        signals, non_foot = self._signals()
+        signals, abort_state = self._signals()
         reward, terms = self.rewards.compute(signals)
         for name, value in terms.items():
             self.episode_sums[name] += value
-        aborts = evaluate_aborts(
-            self.cfg.constraints,
-            AbortState(non_foot_contact=non_foot, base_height=signals.base_height,
-                       base_height_init=self.base_height_init),
-        )
+        aborts = evaluate_aborts(self.cfg.constraints, abort_state)
         self.last_aborts = aborts
         ep_len = self.episode_length_buf.cpu().numpy()
         armed = ep_len > self.cfg.constraints.grace_steps
@@ -208,11 +212,11 @@ class GaitEnv(VecEnv):
         return (self._obs, torch.from_numpy(reward.astype(np.float32)).to(self.device),
                 torch.as_tensor(done, dtype=torch.long, device=self.device), extras)
 
-    def _signals(self) -> tuple[Signals, np.ndarray]:
+    def _signals(self) -> tuple[Signals, AbortState]:
         L, sens = self.layout, self.sensors
         quat = self.qpos[:, 3:7]
         lin_vel_w = self.qvel[:, :3]
-        roll, pitch, _ = quat_to_rpy(quat)
+        roll, pitch, yaw = quat_to_rpy(quat)
         n = self.num_envs
         contact_rows = sens[:, L.foot_contact].reshape(n, 4, 4)
         contact = contact_rows[:, :, 0] > 0
@@ -224,6 +228,7 @@ class GaitEnv(VecEnv):
         prev_torque = self.joint_torque.copy()
         self.joint_torque = sens[:, L.joint_torque].copy()
         foot_pos = sens[:, L.foot_pos].reshape(n, 4, 3)
+        self.gait_match, gait_paid = self.gait.update(contact)
         cmd = self.command
         s = Signals(
             dt=self.dt,
@@ -246,18 +251,23 @@ class GaitEnv(VecEnv):
             base_height_target=self.base_height_init,
             base_vz=lin_vel_w[:, 2].copy(),
             prev_base_vz=self.prev_base_vz,
+            gait_paid=gait_paid,
         )
         sub = self._sensor_out  # any sub-step in which the floor touched more than the feet
         foot_found = sub[:, :, L.foot_contact].reshape(n, sub.shape[1], 4, 4)[..., 0].sum(axis=2)
         non_foot = np.any(sub[:, :, L.floor_contacts.start] > foot_found, axis=1)
         self.last_signals = s
-        return s, non_foot
+        aborts = AbortState(non_foot_contact=non_foot, base_height=s.base_height,
+                            base_height_init=self.base_height_init, base_xy=self.qpos[:, :2].copy(), yaw=yaw)
+        return s, aborts
 
     def _log(self, done: np.ndarray, aborts: dict[str, np.ndarray], s: Signals) -> dict:
         log: dict[str, float] = {
             "Metrics/lin_vel_error": float(np.mean(np.linalg.norm((s.base_lin_vel - s.lin_vel_cmd)[:, :2], axis=1))),
             "Metrics/forward_speed": float(np.mean(s.base_lin_vel[:, 0])),
         }
+        if self.gait.enabled:
+            log["Metrics/gait_match"] = float(np.mean(self.gait_match))
         if done.any():
             for name, sums in self.episode_sums.items():
                 log[f"Episode_Reward/{name}"] = float(np.mean(sums[done]))
@@ -267,8 +277,8 @@ class GaitEnv(VecEnv):
 
     # ------------------------------------------------------------------------------ observations
     def gait_reference(self) -> np.ndarray:
-        """The observation's gait-reference slot (N, gait_reference_dim); empty until a gait is set."""
-        return np.zeros((self.num_envs, self.gait_reference_dim))
+        """The observation's gait-reference slot (N, gait_reference_dim); empty with gait=none."""
+        return self.gait.observation()
 
     def _compute_obs(self) -> TensorDict:
         quat = self.qpos[:, 3:7]

@@ -1,4 +1,4 @@
-"""The paper's reward terms (eq. 3-14) as pure functions over batched numpy arrays, and the term table.
+"""The paper's reward terms (eq. 3-15) as pure functions over batched numpy arrays, and the term table.
 
 Each term takes the step's `Signals` (all envs at once) and the reward constants and returns one
 unweighted value per env. `RewardTable` pairs each term with its eq. 4 weight; a weight of 0 leaves
@@ -41,6 +41,7 @@ class Signals:
     base_height_target: float
     base_vz: np.ndarray  # (N,) world frame
     prev_base_vz: np.ndarray  # (N,)
+    gait_paid: np.ndarray  # (N,) bool: measured contact set = desired one, and the tracker is not parked
 
 
 def logistic_kernel(x: np.ndarray) -> np.ndarray:
@@ -118,7 +119,13 @@ def body_z_acceleration(s: Signals, k: RewardConstants) -> np.ndarray:
 
 RewardFn = Callable[[Signals, RewardConstants], np.ndarray]
 
-# term name (a field of RewardWeights) -> function; a later issue's terms (r_gg) join here
+def gait_generation(s: Signals, k: RewardConstants) -> np.ndarray:
+    """Eq. 15: r_gg = 1 if the measured contact set C_f equals the desired one, else 0. The desired set
+    and the anti-parking guard come from the gait tracker (gait_sweep/gaits.py); 0 without a gait."""
+    return s.gait_paid.astype(float)
+
+
+# term name (a field of RewardWeights) -> function
 TERMS: dict[str, RewardFn] = {
     "lin_vel": lin_vel_tracking,
     "ang_vel": ang_vel_tracking,
@@ -130,6 +137,7 @@ TERMS: dict[str, RewardFn] = {
     "orientation": body_orientation,
     "air_time": air_time,
     "z_acc": body_z_acceleration,
+    "gait": gait_generation,
 }
 
 

@@ -64,6 +64,7 @@ class ProgressLogger(Logger):
         self.collect_s = getattr(self, "collect_s", 0.0) + collect_time
         self.learn_s = getattr(self, "learn_s", 0.0) + learn_time
         errs = [float(e["Metrics/lin_vel_error"]) for e in self.ep_extras if "Metrics/lin_vel_error" in e]
+        match = [float(e["Metrics/gait_match"]) for e in self.ep_extras if "Metrics/gait_match" in e]
         with contextlib.redirect_stdout(io.StringIO()):
             super().log(it, start_it, total_it, collect_time, learn_time, loss_dict, learning_rate,
                         action_std, rnd_weight, print_minimal, width, pad)
@@ -73,9 +74,10 @@ class ProgressLogger(Logger):
         reward = f"{np.mean(self.rewbuffer):8.2f}" if self.rewbuffer else "     n/a"
         ep_len = f"{np.mean(self.lenbuffer):6.0f}" if self.lenbuffer else "   n/a"
         err = f"{np.mean(errs):.3f}" if errs else "n/a"
+        gait = f" | gait match {np.mean(match):.2f}" if match else ""
         print(f"it {it + 1:5d}/{total_it} | {steps / (collect_time + learn_time):7.0f} steps/s "
               f"(collect {collect_time:.2f}s learn {learn_time:.2f}s) | reward {reward} | ep len {ep_len} | "
-              f"vel err {err} m/s | lr {learning_rate:.1e} | ETA {eta / 60:5.1f} min", flush=True)
+              f"vel err {err} m/s{gait} | lr {learning_rate:.1e} | ETA {eta / 60:5.1f} min", flush=True)
 
 
 def seed_everything(seed: int) -> None:
@@ -104,8 +106,8 @@ def make_runner(cfg: Config, run_dir: Path | None, num_envs: int | None = None) 
     return runner, env
 
 
-def train(cfg: Config, run_dir: Path) -> Path:
-    """Train for cfg.train.max_iterations; returns the last checkpoint's path."""
+def train(cfg: Config, run_dir: Path) -> None:
+    """Train for cfg.train.max_iterations, saving checkpoints every train.save_interval iterations."""
     run_dir.mkdir(parents=True, exist_ok=True)
     runner, env = make_runner(cfg, run_dir)
     t0 = time.time()
@@ -114,7 +116,6 @@ def train(cfg: Config, run_dir: Path) -> Path:
     finally:
         env.close()
     print(f"training took {time.time() - t0:.1f} s", flush=True)
-    return last_checkpoint(run_dir)
 
 
 def checkpoints(run_dir: Path) -> list[Path]:

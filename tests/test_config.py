@@ -10,19 +10,23 @@ import yaml
 from hydra.errors import ConfigCompositionException
 from omegaconf.errors import ConfigKeyError, ValidationError
 
-from gait_sweep.config import Config, ConfigError, load_robot
+from gait_sweep.config import GROUPS, Config, ConfigError, load_robot
 
 ROOT = Path(__file__).resolve().parent.parent
-GROUP_OPTIONS = {
-    group: sorted(p.stem for p in (ROOT / "conf" / group).glob("*.yaml"))
-    for group in ("robot", "env", "control", "reward", "constraints", "ppo", "train", "eval")
-}
+GROUP_OPTIONS = {group: sorted(p.stem for p in (ROOT / "conf" / group).glob("*.yaml")) for group in GROUPS}
 
 
 @pytest.mark.parametrize("group,option", [(g, o) for g, opts in GROUP_OPTIONS.items() for o in opts])
 def test_every_group_option_composes(compose, group, option):
     cfg = compose([f"{group}={option}"])
     assert isinstance(cfg, Config)
+
+
+@pytest.mark.parametrize("gait", GROUP_OPTIONS["gait"])
+@pytest.mark.parametrize("constraints", GROUP_OPTIONS["constraints"])
+def test_every_gait_with_every_constraint_set_composes(compose, gait, constraints):
+    cfg = compose([f"gait={gait}", f"constraints={constraints}"])
+    assert cfg.gait.name == gait and cfg.constraints.name == constraints
 
 
 def test_default_composition(compose):

@@ -18,6 +18,7 @@ def signals(n: int = 2, **over) -> R.Signals:
         foot_height=z4.copy(), foot_vel=np.zeros((n, 4, 3)), contact=np.ones((n, 4), dtype=bool),
         touchdown=np.zeros((n, 4), dtype=bool), air_time=z4.copy(), roll=np.zeros(n), pitch=np.zeros(n),
         base_height=np.full(n, 0.56), base_height_target=0.56, base_vz=np.zeros(n), prev_base_vz=np.zeros(n),
+        gait_paid=np.zeros(n, dtype=bool),
     )
     base.update(over)
     return R.Signals(**base)

@@ -69,3 +69,27 @@ def test_runner_config_is_a_fresh_copy(compose):
     assert b["algorithm"]["learning_rate"] == 5e-4
     assert a["obs_groups"] == {"actor": ["policy"], "critic": ["policy"]}
     assert b["algorithm"]["schedule"] == "adaptive" and b["algorithm"]["gamma"] == 0.998
+
+
+def test_two_job_multirun_trains_selects_and_evaluates_each(tmp_path):
+    """`python -m gait_sweep -m gait=trot,pace`: one directory per job, named after its overrides,
+    each with TensorBoard logs, a selection record and the chosen checkpoint's evaluation."""
+    sweep = tmp_path / "grid"
+    r = subprocess.run([sys.executable, "-m", "gait_sweep", "-m", "gait=trot,pace", "constraints=hard", "train=smoke",
+                        "eval.duration_s=0.3", "eval.select.duration_s=0.2", f"hydra.sweep.dir={sweep}"],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    jobs = sorted(p.name for p in sweep.iterdir() if p.is_dir())
+    assert jobs == ["constraints=hard,gait=pace", "constraints=hard,gait=trot"]
+    for job in jobs:
+        out = sweep / job
+        assert list(out.glob("events.out.tfevents.*"))
+        assert "Metrics/gait_match" in _scalars(out)
+        selection = json.loads((out / "selection.json").read_text())
+        assert selection["criterion"] == "score" and len(selection["scored"]) == 2
+        assert selection["chosen"] in {"model_0.pt", "model_1.pt"}
+        results = json.loads((out / "eval.json").read_text())
+        assert results["checkpoint"].endswith(selection["chosen"])
+        assert results["gait"] == job.split("gait=")[1]
+        assert results["aborts"] == ["wrong_contact", "height", "yaw_60"]
+        assert all(0.0 <= c["gait_match"] <= 1.0 for c in results["commands"])

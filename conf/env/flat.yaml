@@ -1,7 +1,9 @@
-# Flat ground, 200 Hz physics, 50 Hz policy (dt = 0.02 s, the paper's Delta t).
+# Flat ground, 100 Hz physics, 50 Hz policy (dt = 0.02 s, the paper's Delta t). 100 Hz passes the
+# stand test and trains a walking policy; 200 Hz (timestep 0.005, decimation 4) costs 1.6x the
+# training time on 2 cores (docs/results.md).
 # Contact settings: see docs/contact.md (a 10 s stand must hold: tests/test_robot.py).
-timestep: 0.005
-decimation: 4
+timestep: 0.01
+decimation: 2
 episode_length_s: 20.0
 nthread: 2
 contact:

@@ -24,6 +24,7 @@ weights:
   orientation: -1000.0
   air_time: 0.2
   z_acc: -0.02
+  gait: 0.5
 constants:
   c_v1: -10.0
   c_v2: -4.0

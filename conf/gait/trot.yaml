@@ -1,0 +1,7 @@
+# Trot, 2 beats: the diagonal pairs alternate (shared/gaits.md). Written as its beats only; the
+# in-between sets (all four feet down, or none in a running trot) earn no r_gg but do not stop the
+# tracker (docs/gaits.md).
+name: trot
+sequence:
+  - [LF, RH]
+  - [RF, LH]

@@ -1,0 +1,158 @@
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from gait_sweep.config import ConfigError, GaitConfig, load_gait
+from gait_sweep.gaits import GaitTracker, contact_masks
+
+ROOT = Path(__file__).resolve().parent.parent
+GAITS = sorted(p.stem for p in (ROOT / "conf" / "gait").glob("*.yaml"))
+DT = 0.02
+
+
+def mask(*legs: str) -> list[bool]:
+    return [leg in legs for leg in ("LF", "RF", "LH", "RH")]
+
+
+@pytest.mark.parametrize("name", GAITS)
+def test_every_gait_file_loads(name):
+    gait = load_gait(ROOT / "conf" / "gait" / f"{name}.yaml")
+    assert gait.name == name
+    assert (len(gait.sequence) == 0) == (name == "none")
+
+
+def test_footfall_orders_follow_gaits_md():
+    seq = {n: contact_masks(load_gait(ROOT / "conf" / "gait" / f"{n}.yaml").sequence) for n in GAITS}
+    assert seq["trot"].tolist() == [mask("LF", "RH"), mask("RF", "LH")]
+    assert seq["pace"].tolist() == [mask("LF", "LH"), mask("RF", "RH")]
+    assert seq["canter"].tolist() == [mask("RH"), mask("LH", "RF"), mask("LF")]
+    assert seq["half_bound"].tolist() == [mask("LH", "RH"), mask("RF"), mask("LF")]
+    assert seq["rotary_gallop"].tolist() == [mask("RH"), mask("LH"), mask("LF"), mask("RF")]
+    assert set(GAITS) == {"canter", "half_bound", "none", "pace", "rotary_gallop", "trot"}
+
+
+@pytest.mark.parametrize("body,message", [
+    ("sequence: [[LF, RH], [RF, XX]]", r"gait\.sequence\[1\]: unknown leg 'XX'"),
+    ("sequence: []", r"gait\.sequence: empty"),
+    ("sequence: [[LF, RH]]", r"gait\.sequence: a single contact set"),
+    ("sequence: [[LF, RH], [RH, LF], [RF, LH]]", r"gait\.sequence\[0\] and \[1\]: the same contact set"),
+    ("sequence: [[LF, RH], [RF, LH], [RH, LF]]", r"gait\.sequence\[2\] and \[0\] \(the cycle wraps around\)"),
+    ("sequence: [LF, RH]", r"gait\.sequence\[0\]: expected a list of leg names"),
+    ("sequence: [[LF, RH], [1, 2]]", r"gait\.sequence\[1\]: expected a list of leg names"),
+    ("sequence: [[LF, LF], [RF]]", r"gait\.sequence\[0\]: a leg is listed twice"),
+    ("sequence: [[LF], [RF]]\nmode: clock", r"gait\.mode"),
+    ("sequence: [[LF], [RF]]\nperiod_s: fast", r"gait\.period_s"),
+])
+def test_malformed_gait_is_refused_naming_file_and_entry(tmp_path, body, message):
+    path = tmp_path / "bad.yaml"
+    path.write_text("name: bad\n" + body + "\n")
+    with pytest.raises(ConfigError, match=message) as err:
+        load_gait(path)
+    assert str(path) in str(err.value)
+
+
+def test_cli_refuses_a_users_malformed_gait_before_training(tmp_path):
+    """One YAML file on an extra config dir is a new gait; a bad one stops the CLI naming file and entry."""
+    (tmp_path / "extra" / "gait").mkdir(parents=True)
+    bad = tmp_path / "extra" / "gait" / "bound.yaml"
+    bad.write_text("name: bound\nsequence: [[LH, RH], [LF, RX]]\n")
+    out = tmp_path / "run"
+    r = subprocess.run([sys.executable, "-m", "gait_sweep", "--config-dir", str(tmp_path / "extra"), "gait=bound",
+                        "train=smoke", f"hydra.run.dir={out}"], cwd=tmp_path, capture_output=True, text=True,
+                       timeout=120, env=dict(os.environ, HYDRA_FULL_ERROR="0"))
+    assert r.returncode == 2, r.stderr
+    assert str(bad) in r.stderr and "gait.sequence[1]: unknown leg 'RX'" in r.stderr
+    assert not list(out.glob("model_*.pt"))
+
+
+def trot_tracker(n: int = 1, **over) -> GaitTracker:
+    gait = GaitConfig(name="trot", sequence=[["LF", "RH"], ["RF", "LH"]], **over)
+    return GaitTracker(gait, n, DT)
+
+
+def run(tracker: GaitTracker, sets: list[list[bool]]) -> tuple[list[int], list[bool], list[bool]]:
+    index, match, paid = [], [], []
+    for s in sets:
+        m, p = tracker.update(np.array([s]))
+        index.append(int(tracker.index[0]))
+        match.append(bool(m[0]))
+        paid.append(bool(p[0]))
+    return index, match, paid
+
+
+def test_free_tracker_advances_only_on_the_next_state():
+    t = trot_tracker()
+    a, b, four, none = mask("LF", "RH"), mask("RF", "LH"), mask("LF", "RF", "LH", "RH"), mask()
+    index, match, paid = run(t, [four, a, a, four, none, b, b, a, four, b])
+    assert index == [0, 0, 0, 0, 0, 1, 1, 0, 0, 1]
+    assert match == [False, True, True, False, False, True, True, True, False, True]
+    assert paid == match
+    assert int(t.advances[0]) == 3
+
+
+def test_free_tracker_does_not_skip_unless_allowed():
+    gallop = [["RH"], ["LH"], ["LF"], ["RF"]]
+    strict = GaitTracker(GaitConfig(name="g", sequence=gallop), 1, DT)
+    index, match, _ = run(strict, [mask("RH"), mask("LF"), mask("LH"), mask("LF")])
+    assert index == [0, 0, 1, 2]  # LF before LH is out of order: no advance, no reward
+    assert match == [True, False, True, True]
+    skipping = GaitTracker(GaitConfig(name="g", sequence=gallop, max_skip=1), 1, DT)
+    index, match, _ = run(skipping, [mask("RH"), mask("LF"), mask("LH"), mask("RF")])
+    assert index == [0, 2, 2, 3]  # LH's beat skipped once; LH later is behind: ignored
+    assert match == [True, True, False, True]
+
+
+def test_parked_tracker_stops_paying():
+    t = trot_tracker(max_state_s=0.1)  # 5 policy steps
+    a, b = mask("LF", "RH"), mask("RF", "LH")
+    index, match, paid = run(t, [a] * 8 + [b])
+    assert all(match)
+    assert paid == [True] * 5 + [False] * 3 + [True]  # pays again once it advances
+    obs = t.observation()
+    assert obs.shape == (1, 9)
+    assert obs[0, :4].tolist() == b and obs[0, 4:8].tolist() == a and obs[0, 8] == 0.0
+
+
+def test_clocked_tracker_follows_the_period():
+    t = trot_tracker(mode="clocked", period_s=0.2)  # 10 policy steps per stride, 5 per state
+    a, b = mask("LF", "RH"), mask("RF", "LH")
+    index, match, _ = run(t, [a] * 10)
+    assert index == [0, 0, 0, 0, 1, 1, 1, 1, 1, 0]
+    assert match == [i == 0 for i in index]
+    assert t.observation().shape == (1, 10)
+    t.reset(np.array([0]))
+    assert t.index[0] == 0 and t.steps[0] == 0
+
+
+def test_no_gait_is_empty():
+    t = GaitTracker(GaitConfig(), 3, DT)
+    m, p = t.update(np.ones((3, 4), dtype=bool))
+    assert not t.enabled and not m.any() and not p.any() and t.observation().shape == (3, 0)
+
+
+def test_env_carries_the_gait_reference_and_r_gg(compose):
+    from gait_sweep.env import GaitEnv
+
+    env = GaitEnv(compose(["gait=trot"]), num_envs=4, seed=0)
+    obs = env.get_observations()["policy"]
+    assert obs.shape == (4, 52 + 9)
+    np.testing.assert_array_equal(obs[:, 52:60].numpy(), [mask("LF", "RH") + mask("RF", "LH")] * 4)
+    for _ in range(10):
+        desired = env.gait.desired().copy()  # what the step is measured against (no advance yet)
+        _, _, _, extras = env.step(torch.zeros(4, 12))
+        s = env.last_signals
+        now = env.gait.desired()
+        matched = np.all(s.contact == now, axis=1)
+        assert np.array_equal(s.gait_paid, matched)  # r_gg = 1 exactly where measured = desired
+        moved = ~np.all(now == desired, axis=1)
+        assert np.all(np.all(s.contact[moved] == now[moved], axis=1))  # it only moves onto a matched set
+    assert "Metrics/gait_match" in extras["log"]
+    assert "gait" in env.rewards.names
+    env.close()

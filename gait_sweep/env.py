@@ -228,7 +228,7 @@ class GaitEnv(VecEnv):
         prev_torque = self.joint_torque.copy()
         self.joint_torque = sens[:, L.joint_torque].copy()
         foot_pos = sens[:, L.foot_pos].reshape(n, 4, 3)
-        self.gait_match, gait_paid = self.gait.update(contact)
+        self.gait_match, gait_live = self.gait.update(contact)
         cmd = self.command
         s = Signals(
             dt=self.dt,
@@ -251,7 +251,8 @@ class GaitEnv(VecEnv):
             base_height_target=self.base_height_init,
             base_vz=lin_vel_w[:, 2].copy(),
             prev_base_vz=self.prev_base_vz,
-            gait_paid=gait_paid,
+            gait_desired=self.gait.desired() if self.gait.enabled else np.zeros((n, 4), dtype=bool),
+            gait_live=gait_live,
         )
         sub = self._sensor_out  # any sub-step in which the floor touched more than the feet
         foot_found = sub[:, :, L.foot_contact].reshape(n, sub.shape[1], 4, 4)[..., 0].sum(axis=2)

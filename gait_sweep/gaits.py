@@ -73,8 +73,8 @@ class GaitTracker:
     def update(self, contact: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Advance on the measured contact set (N, 4) bool (after one policy step).
 
-        Returns (match, paid), both (N,) bool: measured set = desired set, and r_gg pays (match and,
-        free mode, not parked beyond max_state_s).
+        Returns (match, live), both (N,) bool: measured set = desired set, and r_gg may pay (a gait
+        is set and, free mode, the tracker has not been parked beyond max_state_s).
         """
         n = contact.shape[0]
         if not self.enabled:
@@ -86,7 +86,7 @@ class GaitTracker:
             self.advances += new_index != self.index
             self.index = new_index
             match = np.all(contact == self.desired(), axis=1)
-            return match, match
+            return match, np.ones(n, dtype=bool)
         advanced = np.zeros(n, dtype=bool)
         for j in range(1, 2 + self.cfg.max_skip):  # a handful of candidates, each vectorised over envs
             candidate = (self.index + j) % self.num_states
@@ -96,8 +96,8 @@ class GaitTracker:
         self.advances += advanced
         self.time_in_state = np.where(advanced, 0.0, self.time_in_state + self.dt)
         match = np.all(contact == self.desired(), axis=1)
-        paid = match & (self.time_in_state <= self.cfg.max_state_s + 1e-9)  # sums of dt are inexact
-        return match, paid
+        live = self.time_in_state <= self.cfg.max_state_s + 1e-9  # sums of dt are inexact
+        return match, live
 
     def observation(self) -> np.ndarray:
         """(N, observation_dim) float: the gait-reference slot of the policy observation."""

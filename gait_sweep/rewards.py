@@ -41,7 +41,8 @@ class Signals:
     base_height_target: float
     base_vz: np.ndarray  # (N,) world frame
     prev_base_vz: np.ndarray  # (N,)
-    gait_paid: np.ndarray  # (N,) bool: measured contact set = desired one, and the tracker is not parked
+    gait_desired: np.ndarray  # (N, 4) bool: the tracker's desired contact set (all False without a gait)
+    gait_live: np.ndarray  # (N,) bool: a gait is set and the tracker is not parked (max_state_s)
 
 
 def logistic_kernel(x: np.ndarray) -> np.ndarray:
@@ -120,9 +121,12 @@ def body_z_acceleration(s: Signals, k: RewardConstants) -> np.ndarray:
 RewardFn = Callable[[Signals, RewardConstants], np.ndarray]
 
 def gait_generation(s: Signals, k: RewardConstants) -> np.ndarray:
-    """Eq. 15: r_gg = 1 if the measured contact set C_f equals the desired one, else 0. The desired set
-    and the anti-parking guard come from the gait tracker (gait_sweep/gaits.py); 0 without a gait."""
-    return s.gait_paid.astype(float)
+    """Eq. 15: r_gg = 1 if the measured contact set C_f equals the desired one, else 0 (gait_form
+    "exact"); "per_foot" pays the fraction of the four feet whose contact state matches. Nothing is
+    paid without a gait or while the tracker is parked beyond max_state_s (gait_sweep/gaits.py)."""
+    agree = s.contact == s.gait_desired
+    value = np.all(agree, axis=1) if k.gait_form == "exact" else np.mean(agree, axis=1)
+    return np.where(s.gait_live, value, 0.0)
 
 
 # term name (a field of RewardWeights) -> function

@@ -37,6 +37,8 @@ def test_default_composition(compose):
     paper = compose(["reward=paper"]).reward
     assert paper.weights.lin_vel == 130 and paper.weights.orientation == -1000
     assert paper.constants.c_v2 == -4.0 and paper.constants.v_scale_dt
+    assert paper.weights.gait == 0.5 and paper.constants.gait_form == "exact"  # eq. 4's 0.5 r_gg
+    assert cfg.gait.name == "none" and cfg.constraints.name == "soft"
 
 
 def test_unknown_group_option_fails(compose):

@@ -11,6 +11,7 @@ import torch
 
 from gait_sweep.config import ConfigError, GaitConfig, load_gait
 from gait_sweep.gaits import GaitTracker, contact_masks
+from gait_sweep.rewards import gait_generation
 
 ROOT = Path(__file__).resolve().parent.parent
 GAITS = sorted(p.stem for p in (ROOT / "conf" / "gait").glob("*.yaml"))
@@ -78,22 +79,22 @@ def trot_tracker(n: int = 1, **over) -> GaitTracker:
 
 
 def run(tracker: GaitTracker, sets: list[list[bool]]) -> tuple[list[int], list[bool], list[bool]]:
-    index, match, paid = [], [], []
+    index, match, live = [], [], []
     for s in sets:
-        m, p = tracker.update(np.array([s]))
+        m, lv = tracker.update(np.array([s]))
         index.append(int(tracker.index[0]))
         match.append(bool(m[0]))
-        paid.append(bool(p[0]))
-    return index, match, paid
+        live.append(bool(lv[0]))
+    return index, match, live
 
 
 def test_free_tracker_advances_only_on_the_next_state():
     t = trot_tracker()
     a, b, four, none = mask("LF", "RH"), mask("RF", "LH"), mask("LF", "RF", "LH", "RH"), mask()
-    index, match, paid = run(t, [four, a, a, four, none, b, b, a, four, b])
+    index, match, live = run(t, [four, a, a, four, none, b, b, a, four, b])
     assert index == [0, 0, 0, 0, 0, 1, 1, 0, 0, 1]
     assert match == [False, True, True, False, False, True, True, True, False, True]
-    assert paid == match
+    assert all(live)
     assert int(t.advances[0]) == 3
 
 
@@ -112,9 +113,9 @@ def test_free_tracker_does_not_skip_unless_allowed():
 def test_parked_tracker_stops_paying():
     t = trot_tracker(max_state_s=0.1)  # 5 policy steps
     a, b = mask("LF", "RH"), mask("RF", "LH")
-    index, match, paid = run(t, [a] * 8 + [b])
+    index, match, live = run(t, [a] * 8 + [b])
     assert all(match)
-    assert paid == [True] * 5 + [False] * 3 + [True]  # pays again once it advances
+    assert live == [True] * 5 + [False] * 3 + [True]  # pays again once it advances
     obs = t.observation()
     assert obs.shape == (1, 9)
     assert obs[0, :4].tolist() == b and obs[0, 4:8].tolist() == a and obs[0, 8] == 0.0
@@ -150,9 +151,24 @@ def test_env_carries_the_gait_reference_and_r_gg(compose):
         s = env.last_signals
         now = env.gait.desired()
         matched = np.all(s.contact == now, axis=1)
-        assert np.array_equal(s.gait_paid, matched)  # r_gg = 1 exactly where measured = desired
+        r_gg = gait_generation(s, env.rewards.constants)
+        assert np.array_equal(r_gg, (matched & s.gait_live).astype(float))  # eq. 15, exact form
+        assert np.array_equal(s.gait_desired, now)
         moved = ~np.all(now == desired, axis=1)
         assert np.all(np.all(s.contact[moved] == now[moved], axis=1))  # it only moves onto a matched set
     assert "Metrics/gait_match" in extras["log"]
     assert "gait" in env.rewards.names
+    env.close()
+
+
+def test_env_in_clocked_mode_observes_the_phase(compose):
+    from gait_sweep.env import GaitEnv
+
+    env = GaitEnv(compose(["gait=pace", "gait.mode=clocked", "gait.period_s=0.4"]), num_envs=2, seed=0)
+    obs = env.get_observations()["policy"].numpy()
+    assert obs.shape == (2, 52 + 10)
+    np.testing.assert_allclose(obs[:, 60:62], [[0.0, 1.0]] * 2, atol=1e-6)  # phase 0 after reset
+    for _ in range(5):  # a quarter of the 0.4 s stride
+        obs = env.step(torch.zeros(2, 12))[0]["policy"].numpy()
+    np.testing.assert_allclose(obs[:, 60:62], [[1.0, 0.0]] * 2, atol=1e-5)
     env.close()

@@ -18,7 +18,7 @@ def signals(n: int = 2, **over) -> R.Signals:
         foot_height=z4.copy(), foot_vel=np.zeros((n, 4, 3)), contact=np.ones((n, 4), dtype=bool),
         touchdown=np.zeros((n, 4), dtype=bool), air_time=z4.copy(), roll=np.zeros(n), pitch=np.zeros(n),
         base_height=np.full(n, 0.56), base_height_target=0.56, base_vz=np.zeros(n), prev_base_vz=np.zeros(n),
-        gait_paid=np.zeros(n, dtype=bool),
+        gait_desired=np.zeros((n, 4), dtype=bool), gait_live=np.zeros(n, dtype=bool),
     )
     base.update(over)
     return R.Signals(**base)
@@ -114,3 +114,13 @@ def test_table_weights_and_switch_off():
     assert terms["lin_vel"][0] == pytest.approx(130 * -10 * DT * -0.25)
     assert total[0] == pytest.approx(sum(v[0] for v in terms.values()))
     assert set(table.names) == set(R.TERMS)
+
+
+def test_gait_generation_exact_and_per_foot():
+    desired = np.array([[True, False, False, True]] * 3)  # trot's first beat, LF + RH
+    contact = np.array([[True, False, False, True], [True, True, False, True], [True, False, False, True]])
+    s = signals(3, contact=contact, gait_desired=desired, gait_live=np.array([True, True, False]))
+    assert R.gait_generation(s, K).tolist() == [1.0, 0.0, 0.0]  # eq. 15; parked (not live) pays nothing
+    per_foot = RewardConstants(gait_form="per_foot")
+    assert R.gait_generation(s, per_foot).tolist() == [1.0, 0.75, 0.0]
+    assert R.gait_generation(signals(3), K).tolist() == [0.0, 0.0, 0.0]  # no gait

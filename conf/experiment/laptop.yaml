@@ -1,6 +1,6 @@
 # @package _global_
 # The paper's grid at laptop scale: 6 gait rows x soft/hard, one seed, train=grid budget
-# (about 10 minutes per job on 2 cores, 2 hours for the 12 jobs; docs/gaits.md).
+# (about 9 minutes per job on 2 cores; docs/gaits.md).
 #   python -m gait_sweep -m +experiment=laptop
 defaults:
   - override /train: grid

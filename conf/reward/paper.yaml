@@ -29,3 +29,4 @@ constants:
   air_time_offset: 0.5
   air_time_limit: 1.5
   only_positive: false
+  gait_form: exact

@@ -1,8 +1,9 @@
 # Eq. 4's terms and weights, with the constants changed where the printed ones do not train
 # (docs/rewards.md has the measurements behind each change):
-# - lin_vel: the error scale c_v2 is a plain 4 (1/(m/s)) instead of 4 Delta t, so LK(4 |v - v_des|)
-#   falls from -0.25 at zero error to -0.018 at 1 m/s; the printed scale keeps it within 0.4% of -0.25
-#   for any error up to 3 m/s and the policy learns to stand still.
+# - lin_vel: the error scale c_v2 is a plain 5 (1/(m/s)) instead of 4 Delta t, so LK(5 |v - v_des|)
+#   falls from -0.25 at zero error to -0.235 at 0.1 m/s and -0.007 at 1 m/s; the printed scale keeps it
+#   within 0.4% of -0.25 for any error up to 3 m/s and the policy learns to stand still. (With a plain
+#   4, a 10% speed error cost only 4% of the term and the 100 Hz policy settled 10% slow at 1 m/s.)
 # - ang_vel: weight 10 (from 1), so heading drift costs as much as the torque penalty.
 # - foot_clearance: the product form (p_des - p)^2 |v_xy|; the printed (p_des - p)^2 - v^2, weighted
 #   -100, pays the policy for swinging its feet fast.
@@ -12,6 +13,10 @@
 # - only_positive: the per-step total is clipped at 0 (legged_gym's device), so ending an episode
 #   early is never better than living; without it the policy learned to touch down its knees.
 # - z_acc: weight -0.02 (from -0.1): a walking gait's vertical bounce otherwise dominates the sum.
+# - gait (r_gg, eq. 15, exact form as printed): weight 2 (from 0.5). Pace pilots, 1024 envs, 250
+#   iterations: at 0.5 the training gait match fell from 0.13 to 0.09; at 2 it rose to 0.28 (0.44 at
+#   1 m/s in evaluation). The per-foot form (gait_form: per_foot) was worse at 2 (0.11 at 120 it vs
+#   0.16): it pays a four-foot stand half the reward, a local optimum for pace.
 name: tuned
 weights:
   lin_vel: 130.0
@@ -24,10 +29,10 @@ weights:
   orientation: -1000.0
   air_time: 0.2
   z_acc: -0.02
-  gait: 0.5
+  gait: 2.0
 constants:
   c_v1: -10.0
-  c_v2: -4.0
+  c_v2: -5.0
   v_scale_dt: false
   c_w: -6.0
   c_tau: 0.0005
@@ -42,3 +47,4 @@ constants:
   air_time_offset: 0.5
   air_time_limit: 1.5
   only_positive: true
+  gait_form: exact

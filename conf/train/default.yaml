@@ -1,5 +1,5 @@
 # Laptop budget: a walking policy on a 2-core CPU in under 20 minutes (see docs/results.md).
 num_envs: 1024
 num_steps_per_env: 24
-max_iterations: 500
+max_iterations: 650
 save_interval: 50

@@ -80,7 +80,9 @@ def test_two_job_multirun_trains_selects_and_evaluates_each(tmp_path):
                        cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     jobs = sorted(p.name for p in sweep.iterdir() if p.is_dir())
-    assert jobs == ["constraints=hard,gait=pace", "constraints=hard,gait=trot"]
+    # every command-line override names the directory, so runs with another budget never collide
+    common = "eval.duration_s=0.3,eval.select.duration_s=0.2"
+    assert jobs == [f"constraints=hard,{common},gait={g},train=smoke" for g in ("pace", "trot")]
     for job in jobs:
         out = sweep / job
         assert list(out.glob("events.out.tfevents.*"))
@@ -90,6 +92,6 @@ def test_two_job_multirun_trains_selects_and_evaluates_each(tmp_path):
         assert selection["chosen"] in {"model_0.pt", "model_1.pt"}
         results = json.loads((out / "eval.json").read_text())
         assert results["checkpoint"].endswith(selection["chosen"])
-        assert results["gait"] == job.split("gait=")[1]
+        assert results["gait"] == job.split("gait=")[1].split(",")[0]
         assert results["aborts"] == ["wrong_contact", "height", "yaw_60"]
         assert all(0.0 <= c["gait_match"] <= 1.0 for c in results["commands"])

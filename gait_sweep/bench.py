@@ -5,7 +5,7 @@
    printed as the ratio env / raw;
 3. train: OnPolicyRunner iterations end to end, env-steps/s with the collect / learn split.
 
-    python -m gait_sweep.bench [--num-envs 1024] [--threads 2] [--steps 50] [--iterations 3] [overrides...]
+    python -m gait_sweep.bench [--num-envs 1024] [--threads 2] [--steps 20] [--rounds 7] [--iterations 3] [overrides...]
 """
 
 from __future__ import annotations
@@ -91,7 +91,8 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m gait_sweep.bench", description="throughput benchmark")
     ap.add_argument("--num-envs", type=int, default=1024)
     ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--steps", type=int, default=50, help="policy steps for the raw and env measurements")
+    ap.add_argument("--steps", type=int, default=20, help="policy steps per round, for the env and raw measurements")
+    ap.add_argument("--rounds", type=int, default=7, help="interleaved env/raw rounds; the ratio is their median")
     ap.add_argument("--iterations", type=int, default=3, help="training iterations measured")
     ap.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. control=torque")
     args = ap.parse_args(argv)
@@ -101,17 +102,24 @@ def main(argv: list[str] | None = None) -> None:
     env = GaitEnv(cfg, args.num_envs)
     dec = cfg.env.decimation
     record_env(env, 5)  # warm-up
-    stepped, record = record_env(env, args.steps)
-    raw = bench_raw(env, record)
-    stepped2, record2 = record_env(env, args.steps)  # interleaved, so drift in machine load shows up
-    raw2 = bench_raw(env, record2)
+    # Rounds of env then raw, back to back: a shared machine's load drifts by tens of percent over
+    # seconds, so each round's ratio compares like with like and the median ignores the outliers.
+    rounds = []
+    for _ in range(args.rounds):
+        stepped, record = record_env(env, args.steps)
+        rounds.append((stepped, bench_raw(env, record)))
     env.close()
-    raw_mean, stepped = 0.5 * (raw + raw2), 0.5 * (stepped + stepped2)
-    print(f"N={args.num_envs} threads={args.threads} decimation={dec} ({cfg.env.timestep * 1e3:g} ms physics)")
-    print(f"raw mujoco.rollout : {raw_mean:10.0f} env-steps/s ({raw_mean * dec:10.0f} physics steps/s)"
-          f"  [runs: {raw:.0f}, {raw2:.0f}]")
-    print(f"GaitEnv.step       : {stepped:10.0f} env-steps/s")
-    print(f"env / raw ratio    : {stepped / raw_mean:10.3f}")
+    stepped_all, raw_all = np.array(rounds).T
+    ratios = stepped_all / raw_all
+    raw_med = float(np.median(raw_all))
+    print(f"N={args.num_envs} threads={args.threads} decimation={dec} ({cfg.env.timestep * 1e3:g} ms physics)"
+          f", {args.rounds} rounds of {args.steps} policy steps")
+    print(f"raw mujoco.rollout : {raw_med:10.0f} env-steps/s ({raw_med * dec:10.0f} physics steps/s)"
+          f"  [rounds: {raw_all.min():.0f}-{raw_all.max():.0f}]")
+    print(f"GaitEnv.step       : {float(np.median(stepped_all)):10.0f} env-steps/s"
+          f"  [rounds: {stepped_all.min():.0f}-{stepped_all.max():.0f}]")
+    print(f"env / raw ratio    : {float(np.median(ratios)):10.3f}  (median of rounds;"
+          f" range {ratios.min():.3f}-{ratios.max():.3f})")
     if args.iterations > 0:
         tr = bench_train(cfg, args.iterations)
         per_it = tr["collect_s"] + tr["learn_s"]

@@ -3,7 +3,6 @@ evaluate it, all in one run directory (a multirun job's directory is named after
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
@@ -25,7 +24,7 @@ def run(dcfg: DictConfig) -> None:
         print(f"config error: {exc}", file=sys.stderr)
         sys.exit(2)
     run_dir = Path(HydraConfig.get().runtime.output_dir)
-    from gait_sweep.evaluate import evaluate_checkpoint, print_report
+    from gait_sweep.evaluate import evaluate_checkpoint, print_report, write_json
     from gait_sweep.select import print_selection, select_checkpoint
     from gait_sweep.train import train
 
@@ -34,8 +33,9 @@ def run(dcfg: DictConfig) -> None:
     if cfg.evaluate_after_training:
         selection = select_checkpoint(cfg, run_dir)
         print_selection(selection)
-        results = evaluate_checkpoint(cfg, run_dir / selection["chosen"])
-        (run_dir / "eval.json").write_text(json.dumps(results, indent=2))
+        results = evaluate_checkpoint(cfg, run_dir / selection["chosen"],
+                                      mcap_path=run_dir / "eval.mcap" if cfg.eval.mcap else None)
+        write_json(run_dir / "eval.json", results)
         print_report(results)
 
 

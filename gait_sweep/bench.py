@@ -3,9 +3,11 @@
 1. raw: mujoco.rollout alone on our model (same N, threads, decimation), constant controls;
 2. env: GaitEnv.step (physics + rewards + aborts + resets + observations), random actions;
    printed as the ratio env / raw;
-3. train: OnPolicyRunner iterations end to end, env-steps/s with the collect / learn split.
+3. train: OnPolicyRunner iterations end to end, env-steps/s with the collect / learn split;
+4. train + MCAP: the same with `log_envs` envs writing every step to an MCAP file (train.log_envs),
+   printed as a ratio against plain training, and the logger's own share of the time.
 
-    python -m gait_sweep.bench [--num-envs 1024] [--threads 2] [--steps 20] [--rounds 7] [--iterations 3] [overrides...]
+    python -m gait_sweep.bench [--num-envs 1024] [--threads 2] [--steps 20] [--rounds 7] [--iterations 3] [--log-envs 1] [overrides...]
 """
 
 from __future__ import annotations
@@ -66,25 +68,34 @@ def bench_raw(env: GaitEnv, record: list[tuple[np.ndarray, np.ndarray]]) -> floa
     return n * len(record) / elapsed
 
 
-def bench_train(cfg: Config, iterations: int) -> dict:
+def bench_train(cfg: Config, iterations: int, log_envs: int = 0) -> dict:
+    """Training iterations end to end; with log_envs, that many envs write every step to an MCAP file
+    (as `train.log_envs` does in a real run) and the logger's own time is measured too."""
     import contextlib
     import io
     import tempfile
 
+    from gait_sweep.mcap_log import McapLog
+    from gait_sweep.steplog import StepLogger
     from gait_sweep.train import make_runner
 
     with tempfile.TemporaryDirectory() as tmp:
         with contextlib.redirect_stdout(io.StringIO()):
             runner, env = make_runner(cfg, Path(tmp))
+            log = McapLog(Path(tmp) / "train.mcap") if log_envs else None
+            steplog = StepLogger(env, log, np.arange(log_envs)) if log_envs else None
             runner.learn(1)  # warm-up: allocations, first normaliser update
             logger = runner.logger
-            before = (logger.collect_s, logger.learn_s)
+            before = (logger.collect_s, logger.learn_s, steplog.seconds if steplog else 0.0)
             runner.learn(iterations)
+            if log is not None:
+                log.close()
         env.close()
     steps = cfg.train.num_envs * cfg.train.num_steps_per_env * iterations
     collect, learn = logger.collect_s - before[0], logger.learn_s - before[1]
+    logging = (steplog.seconds - before[2]) if steplog else 0.0
     return {"steps_per_s": steps / (collect + learn), "collect_s": collect / iterations,
-            "learn_s": learn / iterations}
+            "learn_s": learn / iterations, "logging_s": logging / iterations}
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -94,6 +105,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--steps", type=int, default=20, help="policy steps per round, for the env and raw measurements")
     ap.add_argument("--rounds", type=int, default=7, help="interleaved env/raw rounds; the ratio is their median")
     ap.add_argument("--iterations", type=int, default=3, help="training iterations measured")
+    ap.add_argument("--log-envs", type=int, default=1, help="envs logged to MCAP in the logging comparison (0: skip)")
     ap.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. control=torque")
     args = ap.parse_args(argv)
     cfg = compose_config(args.overrides + [f"train.num_envs={args.num_envs}", f"env.nthread={args.threads}",
@@ -127,6 +139,18 @@ def main(argv: list[str] | None = None) -> None:
               f"{cfg.train.num_steps_per_env} x {args.num_envs} steps: collect {tr['collect_s']:.2f} s "
               f"({100 * tr['collect_s'] / per_it:.0f}%), learn {tr['learn_s']:.2f} s "
               f"({100 * tr['learn_s'] / per_it:.0f}%)")
+        if args.log_envs > 0:
+            # alternate plain and logged runs so that load drift hits both alike
+            plain, logged = [tr], []
+            for _ in range(2):
+                logged.append(bench_train(cfg, args.iterations, args.log_envs))
+                plain.append(bench_train(cfg, args.iterations))
+            p = float(np.median([r["steps_per_s"] for r in plain]))
+            q = float(np.median([r["steps_per_s"] for r in logged]))
+            share = float(np.median([r["logging_s"] / (r["collect_s"] + r["learn_s"]) for r in logged]))
+            print(f"training + MCAP log: {q:10.0f} env-steps/s with {args.log_envs} env logged, "
+                  f"{p:.0f} without (medians of 3 alternated runs): ratio {q / p:.3f}; the logger's own "
+                  f"time is {100 * share:.1f}% of each iteration")
 
 
 if __name__ == "__main__":

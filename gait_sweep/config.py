@@ -373,6 +373,15 @@ class TrainConfig:
     num_steps_per_env: int = 24
     max_iterations: int = 600
     save_interval: int = 50
+    # envs 0..log_envs-1 write every training step to RUN_DIR/train.mcap (0: no training MCAP)
+    log_envs: int = 1
+
+    def __post_init__(self) -> None:
+        for name in ("num_envs", "num_steps_per_env", "max_iterations", "save_interval"):
+            if getattr(self, name) < 1:
+                raise ConfigError(f"train.{name}: must be >= 1, got {getattr(self, name)}")
+        if not 0 <= self.log_envs <= self.num_envs:
+            raise ConfigError(f"train.log_envs: between 0 and train.num_envs ({self.num_envs}), got {self.log_envs}")
 
 
 @dataclass
@@ -398,10 +407,29 @@ class SelectConfig:
 class EvalConfig:
     commands: List[List[float]] = field(default_factory=lambda: [[3.0, 0.0, 0.0], [2.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
     duration_s: float = 10.0
-    num_envs: int = 1  # per command
+    num_envs: int = 1  # per command: episodes per command, each from its own randomised start
+    seed: int = 0  # seeds the start perturbations of the evaluation envs
+    energy: str = "signed"  # the tables' CoT: signed (eq. 23, the paper) | positive | absolute
+    mcap: bool = True  # write every evaluation step to RUN_DIR/eval.mcap
+    min_distance_m: float = 0.05  # a run that travels less has no CoT ("not defined")
     # footnote 3: the abort set of the final CoT measurements
     aborts: ConstraintsConfig = field(default_factory=lambda: ConstraintsConfig(name="final"))
     select: SelectConfig = field(default_factory=SelectConfig)
+
+    def __post_init__(self) -> None:
+        from gait_sweep.energy import ENERGY_DEFINITIONS
+
+        for i, c in enumerate(self.commands):
+            if len(c) != 3:
+                raise ConfigError(f"eval.commands[{i}]: a triple (vx, vy, yaw rate), got {list(c)}")
+        if not self.commands:
+            raise ConfigError("eval.commands: at least one command")
+        if self.duration_s <= 0:
+            raise ConfigError(f"eval.duration_s: must be > 0, got {self.duration_s}")
+        if self.num_envs < 1:
+            raise ConfigError(f"eval.num_envs: must be >= 1, got {self.num_envs}")
+        if self.energy not in ENERGY_DEFINITIONS:
+            raise ConfigError(f"eval.energy: one of {list(ENERGY_DEFINITIONS)}, got {self.energy!r}")
 
 
 @dataclass
@@ -492,3 +520,11 @@ def load_gait(path: str | Path) -> GaitConfig:
     gait = load_group_file(path, GaitConfig, "gait")
     assert isinstance(gait, GaitConfig)
     return gait
+
+
+def config_json(cfg: Config) -> str:
+    """The resolved config as JSON, for logs that must say what produced them (MCAP metadata)."""
+    import dataclasses
+    import json
+
+    return json.dumps(dataclasses.asdict(cfg), sort_keys=True)

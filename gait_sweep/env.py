@@ -38,6 +38,7 @@ from rsl_rl.env import VecEnv
 
 from gait_sweep.config import Config
 from gait_sweep.constraints import AbortState, evaluate_aborts
+from gait_sweep.energy import ENERGY_DEFINITIONS, actuator_energies
 from gait_sweep.gaits import GaitTracker
 from gait_sweep.rewards import RewardTable, Signals
 from gait_sweep.robot import SensorLayout, build_model, stance_qpos
@@ -104,10 +105,16 @@ class GaitEnv(VecEnv):
         self.contact = np.zeros((n, 4), dtype=bool)
         self.air_time = np.zeros((n, 4))
         self.episode_sums = {name: np.zeros(n) for name in self.rewards.names}
+        # eq. 23 since the episode began, accumulated at physics rate; columns ENERGY_DEFINITIONS
+        self.energy = np.zeros((n, len(ENERGY_DEFINITIONS)))
         self.gait = GaitTracker(cfg.gait, n, self.dt)
         self.gait_reference_dim = self.gait.observation_dim
         self.gait_match = np.zeros(n, dtype=bool)
         self.fixed_command: np.ndarray | None = None  # (N, 3): evaluation pins each env's command
+        # observers (evaluation, MCAP logging): step hooks see every env after its step, before
+        # terminated envs are reset, as hook(env, aborts); reset hooks get the ids just reset
+        self.step_hooks: list = []
+        self.reset_hooks: list = []
 
         self._reset_envs(np.arange(n))
         self._obs = self._compute_obs()
@@ -123,6 +130,7 @@ class GaitEnv(VecEnv):
         qpos_at = mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_TIME)
         self.qpos_slice = slice(qpos_at, qpos_at + m.nq)
         self.qvel_slice = slice(qpos_at + m.nq, qpos_at + m.nq + m.nv)
+        self.joint_qpos_slice = slice(qpos_at + 7, qpos_at + m.nq)
 
     @property
     def qpos(self) -> np.ndarray:
@@ -149,7 +157,7 @@ class GaitEnv(VecEnv):
             self.command[ids] = np.stack(
                 [self.rng.uniform(*c.vx, k), self.rng.uniform(*c.vy, k), self.rng.uniform(*c.yaw_rate, k)], axis=1
             )
-        for buf in (self.actions, self.joint_torque, self.prev_joint_vel, self.air_time):
+        for buf in (self.actions, self.joint_torque, self.prev_joint_vel, self.air_time, self.energy):
             buf[ids] = 0.0
         self.prev_base_vz[ids] = 0.0
         self.gait.reset(ids)
@@ -157,6 +165,8 @@ class GaitEnv(VecEnv):
         self.episode_length_buf[torch.as_tensor(ids, device=self.device)] = 0
         for s in self.episode_sums.values():
             s[ids] = 0.0
+        for hook in self.reset_hooks:
+            hook(ids)
 
     def set_commands(self, command: np.ndarray) -> None:
         """Pin each env's command (vx, vy, yaw rate), now and across resets (evaluation)."""
@@ -179,6 +189,10 @@ class GaitEnv(VecEnv):
             self._models, self.datas, self.state, self._control, nstep=self._control.shape[1],
             state=self._state_out, sensordata=self._sensor_out, skip_checks=True, chunk_size=self._chunk,
         )
+        # eq. 23 per sub-step: sensor row k holds the torque applied from state k-1 to state k
+        q = self._state_out[:, :, self.joint_qpos_slice]
+        dq = np.diff(q, axis=1, prepend=self.state[:, None, self.joint_qpos_slice])
+        self.energy += actuator_energies(self._sensor_out[:, :, self.layout.joint_torque], dq).sum(axis=1)
         self.state[:] = self._state_out[:, -1]
         self.sensors = self._sensor_out[:, -1]
 
@@ -191,15 +205,16 @@ class GaitEnv(VecEnv):
 
         signals, abort_state = self._signals()
         reward, terms = self.rewards.compute(signals)
+        self.last_terms = terms
         for name, value in terms.items():
             self.episode_sums[name] += value
-        aborts = evaluate_aborts(self.cfg.constraints, abort_state)
-        self.last_aborts = aborts
         ep_len = self.episode_length_buf.cpu().numpy()
         armed = ep_len > self.cfg.constraints.grace_steps
+        aborts = {name: hit & armed for name, hit in evaluate_aborts(self.cfg.constraints, abort_state).items()}
+        self.last_aborts = aborts
         terminated = np.zeros(self.num_envs, dtype=bool)
         for hit in aborts.values():
-            terminated |= hit & armed
+            terminated |= hit
         time_out = ep_len >= self.max_episode_length
         done = terminated | time_out
 
@@ -207,6 +222,8 @@ class GaitEnv(VecEnv):
                   "log": self._log(done, aborts, signals)}
         self.prev_joint_vel[:] = signals.joint_vel
         self.prev_base_vz[:] = signals.base_vz
+        for hook in self.step_hooks:
+            hook(self, aborts)
         self._reset_envs(np.flatnonzero(done))
         self._obs = self._compute_obs()
         return (self._obs, torch.from_numpy(reward.astype(np.float32)).to(self.device),

@@ -21,7 +21,10 @@ import numpy as np
 import torch
 from omegaconf import OmegaConf
 
-from gait_sweep.config import LEGS, Config, ConfigError, validate
+from gait_sweep.config import LEGS, Config, ConfigError, config_json, validate
+from gait_sweep.energy import ENERGY_DEFINITIONS, cost_of_transport
+from gait_sweep.mcap_log import McapLog
+from gait_sweep.steplog import StepLogger
 from gait_sweep.train import last_checkpoint, make_runner
 
 DIAGRAM_S = 1.0  # seconds of contact history printed per command
@@ -56,9 +59,55 @@ def contact_diagram(contacts: np.ndarray) -> list[str]:
     return [f"{leg} " + "".join("#" if on else "." for on in contacts[:, i]) for i, leg in enumerate(LEGS)]
 
 
-def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None = None) -> dict:
+class _EpisodeStats:
+    """Accumulates, per env and before any reset, what the evaluation reports (a GaitEnv step hook)."""
+
+    def __init__(self, env, steps: int):
+        n = env.num_envs
+        self.alive = np.ones(n, dtype=bool)
+        self.abort_time = np.full(n, np.nan)
+        self.abort_reason = np.array([""] * n, dtype=object)
+        self.speed_sum, self.err_sum, self.match_sum = np.zeros(n), np.zeros(n), np.zeros(n)
+        self.alive_steps = np.zeros(n)
+        self.stance_steps = np.zeros((n, 4))
+        self.touchdowns = np.zeros((n, 4))
+        self.contacts = np.zeros((steps, n, 4), dtype=bool)
+        self.start_xy = env.qpos[:, :2].copy()
+        self.end_xy = env.qpos[:, :2].copy()
+        self.energy = np.zeros_like(env.energy)
+        self.t = 0
+
+    def on_step(self, env, aborts: dict[str, np.ndarray]) -> None:
+        a, s = self.alive, env.last_signals
+        self.speed_sum += a * s.base_lin_vel[:, 0]
+        self.err_sum += a * np.linalg.norm((s.base_lin_vel - s.lin_vel_cmd)[:, :2], axis=1)
+        self.match_sum += a * env.gait_match
+        self.alive_steps += a
+        self.stance_steps += a[:, None] * s.contact
+        self.touchdowns += a[:, None] * s.touchdown
+        self.contacts[self.t] = s.contact
+        self.end_xy[a] = env.qpos[a, :2]
+        self.energy[a] = env.energy[a]
+        self.t += 1
+        ended = np.zeros_like(a)
+        for hit in aborts.values():
+            ended |= hit
+        ended &= a
+        if ended.any():
+            self.abort_time[ended] = self.t * env.dt
+            self.abort_reason[ended] = [",".join(k for k, v in aborts.items() if v[i]) for i in np.flatnonzero(ended)]
+            self.alive &= ~ended
+
+
+def _mean_defined(values: list) -> float | None:
+    defined = [v for v in values if v is not None]
+    return float(np.mean(defined)) if defined else None
+
+
+def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None = None,
+                        mcap_path: Path | None = None) -> dict:
     """Roll the deterministic policy out at every eval command at once (eval.num_envs per command),
-    under the final-evaluation abort set."""
+    under the final-evaluation abort set; with mcap_path, every step of every env goes to that file."""
     ev = cfg.eval
     duration = duration_s if duration_s is not None else ev.duration_s
     commands = np.asarray(ev.commands, dtype=float)
@@ -66,83 +115,145 @@ def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None 
     # episodes must outlast the evaluation so that only aborts end them
     env_cfg = dataclasses.replace(cfg.env, episode_length_s=duration + 1.0)
     cfg = dataclasses.replace(cfg, env=env_cfg, constraints=ev.aborts)
-    runner, env = make_runner(cfg, run_dir=None, num_envs=len(commands) * per)
+    runner, env = make_runner(cfg, run_dir=None, num_envs=len(commands) * per, env_seed=ev.seed)
     runner.load(str(checkpoint), load_cfg={"actor": True}, strict=True)
     policy = runner.get_inference_policy()
     env.set_commands(np.repeat(commands, per, axis=0))
     env.reset()
 
     n, steps = env.num_envs, int(round(duration / env.dt))
-    alive = np.ones(n, dtype=bool)
-    abort_time = np.full(n, np.nan)
-    abort_reason = np.array([""] * n, dtype=object)
-    speed_sum, err_sum, match_sum, alive_steps = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
-    contacts = np.zeros((steps, n, 4), dtype=bool)
+    mass = float(np.sum(env.model.body_mass))
+    log = logger = None
+    if mcap_path is not None:
+        labels = [f"{_command_label(commands[i // per])} #{i % per}" for i in range(n)]
+        log = McapLog(mcap_path, metadata=_mcap_metadata(cfg, checkpoint, duration, labels))
+        logger = StepLogger(env, log, np.arange(n), labels)
+    stats = _EpisodeStats(env, steps)
+    env.step_hooks.append(stats.on_step)
     obs = env.get_observations()
-    with torch.inference_mode():
-        for t in range(steps):
-            obs, _, dones, _ = env.step(policy(obs))
-            s = env.last_signals
-            speed_sum += alive * s.base_lin_vel[:, 0]
-            err_sum += alive * np.linalg.norm((s.base_lin_vel - s.lin_vel_cmd)[:, :2], axis=1)
-            match_sum += alive * env.gait_match
-            alive_steps += alive
-            contacts[t] = s.contact
-            ended = dones.numpy().astype(bool) & alive
-            if ended.any():
-                abort_time[ended] = (t + 1) * env.dt
-                reasons = env.last_aborts
-                abort_reason[ended] = [",".join(k for k, v in reasons.items() if v[i]) for i in np.flatnonzero(ended)]
-                alive &= ~ended
+    try:
+        with torch.inference_mode():
+            for _ in range(steps):
+                if not stats.alive.any():
+                    break
+                obs, _, _, _ = env.step(policy(obs))
+    finally:
+        if log is not None:
+            log.close(complete=stats.t > 0)
     gait_on = env.gait.enabled
     env.close()
 
     results = {"checkpoint": str(checkpoint), "duration_s": duration, "aborts": list(ev.aborts.aborts),
-               "gait": cfg.gait.name, "gait_sequence": [list(x) for x in cfg.gait.sequence], "commands": []}
+               "gait": cfg.gait.name, "gait_sequence": [list(x) for x in cfg.gait.sequence],
+               "mass_kg": mass, "energy_definitions": list(ENERGY_DEFINITIONS), "energy_default": ev.energy,
+               "min_distance_m": ev.min_distance_m,
+               "mcap": mcap_path.name if mcap_path is not None else None, "commands": []}
     diagram_steps = int(round(DIAGRAM_S / env.dt))
     for c, cmd in enumerate(commands):
-        idx = slice(c * per, (c + 1) * per)
-        steps_alive = np.maximum(alive_steps[idx], 1)
-        first = c * per  # the diagram and footfall order show the command's first env, while it ran
-        lived = int(alive_steps[first])
-        history = contacts[:lived, first]
+        ids = np.arange(c * per, (c + 1) * per)
+        runs = [_episode_entry(stats, i, env.dt, mass, ev.min_distance_m) for i in ids]
+        first = ids[0]  # the diagram and footfall order show the command's first env, while it ran
+        history = stats.contacts[: int(stats.alive_steps[first]), first]
         entry = {
             "command": cmd.tolist(),
-            "mean_forward_speed": float(np.mean(speed_sum[idx] / steps_alive)),
-            "mean_tracking_error": float(np.mean(err_sum[idx] / steps_alive)),
-            "aborted": int(np.sum(~alive[idx])),
             "episodes": per,
-            "survived_fraction": float(np.mean(alive_steps[idx] / steps)),
-            "abort_times_s": [float(x) for x in abort_time[idx] if np.isfinite(x)],
-            "abort_reasons": [str(r) for r in abort_reason[idx] if r],
+            "success": int(np.sum(stats.alive[ids])),
+            "aborted": int(np.sum(~stats.alive[ids])),
+            "mean_forward_speed": float(np.mean([r["mean_forward_speed"] for r in runs])),
+            "mean_tracking_error": float(np.mean([r["mean_tracking_error"] for r in runs])),
+            "survived_fraction": float(np.mean(stats.alive_steps[ids] / steps)),
+            "abort_times_s": [r["abort_time_s"] for r in runs if r["aborted"]],
+            "abort_reasons": [r["abort_reason"] for r in runs if r["aborted"]],
+            "distance_m": float(np.mean([r["distance_m"] for r in runs])),
+            "energy_j": {k: float(np.mean([r["energy_j"][k] for r in runs])) for k in ENERGY_DEFINITIONS},
+            "cot": {k: _mean_defined([r["cot"][k] for r in runs]) for k in ENERGY_DEFINITIONS},
+            "duty_factor": np.mean([r["duty_factor"] for r in runs], axis=0).round(6).tolist(),
+            "stride_frequency_hz": float(np.mean([r["stride_frequency_hz"] for r in runs])),
             "footfall_order": footfall_order(history),
             "contact_diagram": contact_diagram(history[-diagram_steps:]),
+            "runs": runs,
         }
         if gait_on:
-            entry["gait_match"] = float(np.mean(match_sum[idx] / steps_alive))
+            entry["gait_match"] = float(np.mean([r["gait_match"] for r in runs]))
         results["commands"].append(entry)
+    if logger is not None:
+        results["mcap_messages"] = log.messages
+        results["mcap_logging_s"] = round(logger.seconds, 3)
     return results
+
+
+def _episode_entry(stats: _EpisodeStats, i: int, dt: float, mass: float, min_distance: float) -> dict:
+    lived = max(stats.alive_steps[i], 1.0)
+    distance = float(np.linalg.norm(stats.end_xy[i] - stats.start_xy[i]))
+    energy = dict(zip(ENERGY_DEFINITIONS, stats.energy[i].tolist()))
+    return {
+        "aborted": bool(not stats.alive[i]),
+        "abort_time_s": float(stats.abort_time[i]) if not stats.alive[i] else None,
+        "abort_reason": str(stats.abort_reason[i]),
+        "time_s": float(stats.alive_steps[i] * dt),
+        "mean_forward_speed": float(stats.speed_sum[i] / lived),
+        "mean_tracking_error": float(stats.err_sum[i] / lived),
+        "gait_match": float(stats.match_sum[i] / lived),
+        "distance_m": distance,
+        "energy_j": energy,
+        "cot": {k: cost_of_transport(e, mass, distance, min_distance=min_distance) for k, e in energy.items()},
+        "duty_factor": (stats.stance_steps[i] / lived).tolist(),
+        # touchdowns per second, averaged over the legs: one touchdown per leg per stride
+        "stride_frequency_hz": float(stats.touchdowns[i].mean() / (lived * dt)),
+    }
+
+
+def _command_label(cmd: np.ndarray) -> str:
+    return "{" + ",".join(f"{x:g}" for x in cmd) + "}"
+
+
+def _mcap_metadata(cfg: Config, checkpoint: Path, duration: float, labels: list[str]) -> dict:
+    return {
+        "gait_sweep.evaluation": {"checkpoint": str(checkpoint), "duration_s": duration, "gait": cfg.gait.name,
+                                  "aborts": ",".join(cfg.eval.aborts.aborts)},
+        "gait_sweep.envs": {f"env{i}": label for i, label in enumerate(labels)},
+        "gait_sweep.config": {"json": config_json(cfg)},
+    }
+
+
+def _fmt(x: float | None) -> str:
+    return f"{x:8.3f}" if x is not None else f"{'n/d':>8}"
 
 
 def print_report(results: dict) -> None:
     gait = results.get("gait", "none")
     print(f"evaluation of {results['checkpoint']} ({results['duration_s']:.0f} s per command, gait {gait}, "
           f"aborts {results.get('aborts')})")
-    print(f"{'command':>18} {'mean vx':>9} {'track err':>10} {'gait match':>11}  aborted")
+    print(f"{'command':>14} {'mean vx':>8} {'trk err':>8} {'CoT':>8} {'CoT pos':>8} {'CoT abs':>8} "
+          f"{'gait':>6} {'stride':>7}  success")
     for r in results["commands"]:
-        cmd = "{" + ", ".join(f"{x:g}" for x in r["command"]) + "}"
-        ab = f"{r['aborted']}/{r['episodes']}"
+        ab = f"{r['success']}/{r['episodes']}"
         if r["abort_times_s"]:
-            ab += f" at {min(r['abort_times_s']):.2f}s ({r['abort_reasons'][0]})"
-        match = f"{r['gait_match']:.3f}" if "gait_match" in r else "-"
-        print(f"{cmd:>18} {r['mean_forward_speed']:9.3f} {r['mean_tracking_error']:10.3f} {match:>11}  {ab}")
+            ab += f", abort at {min(r['abort_times_s']):.2f} s ({r['abort_reasons'][0]})"
+        match = f"{r['gait_match']:6.3f}" if "gait_match" in r else f"{'-':>6}"
+        cot = r["cot"]
+        print(f"{_command_label(r['command']):>14} {r['mean_forward_speed']:8.3f} {r['mean_tracking_error']:8.3f} "
+              f"{_fmt(cot['signed'])} {_fmt(cot['positive'])} {_fmt(cot['absolute'])} {match} "
+              f"{r['stride_frequency_hz']:5.2f}Hz  {ab}")
+    print("CoT = E / (m g d), eq. 21-23: signed (the paper's), positive work only, sum |tau dq|; "
+          "n/d: travelled < 5 cm, not defined")
     if gait != "none":
         print("reference: " + " > ".join("+".join(s) or "-" for s in results["gait_sequence"]))
     for r in results["commands"]:
-        cmd = "{" + ", ".join(f"{x:g}" for x in r["command"]) + "}"
-        print(f"{cmd}: footfall order (last sets): {' > '.join(r['footfall_order'])}")
+        duty = " ".join(f"{leg} {d:.2f}" for leg, d in zip(LEGS, r["duty_factor"]))
+        print(f"{_command_label(r['command'])}: duty factor {duty}; footfall order (last sets): "
+              f"{' > '.join(r['footfall_order'])}")
         for row in r["contact_diagram"]:
             print(f"    {row}")
+    if results.get("mcap"):
+        print(f"per-step log: {results['mcap']} ({results.get('mcap_messages', 0)} messages)")
+
+
+def write_json(path: Path, data: dict) -> None:
+    """Write via a temporary name and rename, so a killed process never leaves half a file."""
+    tmp = path.with_name(path.name + ".part")
+    tmp.write_text(json.dumps(data, indent=2))
+    tmp.replace(path)
 
 
 def chosen_checkpoint(run_dir: Path) -> Path:
@@ -159,6 +270,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--checkpoint", type=Path, default=None,
                     help="default: the run's chosen checkpoint (selection.json), else its last")
     ap.add_argument("--duration", type=float, default=None, help="seconds per command (default: eval config)")
+    ap.add_argument("--no-mcap", action="store_true", help="skip the per-step MCAP log")
     args = ap.parse_args(argv)
     try:
         cfg = load_run_config(args.run_dir)
@@ -166,10 +278,11 @@ def main(argv: list[str] | None = None) -> None:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
     checkpoint = args.checkpoint or chosen_checkpoint(args.run_dir)
-    results = evaluate_checkpoint(cfg, checkpoint, args.duration)
-    # eval.json belongs to the run's own (chosen) checkpoint; others get their own file
-    name = "eval.json" if args.checkpoint is None else f"eval_{checkpoint.stem}.json"
-    (args.run_dir / name).write_text(json.dumps(results, indent=2))
+    # eval.json/.mcap belong to the run's own (chosen) checkpoint; others get their own files
+    stem = "eval" if args.checkpoint is None else f"eval_{checkpoint.stem}"
+    mcap_path = args.run_dir / f"{stem}.mcap" if cfg.eval.mcap and not args.no_mcap else None
+    results = evaluate_checkpoint(cfg, checkpoint, args.duration, mcap_path=mcap_path)
+    write_json(args.run_dir / f"{stem}.json", results)
     print_report(results)
 
 

@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from gait_sweep.config import Config, ConfigError
-from gait_sweep.evaluate import evaluate_checkpoint, load_run_config
+from gait_sweep.evaluate import evaluate_checkpoint, load_run_config, write_json
 from gait_sweep.train import checkpoints
 
 SCORE_DOC = ("mean over eval commands of survived fraction x max(0, 1 - |v_x - v_cmd| / max(|v_cmd|, 0.5)) "
@@ -65,9 +65,7 @@ def select_checkpoint(cfg: Config, run_dir: Path) -> dict:
         chosen = best[1]
         record["score"] = best[0]
     record["chosen"] = chosen.name
-    tmp = Path(run_dir) / "selection.json.tmp"
-    tmp.write_text(json.dumps(record, indent=2))
-    tmp.replace(Path(run_dir) / "selection.json")
+    write_json(Path(run_dir) / "selection.json", record)
     return record
 
 

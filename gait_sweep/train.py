@@ -14,8 +14,10 @@ import torch
 from rsl_rl.runners import OnPolicyRunner
 from rsl_rl.utils.logger import Logger
 
-from gait_sweep.config import Config
+from gait_sweep.config import Config, config_json
 from gait_sweep.env import GaitEnv
+from gait_sweep.mcap_log import McapLog
+from gait_sweep.steplog import StepLogger
 
 
 def runner_config(cfg: Config) -> dict:
@@ -86,10 +88,11 @@ def seed_everything(seed: int) -> None:
     torch.manual_seed(seed)
 
 
-def make_runner(cfg: Config, run_dir: Path | None, num_envs: int | None = None) -> tuple[OnPolicyRunner, GaitEnv]:
+def make_runner(cfg: Config, run_dir: Path | None, num_envs: int | None = None,
+                env_seed: int | None = None) -> tuple[OnPolicyRunner, GaitEnv]:
     seed_everything(cfg.seed)
     torch.set_num_threads(cfg.torch_threads)
-    env = GaitEnv(cfg, num_envs or cfg.train.num_envs, device="cpu", seed=cfg.seed)
+    env = GaitEnv(cfg, num_envs or cfg.train.num_envs, device="cpu", seed=cfg.seed if env_seed is None else env_seed)
     with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints both networks in full
         runner = OnPolicyRunner(env, runner_config(cfg), log_dir=str(run_dir) if run_dir else None,
                                 device=cfg.device)
@@ -110,12 +113,23 @@ def train(cfg: Config, run_dir: Path) -> None:
     """Train for cfg.train.max_iterations, saving checkpoints every train.save_interval iterations."""
     run_dir.mkdir(parents=True, exist_ok=True)
     runner, env = make_runner(cfg, run_dir)
+    log = steps = None
+    if cfg.train.log_envs > 0:
+        log = McapLog(run_dir / "train.mcap", metadata={"gait_sweep.config": {"json": config_json(cfg)},
+                                                        "gait_sweep.training": {"logged_envs": str(cfg.train.log_envs)}})
+        steps = StepLogger(env, log, np.arange(cfg.train.log_envs))
     t0 = time.time()
+    finished = False
     try:
         runner.learn(cfg.train.max_iterations, init_at_random_ep_len=True)
+        finished = True
     finally:
         env.close()
-    print(f"training took {time.time() - t0:.1f} s", flush=True)
+        if log is not None:
+            log.close(complete=finished)
+    wall = time.time() - t0
+    note = f" (MCAP logging of {cfg.train.log_envs} env: {steps.seconds:.1f} s, {100 * steps.seconds / wall:.1f}%)" if steps else ""
+    print(f"training took {wall:.1f} s{note}", flush=True)
 
 
 def checkpoints(run_dir: Path) -> list[Path]:

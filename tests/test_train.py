@@ -36,12 +36,16 @@ def test_smoke_run_writes_tensorboard_checkpoints_and_eval(tmp_path):
     results = json.loads((out / "eval.json").read_text())
     assert [c["command"] for c in results["commands"]] == [[3, 0, 0], [2, 0, 0], [1, 0, 0]]
     assert (out / ".hydra" / "config.yaml").is_file()
+    assert set(results["commands"][0]["cot"]) == {"signed", "positive", "absolute"}
+    assert results["mcap"] == "eval.mcap" and (out / "eval.mcap").is_file() and (out / "train.mcap").is_file()
 
     # the standalone evaluator re-reads the run's own config
+    (out / "eval.mcap").unlink()
     r2 = subprocess.run([sys.executable, "-m", "gait_sweep.evaluate", str(out), "--duration", "0.3"],
                         cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert r2.returncode == 0, r2.stderr[-3000:]
-    assert "{1, 0, 0}" in r2.stdout
+    assert "{1,0,0}" in r2.stdout and "CoT" in r2.stdout
+    assert (out / "eval.mcap").is_file() and json.loads((out / "eval.json").read_text())["duration_s"] == 0.3
 
 
 def test_same_seed_same_first_iterations(compose, tmp_path):

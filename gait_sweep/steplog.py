@@ -1,0 +1,109 @@
+"""Per-step data of chosen envs, from a GaitEnv into an McapLog (layout: gait_sweep.mcap_log).
+
+`StepLogger(env, log, env_ids)` hooks into the env: at every step (before terminated envs are reset)
+it writes one gait_sweep.Step message and the base and link transforms of each logged env, and at
+every reset of a logged env one gait_sweep.Episode message with the start pose. Only the logged envs
+are touched, so logging one env of a training batch costs one env's worth of Python per step.
+"""
+
+from __future__ import annotations
+
+import time
+
+import mujoco
+import numpy as np
+
+from gait_sweep.energy import ENERGY_DEFINITIONS
+from gait_sweep.mcap_log import McapLog
+
+NS = 1_000_000_000
+
+
+def _quat_xyzw(q_wxyz: np.ndarray) -> dict:
+    return {"x": float(q_wxyz[1]), "y": float(q_wxyz[2]), "z": float(q_wxyz[3]), "w": float(q_wxyz[0])}
+
+
+class StepLogger:
+    """Writes the listed envs' every step to `log`; `labels[i]` names env_ids[i] (e.g. its command)."""
+
+    def __init__(self, env, log: McapLog, env_ids: list[int] | np.ndarray, labels: list[str] | None = None,
+                 transforms: bool = True):
+        self.env, self.log = env, log
+        self.ids = np.asarray(env_ids, dtype=int)
+        self.labels = list(labels) if labels is not None else [f"env{i}" for i in self.ids]
+        self.transforms = transforms
+        self.global_step = 0  # log time: policy steps since logging began, so time never runs backwards
+        self.seconds = 0.0  # wall time spent in this logger (the benchmark reports it)
+        m = env.model
+        self._data = mujoco.MjData(m)
+        self._bodies = [(b, m.body(b).name) for b in range(1, m.nbody)]
+        self.mass = float(np.sum(m.body_mass))
+        self._physics_dt = float(m.opt.timestep)
+        self._episode_ids = set(self.ids.tolist())
+        env.step_hooks.append(self.on_step)
+        env.reset_hooks.append(self.on_reset)
+        self.on_reset(self.ids)  # the episode in progress starts now, as far as this log knows
+
+    def _now_ns(self) -> int:
+        return int(round(self.global_step * self.env.dt * NS))
+
+    def on_reset(self, ids: np.ndarray) -> None:
+        t0 = time.perf_counter()
+        env = self.env
+        for i in np.intersect1d(ids, self.ids):
+            k = int(np.flatnonzero(self.ids == i)[0])
+            self.log.write(f"/env{int(i)}/episode", "gait_sweep.Episode", {
+                "env": int(i), "label": self.labels[k], "command": env.command[i].tolist(),
+                "start_position": env.qpos[i, :3].tolist(), "start_joint_position": env.qpos[i, 7:].tolist(),
+                "policy_dt": env.dt, "physics_dt": self._physics_dt, "mass": self.mass,
+            }, self._now_ns())
+        self.seconds += time.perf_counter() - t0
+
+    def on_step(self, env, aborts: dict[str, np.ndarray]) -> None:
+        t0 = time.perf_counter()
+        self.global_step += 1
+        now = self._now_ns()
+        s, L, ids = env.last_signals, env.layout, self.ids
+        sens = env.sensors[ids]
+        qpos, qvel = env.qpos[ids], env.qvel[ids]
+        sub_tau = env._sensor_out[ids][:, :, L.joint_torque]
+        sub_q = env._state_out[ids][:, :, env.joint_qpos_slice]
+        force = sens[:, L.foot_contact].reshape(len(ids), 4, 4)[:, :, 1:]
+        feet = sens[:, L.foot_pos].reshape(len(ids), 4, 3)
+        steps = env.episode_length_buf.numpy()[ids]
+        for k, i in enumerate(ids):
+            msg = {
+                "time": float(steps[k] * env.dt), "step": int(steps[k]), "command": env.command[i].tolist(),
+                "base": {"position": qpos[k, :3].tolist(), "orientation": _quat_xyzw(qpos[k, 3:7]),
+                         "lin_vel": s.base_lin_vel[i].tolist(), "ang_vel": s.base_ang_vel[i].tolist()},
+                "joints": {"position": qpos[k, 7:].tolist(), "velocity": qvel[k, 6:].tolist(),
+                           "torque": s.joint_torque[i].tolist()},
+                "substeps": {"joint_torque": sub_tau[k].tolist(), "joint_position": sub_q[k].tolist()},
+                "feet": {"contact": s.contact[i].tolist(), "force": force[k].tolist(), "position": feet[k].tolist()},
+                "desired_contact": s.gait_desired[i].tolist(),
+                "gait_match": bool(env.gait_match[i]),
+                "rewards": {name: float(v[i]) for name, v in env.last_terms.items()},
+                "energy": dict(zip(ENERGY_DEFINITIONS, env.energy[i].tolist())),
+                "aborts": [name for name, hit in aborts.items() if hit[i]],
+            }
+            self.log.write(f"/env{int(i)}/step", "gait_sweep.Step", msg, now)
+            if self.transforms:
+                self._write_transforms(int(i), qpos[k], now)
+        self.seconds += time.perf_counter() - t0
+
+    def _write_transforms(self, i: int, qpos: np.ndarray, now: int) -> None:
+        d = self._data
+        d.qpos[:] = qpos
+        mujoco.mj_kinematics(self.env.model, d)
+        stamp = {"sec": now // NS, "nsec": now % NS}
+        for b, name in self._bodies:
+            p, q = d.xpos[b], d.xquat[b]
+            self.log.write("/tf", "foxglove.FrameTransform", {
+                "timestamp": stamp, "parent_frame_id": "world", "child_frame_id": f"env{i}/{name}",
+                "translation": {"x": float(p[0]), "y": float(p[1]), "z": float(p[2])},
+                "rotation": _quat_xyzw(q),
+            }, now)
+
+    def detach(self) -> None:
+        self.env.step_hooks.remove(self.on_step)
+        self.env.reset_hooks.remove(self.on_reset)

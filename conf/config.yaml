@@ -17,8 +17,12 @@ seed: 0
 device: cpu            # network device: cpu | cuda (physics always runs on the CPU in MuJoCo)
 torch_threads: 2       # collection and learning alternate, so torch and the rollout pool can share cores
 evaluate_after_training: true
+analysis_report: true  # a multirun ends with `python -m analysis SWEEP_DIR` (tables, figures, report)
 
 hydra:
+  callbacks:
+    report:
+      _target_: analysis.callback.ReportCallback
   run:
     dir: runs/${now:%Y-%m-%d}/${now:%H-%M-%S}
   sweep:
@@ -28,4 +32,4 @@ hydra:
     chdir: false
     config:
       override_dirname:  # a multirun job's directory: its overrides, e.g. constraints=soft,gait=trot
-        exclude_keys: [experiment]
+        exclude_keys: [experiment, analysis_report]

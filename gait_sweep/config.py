@@ -447,6 +447,7 @@ class Config:
     device: str = "cpu"  # cpu | cuda | cuda:N (the network; physics is MuJoCo on the CPU)
     torch_threads: int = 2
     evaluate_after_training: bool = True
+    analysis_report: bool = True  # a multirun builds SWEEP_DIR/report when it ends (analysis.callback)
 
 
 GROUPS = ("robot", "env", "control", "reward", "constraints", "gait", "ppo", "train", "eval")

@@ -1,0 +1,43 @@
+"""`python -m analysis SWEEP_DIR`: build the report (tables, figures, HTML, Markdown) of a sweep.
+
+Re-analysis without simulation: `--source mcap` recomputes every CoT from the per-step logs, under
+`--energy` (signed, the paper's; positive; absolute) and `--success` (no_abort; speed:<fraction>).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from analysis.report import build_report
+from analysis.sweep import SweepError
+from gait_sweep.energy import ENERGY_DEFINITIONS
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m analysis", description=__doc__.splitlines()[0])
+    ap.add_argument("sweep_dir", type=Path, help="a multirun directory (or one run directory)")
+    ap.add_argument("--out", type=Path, default=None, help="default: SWEEP_DIR/report[-<source>-<energy>-<rule>]")
+    ap.add_argument("--energy", choices=ENERGY_DEFINITIONS, default=None,
+                    help="energy definition for CoT (default: each run's eval.energy, signed)")
+    ap.add_argument("--success", default="no_abort", help="no_abort | speed:<fraction> (default no_abort)")
+    ap.add_argument("--source", choices=["eval", "mcap"], default=None,
+                    help="eval.json, or recompute from eval.mcap (default: mcap if --energy/--success given)")
+    ap.add_argument("--diagram-speed", type=float, default=1.0, help="command (m/s) of the gait diagrams")
+    args = ap.parse_args(argv)
+    source = args.source or ("mcap" if (args.energy or args.success != "no_abort") else "eval")
+    try:
+        rep = build_report(args.sweep_dir, args.out, energy=args.energy, success=args.success, source=source,
+                           diagram_speed=args.diagram_speed)
+    except (SweepError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f"report: {rep.files['report.html']} (+ report.md, tables.csv/.md/.tex/.html, {len(rep.figures)} figures)")
+    for p in rep.problems:
+        print(f"  missing or damaged: {p}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,211 @@
+"""Figures 2-4 of the paper and two more, from logged runs only (matplotlib, Agg backend).
+
+- Figure 2 (`gait_diagram`): per gait, the stance phases of LH, RH, LF, RF over time, the reference
+  (the tracker's desired set, yellow) above the learned contacts (orange), touchdowns of the first
+  learned stride numbered in footfall order; from eval.mcap at one command.
+- Figures 3 and 4 (`training_curves`): per constraint mode, log learning rate, log mean action-noise
+  std, surrogate loss and value-function loss against iteration, one line per gait; every scalar in
+  the event files is read (no reservoir down-sampling).
+- CoT against commanded speed per gait and mode; mean training reward per gait and mode.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator  # noqa: E402
+
+from analysis.sweep import GAIT_LABELS, GAITS, Job, Sweep, mode_order  # noqa: E402
+from gait_sweep.mcap_log import logged_episodes, read_mcap  # noqa: E402
+
+logging.getLogger("tensorboard").setLevel(logging.WARNING)  # its directory watcher chats at INFO
+
+LEG_ROWS = ["LH", "RH", "LF", "RF"]  # the paper's row order (top to bottom)
+LEG_INDEX = {"LF": 0, "RF": 1, "LH": 2, "RH": 3}  # column in logged contact arrays
+TRAINING_PANELS = [("Loss/learning_rate", "learning rate", True), ("Policy/mean_std", "mean action-noise std", True),
+                   ("Loss/surrogate", "surrogate loss", False), ("Loss/value", "value-function loss", False)]
+REFERENCE, LEARNED = "#f2c300", "#f07f1a"  # the paper's yellow and orange
+
+
+def scalars(run_dir: Path) -> dict[str, pd.Series]:
+    """Every scalar of a run's TensorBoard event files, tag -> Series indexed by iteration."""
+    ea = EventAccumulator(str(run_dir), size_guidance={"scalars": 0})  # 0: keep all events
+    ea.Reload()
+    out = {}
+    for tag in ea.Tags().get("scalars", []):
+        ev = ea.Scalars(tag)
+        s = pd.Series([e.value for e in ev], index=[e.step for e in ev], name=tag)
+        out[tag] = s[~s.index.duplicated(keep="last")].sort_index()
+    return out
+
+
+def _gait_order(jobs: list[Job]) -> list[Job]:
+    rank = {g: i for i, (g, _) in enumerate(GAITS)}
+    return sorted(jobs, key=lambda j: (rank.get(j.gait, 99), j.gait, j.seed))
+
+
+def _label(job: Job, jobs: list[Job]) -> str:
+    label = GAIT_LABELS.get(job.gait, job.gait)
+    if sum(1 for j in jobs if j.gait == job.gait) > 1:
+        label += f" (seed {job.seed})"
+    return label
+
+
+def training_curves(sweep: Sweep, mode: str, path: Path) -> Path | None:
+    jobs = _gait_order([j for j in sweep.jobs if j.mode == mode])
+    data = [(j, scalars(j.dir)) for j in jobs]
+    data = [(j, s) for j, s in data if s]
+    if not data:
+        return None
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), sharex=True)
+    for ax, (tag, title, log) in zip(axes.flat, TRAINING_PANELS):
+        for job, s in data:
+            if tag in s:
+                ax.plot(s[tag].index, s[tag].values, label=_label(job, jobs), lw=1.2)
+        if log:
+            ax.set_yscale("log")
+        ax.set_title(("log " if log else "") + title)
+        ax.grid(alpha=0.3)
+    for ax in axes[1]:
+        ax.set_xlabel("training iteration")
+    axes[0, 0].set_ylabel("learning rate (log scale)")
+    axes[0, 1].set_ylabel("std (log scale)")
+    axes[1, 0].set_ylabel("loss")
+    axes[1, 1].set_ylabel("loss")
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle(f"PPO training, {mode} constraints ({'Figure 3' if mode == 'soft' else 'Figure 4' if mode == 'hard' else 'cf. Figures 3-4'})")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def training_reward(sweep: Sweep, path: Path) -> Path | None:
+    modes = mode_order({j.mode for j in sweep.jobs})
+    if not modes:
+        return None
+    fig, axes = plt.subplots(1, len(modes), figsize=(5.5 * len(modes), 4), squeeze=False)
+    drew = False
+    for ax, mode in zip(axes[0], modes):
+        jobs = _gait_order([j for j in sweep.jobs if j.mode == mode])
+        for job in jobs:
+            s = scalars(job.dir).get("Train/mean_reward")
+            if s is not None:
+                ax.plot(s.index, s.values, label=_label(job, jobs), lw=1.2)
+                drew = True
+        ax.set_title(f"mean episode reward, {mode} constraints")
+        ax.set_xlabel("training iteration")
+        ax.set_ylabel("reward per episode")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path if drew else None
+
+
+def cot_vs_speed(df: pd.DataFrame, path: Path, energy: str) -> Path | None:
+    if df.empty or df["cot"].dropna().empty:
+        return None
+    modes = mode_order(df["mode"])
+    fig, axes = plt.subplots(1, len(modes), figsize=(5.5 * len(modes), 4), squeeze=False, sharey=True)
+    for ax, mode in zip(axes[0], modes):
+        d = df[(df["mode"] == mode)].dropna(subset=["cot"])
+        for gait, _ in GAITS + [(g, g) for g in sorted(set(d["gait"]) - set(GAIT_LABELS))]:
+            g = d[d["gait"] == gait]
+            if g.empty:
+                continue
+            agg = g.groupby("vx_cmd")["cot"].mean().sort_index()
+            line, = ax.plot(agg.index, agg.values, marker="o", label=GAIT_LABELS.get(gait, gait))
+            bad = g[~g["success"]]  # aborted episodes: hollow markers
+            ax.scatter(bad["vx_cmd"], bad["cot"], facecolors="none", edgecolors=line.get_color(), s=80)
+        ax.set_title(f"{mode} constraints")
+        ax.set_xlabel("commanded forward speed (m/s)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[0, 0].set_ylabel(f"CoT ({energy} energy), dimensionless")
+    fig.suptitle("Cost of Transport against speed (hollow circle: episode did not succeed)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _bars(ax, y: float, on: np.ndarray, t: np.ndarray, dt: float, colour: str, h: float) -> None:
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], on.astype(int), [0]])))
+    spans = [(t[a], (b - a) * dt) for a, b in zip(edges[::2], edges[1::2])]
+    if spans:
+        ax.broken_barh(spans, (y, h), facecolors=colour, edgecolors="none")
+
+
+def gait_diagram(job: Job, path: Path, command_vx: float = 1.0, window_s: float = 1.5) -> tuple[Path | None, str]:
+    """Figure 2 for one job. Returns (path or None, a note on what was drawn or why not)."""
+    if job.mcap is None:
+        return None, "no eval.mcap"
+    log = read_mcap(job.mcap)
+    env = None
+    for name, label in log.metadata.get("gait_sweep.envs", {}).items():
+        if label.startswith("{") and abs(float(label[1:].split(",")[0]) - command_vx) < 1e-9:
+            env = int(name[3:])
+            break
+    if env is None:
+        return None, f"no env at {command_vx:g} m/s in {job.mcap.name}"
+    eps = logged_episodes(log, env)
+    if not eps or not eps[0][1]:
+        return None, f"{job.mcap.name}: no steps logged"
+    start, steps = eps[0]
+    dt = start["policy_dt"]
+    t = np.array([s["time"] for s in steps]) - dt
+    contact = np.array([s["feet"]["contact"] for s in steps], dtype=bool)
+    desired = np.array([s["desired_contact"] for s in steps], dtype=bool)
+    # show the last window of the run (past the start transient)
+    keep = t >= max(0.0, t[-1] + dt - window_s)
+    t, contact, desired = t[keep], contact[keep], desired[keep]
+    has_ref = job.gait != "none"
+    fig, ax = plt.subplots(figsize=(9, 3.6))
+    h = 0.35
+    for row, leg in enumerate(reversed(LEG_ROWS)):
+        base = row * 1.0
+        k = LEG_INDEX[leg]
+        if has_ref:
+            _bars(ax, base + 0.5, desired[:, k], t, dt, REFERENCE, h)
+        _bars(ax, base + 0.1, contact[:, k], t, dt, LEARNED, h)
+    # number the first touchdown of each leg after the window opens: the learned footfall order
+    td = contact[1:] & ~contact[:-1]
+    firsts = []
+    for leg in LEG_ROWS:
+        hits = np.flatnonzero(td[:, LEG_INDEX[leg]])
+        if hits.size:
+            firsts.append((t[hits[0] + 1], leg))
+    for n, (tt, leg) in enumerate(sorted(firsts), start=1):
+        y = (len(LEG_ROWS) - 1 - LEG_ROWS.index(leg)) * 1.0 + 0.27
+        ax.annotate(str(n), (tt, y), xytext=(tt, y), ha="center", va="center", fontsize=9, fontweight="bold",
+                    bbox={"boxstyle": "circle,pad=0.15", "fc": "white", "ec": "black", "lw": 0.8})
+    ax.set_yticks([r + 0.45 for r in range(len(LEG_ROWS))])
+    ax.set_yticklabels(list(reversed(LEG_ROWS)))
+    ax.set_xlabel("time in the evaluation run (s)")
+    ax.set_xlim(t[0], t[-1] + dt)
+    ax.set_ylim(0, len(LEG_ROWS))
+    handles = [plt.Rectangle((0, 0), 1, 1, fc=LEARNED)]
+    names = ["learned stance"]
+    if has_ref:
+        handles.insert(0, plt.Rectangle((0, 0), 1, 1, fc=REFERENCE))
+        names.insert(0, "reference (desired contact set)")
+    ax.legend(handles, names, loc="upper right", fontsize=8, ncol=2, bbox_to_anchor=(1, 1.18))
+    match = np.mean(np.all(contact == desired, axis=1)) if has_ref else None
+    title = f"{GAIT_LABELS.get(job.gait, job.gait)}, {job.mode} constraints, {command_vx:g} m/s"
+    if match is not None:
+        title += f": measured = desired {100 * match:.0f}% of steps shown"
+    ax.set_title(title, loc="left", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    note = "" if log.complete else f"damaged log: {log.note}"
+    return path, note

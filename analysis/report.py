@@ -1,0 +1,119 @@
+"""The sweep report: tables, figures, the sweep's configuration and what is missing, as one
+self-contained HTML file (figures embedded) and a Markdown summary beside PNG files."""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from analysis import figures
+from analysis.results import episodes
+from analysis.sweep import GAIT_LABELS, Sweep, load_sweep, mode_order
+from analysis.tables import cells, render_html, render_markdown, write_tables
+from gait_sweep.mcap_log import read_mcap
+
+
+@dataclass
+class Report:
+    out_dir: Path
+    files: dict[str, Path] = field(default_factory=dict)
+    figures: list[tuple[str, Path]] = field(default_factory=list)  # (caption, png)
+    problems: list[str] = field(default_factory=list)
+
+
+def _sweep_config(sweep: Sweep) -> list[str]:
+    lines = [f"sweep directory: {sweep.root}"]
+    if sweep.task_overrides:
+        lines.append("command-line overrides: " + " ".join(sweep.task_overrides))
+    for job in sweep.jobs:
+        c = job.config
+        tr, rw = c.get("train", {}), c.get("reward", {})
+        lines.append(f"{job.name}: gait={job.gait} constraints={job.mode} seed={job.seed} reward={rw.get('name')} "
+                     f"control={c.get('control', {}).get('mode')} budget={tr.get('max_iterations')} it x "
+                     f"{tr.get('num_envs')} envs x {tr.get('num_steps_per_env')} steps")
+    return lines
+
+
+def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | None = None,
+                 success: str = "no_abort", source: str = "eval", diagram_speed: float = 1.0) -> Report:
+    sweep = load_sweep(sweep_dir)
+    if out_dir is None:
+        default = energy is None and success == "no_abort" and source == "eval"
+        suffix = "" if default else f"-{source}-{energy or 'signed'}-{success.replace(':', '')}"
+        out_dir = Path(sweep_dir) / f"report{suffix}"
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rep = Report(out_dir=out_dir)
+    df = episodes(sweep, energy=energy, success=success, source=source)
+    energy_name = energy or "signed"
+    table = cells(sweep, df)
+    rep.files.update(write_tables(table, out_dir, energy_name))
+    df.to_csv(out_dir / "episodes.csv", index=False)
+    rep.files["episodes"] = out_dir / "episodes.csv"
+
+    for mode in mode_order({j.mode for j in sweep.jobs}):
+        p = figures.training_curves(sweep, mode, out_dir / f"training_{mode}.png")
+        if p:
+            fig_no = {"soft": "Figure 3", "hard": "Figure 4"}.get(mode, "Training")
+            rep.figures.append((f"{fig_no}: PPO metrics, {mode} constraints", p))
+    p = figures.cot_vs_speed(df, out_dir / "cot_vs_speed.png", energy_name)
+    if p:
+        rep.figures.append((f"CoT ({energy_name}) against commanded speed", p))
+    p = figures.training_reward(sweep, out_dir / "training_reward.png")
+    if p:
+        rep.figures.append(("Mean episode reward during training", p))
+    for job in figures._gait_order(sweep.jobs):
+        p, note = figures.gait_diagram(job, out_dir / f"gait_{job.mode}_{job.gait}_s{job.seed}.png", diagram_speed)
+        if p:
+            cap = f"Figure 2: {GAIT_LABELS.get(job.gait, job.gait)} ({job.mode}, seed {job.seed}) at {diagram_speed:g} m/s"
+            rep.figures.append((cap + (f" [{note}]" if note else ""), p))
+        elif note:
+            rep.problems.append(f"{job.name}: gait diagram not drawn: {note}")
+
+    for job in sweep.jobs:
+        if job.problem:
+            rep.problems.append(f"{job.name}: {job.problem}")
+        if job.mcap is not None:
+            log = read_mcap(job.mcap)
+            if not log.complete:
+                rep.problems.append(f"{job.name}: {job.mcap.name} damaged: {log.note}")
+        elif job.eval is not None:
+            rep.problems.append(f"{job.name}: no eval.mcap (gait diagram and re-analysis unavailable)")
+    for m in sweep.missing:
+        rep.problems.append(f"{','.join(f'{k}={v}' for k, v in sorted(m.overrides.items()))}: missing ({m.reason})")
+    for flag in sorted({f for f in df["flag"] if f}):
+        rep.problems.append(flag)
+
+    settings = f"energy definition: {energy_name}; success rule: {success}; numbers from: " + (
+        "eval.json" if source == "eval" else "eval.mcap, recomputed")
+    config = _sweep_config(sweep)
+    md = [f"# gait_sweep report: {sweep.root.name}", "", settings, "", render_markdown(table, energy_name),
+          "## Figures", ""]
+    md += [f"![{cap}]({p.name})\n\n*{cap}*\n" for cap, p in rep.figures]
+    md += ["## Sweep configuration", "", "```", *config, "```", "", "## Missing or damaged", ""]
+    md += [f"- {p}" for p in rep.problems] or ["- nothing"]
+    (out_dir / "report.md").write_text("\n".join(md) + "\n")
+    rep.files["report.md"] = out_dir / "report.md"
+
+    imgs = "".join(f"<figure><img src='data:image/png;base64,{base64.b64encode(p.read_bytes()).decode()}' "
+                   f"alt='{html.escape(cap, quote=True)}'><figcaption>{html.escape(cap)}</figcaption></figure>"
+                   for cap, p in rep.figures)
+    problems = "".join(f"<li>{html.escape(p)}</li>" for p in rep.problems) or "<li>nothing</li>"
+    page = f"""<!doctype html><html><head><meta charset='utf-8'><title>gait_sweep report: {html.escape(sweep.root.name)}</title>
+<style>body{{font-family:sans-serif;max-width:1200px;margin:2em auto}} table.cot{{border-collapse:collapse}}
+table.cot td,table.cot th{{border:1px solid #999;padding:3px 8px;text-align:center}} img{{max-width:100%}}
+figure{{margin:1.5em 0}} pre{{background:#f4f4f4;padding:8px;overflow:auto}}</style></head><body>
+<h1>gait_sweep report: {html.escape(sweep.root.name)}</h1><p>{html.escape(settings)}</p>
+{render_html(table, energy_name)}<h2>Figures</h2>{imgs}
+<h2>Sweep configuration</h2><pre>{html.escape(chr(10).join(config))}</pre>
+<h2>Missing or damaged</h2><ul>{problems}</ul></body></html>"""
+    (out_dir / "report.html").write_text(page)
+    rep.files["report.html"] = out_dir / "report.html"
+    (out_dir / "report.json").write_text(json.dumps({
+        "sweep": str(sweep.root), "energy": energy_name, "success": success, "source": source,
+        "files": {k: p.name for k, p in rep.files.items()}, "figures": [[c, p.name] for c, p in rep.figures],
+        "problems": rep.problems}, indent=2))
+    return rep

@@ -1,0 +1,130 @@
+"""Per-episode results of a sweep as one pandas table, from eval.json or recomputed from eval.mcap.
+
+`episodes(sweep)` reads what each job's evaluation wrote (eval.json). `episodes(sweep, energy=...,
+success=..., source="mcap")` re-analyses: every CoT is recomputed from the per-step MCAP log (the
+physics sub-steps' torques and joint positions, gait_sweep.energy.logged_energy) under the chosen
+energy definition and success rule, with no simulation. A damaged log is read as far as it goes and
+its rows are flagged.
+
+Success rules:
+  no_abort      the episode ran its full duration without an abort (the paper's green cells)
+  speed:<tol>   no abort and the mean forward speed within tol (a fraction) of the command
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from analysis.sweep import Job, Sweep
+from gait_sweep.energy import ENERGY_DEFINITIONS, cost_of_transport, logged_energy
+from gait_sweep.mcap_log import logged_episodes, read_mcap
+
+COLUMNS = ["mode", "gait", "seed", "job", "command", "vx_cmd", "episode", "success", "aborted", "abort_reason",
+           "abort_time_s", "time_s", "mean_forward_speed", "distance_m", "energy_j", "cot", "gait_match",
+           "source", "flag"]
+
+
+def command_label(cmd) -> str:
+    return "{" + ", ".join(f"{float(x):g}" for x in cmd) + "}"
+
+
+def parse_success(rule: str):
+    """A success rule by name (module docstring) as a function of one episode's row."""
+    if rule == "no_abort":
+        return lambda row: not row["aborted"]
+    if rule.startswith("speed:"):
+        try:
+            tol = float(rule.split(":", 1)[1])
+        except ValueError:
+            raise ValueError(f"success rule {rule!r}: speed:<fraction>, e.g. speed:0.1") from None
+        return lambda row: (not row["aborted"]) and abs(row["mean_forward_speed"] - row["vx_cmd"]) <= tol * max(
+            abs(row["vx_cmd"]), 1e-9)
+    raise ValueError(f"success rule {rule!r}: one of no_abort, speed:<fraction>")
+
+
+def _rows_from_eval(job: Job, energy: str) -> list[dict]:
+    rows = []
+    for c in job.eval["commands"]:
+        for k, r in enumerate(c.get("runs", [])):
+            rows.append({
+                "command": command_label(c["command"]), "vx_cmd": float(c["command"][0]), "episode": k,
+                "aborted": bool(r["aborted"]), "abort_reason": r.get("abort_reason", ""),
+                "abort_time_s": r.get("abort_time_s"), "time_s": r["time_s"],
+                "mean_forward_speed": r["mean_forward_speed"], "distance_m": r["distance_m"],
+                "energy_j": r["energy_j"][energy], "cot": r["cot"][energy], "gait_match": r.get("gait_match"),
+                "source": "eval.json", "flag": "",
+            })
+    return rows
+
+
+def _rows_from_mcap(job: Job, energy: str) -> list[dict]:
+    log = read_mcap(job.mcap)
+    flag = "" if log.complete else f"damaged log: {log.note}"
+    min_d = (job.eval or {}).get("min_distance_m", 0.05)
+    duration = (job.eval or {}).get("duration_s") or job.config.get("eval", {}).get("duration_s", 10.0)
+    labels = log.metadata.get("gait_sweep.envs", {})
+    per_command: dict[str, int] = {}
+    rows = []
+    for env_name in sorted(labels, key=lambda s: int(s[3:])):
+        env = int(env_name[3:])
+        eps = logged_episodes(log, env)
+        if not eps:
+            continue
+        start, steps = eps[0]  # the evaluated episode; later ones follow an abort's reset
+        cut = next((i for i, s in enumerate(steps) if s["aborts"]), None)
+        if cut is not None:
+            steps = steps[: cut + 1]
+        if not steps:
+            continue
+        cmd = start["command"]
+        label = command_label(cmd)
+        k = per_command.get(label, 0)
+        per_command[label] = k + 1
+        tau = np.concatenate([s["substeps"]["joint_torque"] for s in steps])
+        q = np.concatenate([s["substeps"]["joint_position"] for s in steps])
+        e = logged_energy(start["start_joint_position"], tau, q, energy)
+        d = float(np.linalg.norm(np.subtract(steps[-1]["base"]["position"][:2], start["start_position"][:2])))
+        time_s = steps[-1]["time"]
+        aborted = cut is not None
+        row_flag = flag
+        if not aborted and time_s < duration - 1e-6:
+            row_flag = row_flag or f"log ends at {time_s:.2f} s of {duration:g} s"
+        rows.append({
+            "command": label, "vx_cmd": float(cmd[0]), "episode": k, "aborted": aborted,
+            "abort_reason": ",".join(steps[-1]["aborts"]) if aborted else "",
+            "abort_time_s": time_s if aborted else None, "time_s": time_s,
+            "mean_forward_speed": float(np.mean([s["base"]["lin_vel"][0] for s in steps])),
+            "distance_m": d, "energy_j": e, "cot": cost_of_transport(e, start["mass"], d, min_distance=min_d),
+            "gait_match": float(np.mean([s["gait_match"] for s in steps])),
+            "source": job.mcap.name, "flag": row_flag,
+        })
+    return rows
+
+
+def episodes(sweep: Sweep, energy: str | None = None, success: str = "no_abort", source: str = "eval") -> pd.DataFrame:
+    """One row per evaluated episode of every job (COLUMNS). source: eval (eval.json) or mcap (recompute);
+    energy: a gait_sweep.energy definition (default: each run's eval.energy, the paper's signed)."""
+    if energy is not None and energy not in ENERGY_DEFINITIONS:
+        raise ValueError(f"energy {energy!r}: one of {list(ENERGY_DEFINITIONS)}")
+    is_success = parse_success(success)
+    rows = []
+    for job in sweep.jobs:
+        e = energy or (job.eval or {}).get("energy_default", "signed")
+        if source == "mcap":
+            if job.mcap is None:
+                continue
+            try:
+                job_rows = _rows_from_mcap(job, e)
+            except Exception as exc:  # noqa: BLE001 - one unreadable log must not sink the report
+                job.problem = job.problem or f"{job.mcap.name} unreadable ({type(exc).__name__}: {exc})"
+                continue
+        elif job.eval is not None:
+            job_rows = _rows_from_eval(job, e)
+        else:
+            continue
+        for r in job_rows:
+            r.update(mode=job.mode, gait=job.gait, seed=job.seed, job=job.name)
+            r["success"] = bool(is_success(r))
+            rows.append(r)
+    return pd.DataFrame(rows, columns=COLUMNS)

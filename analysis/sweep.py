@@ -1,0 +1,167 @@
+"""Finding a sweep's jobs on disk: what was asked for, what ran, what is missing and why.
+
+A sweep directory is what `python -m gait_sweep -m ...` leaves under hydra.sweep.dir: multirun.yaml
+(the sweep's overrides) and one directory per job with .hydra/config.yaml, overrides.yaml and the
+job's outputs (eval.json, eval.mcap, TensorBoard event files). A single run directory counts as a
+sweep of one job. Everything is read with safe YAML/JSON loaders; nothing is executed.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+# Table rows in the paper's order: (gait config name, the paper's label)
+GAITS = [("canter", "Canter"), ("half_bound", "Half bound"), ("pace", "Pace"),
+         ("rotary_gallop", "Rotary gallop"), ("trot", "Trot"), ("none", "Without gait reference")]
+GAIT_LABELS = dict(GAITS)
+MODES = {"soft": "Table 2 (soft constraints)", "hard": "Table 3 (hard constraints)"}
+
+
+def mode_order(modes) -> list[str]:
+    """Soft, hard (the paper's Tables 2, 3), then any other constraint set by name."""
+    known = list(MODES)
+    return sorted(set(modes), key=lambda m: (known.index(m) if m in known else len(known), m))
+
+
+class SweepError(Exception):
+    """The directory is not something the analysis can read (message names the path)."""
+
+
+@dataclass
+class Job:
+    dir: Path
+    overrides: dict[str, str]  # the job's command-line overrides, key -> value
+    config: dict  # the resolved .hydra/config.yaml
+    eval: dict | None = None  # eval.json, if readable
+    problem: str = ""  # why eval is None, or what is wrong with the job's files
+
+    @property
+    def name(self) -> str:
+        return self.dir.name
+
+    @property
+    def gait(self) -> str:
+        return self.config.get("gait", {}).get("name", "none")
+
+    @property
+    def mode(self) -> str:
+        return self.config.get("constraints", {}).get("name", "?")
+
+    @property
+    def seed(self) -> int:
+        return int(self.config.get("seed", 0))
+
+    @property
+    def mcap(self) -> Path | None:
+        for name in ("eval.mcap", "eval.mcap.part"):
+            if (self.dir / name).is_file():
+                return self.dir / name
+        return None
+
+
+@dataclass
+class Missing:
+    overrides: dict[str, str]
+    reason: str
+
+    @property
+    def gait(self) -> str:
+        return self.overrides.get("gait", "none")
+
+    @property
+    def mode(self) -> str:
+        return self.overrides.get("constraints", "soft")
+
+
+@dataclass
+class Sweep:
+    root: Path
+    jobs: list[Job]
+    missing: list[Missing] = field(default_factory=list)
+    task_overrides: list[str] = field(default_factory=list)  # as given on the command line
+
+    @property
+    def failed(self) -> list[Job]:
+        return [j for j in self.jobs if j.eval is None]
+
+
+def _read_yaml(path: Path):
+    try:
+        return yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise SweepError(f"{path}: unreadable YAML ({exc})") from None
+
+
+def _overrides_dict(items: list[str]) -> dict[str, str]:
+    out = {}
+    for item in items or []:
+        key, _, value = str(item).partition("=")
+        out[key.lstrip("+~")] = value
+    return out
+
+
+def _load_job(d: Path) -> Job:
+    config = _read_yaml(d / ".hydra" / "config.yaml") or {}
+    ov_path = d / ".hydra" / "overrides.yaml"
+    overrides = _overrides_dict(_read_yaml(ov_path) if ov_path.is_file() else [])
+    job = Job(dir=d, overrides=overrides, config=config)
+    ev = d / "eval.json"
+    if ev.is_file():
+        try:
+            job.eval = json.loads(ev.read_text())
+        except (OSError, json.JSONDecodeError) as exc:
+            job.problem = f"eval.json unreadable ({exc})"
+    else:
+        failed = d / "failed.txt"
+        if failed.is_file():
+            job.problem = "failed: " + failed.read_text().strip().splitlines()[-1]
+        else:
+            ckpts = sorted(d.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+            job.problem = ("no eval.json: the job did not finish" +
+                           (f" (last checkpoint {ckpts[-1].name})" if ckpts else " (no checkpoint)"))
+    return job
+
+
+def expected_jobs(multirun_yaml: dict) -> tuple[list[dict[str, str]], list[str]]:
+    """The override combinations a multirun asked for (command-line sweeps and hydra.sweeper.params)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    hydra_cfg = (multirun_yaml or {}).get("hydra", {})
+    task = list(hydra_cfg.get("overrides", {}).get("task", []) or [])
+    params = hydra_cfg.get("sweeper", {}).get("params", {}) or {}
+    items = [f"{k}={v}" for k, v in params.items()] + task
+    parsed = OverridesParser.create().parse_overrides(items)
+    axes: dict[str, list[str]] = {}
+    for o in parsed:
+        key = o.key_or_group
+        values = list(o.sweep_string_iterator()) if o.is_sweep_override() else [o.get_value_element_as_str()]
+        axes[key] = values  # a command-line value overrides the sweeper param of the same key
+    keys = [k for k in axes if k != "experiment"]
+    combos = [dict(zip(keys, vals)) for vals in itertools.product(*(axes[k] for k in keys))]
+    return combos, task
+
+
+def load_sweep(root: Path) -> Sweep:
+    root = Path(root)
+    if not root.is_dir():
+        raise SweepError(f"{root}: no such directory")
+    if (root / ".hydra" / "config.yaml").is_file():  # a single run
+        return Sweep(root=root, jobs=[_load_job(root)])
+    job_dirs = sorted(p.parent.parent for p in root.glob("*/.hydra/config.yaml"))
+    mr = root / "multirun.yaml"
+    if not job_dirs and not mr.is_file():
+        raise SweepError(f"{root}: not a gait_sweep sweep or run directory (no multirun.yaml, and no "
+                         f"job directory with .hydra/config.yaml)")
+    jobs = [_load_job(d) for d in job_dirs]
+    sweep = Sweep(root=root, jobs=jobs)
+    if mr.is_file():
+        combos, sweep.task_overrides = expected_jobs(_read_yaml(mr))
+        for combo in combos:
+            if not any(all(j.overrides.get(k) == v for k, v in combo.items()) for j in jobs):
+                sweep.missing.append(Missing(combo, "job directory absent"))
+    return sweep

@@ -1,0 +1,194 @@
+"""Tables 2 and 3: CoT per gait (rows) and command (columns), one table per constraint mode.
+
+Each cell aggregates the episodes of that gait, mode and command over all seeds: the mean CoT (with
+its standard deviation over episodes when there are several), the success count (k/n episodes), a
+status (success: all succeeded, the paper's green; abort: none did, the paper's orange; partial;
+missing, with its reason), the paper's value and our difference to it. The CSV is the canonical
+form (one row per cell); Markdown, LaTeX and HTML are renderings of it.
+"""
+
+from __future__ import annotations
+
+import html
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from analysis.results import command_label
+from analysis.sweep import GAITS, MODES, Sweep, mode_order
+
+PAPER_COMMANDS = [(3.0, 0.0, 0.0), (2.0, 0.0, 0.0), (1.0, 0.0, 0.0)]
+# The paper's Tables 2 and 3 (CoT at {3,0,0}, {2,0,0}, {1,0,0}); its colours did not survive in the text
+PAPER_COT = {
+    "soft": {"canter": (1.35, 1.41, 1.55), "half_bound": (1.40, 1.48, 1.61), "pace": (1.42, 1.47, 1.57),
+             "rotary_gallop": (1.42, 1.46, 1.57), "trot": (1.36, 1.36, 1.41), "none": (1.18, 1.24, 1.41)},
+    "hard": {"canter": (1.49, 1.50, 1.55), "half_bound": (1.41, 1.47, 1.62), "pace": (1.61, 1.58, 1.63),
+             "rotary_gallop": (1.48, 1.50, 1.65), "trot": (1.50, 1.49, 1.60), "none": (1.46, 1.47, 1.60)},
+}
+CELL_COLUMNS = ["table", "mode", "gait", "gait_label", "command", "n", "successes", "cot_mean", "cot_std",
+                "status", "paper_cot", "diff", "note"]
+STATUS_COLOUR = {"success": "#c6efce", "abort": "#f8cbad", "partial": "#ffeb9c", "missing": "#d9d9d9"}
+
+
+def _commands(df: pd.DataFrame) -> list[str]:
+    paper = [command_label(c) for c in PAPER_COMMANDS]
+    extra = sorted(set(df["command"]) - set(paper), key=lambda s: -float(s[1:].split(",")[0])) if len(df) else []
+    return paper + extra
+
+
+def cells(sweep: Sweep, df: pd.DataFrame) -> pd.DataFrame:
+    """One row per (mode, gait, command) for every mode present in the sweep (CELL_COLUMNS)."""
+    modes = mode_order({j.mode for j in sweep.jobs} | {m.mode for m in sweep.missing})
+    commands = _commands(df)
+    rows = []
+    for mode in modes:
+        table = MODES.get(mode, f"constraints={mode}")
+        gaits = [g for g, _ in GAITS] + sorted({j.gait for j in sweep.jobs if j.mode == mode} - {g for g, _ in GAITS})
+        for gait in gaits:
+            jobs = [j for j in sweep.jobs if j.mode == mode and j.gait == gait]
+            missing = [m for m in sweep.missing if m.mode == mode and m.gait == gait]
+            asked = bool(jobs or missing)
+            for ci, cmd in enumerate(commands):
+                sel = df[(df["mode"] == mode) & (df["gait"] == gait) & (df["command"] == cmd)]
+                paper = PAPER_COT.get(mode, {}).get(gait, (None,) * 3)[ci] if ci < 3 else None
+                row = {"table": table, "mode": mode, "gait": gait, "gait_label": dict(GAITS).get(gait, gait),
+                       "command": cmd, "paper_cot": paper, "n": len(sel), "successes": int(sel["success"].sum())}
+                notes = [f"{j.name}: {j.problem}" for j in jobs if j.problem]
+                notes += [f"{_ov(m.overrides)}: {m.reason}" for m in missing]
+                notes += sorted({f for f in sel["flag"] if f})
+                if len(sel) == 0:
+                    if not asked:
+                        continue  # not in this sweep at all: no row
+                    row.update(cot_mean=None, cot_std=None, status="missing", diff=None)
+                else:
+                    cot = sel["cot"].dropna().astype(float)
+                    mean = float(cot.mean()) if len(cot) else None
+                    row.update(cot_mean=mean, cot_std=float(cot.std(ddof=1)) if len(cot) > 1 else None,
+                               diff=(mean - paper) if (mean is not None and paper is not None) else None)
+                    k, n = row["successes"], row["n"]
+                    row["status"] = "success" if k == n else "abort" if k == 0 else "partial"
+                    aborts = sel[sel["aborted"]]
+                    if len(aborts):
+                        notes.append("aborts: " + ", ".join(f"{r} at {t:.2f} s" for r, t in
+                                                            zip(aborts["abort_reason"], aborts["abort_time_s"])))
+                    if len(cot) < len(sel):
+                        notes.append(f"CoT not defined for {len(sel) - len(cot)} of {len(sel)} (travelled < threshold)")
+                row["note"] = "; ".join(notes)
+                rows.append(row)
+    return pd.DataFrame(rows, columns=CELL_COLUMNS)
+
+
+def _ov(ov: dict) -> str:
+    return ",".join(f"{k}={v}" for k, v in sorted(ov.items()))
+
+
+def _cell_text(r) -> str:
+    if r["status"] == "missing":
+        return "missing"
+    if r["cot_mean"] is None or (isinstance(r["cot_mean"], float) and np.isnan(r["cot_mean"])):
+        cot = "n/d"
+    else:
+        cot = f"{r['cot_mean']:.2f}" + (f" ± {r['cot_std']:.2f}" if _num(r["cot_std"]) else "")
+    return f"{cot} ({r['status']} {r['successes']}/{r['n']})"
+
+
+def _num(x) -> bool:
+    return x is not None and not (isinstance(x, float) and np.isnan(x))
+
+
+def _paper_text(r) -> str:
+    if not _num(r["paper_cot"]):
+        return "-"
+    return f"{r['paper_cot']:.2f}" + (f" ({r['diff']:+.2f})" if _num(r["diff"]) else "")
+
+
+def render_markdown(cells_df: pd.DataFrame, energy: str) -> str:
+    out = []
+    for table, t in cells_df.groupby("table", sort=False):
+        commands = list(dict.fromkeys(t["command"]))
+        out.append(f"### {table}: CoT ({energy} energy), ours (status k/n) | paper (ours - paper)\n")
+        out.append("| gait | " + " | ".join(f"{c} ours | {c} paper" for c in commands) + " |")
+        out.append("|---|" + "---|---|" * len(commands))
+        for gait_label, g in t.groupby("gait_label", sort=False):
+            by_cmd = {r["command"]: r for _, r in g.iterrows()}
+            cells_txt = []
+            for c in commands:
+                r = by_cmd.get(c)
+                cells_txt += [_cell_text(r), _paper_text(r)] if r is not None else ["", ""]
+            out.append(f"| {gait_label} | " + " | ".join(cells_txt) + " |")
+        notes = [f"- {r['gait_label']} {r['command']}: {r['note']}" for _, r in t.iterrows() if r["note"]]
+        if notes:
+            out.append("\nNotes:\n" + "\n".join(notes))
+        out.append("")
+    return "\n".join(out)
+
+
+def render_latex(cells_df: pd.DataFrame, energy: str) -> str:
+    """A tabular per table; needs \\usepackage[table]{xcolor} for the cell colours."""
+    colour = {"success": "green!25", "abort": "orange!40", "partial": "yellow!40", "missing": "gray!25"}
+    out = ["% requires \\usepackage[table]{xcolor}"]
+    for table, t in cells_df.groupby("table", sort=False):
+        commands = list(dict.fromkeys(t["command"]))
+        out.append(f"% {table}: CoT ({energy} energy); paper value in parentheses")
+        out.append("\\begin{tabular}{l" + "c" * len(commands) + "}")
+        out.append("\\hline")
+        out.append("Command & " + " & ".join(f"$\\{c[:-1]}\\}}$" for c in commands) + " \\\\")
+        out.append("\\hline")
+        for gait_label, g in t.groupby("gait_label", sort=False):
+            by_cmd = {r["command"]: r for _, r in g.iterrows()}
+            parts = []
+            for c in commands:
+                r = by_cmd.get(c)
+                if r is None:
+                    parts.append("")
+                    continue
+                txt = _cell_text(r).replace("±", "$\\pm$")
+                if _num(r["paper_cot"]):
+                    txt += f" ({r['paper_cot']:.2f})"
+                parts.append(f"\\cellcolor{{{colour[r['status']]}}}{txt}")
+            out.append(f"{gait_label} & " + " & ".join(parts) + " \\\\")
+        out.append("\\hline")
+        out.append("\\end{tabular}")
+        out.append("")
+    return "\n".join(out)
+
+
+def render_html(cells_df: pd.DataFrame, energy: str) -> str:
+    out = []
+    for table, t in cells_df.groupby("table", sort=False):
+        commands = list(dict.fromkeys(t["command"]))
+        out.append(f"<h3>{html.escape(table)}: CoT ({html.escape(energy)} energy)</h3>")
+        out.append("<table class='cot'><tr><th>Command</th>" +
+                   "".join(f"<th>{html.escape(c)}</th><th>paper</th>" for c in commands) + "</tr>")
+        for gait_label, g in t.groupby("gait_label", sort=False):
+            by_cmd = {r["command"]: r for _, r in g.iterrows()}
+            tds = []
+            for c in commands:
+                r = by_cmd.get(c)
+                if r is None:
+                    tds.append("<td></td><td></td>")
+                    continue
+                title = html.escape(r["note"] or r["status"], quote=True)
+                tds.append(f"<td style='background:{STATUS_COLOUR[r['status']]}' title='{title}'>"
+                           f"{html.escape(_cell_text(r))}</td><td>{html.escape(_paper_text(r))}</td>")
+            out.append(f"<tr><th>{html.escape(gait_label)}</th>{''.join(tds)}</tr>")
+        out.append("</table>")
+        notes = [(r["gait_label"], r["command"], r["note"]) for _, r in t.iterrows() if r["note"]]
+        if notes:
+            out.append("<ul class='notes'>" + "".join(
+                f"<li>{html.escape(g)} {html.escape(c)}: {html.escape(n)}</li>" for g, c, n in notes) + "</ul>")
+    legend = " ".join(f"<span style='background:{c};padding:0 6px'>{s}</span>" for s, c in STATUS_COLOUR.items())
+    out.append(f"<p>Cell colours: {legend}. Paper column: its Tables 2-3 value (ours - paper).</p>")
+    return "\n".join(out)
+
+
+def write_tables(cells_df: pd.DataFrame, out_dir: Path, energy: str) -> dict[str, Path]:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = {"csv": out_dir / "tables.csv", "md": out_dir / "tables.md", "tex": out_dir / "tables.tex",
+             "html": out_dir / "tables.html"}
+    cells_df.to_csv(paths["csv"], index=False)
+    paths["md"].write_text(render_markdown(cells_df, energy))
+    paths["tex"].write_text(render_latex(cells_df, energy))
+    paths["html"].write_text(render_html(cells_df, energy))
+    return paths

@@ -1,0 +1,126 @@
+"""The analysis package on a real tiny sweep made here: a 2-job multirun whose Hydra callback builds
+the report, every output parsed back, table values against eval.json, re-analysis from MCAP, and a
+damaged copy of the sweep (one job deleted, one MCAP truncated)."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from html.parser import HTMLParser
+from pathlib import Path
+
+import matplotlib.image as mpimg
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis.__main__ import main as analysis_main
+from analysis.report import build_report
+from analysis.sweep import SweepError, load_sweep
+
+GAITS = ("pace", "trot")
+
+
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory) -> Path:
+    root = tmp_path_factory.mktemp("sweep") / "grid"
+    r = subprocess.run([sys.executable, "-m", "gait_sweep", "-m", f"gait={','.join(GAITS)}", "constraints=soft",
+                        "train=smoke", "eval.duration_s=1.0", "eval.select.duration_s=0.2", "eval.min_distance_m=0.001",
+                        f"hydra.sweep.dir={root}"], cwd=root.parent, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return root
+
+
+def _eval(sweep: Path, gait: str) -> dict:
+    job = next(p for p in sweep.iterdir() if f"gait={gait}" in p.name)
+    return json.loads((job / "eval.json").read_text())
+
+
+def test_multirun_end_builds_the_report_and_every_file_parses(sweep):
+    rep = sweep / "report"
+    for name in ("report.html", "report.md", "report.json", "tables.csv", "tables.md", "tables.tex",
+                 "tables.html", "episodes.csv", "training_soft.png", "cot_vs_speed.png", "training_reward.png",
+                 "gait_soft_trot_s0.png", "gait_soft_pace_s0.png"):
+        assert (rep / name).is_file(), name
+    cells = pd.read_csv(rep / "tables.csv")
+    assert set(cells["gait"]) == set(GAITS) and set(cells["command"]) == {"{3, 0, 0}", "{2, 0, 0}", "{1, 0, 0}"}
+    assert set(cells["paper_cot"]) <= {1.42, 1.47, 1.57, 1.36, 1.41}
+    md = (rep / "tables.md").read_text()
+    assert "Table 2 (soft constraints)" in md and "| Trot |" in md and "| Pace |" in md
+    tex = (rep / "tables.tex").read_text()
+    assert tex.count("\\begin{tabular}") == tex.count("\\end{tabular}") == 1 and "\\cellcolor" in tex
+    HTMLParser().feed((rep / "report.html").read_text())  # parses
+    page = (rep / "report.html").read_text()
+    assert page.count("data:image/png;base64,") == len(json.loads((rep / "report.json").read_text())["figures"])
+    for png in rep.glob("*.png"):
+        img = mpimg.imread(png)
+        assert img.shape[0] > 200 and img.shape[1] > 400
+
+
+def test_table_values_equal_the_eval_outputs(sweep):
+    cells = pd.read_csv(sweep / "report" / "tables.csv")
+    for gait in GAITS:
+        results = _eval(sweep, gait)
+        for c in results["commands"]:
+            label = "{" + ", ".join(f"{x:g}" for x in c["command"]) + "}"
+            row = cells[(cells["gait"] == gait) & (cells["command"] == label)].iloc[0]
+            ours = c["cot"]["signed"]
+            assert (np.isnan(row["cot_mean"]) if ours is None else row["cot_mean"] == pytest.approx(ours, rel=1e-12))
+            assert row["successes"] == c["success"] and row["n"] == c["episodes"]
+            if ours is not None:
+                assert row["diff"] == pytest.approx(ours - row["paper_cot"], rel=1e-9)
+
+
+def test_reanalysis_from_mcap_follows_the_energy_definitions(sweep, tmp_path):
+    tables = {}
+    for energy in ("signed", "positive", "absolute"):
+        build_report(sweep, tmp_path / energy, energy=energy, source="mcap")
+        tables[energy] = pd.read_csv(tmp_path / energy / "tables.csv").set_index(["gait", "command"])
+    signed_eval = pd.read_csv(sweep / "report" / "tables.csv").set_index(["gait", "command"])
+    s, p, a = (tables[k]["cot_mean"] for k in ("signed", "positive", "absolute"))
+    defined = s.notna()
+    assert defined.any()
+    # recomputed from the log, the paper's signed CoT is the online one; positive work >= signed, and
+    # sum |tau dq| >= positive work, cell by cell
+    np.testing.assert_allclose(s[defined], signed_eval["cot_mean"][defined], rtol=1e-9)
+    assert (p[defined] >= s[defined] - 1e-12).all() and (a[defined] >= p[defined] - 1e-12).all()
+    assert (a[defined] > s[defined]).any()
+    # a stricter success rule can only lower the success counts
+    build_report(sweep, tmp_path / "strict", success="speed:0.01", source="mcap")
+    strict = pd.read_csv(tmp_path / "strict" / "tables.csv").set_index(["gait", "command"])
+    assert (strict["successes"] <= signed_eval["successes"]).all()
+
+
+def test_damaged_sweep_still_reports_and_marks_what_is_missing(sweep, tmp_path):
+    broken = tmp_path / "broken"
+    shutil.copytree(sweep, broken, ignore=shutil.ignore_patterns("report*"))
+    pace = next(p for p in broken.iterdir() if "gait=pace" in p.name)
+    trot = next(p for p in broken.iterdir() if "gait=trot" in p.name)
+    shutil.rmtree(pace)
+    data = (trot / "eval.mcap").read_bytes()
+    (trot / "eval.mcap").write_bytes(data[: len(data) // 3])
+    assert analysis_main([str(broken)]) == 0
+    report = json.loads((broken / "report" / "report.json").read_text())
+    problems = "\n".join(report["problems"])
+    assert "gait=pace" in problems and "missing (job directory absent)" in problems
+    assert "eval.mcap damaged" in problems and "incomplete file" in problems
+    cells = pd.read_csv(broken / "report" / "tables.csv")
+    assert set(cells[cells["gait"] == "pace"]["status"]) == {"missing"}
+    assert set(cells[cells["gait"] == "trot"]["status"]) != {"missing"}  # eval.json still holds its numbers
+    md = (broken / "report" / "report.md").read_text()
+    assert "missing (job directory absent)" in md and "damaged" in md
+    # re-analysis from the damaged log: what could not be read is missing or flagged, never invented
+    build_report(broken, tmp_path / "re", source="mcap", energy="positive")
+    re_cells = pd.read_csv(tmp_path / "re" / "tables.csv")
+    assert set(re_cells["status"]) <= {"missing", "success", "abort", "partial"}
+
+
+def test_an_unrelated_directory_gets_a_clear_error(tmp_path, capsys):
+    (tmp_path / "notes.txt").write_text("hello")
+    with pytest.raises(SweepError, match="not a gait_sweep sweep"):
+        load_sweep(tmp_path)
+    assert analysis_main([str(tmp_path)]) == 2
+    assert "not a gait_sweep sweep or run directory" in capsys.readouterr().err
+    assert analysis_main([str(tmp_path / "nope")]) == 2

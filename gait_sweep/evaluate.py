@@ -25,7 +25,7 @@ from gait_sweep.config import LEGS, Config, ConfigError, config_json, validate
 from gait_sweep.energy import ENERGY_DEFINITIONS, cost_of_transport
 from gait_sweep.mcap_log import McapLog
 from gait_sweep.steplog import StepLogger
-from gait_sweep.train import last_checkpoint, make_runner
+from gait_sweep.train import CheckpointError, last_checkpoint, make_runner
 
 DIAGRAM_S = 1.0  # seconds of contact history printed per command
 
@@ -278,10 +278,17 @@ def main(argv: list[str] | None = None) -> None:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
     checkpoint = args.checkpoint or chosen_checkpoint(args.run_dir)
+    if not Path(checkpoint).is_file():
+        print(f"error: {checkpoint}: no such checkpoint", file=sys.stderr)
+        sys.exit(2)
     # eval.json/.mcap belong to the run's own (chosen) checkpoint; others get their own files
     stem = "eval" if args.checkpoint is None else f"eval_{checkpoint.stem}"
     mcap_path = args.run_dir / f"{stem}.mcap" if cfg.eval.mcap and not args.no_mcap else None
-    results = evaluate_checkpoint(cfg, checkpoint, args.duration, mcap_path=mcap_path)
+    try:
+        results = evaluate_checkpoint(cfg, checkpoint, args.duration, mcap_path=mcap_path)
+    except CheckpointError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        sys.exit(2)
     write_json(args.run_dir / f"{stem}.json", results)
     print_report(results)
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import copy
 import io
+import os
 import random
 import time
 from pathlib import Path
@@ -88,13 +89,42 @@ def seed_everything(seed: int) -> None:
     torch.manual_seed(seed)
 
 
+class CheckpointError(Exception):
+    """A checkpoint that cannot be loaded safely (names the file)."""
+
+
+class GaitRunner(OnPolicyRunner):
+    """OnPolicyRunner whose checkpoints are written atomically and read without executing code.
+
+    rsl-rl saves straight to model_<it>.pt (a kill mid-write leaves a truncated file that looks
+    complete) and loads with torch.load(weights_only=False), which runs whatever a pickle asks;
+    a checkpoint from someone else's run directory must not be able to do that.
+    """
+
+    def save(self, path: str, infos: dict | None = None) -> None:
+        tmp = f"{path}.part"
+        super().save(tmp, infos)
+        os.replace(tmp, path)
+
+    def load(self, path: str, load_cfg: dict | None = None, strict: bool = True,
+             map_location: str | None = None) -> dict:
+        try:
+            loaded = torch.load(path, weights_only=True, map_location=map_location)
+        except Exception as exc:  # noqa: BLE001 - UnpicklingError, a truncated zip, a missing file
+            raise CheckpointError(f"{path}: refused or unreadable as a plain-tensor checkpoint "
+                                  f"(torch.load weights_only=True): {type(exc).__name__}: {exc}") from None
+        if self.alg.load(loaded, load_cfg, strict):
+            self.current_learning_iteration = loaded["iter"]
+        return loaded["infos"]
+
+
 def make_runner(cfg: Config, run_dir: Path | None, num_envs: int | None = None,
-                env_seed: int | None = None) -> tuple[OnPolicyRunner, GaitEnv]:
+                env_seed: int | None = None) -> tuple[GaitRunner, GaitEnv]:
     seed_everything(cfg.seed)
     torch.set_num_threads(cfg.torch_threads)
     env = GaitEnv(cfg, num_envs or cfg.train.num_envs, device="cpu", seed=cfg.seed if env_seed is None else env_seed)
     with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints both networks in full
-        runner = OnPolicyRunner(env, runner_config(cfg), log_dir=str(run_dir) if run_dir else None,
+        runner = GaitRunner(env, runner_config(cfg), log_dir=str(run_dir) if run_dir else None,
                                 device=cfg.device)
     print(f"env: {env.num_envs} x ANYmal C, obs {env.obs_dim}, control={cfg.control.mode}, "
           f"reward={cfg.reward.name}; actor {cfg.ppo.actor_hidden_dims}, critic {cfg.ppo.critic_hidden_dims}",

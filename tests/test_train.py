@@ -99,3 +99,33 @@ def test_two_job_multirun_trains_selects_and_evaluates_each(tmp_path):
         assert results["gait"] == job.split("gait=")[1].split(",")[0]
         assert results["aborts"] == ["wrong_contact", "height", "yaw_60"]
         assert all(0.0 <= c["gait_match"] <= 1.0 for c in results["commands"])
+
+
+class _RunsCodeOnLoad:
+    """A pickle payload: unpickling it would create the marker file."""
+
+    def __init__(self, marker: Path):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (Path.touch, (self.marker,))
+
+
+def test_a_checkpoint_crafted_to_run_code_is_refused(compose, tmp_path):
+    from gait_sweep.train import CheckpointError
+
+    marker = tmp_path / "pwned"
+    evil = tmp_path / "model_0.pt"
+    torch.save({"actor_state_dict": _RunsCodeOnLoad(marker), "iter": 0, "infos": None}, evil)
+    runner, env = make_runner(compose(["train=smoke"]), None)
+    with pytest.raises(CheckpointError, match="weights_only=True"):
+        runner.load(str(evil))
+    env.close()
+    assert not marker.exists()
+    # our own checkpoints load fine, written atomically (no .part left behind)
+    runner, env = make_runner(compose(["train=smoke"]), tmp_path / "ok")
+    (tmp_path / "ok").mkdir()
+    runner.save(str(tmp_path / "ok" / "model_0.pt"))
+    runner.load(str(tmp_path / "ok" / "model_0.pt"))
+    env.close()
+    assert [p.name for p in (tmp_path / "ok").iterdir() if p.suffix == ".part"] == []

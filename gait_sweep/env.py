@@ -44,6 +44,7 @@ from gait_sweep.rewards import RewardTable, Signals
 from gait_sweep.robot import SensorLayout, build_model, stance_qpos
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+MAX_SPEED = 1e3  # rad/s or m/s in any generalised velocity: beyond it a world has diverged
 
 
 def quat_rotate_inverse(q: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -115,6 +116,8 @@ class GaitEnv(VecEnv):
         # terminated envs are reset, as hook(env, aborts); reset hooks get the ids just reset
         self.step_hooks: list = []
         self.reset_hooks: list = []
+        self.blown = np.zeros(n, dtype=bool)  # worlds that diverged in the last step
+        self.blowups_total = 0
 
         self._reset_envs(np.arange(n))
         self._obs = self._compute_obs()
@@ -185,10 +188,24 @@ class GaitEnv(VecEnv):
     def physics_step(self, ctrl: np.ndarray) -> None:
         """Advance every env by `decimation` physics steps under constant ctrl (N, nu)."""
         self._control[:] = ctrl[:, None, :]
+        t_expected = self.state[:, 0] + self._control.shape[1] * self.model.opt.timestep
         self.rollout.rollout(
             self._models, self.datas, self.state, self._control, nstep=self._control.shape[1],
             state=self._state_out, sensordata=self._sensor_out, skip_checks=True, chunk_size=self._chunk,
         )
+        # A diverged world must not poison rewards, energy or the PPO batch. MuJoCo resets a world whose
+        # accelerations blow up (printing a warning): its clock (state[0]) jumps back. NaN/inf that got
+        # through and velocities no robot reaches count too. Such a world goes back to the stance with
+        # zero sensors, and step() ends its episode.
+        blown = (np.abs(self._state_out[:, -1, 0] - t_expected) > 0.5 * self.model.opt.timestep)
+        blown |= ~np.isfinite(self._state_out).all(axis=(1, 2)) | ~np.isfinite(self._sensor_out).all(axis=(1, 2))
+        blown |= np.abs(self._state_out[:, :, self.qvel_slice]).max(axis=(1, 2), initial=0.0) > MAX_SPEED
+        self.blown = blown
+        if blown.any():
+            self.blowups_total += int(blown.sum())
+            self._state_out[blown] = self.template
+            self._sensor_out[blown] = 0.0
+            self.state[blown] = self.template
         # eq. 23 per sub-step: sensor row k holds the torque applied from state k-1 to state k
         q = self._state_out[:, :, self.joint_qpos_slice]
         dq = np.diff(q, axis=1, prepend=self.state[:, None, self.joint_qpos_slice])
@@ -211,6 +228,9 @@ class GaitEnv(VecEnv):
         ep_len = self.episode_length_buf.cpu().numpy()
         armed = ep_len > self.cfg.constraints.grace_steps
         aborts = {name: hit & armed for name, hit in evaluate_aborts(self.cfg.constraints, abort_state).items()}
+        aborts["physics_blowup"] = self.blown.copy()  # always on, armed or not
+        if self.blown.any():
+            reward[self.blown] = 0.0
         self.last_aborts = aborts
         terminated = np.zeros(self.num_envs, dtype=bool)
         for hit in aborts.values():
@@ -286,6 +306,7 @@ class GaitEnv(VecEnv):
         }
         if self.gait.enabled:
             log["Metrics/gait_match"] = float(np.mean(self.gait_match))
+        log["Metrics/physics_blowups_total"] = float(self.blowups_total)
         if done.any():
             for name, sums in self.episode_sums.items():
                 log[f"Episode_Reward/{name}"] = float(np.mean(sums[done]))

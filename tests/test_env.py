@@ -115,3 +115,38 @@ def test_quaternion_helpers():
     np.testing.assert_allclose(v, [[np.cos(yaw), -np.sin(yaw), 0]], atol=1e-12)
     r, p, y = quat_to_rpy(q)
     assert y[0] == pytest.approx(yaw) and r[0] == pytest.approx(0) and p[0] == pytest.approx(0)
+
+
+def test_a_physics_blowup_is_reset_counted_and_training_goes_on(tmp_path):
+    """NaN injected into some worlds: those envs end their episode with a zero reward and come back
+    at the stance, nothing non-finite reaches PPO, the count is logged, and training completes."""
+    import math
+
+    from gait_sweep.bench import compose_config
+    from gait_sweep.train import make_runner
+
+    cfg = compose_config(["train=smoke"])
+    runner, env = make_runner(cfg, tmp_path)
+    step = env.physics_step
+    calls = {"n": 0}
+
+    def unstable(ctrl):
+        calls["n"] += 1
+        if calls["n"] % 3 == 0:
+            env.state[calls["n"] % env.num_envs, env.qvel_slice] = np.nan  # diverges in this step
+        step(ctrl)
+
+    env.physics_step = unstable
+    obs, rew, done, extras = None, None, None, None
+    for _ in range(3):
+        obs, rew, done, extras = env.step(torch.zeros(env.num_envs, 12))
+    k = 3 % env.num_envs
+    assert bool(done[k]) and float(rew[k]) == 0.0 and env.last_aborts["physics_blowup"][k]
+    assert torch.isfinite(obs["policy"]).all() and torch.isfinite(rew).all()
+    assert extras["log"]["Metrics/physics_blowups_total"] == 1.0 and env.episode_length_buf[k] == 0
+    runner.learn(cfg.train.max_iterations)
+    assert env.blowups_total == calls["n"] // 3
+    for p in runner.alg.actor.parameters():
+        assert torch.isfinite(p).all()
+    env.close()
+    assert math.isfinite(env.energy.sum())

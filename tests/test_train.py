@@ -83,7 +83,7 @@ def test_two_job_multirun_trains_selects_and_evaluates_each(tmp_path):
                         "eval.duration_s=0.3", "eval.select.duration_s=0.2", f"hydra.sweep.dir={sweep}"],
                        cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
-    jobs = sorted(p.name for p in sweep.iterdir() if p.is_dir())
+    jobs = sorted(p.name for p in sweep.iterdir() if p.is_dir() and p.name != "report")
     # every command-line override names the directory, so runs with another budget never collide
     common = "eval.duration_s=0.3,eval.select.duration_s=0.2"
     assert jobs == [f"constraints=hard,{common},gait={g},train=smoke" for g in ("pace", "trot")]

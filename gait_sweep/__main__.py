@@ -8,6 +8,7 @@ from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
 from omegaconf import DictConfig
 
 from gait_sweep.config import ConfigError, register_schemas, validate
@@ -23,12 +24,34 @@ def run(dcfg: DictConfig) -> None:
     except ConfigError as exc:
         print(f"config error: {exc}", file=sys.stderr)
         sys.exit(2)
-    run_dir = Path(HydraConfig.get().runtime.output_dir)
+    hc = HydraConfig.get()
+    run_dir = Path(hc.runtime.output_dir)
+    from gait_sweep import job
+
+    try:
+        if not job.claim(run_dir, cfg):
+            print(f"{run_dir}: already complete (done.json, same config): skipped", flush=True)
+            return
+    except ConfigError as exc:
+        print(f"config error: {exc}", file=sys.stderr)
+        sys.exit(2)
+    print(f"run directory: {run_dir}", flush=True)
+    try:
+        _train_select_evaluate(cfg, run_dir)
+    except Exception:  # noqa: BLE001 - recorded in the run directory; a sweep's other jobs go on
+        trace = job.mark_failed(run_dir)
+        print(f"job failed, traceback in {run_dir / job.FAILED}:\n{trace}", file=sys.stderr, flush=True)
+        if hc.mode != RunMode.MULTIRUN:
+            sys.exit(1)
+        return
+    job.mark_done(run_dir, cfg)
+
+
+def _train_select_evaluate(cfg, run_dir: Path) -> None:
     from gait_sweep.evaluate import evaluate_checkpoint, print_report, write_json
     from gait_sweep.select import print_selection, select_checkpoint
     from gait_sweep.train import train
 
-    print(f"run directory: {run_dir}", flush=True)
     train(cfg, run_dir)
     if cfg.evaluate_after_training:
         selection = select_checkpoint(cfg, run_dir)

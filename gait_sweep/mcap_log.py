@@ -144,6 +144,12 @@ class McapLog:
                                  publish_time=log_time_ns)
         self.messages += 1
 
+    def flush(self) -> None:
+        """End the chunk in progress and push it to disk: everything written so far survives a kill."""
+        if not self._file.closed:
+            self._writer.flush()
+            os.fsync(self._file.fileno())
+
     def close(self, complete: bool = True) -> Path:
         """Finish the file (summary, index, footer); rename it into place if complete."""
         if self._file.closed:

@@ -60,7 +60,18 @@ def runner_config(cfg: Config) -> dict:
 
 class ProgressLogger(Logger):
     """rsl-rl's logger, with its per-iteration block replaced by one line: throughput, reward,
-    tracking error and ETA (the TensorBoard scalars are unchanged)."""
+    tracking error and ETA (the TensorBoard scalars are unchanged). With purge_step set (a resumed
+    run), TensorBoard discards the earlier events from that iteration on."""
+
+    purge_step: int | None = None
+
+    def init_logging_writer(self) -> None:
+        super().init_logging_writer()
+        if self.purge_step is not None and self.writer is not None:
+            from torch.utils.tensorboard import SummaryWriter
+
+            self.writer.close()
+            self.writer = SummaryWriter(log_dir=self.log_dir, flush_secs=10, purge_step=self.purge_step)
 
     def log(self, it, start_it, total_it, collect_time, learn_time, loss_dict, learning_rate, action_std,
             rnd_weight, print_minimal=False, width=80, pad=40):
@@ -101,10 +112,14 @@ class GaitRunner(OnPolicyRunner):
     a checkpoint from someone else's run directory must not be able to do that.
     """
 
+    on_save: list  # called after each checkpoint (the training MCAP log flushes its chunk)
+
     def save(self, path: str, infos: dict | None = None) -> None:
         tmp = f"{path}.part"
         super().save(tmp, infos)
         os.replace(tmp, path)
+        for hook in getattr(self, "on_save", []):
+            hook()
 
     def load(self, path: str, load_cfg: dict | None = None, strict: bool = True,
              map_location: str | None = None) -> dict:
@@ -140,18 +155,39 @@ def make_runner(cfg: Config, run_dir: Path | None, num_envs: int | None = None,
 
 
 def train(cfg: Config, run_dir: Path) -> None:
-    """Train for cfg.train.max_iterations, saving checkpoints every train.save_interval iterations."""
+    """Train for cfg.train.max_iterations, saving checkpoints every train.save_interval iterations.
+
+    A run directory that already holds checkpoints (a job that was killed) resumes from its last one:
+    weights, optimiser state and iteration count continue, TensorBoard events from after that
+    checkpoint are purged (so nothing is counted twice) and the earlier MCAP log is kept beside a new
+    one, train_from_<it>.mcap.
+    """
     run_dir.mkdir(parents=True, exist_ok=True)
     runner, env = make_runner(cfg, run_dir)
+    start = 0
+    found = checkpoints(run_dir)
+    if found:
+        runner.load(str(found[-1]))
+        start = runner.current_learning_iteration + 1
+        runner.current_learning_iteration = start
+        runner.logger.purge_step = start
+        print(f"resuming from {found[-1].name}: iterations {start}..{cfg.train.max_iterations - 1}", flush=True)
+    remaining = cfg.train.max_iterations - start
+    if remaining <= 0:
+        env.close()
+        return
     log = steps = None
     if cfg.train.log_envs > 0:
-        log = McapLog(run_dir / "train.mcap", metadata={"gait_sweep.config": {"json": config_json(cfg)},
-                                                        "gait_sweep.training": {"logged_envs": str(cfg.train.log_envs)}})
+        name = "train.mcap" if start == 0 else f"train_from_{start}.mcap"
+        log = McapLog(run_dir / name, metadata={"gait_sweep.config": {"json": config_json(cfg)},
+                                                "gait_sweep.training": {"logged_envs": str(cfg.train.log_envs),
+                                                                        "first_iteration": str(start)}})
         steps = StepLogger(env, log, np.arange(cfg.train.log_envs))
+        runner.on_save = [log.flush]  # a resumed run's log then holds everything up to its checkpoint
     t0 = time.time()
     finished = False
     try:
-        runner.learn(cfg.train.max_iterations, init_at_random_ep_len=True)
+        runner.learn(remaining, init_at_random_ep_len=True)
         finished = True
     finally:
         env.close()

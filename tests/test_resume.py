@@ -1,0 +1,106 @@
+"""Sweeps that lose nothing: a SIGKILLed job resumes from its checkpoint when the same command runs
+again, a finished one is skipped, a changed config is refused, a failing job is recorded while the
+sweep goes on."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import torch
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+from gait_sweep.mcap_log import PART_SUFFIX, read_mcap
+
+ITERATIONS = 12
+
+
+def _sweep_cmd(root: Path, *extra: str) -> list[str]:
+    return [sys.executable, "-m", "gait_sweep", "-m", "gait=trot,pace", "train=smoke",
+            f"train.max_iterations={ITERATIONS}", "train.save_interval=3", "evaluate_after_training=false",
+            f"hydra.sweep.dir={root}", *extra]
+
+
+def _job(root: Path, gait: str) -> Path:
+    return next(p for p in root.iterdir() if f"gait={gait}" in p.name)
+
+
+def _steps(run_dir: Path, tag: str) -> list[int]:
+    ea = EventAccumulator(str(run_dir), size_guidance={"scalars": 0})
+    ea.Reload()
+    return [e.step for e in ea.Scalars(tag)]
+
+
+def test_killed_job_resumes_finished_job_is_skipped(tmp_path):
+    root = tmp_path / "sweep"
+    p = subprocess.Popen(_sweep_cmd(root), cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                         text=True, start_new_session=True)
+    deadline = time.time() + 300
+    killed_at = None
+    while time.time() < deadline:  # kill during the second job, once it has a checkpoint past model_0
+        jobs = [d for d in root.glob("*gait=pace*")] if root.is_dir() else []
+        if jobs and len(list(jobs[0].glob("model_*.pt"))) >= 2:
+            os.killpg(p.pid, signal.SIGKILL)
+            killed_at = sorted(int(c.stem.split("_")[1]) for c in jobs[0].glob("model_*.pt"))[-1]
+            break
+        time.sleep(0.2)
+    p.wait(timeout=30)
+    assert killed_at is not None, "the second job never reached its second checkpoint"
+    trot, pace = _job(root, "trot"), _job(root, "pace")
+    assert (trot / "done.json").is_file() and not (pace / "done.json").is_file()
+    before = read_mcap(pace / ("train.mcap" + PART_SUFFIX))  # the killed run's log, unfinished
+    assert not before.complete and before.message_count > 0
+    trot_mtime = (trot / "done.json").stat().st_mtime
+
+    r = subprocess.run(_sweep_cmd(root), cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "already complete" in r.stdout and "resuming from model_" in r.stdout
+    assert (trot / "done.json").stat().st_mtime == trot_mtime  # untouched
+    assert (pace / "done.json").is_file()
+    assert (pace / f"model_{ITERATIONS - 1}.pt").is_file()
+    # TensorBoard: every iteration exactly once, across the killed and the resumed event files
+    for tag in ("Loss/value", "Loss/learning_rate"):
+        assert _steps(pace, tag) == list(range(ITERATIONS)), tag
+    # the pre-kill MCAP is still there, and the resumed segment starts where the checkpoint left off
+    assert read_mcap(pace / ("train.mcap" + PART_SUFFIX)).message_count == before.message_count
+    resumed = list(pace.glob("train_from_*.mcap"))
+    assert len(resumed) == 1 and read_mcap(resumed[0]).complete
+    first = int(read_mcap(resumed[0]).metadata["gait_sweep.training"]["first_iteration"])
+    assert 0 < first <= killed_at + 1
+
+
+def test_changed_config_for_the_same_directory_is_refused(tmp_path):
+    out = tmp_path / "run"
+    cmd = [sys.executable, "-m", "gait_sweep", "train=smoke", "evaluate_after_training=false", f"hydra.run.dir={out}"]
+    assert subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=300).returncode == 0
+    r = subprocess.run(cmd + ["reward.weights.torque=-1.0"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert r.returncode != 0
+    r = subprocess.run(cmd + ["reward.weights.joint_torque=-1.0"], cwd=tmp_path, capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode == 2 and "holds a run of another config" in r.stderr
+    record = json.loads((out / "run.json").read_text())
+    assert len(record["config_hash"]) == 16 and record["code_version"]
+    r = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and "already complete" in r.stdout
+
+
+@pytest.mark.skipif(torch.cuda.is_available(), reason="needs a machine where device=cuda fails")
+def test_a_failing_job_is_recorded_and_the_sweep_goes_on(tmp_path):
+    root = tmp_path / "sweep"
+    # device=cuda on a machine without CUDA: each job raises when it builds its networks
+    r = subprocess.run([sys.executable, "-m", "gait_sweep", "-m", "gait=trot,pace", "train=smoke",
+                        "device=cuda", f"hydra.sweep.dir={root}"],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    for gait in ("trot", "pace"):
+        job = _job(root, gait)
+        assert (job / "failed.txt").is_file() and not (job / "done.json").is_file()
+        assert "Traceback" in (job / "failed.txt").read_text()
+    report = json.loads((root / "report" / "report.json").read_text())
+    assert sum("failed:" in p for p in report["problems"]) == 2

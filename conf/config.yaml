@@ -32,4 +32,6 @@ hydra:
     chdir: false
     config:
       override_dirname:  # a multirun job's directory: its overrides, e.g. constraints=soft,gait=trot
-        exclude_keys: [experiment, analysis_report]
+        # ...less those that change how a job runs, not what it computes: a sweep re-run with other
+        # threads or another launcher finds (and skips or resumes) the same directories
+        exclude_keys: [experiment, analysis_report, evaluate_after_training, torch_threads, env.nthread]

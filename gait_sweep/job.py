@@ -21,14 +21,19 @@ from pathlib import Path
 from gait_sweep.config import Config, ConfigError, config_json
 
 RUN_RECORD, DONE, FAILED = "run.json", "done.json", "failed.txt"
-# settings that change how fast a run goes or what it prints, not what it computes
-_NOT_HASHED = ("torch_threads", "evaluate_after_training", "analysis_report")
+# settings that change how fast a run goes or what it prints, not what it computes (each env's
+# physics is independent of the rollout pool's thread count)
+_NOT_HASHED = ("torch_threads", "evaluate_after_training", "analysis_report", "env.nthread")
 
 
 def config_hash(cfg: Config) -> str:
     data = json.loads(config_json(cfg))
     for key in _NOT_HASHED:
-        data.pop(key, None)
+        *parents, leaf = key.split(".")
+        node = data
+        for p in parents:
+            node = node.get(p, {})
+        node.pop(leaf, None)
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
 
 

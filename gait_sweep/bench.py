@@ -20,6 +20,8 @@ import mujoco
 import numpy as np
 import torch
 from hydra import compose, initialize_config_dir
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import open_dict
 
 from gait_sweep.config import Config, register_schemas, validate
 from gait_sweep.env import STATE_SPEC, GaitEnv
@@ -28,9 +30,15 @@ CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")
 
 
 def compose_config(overrides: list[str]) -> Config:
+    """The typed config for these overrides, as `python -m gait_sweep` would build it (errors name
+    the group file, so Hydra's runtime record of the chosen options is set up as an app would)."""
     register_schemas()
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
-        return validate(compose(config_name="config", overrides=overrides))
+        cfg = compose(config_name="config", overrides=overrides, return_hydra_config=True)
+        HydraConfig.instance().set_config(cfg)
+        with open_dict(cfg):
+            del cfg["hydra"]
+        return validate(cfg)
 
 
 def record_env(env: GaitEnv, steps: int) -> tuple[float, list[tuple[np.ndarray, np.ndarray]]]:

@@ -32,6 +32,24 @@ def _check_vec(where: str, value: List[float], n: int) -> None:
 
 
 # --------------------------------------------------------------------------------------------- robot
+def _positive(group: str, obj: Any, *names: str) -> None:
+    for n in names:
+        if not getattr(obj, n) > 0:
+            raise ConfigError(f"{group}.{n}: must be > 0, got {getattr(obj, n)}")
+
+
+def _non_negative(group: str, obj: Any, *names: str) -> None:
+    for n in names:
+        if getattr(obj, n) < 0:
+            raise ConfigError(f"{group}.{n}: must be >= 0, got {getattr(obj, n)}")
+
+
+def _at_least_one(group: str, obj: Any, *names: str) -> None:
+    for n in names:
+        if getattr(obj, n) < 1:
+            raise ConfigError(f"{group}.{n}: must be >= 1, got {getattr(obj, n)}")
+
+
 @dataclass
 class InertiaConfig:
     """Inertia tensor about the link's centre of mass, in base-frame axes (kg m^2)."""
@@ -193,6 +211,13 @@ class EnvConfig:
     def dt(self) -> float:
         return self.timestep * self.decimation
 
+    def __post_init__(self) -> None:
+        _positive("env", self, "timestep", "episode_length_s")
+        _at_least_one("env", self, "decimation", "nthread")
+        _non_negative("env", self, "init_joint_noise", "init_velocity_noise")
+        if self.episode_length_s < self.dt:
+            raise ConfigError(f"env.episode_length_s: shorter than one policy step ({self.dt} s)")
+
 
 # ------------------------------------------------------------------------------------------- control
 @dataclass
@@ -213,6 +238,8 @@ class ControlConfig:
     def __post_init__(self) -> None:
         if self.mode not in ("torque", "pd"):
             raise ConfigError(f"control.mode: must be 'torque' or 'pd', got {self.mode!r}")
+        _positive("control", self, "action_scale", "action_clip")
+        _non_negative("control", self, "kp", "kd")
 
 
 # ------------------------------------------------------------------------------------------ rewards
@@ -231,6 +258,19 @@ class RewardWeights:
     air_time: float = 0.2
     z_acc: float = -0.1
     gait: float = 0.5  # r_gg, eq. 15 (0 without a gait reference)
+
+    # the sign of each weight is the term's meaning: eq. 4 adds rewards and subtracts costs
+    REWARDS = ("lin_vel", "ang_vel", "air_time", "gait")
+    COSTS = ("joint_torque", "joint_speed", "foot_clearance", "foot_slip", "smoothness", "orientation", "z_acc")
+
+    def __post_init__(self) -> None:
+        for name in self.REWARDS:
+            if getattr(self, name) < 0:
+                raise ConfigError(f"reward.weights.{name}: a reward term's weight must be >= 0, got {getattr(self, name)}")
+        for name in self.COSTS:
+            if getattr(self, name) > 0:
+                raise ConfigError(f"reward.weights.{name}: a cost term's weight must be <= 0 (eq. 4 subtracts "
+                                  f"it), got {getattr(self, name)}")
 
 
 @dataclass
@@ -365,6 +405,20 @@ class PPOConfig:
     critic_hidden_dims: List[int] = field(default_factory=lambda: [256, 128, 64])
     activation: str = "elu"
     obs_normalization: bool = True
+
+    def __post_init__(self) -> None:
+        _positive("ppo", self, "learning_rate", "clip_param", "init_noise_std", "desired_kl", "max_grad_norm")
+        _at_least_one("ppo", self, "num_learning_epochs", "num_mini_batches")
+        _non_negative("ppo", self, "entropy_coef", "value_loss_coef")
+        for name in ("gamma", "lam"):
+            if not 0.0 < getattr(self, name) <= 1.0:
+                raise ConfigError(f"ppo.{name}: must be in (0, 1], got {getattr(self, name)}")
+        if self.schedule not in ("adaptive", "fixed"):
+            raise ConfigError(f"ppo.schedule: 'adaptive' or 'fixed', got {self.schedule!r}")
+        for name in ("actor_hidden_dims", "critic_hidden_dims"):
+            dims = getattr(self, name)
+            if not dims or any(d < 1 for d in dims):
+                raise ConfigError(f"ppo.{name}: a non-empty list of positive layer widths, got {list(dims)}")
 
 
 @dataclass

@@ -117,3 +117,26 @@ def test_cli_rejects_robot_file_with_missing_field(tmp_path):
     assert r.returncode == 2, r.stderr
     assert "robot.foot.radius" in r.stderr and str(tmp_path / "extra" / "robot" / "broken.yaml") in r.stderr
     assert not list(out.glob("model_*.pt"))
+
+
+@pytest.mark.parametrize("override, file, message", [
+    ("env.decimation=0", "env/flat.yaml", "env.decimation: must be >= 1"),
+    ("env.timestep=-0.01", "env/flat.yaml", "env.timestep: must be > 0"),
+    ("env.episode_length_s=0.001", "env/flat.yaml", "env.episode_length_s: shorter than one policy step"),
+    ("control.kp=-1.0", "control/pd.yaml", "control.kp: must be >= 0"),
+    ("control.action_scale=0.0", "control/pd.yaml", "control.action_scale: must be > 0"),
+    ("reward.weights.joint_torque=5.0", "reward/tuned.yaml", "reward.weights.joint_torque: a cost term's weight"),
+    ("reward.weights.lin_vel=-1.0", "reward/tuned.yaml", "reward.weights.lin_vel: a reward term's weight"),
+    ("ppo.gamma=1.5", "ppo/paper.yaml", "ppo.gamma: must be in (0, 1]"),
+    ("ppo.schedule=cosine", "ppo/paper.yaml", "ppo.schedule:"),
+    ("ppo.actor_hidden_dims=[]", "ppo/paper.yaml", "ppo.actor_hidden_dims:"),
+    ("train.num_envs=0", "train/default.yaml", "train.num_envs: must be >= 1"),
+    ("train.log_envs=5000", "train/default.yaml", "train.log_envs: between 0 and"),
+    ("eval.commands=[[1.0,0.0]]", "eval/paper.yaml", "eval.commands[0]: a triple"),
+    ("eval.energy=electric", "eval/paper.yaml", "eval.energy: one of"),
+    ("eval.duration_s=0.0", "eval/paper.yaml", "eval.duration_s: must be > 0"),
+])
+def test_out_of_range_values_name_file_and_field(compose, override, file, message):
+    with pytest.raises(ConfigError) as err:
+        compose([override])
+    assert file in str(err.value) and message in str(err.value)

@@ -123,15 +123,17 @@ def cot_vs_speed(df: pd.DataFrame, path: Path, energy: str) -> Path | None:
             if g.empty:
                 continue
             agg = g.groupby("vx_cmd")["cot"].mean().sort_index()
-            line, = ax.plot(agg.index, agg.values, marker="o", label=GAIT_LABELS.get(gait, gait))
-            bad = g[~g["success"]]  # aborted episodes: hollow markers
-            ax.scatter(bad["vx_cmd"], bad["cot"], facecolors="none", edgecolors=line.get_color(), s=80)
+            line, = ax.plot(agg.index, agg.values, lw=1.2, label=GAIT_LABELS.get(gait, gait))
+            good, bad = g[g["success"]], g[~g["success"]]  # episodes: filled succeeded, hollow did not
+            ax.scatter(good["vx_cmd"], good["cot"], color=line.get_color(), s=45, zorder=3)
+            ax.scatter(bad["vx_cmd"], bad["cot"], facecolors="white", edgecolors=line.get_color(), s=60,
+                       linewidths=1.5, zorder=3)
         ax.set_title(f"{mode} constraints")
         ax.set_xlabel("commanded forward speed (m/s)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     axes[0, 0].set_ylabel(f"CoT ({energy} energy), dimensionless")
-    fig.suptitle("Cost of Transport against speed (hollow circle: episode did not succeed)")
+    fig.suptitle("Cost of Transport against speed (filled: episode ran 10 s; hollow: aborted, CoT up to the abort)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

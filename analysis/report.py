@@ -11,7 +11,7 @@ from pathlib import Path
 
 from analysis import figures
 from analysis.results import episodes
-from analysis.sweep import GAIT_LABELS, Sweep, load_sweep, mode_order
+from analysis.sweep import GAIT_LABELS, GAITS, Sweep, load_sweep, mode_order
 from analysis.tables import cells, render_html, render_markdown, write_tables
 from gait_sweep.mcap_log import read_mcap
 
@@ -86,6 +86,10 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
         rep.problems.append(f"{','.join(f'{k}={v}' for k, v in sorted(m.overrides.items()))}: missing ({m.reason})")
     for flag in sorted({f for f in df["flag"] if f}):
         rep.problems.append(flag)
+    asked = {j.gait for j in sweep.jobs} | {m.gait for m in sweep.missing}
+    absent = [label for gait, label in GAITS if gait not in asked]
+    if absent:
+        rep.problems.append("not in this sweep (rows of the paper's Tables 2-3): " + ", ".join(absent))
 
     settings = f"energy definition: {energy_name}; success rule: {success}; numbers from: " + (
         "eval.json" if source == "eval" else "eval.mcap, recomputed")

@@ -47,11 +47,20 @@ STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 MAX_SPEED = 1e3  # rad/s or m/s in any generalised velocity: beyond it a world has diverged
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    # np.cross spends more time normalising axes than multiplying for (N, 3) rows
+    out = np.empty_like(b)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
 def quat_rotate_inverse(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Rotate world vectors v (N, 3) into the frames of unit quaternions q (N, 4, w x y z)."""
     w, u = q[:, :1], q[:, 1:]
-    t = 2.0 * np.cross(u, v)
-    return v - w * t + np.cross(u, t)
+    t = 2.0 * _cross(u, v)
+    return v - w * t + _cross(u, t)
 
 
 def quat_to_rpy(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -206,9 +206,10 @@ class GaitEnv(VecEnv):
         # accelerations blow up (printing a warning): its clock (state[0]) jumps back. NaN/inf that got
         # through and velocities no robot reaches count too. Such a world goes back to the stance with
         # zero sensors, and step() ends its episode.
-        blown = (np.abs(self._state_out[:, -1, 0] - t_expected) > 0.5 * self.model.opt.timestep)
-        blown |= ~np.isfinite(self._state_out).all(axis=(1, 2)) | ~np.isfinite(self._sensor_out).all(axis=(1, 2))
-        blown |= np.abs(self._state_out[:, :, self.qvel_slice]).max(axis=(1, 2), initial=0.0) > MAX_SPEED
+        final = self._state_out[:, -1]
+        blown = np.abs(final[:, 0] - t_expected) > 0.5 * self.model.opt.timestep
+        blown |= ~np.isfinite(final.sum(axis=1) + self._sensor_out[:, -1].sum(axis=1))  # NaN/inf propagate
+        blown |= np.abs(final[:, self.qvel_slice]).max(axis=1) > MAX_SPEED
         self.blown = blown
         if blown.any():
             self.blowups_total += int(blown.sum())

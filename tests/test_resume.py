@@ -104,3 +104,27 @@ def test_a_failing_job_is_recorded_and_the_sweep_goes_on(tmp_path):
         assert "Traceback" in (job / "failed.txt").read_text()
     report = json.loads((root / "report" / "report.json").read_text())
     assert sum("failed:" in p for p in report["problems"]) == 2
+
+
+def test_a_write_that_fails_midway_never_leaves_a_file_that_looks_complete(tmp_path, monkeypatch):
+    """Disk full (or a kill) while writing eval.json: the old file stays whole, no new one appears."""
+    from gait_sweep.evaluate import write_json
+
+    target = tmp_path / "eval.json"
+    write_json(target, {"commands": [1, 2, 3]})
+    real_write = Path.write_text
+
+    def disk_full(self, data, *args, **kwargs):
+        real_write(self, data[: len(data) // 2], *args, **kwargs)
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(Path, "write_text", disk_full)
+    with pytest.raises(OSError):
+        write_json(target, {"commands": [4, 5, 6]})
+    monkeypatch.undo()
+    assert json.loads(target.read_text()) == {"commands": [1, 2, 3]}
+    with pytest.raises(OSError):
+        monkeypatch.setattr(Path, "write_text", disk_full)
+        write_json(tmp_path / "new.json", {"x": 1})
+    monkeypatch.undo()
+    assert not (tmp_path / "new.json").exists()

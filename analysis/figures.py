@@ -46,7 +46,7 @@ def scalars(run_dir: Path) -> dict[str, pd.Series]:
     return out
 
 
-def _gait_order(jobs: list[Job]) -> list[Job]:
+def gait_order(jobs: list[Job]) -> list[Job]:
     rank = {g: i for i, (g, _) in enumerate(GAITS)}
     return sorted(jobs, key=lambda j: (rank.get(j.gait, 99), j.gait, j.seed))
 
@@ -59,7 +59,7 @@ def _label(job: Job, jobs: list[Job]) -> str:
 
 
 def training_curves(sweep: Sweep, mode: str, path: Path) -> Path | None:
-    jobs = _gait_order([j for j in sweep.jobs if j.mode == mode])
+    jobs = gait_order([j for j in sweep.jobs if j.mode == mode])
     data = [(j, scalars(j.dir)) for j in jobs]
     data = [(j, s) for j, s in data if s]
     if not data:
@@ -94,7 +94,7 @@ def training_reward(sweep: Sweep, path: Path) -> Path | None:
     fig, axes = plt.subplots(1, len(modes), figsize=(5.5 * len(modes), 4), squeeze=False)
     drew = False
     for ax, mode in zip(axes[0], modes):
-        jobs = _gait_order([j for j in sweep.jobs if j.mode == mode])
+        jobs = gait_order([j for j in sweep.jobs if j.mode == mode])
         for job in jobs:
             s = scalars(job.dir).get("Train/mean_reward")
             if s is not None:

@@ -65,7 +65,7 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
     p = figures.training_reward(sweep, out_dir / "training_reward.png")
     if p:
         rep.figures.append(("Mean episode reward during training", p))
-    for job in figures._gait_order(sweep.jobs):
+    for job in figures.gait_order(sweep.jobs):
         p, note = figures.gait_diagram(job, out_dir / f"gait_{job.mode}_{job.gait}_s{job.seed}.png", diagram_speed)
         if p:
             cap = f"Figure 2: {GAIT_LABELS.get(job.gait, job.gait)} ({job.mode}, seed {job.seed}) at {diagram_speed:g} m/s"

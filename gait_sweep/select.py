@@ -11,7 +11,6 @@ criterion, every checkpoint's score and per-command numbers, and the chosen file
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 

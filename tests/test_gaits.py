@@ -123,7 +123,7 @@ def test_parked_tracker_stops_paying():
 
 def test_clocked_tracker_follows_the_period():
     t = trot_tracker(mode="clocked", period_s=0.2)  # 10 policy steps per stride, 5 per state
-    a, b = mask("LF", "RH"), mask("RF", "LH")
+    a = mask("LF", "RH")
     index, match, _ = run(t, [a] * 10)
     assert index == [0, 0, 0, 0, 1, 1, 1, 1, 1, 0]
     assert match == [i == 0 for i in index]

@@ -7,7 +7,6 @@ import json
 import signal
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -100,7 +99,7 @@ def test_cot_is_not_defined_below_the_distance_threshold(evaluated):
     json.dumps(results, allow_nan=False)  # eval.json never holds inf or NaN
 
 
-def test_a_zero_distance_run_has_cot_not_defined(compose, tmp_path):
+def test_a_zero_distance_run_has_cot_not_defined(compose, tmp_path, capsys):
     """A run held in place (command 0, and a threshold above anything a standing robot drifts) reports
     CoT "not defined" (None, null in eval.json) under every definition, and the report says n/d."""
     from gait_sweep.evaluate import evaluate_checkpoint, print_report
@@ -114,6 +113,10 @@ def test_a_zero_distance_run_has_cot_not_defined(compose, tmp_path):
     entry = results["commands"][0]
     assert entry["cot"] == {k: None for k in ENERGY_DEFINITIONS}
     assert json.loads(json.dumps(results))["commands"][0]["cot"]["signed"] is None
+    capsys.readouterr()
+    print_report(results)
+    row = next(line for line in capsys.readouterr().out.splitlines() if line.strip().startswith("{0,0,0}"))
+    assert row.split()[3:6] == ["n/d", "n/d", "n/d"]
 
 
 def test_file_passes_an_indexed_read_with_foxglove_schema_names(evaluated):

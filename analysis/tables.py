@@ -103,18 +103,27 @@ def _paper_text(r) -> str:
     return f"{r['paper_cot']:.2f}" + (f" ({r['diff']:+.2f})" if _num(r["diff"]) else "")
 
 
-def render_markdown(cells_df: pd.DataFrame, energy: str) -> str:
-    out = []
+def _layout(cells_df: pd.DataFrame):
+    """Each table as (title, commands, rows, its cells), a row being (gait label, [cell or None per command]),
+    in the order the cells were built: what every rendering walks."""
     for table, t in cells_df.groupby("table", sort=False):
         commands = list(dict.fromkeys(t["command"]))
+        rows = []
+        for gait_label, g in t.groupby("gait_label", sort=False):
+            by_cmd = {r["command"]: r for _, r in g.iterrows()}
+            rows.append((gait_label, [by_cmd.get(c) for c in commands]))
+        yield table, commands, rows, t
+
+
+def render_markdown(cells_df: pd.DataFrame, energy: str) -> str:
+    out = []
+    for table, commands, rows, t in _layout(cells_df):
         out.append(f"### {table}: CoT ({energy} energy), ours (status k/n) | paper (ours - paper)\n")
         out.append("| gait | " + " | ".join(f"{c} ours | {c} paper" for c in commands) + " |")
         out.append("|---|" + "---|---|" * len(commands))
-        for gait_label, g in t.groupby("gait_label", sort=False):
-            by_cmd = {r["command"]: r for _, r in g.iterrows()}
+        for gait_label, cells_of_row in rows:
             cells_txt = []
-            for c in commands:
-                r = by_cmd.get(c)
+            for r in cells_of_row:
                 cells_txt += [_cell_text(r), _paper_text(r)] if r is not None else ["", ""]
             out.append(f"| {gait_label} | " + " | ".join(cells_txt) + " |")
         notes = [f"- {r['gait_label']} {r['command']}: {r['note']}" for _, r in t.iterrows() if r["note"]]
@@ -128,18 +137,15 @@ def render_latex(cells_df: pd.DataFrame, energy: str) -> str:
     """A tabular per table; needs \\usepackage[table]{xcolor} for the cell colours."""
     colour = {"success": "green!25", "abort": "orange!40", "partial": "yellow!40", "missing": "gray!25"}
     out = ["% requires \\usepackage[table]{xcolor}"]
-    for table, t in cells_df.groupby("table", sort=False):
-        commands = list(dict.fromkeys(t["command"]))
+    for table, commands, rows, _ in _layout(cells_df):
         out.append(f"% {table}: CoT ({energy} energy); paper value in parentheses")
         out.append("\\begin{tabular}{l" + "c" * len(commands) + "}")
         out.append("\\hline")
         out.append("Command & " + " & ".join(f"$\\{c[:-1]}\\}}$" for c in commands) + " \\\\")
         out.append("\\hline")
-        for gait_label, g in t.groupby("gait_label", sort=False):
-            by_cmd = {r["command"]: r for _, r in g.iterrows()}
+        for gait_label, cells_of_row in rows:
             parts = []
-            for c in commands:
-                r = by_cmd.get(c)
+            for r in cells_of_row:
                 if r is None:
                     parts.append("")
                     continue
@@ -156,16 +162,13 @@ def render_latex(cells_df: pd.DataFrame, energy: str) -> str:
 
 def render_html(cells_df: pd.DataFrame, energy: str) -> str:
     out = []
-    for table, t in cells_df.groupby("table", sort=False):
-        commands = list(dict.fromkeys(t["command"]))
+    for table, commands, rows, t in _layout(cells_df):
         out.append(f"<h3>{html.escape(table)}: CoT ({html.escape(energy)} energy)</h3>")
         out.append("<table class='cot'><tr><th>Command</th>" +
                    "".join(f"<th>{html.escape(c)}</th><th>paper</th>" for c in commands) + "</tr>")
-        for gait_label, g in t.groupby("gait_label", sort=False):
-            by_cmd = {r["command"]: r for _, r in g.iterrows()}
+        for gait_label, cells_of_row in rows:
             tds = []
-            for c in commands:
-                r = by_cmd.get(c)
+            for r in cells_of_row:
                 if r is None:
                     tds.append("<td></td><td></td>")
                     continue

@@ -234,10 +234,15 @@ class ControlConfig:
     kp: float = 80.0
     kd: float = 2.0
     action_clip: float = 10.0  # |a| bound before scaling, as rsl-rl Gaussian samples are unbounded
+    # torque mode only: "stance" adds the joint torques that hold the standing pose (measured under PD
+    # when the env is built) to the policy's output, so a zero action stands instead of collapsing
+    feedforward: str = "none"  # none | stance
 
     def __post_init__(self) -> None:
         if self.mode not in ("torque", "pd"):
             raise ConfigError(f"control.mode: must be 'torque' or 'pd', got {self.mode!r}")
+        if self.feedforward not in ("none", "stance"):
+            raise ConfigError(f"control.feedforward: 'none' or 'stance', got {self.feedforward!r}")
         _positive("control", self, "action_scale", "action_clip")
         _non_negative("control", self, "kp", "kd")
 

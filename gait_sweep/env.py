@@ -41,7 +41,7 @@ from gait_sweep.constraints import AbortState, evaluate_aborts
 from gait_sweep.energy import ENERGY_DEFINITIONS, actuator_energies
 from gait_sweep.gaits import GaitTracker
 from gait_sweep.rewards import RewardTable, Signals
-from gait_sweep.robot import SensorLayout, build_model, stance_qpos
+from gait_sweep.robot import SensorLayout, build_model, stance_qpos, stance_torques
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 MAX_SPEED = 1e3  # rad/s or m/s in any generalised velocity: beyond it a world has diverged
@@ -107,6 +107,9 @@ class GaitEnv(VecEnv):
         self.base_height_init = cfg.robot.standing_pose.base_height
         self.foot_radius = cfg.robot.foot.radius
         self.torque_limit = cfg.robot.actuators.peak_torque
+        self.torque_feedforward = (stance_torques(cfg.robot, cfg.env)
+                                   if cfg.control.mode == "torque" and cfg.control.feedforward == "stance"
+                                   else np.zeros(12))
         self.command = np.zeros((n, 3))
         self.actions = np.zeros((n, 12))
         self.joint_torque = np.zeros((n, 12))
@@ -190,7 +193,7 @@ class GaitEnv(VecEnv):
     def _control_from_actions(self, actions: np.ndarray) -> np.ndarray:
         c = self.cfg.control
         if c.mode == "torque":
-            return np.clip(c.action_scale * actions, -self.torque_limit, self.torque_limit)
+            return np.clip(self.torque_feedforward + c.action_scale * actions, -self.torque_limit, self.torque_limit)
         return self.stance_joints + c.action_scale * actions
 
     # ---------------------------------------------------------------------------------- stepping

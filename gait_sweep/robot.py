@@ -228,3 +228,17 @@ class SensorLayout:
             foot_contact=span(f"{l0}_foot_contact", f"{l1}_foot_contact"),
             floor_contacts=one("floor_contacts"),
         )
+
+
+def stance_torques(robot: RobotConfig, env: EnvConfig, settle_s: float = 2.0) -> np.ndarray:
+    """The 12 joint torques that hold the standing pose: a PD stand at the stance targets (kp 80,
+    kd 2) simulated for settle_s, its last actuator forces (LF RF LH RH x HAA HFE KFE)."""
+    from gait_sweep.config import ControlConfig
+
+    m = build_model(robot, ControlConfig(mode="pd"), env)
+    d = mujoco.MjData(m)
+    d.qpos[:] = stance_qpos(robot)
+    d.ctrl[:] = d.qpos[7:]
+    for _ in range(int(round(settle_s / m.opt.timestep))):
+        mujoco.mj_step(m, d)
+    return d.actuator_force.copy()

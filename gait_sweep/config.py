@@ -224,7 +224,8 @@ class EnvConfig:
 class ControlConfig:
     """How the 12 policy outputs become joint torques.
 
-    torque: tau = clip(action_scale * a, +-peak_torque)  (the paper)
+    torque: tau = clip(tau_ff + action_scale * a, +-peak_torque)  (the paper: tau_ff = 0; with
+            feedforward=stance, tau_ff holds the standing pose)
     pd:     q_target = q_stance + action_scale * a, tau = clip(kp (q_target - q) - kd qdot, +-peak_torque),
             evaluated by MuJoCo at every physics step.
     """

@@ -26,12 +26,10 @@ def _quat_xyzw(q_wxyz: np.ndarray) -> dict:
 class StepLogger:
     """Writes the listed envs' every step to `log`; `labels[i]` names env_ids[i] (e.g. its command)."""
 
-    def __init__(self, env, log: McapLog, env_ids: list[int] | np.ndarray, labels: list[str] | None = None,
-                 transforms: bool = True):
+    def __init__(self, env, log: McapLog, env_ids: list[int] | np.ndarray, labels: list[str] | None = None):
         self.env, self.log = env, log
         self.ids = np.asarray(env_ids, dtype=int)
         self.labels = list(labels) if labels is not None else [f"env{i}" for i in self.ids]
-        self.transforms = transforms
         self.global_step = 0  # log time: policy steps since logging began, so time never runs backwards
         self.seconds = 0.0  # wall time spent in this logger (the benchmark reports it)
         m = env.model
@@ -39,7 +37,6 @@ class StepLogger:
         self._bodies = [(b, m.body(b).name) for b in range(1, m.nbody)]
         self.mass = float(np.sum(m.body_mass))
         self._physics_dt = float(m.opt.timestep)
-        self._episode_ids = set(self.ids.tolist())
         env.step_hooks.append(self.on_step)
         env.reset_hooks.append(self.on_reset)
         self.on_reset(self.ids)  # the episode in progress starts now, as far as this log knows
@@ -87,8 +84,7 @@ class StepLogger:
                 "aborts": [name for name, hit in aborts.items() if hit[i]],
             }
             self.log.write(f"/env{int(i)}/step", "gait_sweep.Step", msg, now)
-            if self.transforms:
-                self._write_transforms(int(i), qpos[k], now)
+            self._write_transforms(int(i), qpos[k], now)
         self.seconds += time.perf_counter() - t0
 
     def _write_transforms(self, i: int, qpos: np.ndarray, now: int) -> None:

@@ -112,13 +112,13 @@ class GaitRunner(OnPolicyRunner):
     a checkpoint from someone else's run directory must not be able to do that.
     """
 
-    on_save: list  # called after each checkpoint (the training MCAP log flushes its chunk)
+    on_save: tuple = ()  # called after each checkpoint (the training MCAP log flushes its chunk)
 
     def save(self, path: str, infos: dict | None = None) -> None:
         tmp = f"{path}.part"
         super().save(tmp, infos)
         os.replace(tmp, path)
-        for hook in getattr(self, "on_save", []):
+        for hook in self.on_save:
             hook()
 
     def load(self, path: str, load_cfg: dict | None = None, strict: bool = True,
@@ -183,7 +183,7 @@ def train(cfg: Config, run_dir: Path) -> None:
                                                 "gait_sweep.training": {"logged_envs": str(cfg.train.log_envs),
                                                                         "first_iteration": str(start)}})
         steps = StepLogger(env, log, np.arange(cfg.train.log_envs))
-        runner.on_save = [log.flush]  # a resumed run's log then holds everything up to its checkpoint
+        runner.on_save = (log.flush,)  # a resumed run's log then holds everything up to its checkpoint
     t0 = time.time()
     finished = False
     try:

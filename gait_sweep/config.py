@@ -180,12 +180,32 @@ class SolverConfig:
 
 
 @dataclass
+class CurriculumConfig:
+    """A forward-speed curriculum (legged_gym's command curriculum): the top of the vx range starts at
+    `start_max` and grows by `step` whenever the envs whose episodes just ended tracked well, i.e. their
+    mean lin_vel reward sum exceeds `threshold` x the most an episode of full length can earn."""
+
+    enabled: bool = False
+    start_max: float = 1.0  # m/s, the first top of the vx range
+    step: float = 0.5  # m/s added per promotion
+    threshold: float = 0.8  # fraction of the best possible episode lin_vel sum
+
+    def __post_init__(self) -> None:
+        _positive("env.command.curriculum", self, "step")
+        if not 0.0 < self.threshold <= 1.0:
+            raise ConfigError(f"env.command.curriculum.threshold: must be in (0, 1], got {self.threshold}")
+
+
+@dataclass
 class CommandConfig:
-    """Velocity commands (vx, vy, yaw rate), sampled uniformly once per episode."""
+    """Velocity commands (vx, vy, yaw rate), sampled once per episode: uniformly within each range, or
+    vx from the listed `vx_levels` (e.g. the evaluation speeds), under an optional curriculum."""
 
     vx: List[float] = field(default_factory=lambda: [0.0, 3.0])  # m/s
     vy: List[float] = field(default_factory=lambda: [0.0, 0.0])  # m/s
     yaw_rate: List[float] = field(default_factory=lambda: [0.0, 0.0])  # rad/s
+    vx_levels: List[float] = field(default_factory=list)  # non-empty: vx drawn uniformly from these values
+    curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
 
     def __post_init__(self) -> None:
         for name in ("vx", "vy", "yaw_rate"):
@@ -193,6 +213,16 @@ class CommandConfig:
             _check_vec(f"env.command.{name}", lo_hi, 2)
             if lo_hi[0] > lo_hi[1]:
                 raise ConfigError(f"env.command.{name}: low {lo_hi[0]} > high {lo_hi[1]}")
+        for i, v in enumerate(self.vx_levels):
+            if not self.vx[0] <= v <= self.vx[1]:
+                raise ConfigError(f"env.command.vx_levels[{i}]: {v} lies outside env.command.vx {list(self.vx)}")
+        cur = self.curriculum
+        if cur.enabled and not self.vx[0] <= cur.start_max <= self.vx[1]:
+            raise ConfigError(f"env.command.curriculum.start_max: {cur.start_max} lies outside env.command.vx "
+                              f"{list(self.vx)}")
+        if cur.enabled and self.vx_levels and min(self.vx_levels) > cur.start_max:
+            raise ConfigError(f"env.command.curriculum.start_max: {cur.start_max} is below every vx level "
+                              f"{list(self.vx_levels)}: no command to start from")
 
 
 @dataclass
@@ -206,6 +236,9 @@ class EnvConfig:
     command: CommandConfig = field(default_factory=CommandConfig)
     init_joint_noise: float = 0.1  # rad, uniform noise on the stance joint angles at reset
     init_velocity_noise: float = 0.1  # m/s and rad/s, uniform noise on the base twist at reset
+    # append sin and cos of the base yaw relative to the episode's start heading to the observation
+    # (a state estimator's quantity): without it the policy cannot see a heading it has drifted into
+    observe_heading: bool = False
 
     @property
     def dt(self) -> float:
@@ -319,6 +352,12 @@ class RewardConfig:
     name: str = "paper"
     weights: RewardWeights = field(default_factory=RewardWeights)
     constants: RewardConstants = field(default_factory=RewardConstants)
+    # multiplies every weighted term (the same optimum; it sets the critic's target scale, which
+    # matters because rsl-rl's clipped value loss moves a value by at most clip_param per update)
+    scale: float = 1.0
+
+    def __post_init__(self) -> None:
+        _positive("reward", self, "scale")
 
 
 # ----------------------------------------------------------------------------------- constraints
@@ -407,6 +446,7 @@ class PPOConfig:
     max_grad_norm: float = 1.0
     use_clipped_value_loss: bool = True
     init_noise_std: float = 1.0
+    min_std: float = 0.0  # floor of the action std (raisimGymTorch's ANYmal runner keeps 0.2); 0: none
     actor_hidden_dims: List[int] = field(default_factory=lambda: [256, 128, 64])
     critic_hidden_dims: List[int] = field(default_factory=lambda: [256, 128, 64])
     activation: str = "elu"
@@ -415,7 +455,9 @@ class PPOConfig:
     def __post_init__(self) -> None:
         _positive("ppo", self, "learning_rate", "clip_param", "init_noise_std", "desired_kl", "max_grad_norm")
         _at_least_one("ppo", self, "num_learning_epochs", "num_mini_batches")
-        _non_negative("ppo", self, "entropy_coef", "value_loss_coef")
+        _non_negative("ppo", self, "entropy_coef", "value_loss_coef", "min_std")
+        if self.min_std >= self.init_noise_std:
+            raise ConfigError(f"ppo.min_std: must be below ppo.init_noise_std ({self.init_noise_std}), got {self.min_std}")
         for name in ("gamma", "lam"):
             if not 0.0 < getattr(self, name) <= 1.0:
                 raise ConfigError(f"ppo.{name}: must be in (0, 1], got {getattr(self, name)}")

@@ -13,6 +13,7 @@ Observation "policy" (float32, dim 52 + gait reference), in this order:
   foot contacts (4)                       foot contact sensing, 0/1
   command vx, vy, yaw rate (3)
   previous action (12)
+  heading (2, env.observe_heading only)   sin, cos of the base yaw relative to the episode's start
   gait reference (gait_reference_dim)     GaitTracker.observation(): desired and next contact set
                                           (4 + 4) and time in state (free, 1) or stride phase sin/cos
                                           (clocked, 2); 0 wide with gait=none
@@ -36,11 +37,12 @@ from tensordict import TensorDict
 
 from rsl_rl.env import VecEnv
 
+from gait_sweep.commands import CommandSampler
 from gait_sweep.config import Config
 from gait_sweep.constraints import AbortState, evaluate_aborts
 from gait_sweep.energy import ENERGY_DEFINITIONS, actuator_energies
 from gait_sweep.gaits import GaitTracker
-from gait_sweep.rewards import RewardTable, Signals
+from gait_sweep.rewards import RewardTable, Signals, lin_vel_best
 from gait_sweep.robot import SensorLayout, build_model, stance_qpos, stance_torques
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -85,6 +87,9 @@ class GaitEnv(VecEnv):
         self.rng = np.random.default_rng(seed)
 
         self.rewards = RewardTable(cfg.reward)
+        self.commands = CommandSampler(cfg.env.command)
+        # the lin_vel sum of a full episode of perfect tracking: the curriculum's yardstick
+        self.lin_vel_episode_best = lin_vel_best(cfg.reward, self.dt) * self.max_episode_length
         self.model = build_model(cfg.robot, cfg.control, cfg.env)
         self.layout = SensorLayout.of(self.model)
         self.nthread = max(1, cfg.env.nthread)
@@ -165,13 +170,10 @@ class GaitEnv(VecEnv):
         qpos[:, 7:] += self.rng.uniform(-e.init_joint_noise, e.init_joint_noise, (k, 12))
         qvel[:, :6] = self.rng.uniform(-e.init_velocity_noise, e.init_velocity_noise, (k, 6))
         self.state[ids] = state
-        c = e.command
         if self.fixed_command is not None:
             self.command[ids] = self.fixed_command[ids]
         else:
-            self.command[ids] = np.stack(
-                [self.rng.uniform(*c.vx, k), self.rng.uniform(*c.vy, k), self.rng.uniform(*c.yaw_rate, k)], axis=1
-            )
+            self.command[ids] = self.commands.sample(self.rng, k)
         for buf in (self.actions, self.joint_torque, self.prev_joint_vel, self.air_time, self.energy):
             buf[ids] = 0.0
         self.prev_base_vz[ids] = 0.0
@@ -257,6 +259,8 @@ class GaitEnv(VecEnv):
         self.prev_base_vz[:] = signals.base_vz
         for hook in self.step_hooks:
             hook(self, aborts)
+        if done.any() and self.fixed_command is None and self.lin_vel_episode_best > 0:
+            self.commands.update(float(np.mean(self.episode_sums["lin_vel"][done])) / self.lin_vel_episode_best)
         self._reset_envs(np.flatnonzero(done))
         self._obs = self._compute_obs()
         return (self._obs, torch.from_numpy(reward.astype(np.float32)).to(self.device),
@@ -320,6 +324,8 @@ class GaitEnv(VecEnv):
         if self.gait.enabled:
             log["Metrics/gait_match"] = float(np.mean(self.gait_match))
         log["Metrics/physics_blowups_total"] = float(self.blowups_total)
+        if self.cfg.env.command.curriculum.enabled:
+            log["Curriculum/vx_max"] = float(self.commands.vx_max)
         if done.any():
             for name, sums in self.episode_sums.items():
                 log[f"Episode_Reward/{name}"] = float(np.mean(sums[done]))
@@ -331,6 +337,14 @@ class GaitEnv(VecEnv):
     def gait_reference(self) -> np.ndarray:
         """The observation's gait-reference slot (N, gait_reference_dim); empty with gait=none."""
         return self.gait.observation()
+
+    def heading(self) -> np.ndarray:
+        """The observation's heading slot (N, 2): sin, cos of the yaw since the start; (N, 0) when off.
+        Every episode starts heading along +x, so the world yaw is the yaw relative to the start."""
+        if not self.cfg.env.observe_heading:
+            return np.zeros((self.num_envs, 0))
+        yaw = quat_to_rpy(self.qpos[:, 3:7])[2]
+        return np.stack([np.sin(yaw), np.cos(yaw)], axis=1)
 
     def _compute_obs(self) -> TensorDict:
         quat = self.qpos[:, 3:7]
@@ -346,6 +360,7 @@ class GaitEnv(VecEnv):
                 self.contact.astype(float),
                 self.command,
                 self.actions,
+                self.heading(),
                 self.gait_reference(),
             ],
             axis=1,

@@ -58,6 +58,11 @@ def lin_vel_tracking(s: Signals, k: RewardConstants) -> np.ndarray:
     return k.c_v1 * s.dt * logistic_kernel(np.abs(scale * err))
 
 
+def lin_vel_best(cfg: RewardConfig, dt: float) -> float:
+    """The most the weighted lin_vel term pays in one policy step (zero tracking error)."""
+    return cfg.scale * cfg.weights.lin_vel * cfg.constants.c_v1 * dt * float(logistic_kernel(np.zeros(1))[0])
+
+
 def ang_vel_tracking(s: Signals, k: RewardConstants) -> np.ndarray:
     """Eq. 6: r_bw = c_w LK(|w - w_des|), w = [wx, wy, wz]."""
     err = np.linalg.norm(s.base_ang_vel - s.ang_vel_cmd, axis=-1)
@@ -153,7 +158,7 @@ class RewardTerm:
 
 
 class RewardTable:
-    """Eq. 4: r_final = sum_i w_i r_i, with each weighted term kept for logging."""
+    """Eq. 4: r_final = scale * sum_i w_i r_i, with each weighted term kept for logging."""
 
     def __init__(self, cfg: RewardConfig):
         names = [f.name for f in fields(cfg.weights)]
@@ -162,6 +167,7 @@ class RewardTable:
             raise KeyError(f"reward.weights: no reward function for {missing}")
         self.terms = [RewardTerm(n, TERMS[n], getattr(cfg.weights, n)) for n in names]
         self.constants = cfg.constants
+        self.scale = cfg.scale
 
     @property
     def names(self) -> list[str]:
@@ -172,7 +178,8 @@ class RewardTable:
         weighted = {}
         total = np.zeros(s.base_height.shape[0])
         for t in self.terms:
-            value = t.weight * t.fn(s, self.constants) if t.weight != 0.0 else np.zeros_like(total)
+            w = self.scale * t.weight
+            value = w * t.fn(s, self.constants) if w != 0.0 else np.zeros_like(total)
             weighted[t.name] = value
             total += value
         if self.constants.only_positive:

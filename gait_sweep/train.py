@@ -30,6 +30,8 @@ def runner_config(cfg: Config) -> dict:
              "obs_normalization": p.obs_normalization}
         if stochastic:
             m["distribution_cfg"] = {"class_name": "GaussianDistribution", "init_std": p.init_noise_std}
+            if p.min_std > 0:  # rsl-rl clamps the std into std_range when it builds the distribution
+                m["distribution_cfg"]["std_range"] = (p.min_std, 1e6)
         return m
 
     return copy.deepcopy({

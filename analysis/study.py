@@ -1,0 +1,160 @@
+"""The learning-quality study (docs/study.md): each lever against today's recipe, at one fixed budget.
+
+Every row is one multirun of `+experiment=study` (gait=pace, soft constraints, seeds 0 and 1 side by
+side, train=study) plus the row's own overrides, in SWEEP_ROOT/<row>. Rows already finished are
+skipped (done.json), interrupted ones resume; `--only` runs a subset, `--table` only tabulates.
+
+    python -m analysis.study runs/study                  # run every row, then print the table
+    python -m analysis.study runs/study --only baseline,heading
+    python -m analysis.study runs/study --table          # tabulate what has run (Markdown)
+
+Per seed the table gives the training curve's end (mean of the last 10 iterations: episode length,
+velocity error over the 0-3 m/s commands, gait match, value loss) and the chosen checkpoint's 10 s
+evaluation (gait match at 1 m/s, commands that ran 10 s of 3, speed at 1 and 2 m/s).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from dataclasses import dataclass
+from datetime import datetime
+from pathlib import Path
+
+import numpy as np
+
+from analysis.sweep import Job, load_sweep
+
+TAIL = 10  # iterations averaged at the end of a training curve
+
+
+@dataclass(frozen=True)
+class Row:
+    name: str
+    overrides: tuple[str, ...]
+    lever: str  # what the row changes, for the table
+
+
+ROWS = (
+    Row("baseline", (), "today's recipe: reward=tuned, ppo=paper (gamma 0.998, clipped value loss)"),
+    Row("heading", ("env.observe_heading=true",), "sin, cos of the yaw since the start in the observation"),
+    Row("gamma_0.99", ("ppo.gamma=0.99",), "gamma 0.99 (value targets ~100x smaller horizon)"),
+    Row("no_value_clip", ("ppo.use_clipped_value_loss=false",), "plain MSE value loss"),
+    Row("vx_levels", ("env.command.vx_levels=[0,1,2,3]",), "vx drawn from {0, 1, 2, 3} m/s, not U[0, 3]"),
+    Row("curriculum", ("env.command.curriculum.enabled=true",), "vx range grows from [0, 1] by 0.5 m/s"),
+    Row("std_floor_0.2", ("ppo.min_std=0.2",), "action std floor 0.2 (raisimGymTorch)"),
+    Row("gait_w4", ("reward.weights.gait=4.0",), "r_gg weight 4 (from 2)"),
+    Row("reward_x0.1", ("reward.scale=0.1",), "every reward term x 0.1 (same optimum)"),
+    Row("rollout_48", ("train.num_steps_per_env=48", "train.max_iterations=100", "train.save_interval=25"),
+        "48 steps per env per iteration, half the iterations (same samples)"),
+    Row("gamma_0.996", ("ppo.gamma=0.996",), "gamma 0.996 (raisimGymTorch's ANYmal runner)"),
+    Row("max_state_0.3", ("gait.max_state_s=0.3",), "r_gg stops paying after 0.3 s in one state (from 0.5)"),
+)
+
+
+def run_row(root: Path, row: Row, extra: tuple[str, ...] = ()) -> int:
+    """One row's multirun (both seeds); `extra` overrides go last (e.g. train=smoke in tests)."""
+    cmd = [sys.executable, "-m", "gait_sweep", "-m", "+experiment=study", *row.overrides, *extra,
+           f"hydra.sweep.dir={root / row.name}"]
+    print("$ " + " ".join(cmd), flush=True)
+    with open(root / f"{row.name}.log", "a") as out:
+        return subprocess.call(cmd, stdout=out, stderr=subprocess.STDOUT)
+
+
+def _tail(series, n: int = TAIL) -> float | None:
+    return float(np.mean(series.values[-n:])) if series is not None and len(series) else None
+
+
+def _wall_minutes(job: Job) -> float | None:
+    try:
+        start = json.loads((job.dir / "run.json").read_text())["started"]
+        end = json.loads((job.dir / "done.json").read_text())["finished"]
+    except (OSError, KeyError, json.JSONDecodeError):
+        return None
+    fmt = "%Y-%m-%dT%H:%M:%S"
+    return (datetime.strptime(end, fmt) - datetime.strptime(start, fmt)).total_seconds() / 60
+
+
+@dataclass
+class SeedResult:
+    row: str
+    seed: int
+    ep_len: float | None
+    vel_err: float | None
+    train_match: float | None
+    value_loss: float | None
+    match_1: float | None  # evaluation: gait match at 1 m/s
+    ran_10s: int  # evaluation commands that ran their full duration
+    commands: int
+    speeds: dict[float, float]  # commanded vx -> mean forward speed
+    chosen: str
+    minutes: float | None
+
+
+def seed_results(root: Path, row: Row) -> list[SeedResult]:
+    from analysis.figures import scalars
+
+    d = root / row.name
+    if not d.is_dir():
+        return []
+    out = []
+    for job in load_sweep(d).jobs:
+        s = scalars(job.dir)
+        ev = job.eval or {"commands": [], "checkpoint": "-"}
+        by_v = {float(c["command"][0]): c for c in ev["commands"]}
+        out.append(SeedResult(
+            row=row.name, seed=job.seed, ep_len=_tail(s.get("Train/mean_episode_length")),
+            vel_err=_tail(s.get("Metrics/lin_vel_error")), train_match=_tail(s.get("Metrics/gait_match")),
+            value_loss=_tail(s.get("Loss/value")),
+            match_1=by_v[1.0].get("gait_match") if 1.0 in by_v else None,
+            ran_10s=sum(c["success"] == c["episodes"] for c in ev["commands"]), commands=len(ev["commands"]),
+            speeds={v: c["mean_forward_speed"] for v, c in by_v.items()},
+            chosen=Path(ev["checkpoint"]).stem, minutes=_wall_minutes(job),
+        ))
+    return sorted(out, key=lambda r: r.seed)
+
+
+def _f(x: float | None, fmt: str = ".2f") -> str:
+    return format(x, fmt) if x is not None else "-"
+
+
+def table(root: Path, rows=ROWS) -> str:
+    lines = ["| row | lever | seed | train ep len | train vel err (m/s) | train gait match | value loss | "
+             "chosen | eval match @1 m/s | ran 10 s | vx @1 / @2 / @3 m/s | job min |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for row in rows:
+        for r in seed_results(root, row):
+            speeds = " / ".join(_f(r.speeds.get(v)) for v in (1.0, 2.0, 3.0))
+            lines.append(f"| {row.name} | {row.lever} | {r.seed} | {_f(r.ep_len, '.0f')} | {_f(r.vel_err, '.3f')} | "
+                         f"{_f(r.train_match)} | {_f(r.value_loss, '.0f')} | {r.chosen} | {_f(r.match_1)} | "
+                         f"{r.ran_10s}/{r.commands} | {speeds} | {_f(r.minutes, '.1f')} |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(prog="python -m analysis.study", description=__doc__.splitlines()[0])
+    ap.add_argument("root", type=Path, help="where the rows' sweeps go, e.g. runs/study")
+    ap.add_argument("--only", default="", help="comma-separated row names (default: all)")
+    ap.add_argument("--table", action="store_true", help="only tabulate the rows found under ROOT")
+    ap.add_argument("overrides", nargs="*", help="extra Hydra overrides for every row (after the row's own)")
+    args = ap.parse_intermixed_args(argv)
+    known = {r.name: r for r in ROWS}
+    names = [n for n in args.only.split(",") if n] or list(known)
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        print(f"error: unknown study rows {unknown}; rows are {list(known)}", file=sys.stderr)
+        sys.exit(2)
+    rows = [known[n] for n in names]
+    if not args.table:
+        args.root.mkdir(parents=True, exist_ok=True)
+        for row in rows:
+            rc = run_row(args.root, row, tuple(args.overrides))
+            if rc != 0:
+                print(f"row {row.name}: exit status {rc} (see {args.root / row.name}.log)", file=sys.stderr)
+    print(table(args.root, rows))
+
+
+if __name__ == "__main__":
+    main()

@@ -252,6 +252,8 @@ class GaitEnv(VecEnv):
             terminated |= hit
         time_out = ep_len >= self.max_episode_length
         done = terminated | time_out
+        if done.any() and self.fixed_command is None and self.lin_vel_episode_best > 0:
+            self.commands.update(float(np.mean(self.episode_sums["lin_vel"][done])) / self.lin_vel_episode_best)
 
         extras = {"time_outs": torch.as_tensor(time_out & ~terminated, device=self.device),
                   "log": self._log(done, aborts, signals)}
@@ -259,8 +261,6 @@ class GaitEnv(VecEnv):
         self.prev_base_vz[:] = signals.base_vz
         for hook in self.step_hooks:
             hook(self, aborts)
-        if done.any() and self.fixed_command is None and self.lin_vel_episode_best > 0:
-            self.commands.update(float(np.mean(self.episode_sums["lin_vel"][done])) / self.lin_vel_episode_best)
         self._reset_envs(np.flatnonzero(done))
         self._obs = self._compute_obs()
         return (self._obs, torch.from_numpy(reward.astype(np.float32)).to(self.device),

@@ -135,8 +135,16 @@ def test_cli_rejects_robot_file_with_missing_field(tmp_path):
     ("eval.commands=[[1.0,0.0]]", "eval/paper.yaml", "eval.commands[0]: a triple"),
     ("eval.energy=electric", "eval/paper.yaml", "eval.energy: one of"),
     ("eval.duration_s=0.0", "eval/paper.yaml", "eval.duration_s: must be > 0"),
+    ("env.command.vx_levels=[1.0,4.0]", "env/flat.yaml", "env.command.vx_levels[1]: 4.0 lies outside"),
+    ("env.command.curriculum.threshold=1.5", "env/flat.yaml", "env.command.curriculum.threshold: must be in"),
+    ("env.command.curriculum.step=0.0", "env/flat.yaml", "env.command.curriculum.step: must be > 0"),
+    ("env.command.curriculum.enabled=true env.command.curriculum.start_max=5.0", "env/flat.yaml",
+     "env.command.curriculum.start_max: 5.0 lies outside"),
+    ("reward.scale=0.0", "reward/tuned.yaml", "reward.scale: must be > 0"),
+    ("ppo.min_std=1.5", "ppo/paper.yaml", "ppo.min_std: must be below ppo.init_noise_std"),
+    ("ppo.min_std=-0.1", "ppo/paper.yaml", "ppo.min_std: must be >= 0"),
 ])
 def test_out_of_range_values_name_file_and_field(compose, override, file, message):
     with pytest.raises(ConfigError) as err:
-        compose([override])
+        compose(override.split(" "))
     assert file in str(err.value) and message in str(err.value)

@@ -166,3 +166,18 @@ def test_torque_feedforward_is_the_stance_holding_torque(compose):
     plain = GaitEnv(compose(["control=pd", "control.feedforward=stance", "env.nthread=1"]), 1)
     assert not plain.torque_feedforward.any()  # PD targets already hold the stance
     plain.close()
+
+
+def test_heading_slot_is_sin_cos_of_yaw_since_the_start(compose):
+    cfg = compose(["env.observe_heading=true"])
+    e = GaitEnv(cfg, num_envs=3, seed=0)
+    obs = e.reset()["policy"].numpy()
+    assert obs.shape == (3, OBS_DIM + 2)
+    np.testing.assert_allclose(obs[:, 52:54], [[0.0, 1.0]] * 3, atol=1e-6)  # every episode starts at yaw 0
+    yaw = np.array([0.3, -1.2, 2.5])
+    e.qpos[:, 3:7] = np.stack([np.cos(yaw / 2), 0 * yaw, 0 * yaw, np.sin(yaw / 2)], axis=1)
+    np.testing.assert_allclose(e.heading(), np.stack([np.sin(yaw), np.cos(yaw)], axis=1), atol=1e-12)
+    e.close()
+    off = GaitEnv(compose([]), num_envs=2, seed=0)
+    assert off.heading().shape == (2, 0)
+    off.close()

@@ -124,3 +124,14 @@ def test_gait_generation_exact_and_per_foot():
     per_foot = RewardConstants(gait_form="per_foot")
     assert R.gait_generation(s, per_foot).tolist() == [1.0, 0.75, 0.0]
     assert R.gait_generation(signals(3), K).tolist() == [0.0, 0.0, 0.0]  # no gait
+
+
+def test_global_scale_multiplies_every_term_and_the_total():
+    s = signals(n=1, joint_torque=np.full((1, 12), 10.0), base_lin_vel=np.array([[0.3, 0.0, 0.0]]))
+    base_total, base_terms = R.RewardTable(RewardConfig()).compute(s)
+    scaled = RewardConfig()
+    scaled.scale = 0.1
+    total, terms = R.RewardTable(scaled).compute(s)
+    assert total[0] == pytest.approx(0.1 * base_total[0])
+    for name in terms:
+        assert terms[name][0] == pytest.approx(0.1 * base_terms[name][0])

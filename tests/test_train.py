@@ -129,3 +129,17 @@ def test_a_checkpoint_crafted_to_run_code_is_refused(compose, tmp_path):
     runner.load(str(tmp_path / "ok" / "model_0.pt"))
     env.close()
     assert [p.name for p in (tmp_path / "ok").iterdir() if p.suffix == ".part"] == []
+
+
+def test_action_std_floor_reaches_the_distribution(compose):
+    from gait_sweep.train import runner_config
+
+    cfg = compose(["train=smoke", "ppo.min_std=0.3", "ppo.init_noise_std=1.0"])
+    assert runner_config(cfg)["actor"]["distribution_cfg"]["std_range"] == (0.3, 1e6)
+    runner, env = make_runner(cfg, run_dir=None)
+    actor = runner.alg.actor
+    with torch.no_grad():
+        actor.distribution.std_param.fill_(0.05)  # what a collapsing policy would learn
+    actor(env.get_observations(), stochastic_output=True)
+    assert float(actor.distribution.std.min()) == pytest.approx(0.3)
+    env.close()

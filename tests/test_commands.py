@@ -1,0 +1,86 @@
+"""Training commands: level sampling, the speed curriculum's update rule, and the env's use of both."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from gait_sweep.commands import CommandSampler, promote
+from gait_sweep.config import CommandConfig, CurriculumConfig, RewardConfig
+from gait_sweep.env import GaitEnv
+from gait_sweep.rewards import lin_vel_best
+
+
+def curriculum(**kw) -> CommandConfig:
+    return CommandConfig(vx=[0.0, 3.0], curriculum=CurriculumConfig(enabled=True, **kw))
+
+
+def test_promote_grows_only_above_threshold_and_stops_at_the_top():
+    cfg = curriculum(start_max=1.0, step=0.5, threshold=0.8)
+    assert promote(1.0, 0.79, cfg) == 1.0
+    assert promote(1.0, 0.80, cfg) == 1.0  # strictly above
+    assert promote(1.0, 0.81, cfg) == 1.5
+    assert promote(2.8, 0.95, cfg) == 3.0  # capped at env.command.vx's top
+    assert promote(3.0, 1.0, cfg) == 3.0
+
+
+def test_promote_without_curriculum_is_the_identity():
+    assert promote(3.0, 1.0, CommandConfig()) == 3.0
+
+
+def test_uniform_sampling_respects_the_curriculum_top():
+    sampler = CommandSampler(curriculum(start_max=1.0))
+    rng = np.random.default_rng(0)
+    vx = sampler.sample(rng, 4000)[:, 0]
+    assert vx.min() >= 0.0 and vx.max() <= 1.0 and vx.max() > 0.95
+    sampler.update(0.9)
+    assert sampler.vx_max == 1.5
+    assert sampler.sample(rng, 4000)[:, 0].max() > 1.4
+
+
+def test_levels_are_the_only_values_drawn_and_obey_the_curriculum():
+    rng = np.random.default_rng(1)
+    vx = CommandSampler(CommandConfig(vx_levels=[0.0, 1.0, 2.0, 3.0])).sample(rng, 2000)[:, 0]
+    assert set(np.unique(vx)) == {0.0, 1.0, 2.0, 3.0}
+    cfg = CommandConfig(vx_levels=[0.0, 1.0, 2.0, 3.0], curriculum=CurriculumConfig(enabled=True, start_max=1.0))
+    sampler = CommandSampler(cfg)
+    assert set(np.unique(sampler.sample(rng, 500)[:, 0])) == {0.0, 1.0}
+    sampler.update(0.99)
+    sampler.update(0.99)
+    assert set(np.unique(sampler.sample(rng, 500)[:, 0])) == {0.0, 1.0, 2.0}
+
+
+def test_lin_vel_best_is_the_term_at_zero_error():
+    cfg = RewardConfig()
+    assert lin_vel_best(cfg, 0.02) == pytest.approx(130 * -10 * 0.02 * -0.25)
+    cfg.scale = 0.1
+    assert lin_vel_best(cfg, 0.02) == pytest.approx(0.1 * 130 * -10 * 0.02 * -0.25)
+
+
+def test_env_promotes_after_well_tracked_full_episodes(compose):
+    # vx_levels [0]: a standing command is tracked nearly perfectly by a standing robot, so every
+    # full-length episode earns close to the best lin_vel sum and the curriculum must promote
+    cfg = compose(["env.episode_length_s=0.2", "env.command.vx=[0.0,3.0]", "env.command.vx_levels=[0.0,2.0]",
+                   "env.command.curriculum.enabled=true", "env.command.curriculum.start_max=0.5",
+                   "env.command.curriculum.threshold=0.5"])
+    env = GaitEnv(cfg, num_envs=4, seed=0)
+    assert env.commands.vx_max == 0.5 and np.all(env.command[:, 0] == 0.0)
+    log = {}
+    for _ in range(10):  # one full 10-step episode
+        _, _, _, extras = env.step(torch.zeros(4, 12))
+        log = extras["log"]
+    assert env.commands.vx_max == 1.0
+    assert log["Curriculum/vx_max"] == 1.0
+    env.close()
+
+
+def test_evaluation_commands_never_move_the_curriculum(compose):
+    cfg = compose(["env.episode_length_s=0.2", "env.command.curriculum.enabled=true",
+                   "env.command.curriculum.threshold=0.1"])
+    env = GaitEnv(cfg, num_envs=2, seed=0)
+    env.set_commands([0.0, 0.0, 0.0])
+    for _ in range(10):
+        env.step(torch.zeros(2, 12))
+    assert env.commands.vx_max == 1.0
+    env.close()

@@ -12,7 +12,8 @@ from pathlib import Path
 from analysis import figures
 from analysis.results import episodes
 from analysis.sweep import GAIT_LABELS, GAITS, Sweep, load_sweep, mode_order
-from analysis.tables import cells, render_html, render_markdown, write_tables
+from analysis.tables import (cells, gait_match_by_seed, render_gait_match_markdown, render_html,
+                             render_markdown, write_tables)
 from gait_sweep.mcap_log import read_mcap
 
 
@@ -53,6 +54,14 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
     rep.files.update(write_tables(table, out_dir, energy_name))
     df.to_csv(out_dir / "episodes.csv", index=False)
     rep.files["episodes"] = out_dir / "episodes.csv"
+    by_seed = gait_match_by_seed(df)
+    by_seed.to_csv(out_dir / "gait_match_by_seed.csv", index=False)
+    rep.files["gait_match_by_seed"] = out_dir / "gait_match_by_seed.csv"
+    # positive mechanical work beside the paper's signed estimate (braking credited back): the measure
+    # the literature reports for real robots (e.g. Lee et al. 2020)
+    extra_energy = "positive" if energy_name != "positive" else None
+    extra_table = (cells(sweep, episodes(sweep, energy=extra_energy, success=success, source=source))
+                   if extra_energy else None)
 
     for mode in mode_order({j.mode for j in sweep.jobs}):
         p = figures.training_curves(sweep, mode, out_dir / f"training_{mode}.png")
@@ -95,7 +104,10 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
         "eval.json" if source == "eval" else "eval.mcap, recomputed")
     config = _sweep_config(sweep)
     md = [f"# gait_sweep report: {sweep.root.name}", "", settings, "", render_markdown(table, energy_name),
-          "## Figures", ""]
+          render_gait_match_markdown(by_seed)]
+    if extra_table is not None:
+        md += [f"## The same cells under {extra_energy} work", "", render_markdown(extra_table, extra_energy)]
+    md += ["## Figures", ""]
     md += [f"![{cap}]({p.name})\n\n*{cap}*\n" for cap, p in rep.figures]
     md += ["## Sweep configuration", "", "```", *config, "```", "", "## Missing or damaged", ""]
     md += [f"- {p}" for p in rep.problems] or ["- nothing"]

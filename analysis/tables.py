@@ -195,3 +195,36 @@ def write_tables(cells_df: pd.DataFrame, out_dir: Path, energy: str) -> dict[str
     paths["tex"].write_text(render_latex(cells_df, energy))
     paths["html"].write_text(render_html(cells_df, energy))
     return paths
+
+
+def gait_match_by_seed(df: pd.DataFrame) -> pd.DataFrame:
+    """Per (mode, gait, command, seed): the evaluated episodes' mean gait match and success count, so a
+    cell's mean never hides a seed that does not perform its gait."""
+    with_gait = df[(df["gait"] != "none") & df["gait_match"].notna()]
+    if with_gait.empty:
+        return pd.DataFrame(columns=["mode", "gait", "command", "seed", "gait_match", "successes", "n"])
+    grouped = with_gait.groupby(["mode", "gait", "command", "seed"], sort=False)
+    out = grouped.agg(gait_match=("gait_match", "mean"), successes=("success", "sum"), n=("success", "size"))
+    return out.reset_index()
+
+
+def render_gait_match_markdown(by_seed: pd.DataFrame) -> str:
+    """One row per (mode, gait), one column per command: each seed's match and outcome, seed order."""
+    if by_seed.empty:
+        return ""
+    commands = [c for c in (command_label(p) for p in PAPER_COMMANDS) if c in set(by_seed["command"])]
+    commands += sorted(set(by_seed["command"]) - set(commands))
+    out = ["### Gait match per seed (fraction of policy steps in the desired contact set; k/n ran 10 s)\n",
+           "| constraints | gait | " + " | ".join(commands) + " |", "|---|---|" + "---|" * len(commands)]
+    for mode in mode_order(set(by_seed["mode"])):
+        for gait in [g for g, _ in GAITS] + sorted(set(by_seed["gait"]) - {g for g, _ in GAITS}):
+            sel = by_seed[(by_seed["mode"] == mode) & (by_seed["gait"] == gait)]
+            if sel.empty:
+                continue
+            texts = []
+            for c in commands:
+                rows = sel[sel["command"] == c].sort_values("seed")
+                texts.append(", ".join(f"s{int(r.seed)} {r.gait_match:.2f} ({int(r.successes)}/{int(r.n)})"
+                                       for r in rows.itertuples()))
+            out.append(f"| {mode} | {dict(GAITS).get(gait, gait)} | " + " | ".join(texts) + " |")
+    return "\n".join(out) + "\n"

@@ -124,3 +124,17 @@ def test_an_unrelated_directory_gets_a_clear_error(tmp_path, capsys):
     assert analysis_main([str(tmp_path)]) == 2
     assert "not a gait_sweep sweep or run directory" in capsys.readouterr().err
     assert analysis_main([str(tmp_path / "nope")]) == 2
+
+
+def test_report_lists_each_seeds_gait_match_and_positive_work(sweep):
+    rep = sweep / "report"
+    by_seed = pd.read_csv(rep / "gait_match_by_seed.csv")
+    for gait in GAITS:
+        for c in _eval(sweep, gait)["commands"]:
+            label = "{" + ", ".join(f"{x:g}" for x in c["command"]) + "}"
+            row = by_seed[(by_seed["gait"] == gait) & (by_seed["command"] == label) & (by_seed["seed"] == 0)].iloc[0]
+            assert row["gait_match"] == pytest.approx(c["gait_match"], rel=1e-12)
+            assert row["successes"] == c["success"] and row["n"] == c["episodes"]
+    md = (rep / "report.md").read_text()
+    assert "### Gait match per seed" in md and "| soft | Pace |" in md
+    assert "## The same cells under positive work" in md and "CoT (positive energy)" in md

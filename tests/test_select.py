@@ -31,3 +31,23 @@ def test_footfall_order_and_diagram():
     history = np.array([lf_rh, lf_rh, [True] * 4, rf_lh, rf_lh, lf_rh])
     assert footfall_order(history) == ["LF+RH", "LF+RF+LH+RH", "RF+LH", "LF+RH"]
     assert contact_diagram(history) == ["LF ###..#", "RF ..###.", "LH ..###.", "RH ###..#"]
+
+
+def test_selection_check_rescores_every_checkpoint_at_full_length(tmp_path):
+    import subprocess
+    import sys
+
+    from analysis.selection_check import compare
+
+    run = tmp_path / "run"
+    r = subprocess.run([sys.executable, "-m", "gait_sweep", "train=smoke", "gait=trot", "eval.duration_s=0.4",
+                        "eval.select.duration_s=0.2", "eval.mcap=false", "train.log_envs=0",
+                        f"hydra.run.dir={run}"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    before = sorted(p.name for p in run.iterdir())
+    c = compare(run)
+    assert c.select_duration_s == 0.2 and c.full_duration_s == 0.4
+    assert c.last.checkpoint == "model_1.pt"
+    assert c.full.full_score >= max(c.short.full_score, c.last.full_score)
+    assert 0.0 <= c.short.full_score <= 1.0 and c.short.commands == 3
+    assert sorted(p.name for p in run.iterdir()) == before  # nothing written into the run

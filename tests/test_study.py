@@ -1,0 +1,35 @@
+"""The learning-quality study runner on a real tiny row: both seeds train, select and evaluate, and
+the table reads their TensorBoard curves and eval.json back."""
+
+from __future__ import annotations
+
+import pytest
+
+from analysis.study import ROWS, main, seed_results, table
+
+TINY = ("train=smoke", "eval.duration_s=0.4", "eval.select.duration_s=0.2", "train.log_envs=0", "eval.mcap=false")
+
+
+def test_rows_are_unique_and_baseline_first():
+    names = [r.name for r in ROWS]
+    assert names[0] == "baseline" and ROWS[0].overrides == () and len(set(names)) == len(names)
+
+
+def test_a_row_runs_both_seeds_and_tabulates(tmp_path, capsys):
+    row = next(r for r in ROWS if r.name == "heading")
+    main([str(tmp_path), "--only", "heading", *TINY])
+    results = seed_results(tmp_path, row)
+    assert [r.seed for r in results] == [0, 1]
+    for r in results:
+        assert r.commands == 3 and 0 <= r.ran_10s <= 3 and r.match_1 is not None and 0.0 <= r.match_1 <= 1.0
+        assert r.vel_err is not None and r.minutes is not None and r.chosen.startswith("model_")
+    md = table(tmp_path, [row])
+    assert md.count("| heading |") == 2
+    assert "| heading |" in capsys.readouterr().out
+
+
+def test_unknown_row_is_refused_before_anything_runs(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main([str(tmp_path), "--only", "baseline,warp_drive"])
+    assert exc.value.code == 2 and "warp_drive" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())

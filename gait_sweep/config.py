@@ -334,8 +334,8 @@ class RewardConstants:
     air_time_limit: float = 1.5  # s, eq. 13
     only_positive: bool = False  # clip the per-step total at 0 (legged_gym's trick against early aborts)
     # eq. 15: exact pays 1 only when all four feet match the desired set (the paper); per_foot pays the
-    # fraction of feet that match (denser: one foot right is worth something). Both obey the tracker's
-    # anti-parking guard.
+    # fraction of feet that match (denser: one foot right is worth something); signed maps that fraction
+    # to [-1, 1] (a wrong foot costs what a right one pays). All obey the tracker's anti-parking guard.
     gait_form: str = "exact"
 
     def __post_init__(self) -> None:
@@ -343,8 +343,8 @@ class RewardConstants:
             raise ConfigError(
                 f"reward.constants.foot_clearance_form: 'printed' or 'product', got {self.foot_clearance_form!r}"
             )
-        if self.gait_form not in ("exact", "per_foot"):
-            raise ConfigError(f"reward.constants.gait_form: 'exact' or 'per_foot', got {self.gait_form!r}")
+        if self.gait_form not in ("exact", "per_foot", "signed"):
+            raise ConfigError(f"reward.constants.gait_form: 'exact', 'per_foot' or 'signed', got {self.gait_form!r}")
 
 
 @dataclass

@@ -127,10 +127,17 @@ RewardFn = Callable[[Signals, RewardConstants], np.ndarray]
 
 def gait_generation(s: Signals, k: RewardConstants) -> np.ndarray:
     """Eq. 15: r_gg = 1 if the measured contact set C_f equals the desired one, else 0 (gait_form
-    "exact"); "per_foot" pays the fraction of the four feet whose contact state matches. Nothing is
-    paid without a gait or while the tracker is parked beyond max_state_s (gait_sweep/gaits.py)."""
+    "exact"); "per_foot" pays the fraction of the four feet whose contact state matches; "signed" pays
+    that fraction mapped to [-1, 1] (each foot +1/4 when right, -1/4 when wrong), so a four-foot stand
+    or a random stepping pattern earns about 0 and only the reference earns more. Nothing is paid
+    without a gait or while the tracker is parked beyond max_state_s (gait_sweep/gaits.py)."""
     agree = s.contact == s.gait_desired
-    value = np.all(agree, axis=1) if k.gait_form == "exact" else np.mean(agree, axis=1)
+    if k.gait_form == "exact":
+        value = np.all(agree, axis=1).astype(float)
+    elif k.gait_form == "per_foot":
+        value = np.mean(agree, axis=1)
+    else:
+        value = 2.0 * np.mean(agree, axis=1) - 1.0
     return np.where(s.gait_live, value, 0.0)
 
 

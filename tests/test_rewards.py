@@ -124,6 +124,13 @@ def test_gait_generation_exact_and_per_foot():
     per_foot = RewardConstants(gait_form="per_foot")
     assert R.gait_generation(s, per_foot).tolist() == [1.0, 0.75, 0.0]
     assert R.gait_generation(signals(3), K).tolist() == [0.0, 0.0, 0.0]  # no gait
+    signed = RewardConstants(gait_form="signed")
+    assert R.gait_generation(s, signed).tolist() == [1.0, 0.5, 0.0]
+    stand = signals(2, contact=np.ones((2, 4), dtype=bool), gait_desired=desired[:2],
+                    gait_live=np.array([True, True]))
+    assert R.gait_generation(stand, signed).tolist() == [0.0, 0.0]  # a four-foot stand earns nothing
+    opposite = signals(1, contact=~desired[:1], gait_desired=desired[:1], gait_live=np.array([True]))
+    assert R.gait_generation(opposite, signed).tolist() == [-1.0]
 
 
 def test_global_scale_multiplies_every_term_and_the_total():

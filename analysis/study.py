@@ -9,7 +9,8 @@ skipped (done.json), interrupted ones resume; `--only` runs a subset, `--table` 
     python -m analysis.study runs/study --table          # tabulate what has run (Markdown)
 
 Per seed the table gives the training curve's end (mean of the last 10 iterations: episode length,
-velocity error over the 0-3 m/s commands, gait match, value loss) and the chosen checkpoint's 10 s
+velocity error over the 0-3 m/s commands, gait match, value loss, the shares of ended episodes that
+ended on the height and yaw aborts) and the chosen checkpoint's 10 s
 evaluation (gait match at 1 m/s, commands that ran 10 s of 3, speed at 1 and 2 m/s).
 """
 
@@ -87,6 +88,8 @@ class SeedResult:
     vel_err: float | None
     train_match: float | None
     value_loss: float | None
+    ends_height: float | None  # share of the training episodes ending on the height abort (eq. 17)
+    ends_yaw: float | None  # ... on the yaw abort (eq. 18)
     match_1: float | None  # evaluation: gait match at 1 m/s
     ran_10s: int  # evaluation commands that ran their full duration
     commands: int
@@ -109,7 +112,8 @@ def seed_results(root: Path, row: Row) -> list[SeedResult]:
         out.append(SeedResult(
             row=row.name, seed=job.seed, ep_len=_tail(s.get("Train/mean_episode_length")),
             vel_err=_tail(s.get("Metrics/lin_vel_error")), train_match=_tail(s.get("Metrics/gait_match")),
-            value_loss=_tail(s.get("Loss/value")),
+            value_loss=_tail(s.get("Loss/value")), ends_height=_tail(s.get("Episode_Termination/height")),
+            ends_yaw=_tail(s.get("Episode_Termination/yaw_60")),
             match_1=by_v[1.0].get("gait_match") if 1.0 in by_v else None,
             ran_10s=sum(c["success"] == c["episodes"] for c in ev["commands"]), commands=len(ev["commands"]),
             speeds={v: c["mean_forward_speed"] for v, c in by_v.items()},
@@ -124,13 +128,14 @@ def _f(x: float | None, fmt: str = ".2f") -> str:
 
 def table(root: Path, rows=ROWS) -> str:
     lines = ["| row | lever | seed | train ep len | train vel err (m/s) | train gait match | value loss | "
-             "chosen | eval match @1 m/s | ran 10 s | vx @1 / @2 / @3 m/s | job min |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "train ends: height / yaw | chosen | eval match @1 m/s | ran 10 s | vx @1 / @2 / @3 m/s | job min |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
         for r in seed_results(root, row):
             speeds = " / ".join(_f(r.speeds.get(v)) for v in (1.0, 2.0, 3.0))
             lines.append(f"| {row.name} | {row.lever} | {r.seed} | {_f(r.ep_len, '.0f')} | {_f(r.vel_err, '.3f')} | "
-                         f"{_f(r.train_match)} | {_f(r.value_loss, '.0f')} | {r.chosen} | {_f(r.match_1)} | "
+                         f"{_f(r.train_match)} | {_f(r.value_loss, '.0f')} | {_f(r.ends_height)} / {_f(r.ends_yaw)} | "
+                         f"{r.chosen} | {_f(r.match_1)} | "
                          f"{r.ran_10s}/{r.commands} | {speeds} | {_f(r.minutes, '.1f')} |")
     return "\n".join(lines)
 

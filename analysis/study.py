@@ -126,14 +126,36 @@ def _f(x: float | None, fmt: str = ".2f") -> str:
     return format(x, fmt) if x is not None else "-"
 
 
+def _mean(values) -> float | None:
+    values = [v for v in values if v is not None]
+    return float(np.mean(values)) if values else None
+
+
+def summary(root: Path, rows=ROWS) -> str:
+    """One line per row: seed means of the training curve's end, and each seed's evaluation."""
+    lines = ["| row | lever | seeds | train ep len | train vel err (m/s) | train gait match | train ends on yaw | "
+             "eval match @1 m/s (per seed) | commands run 10 s |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for row in rows:
+        res = seed_results(root, row)
+        if not res:
+            continue
+        per_seed = ", ".join(_f(r.match_1) for r in res)
+        ran = f"{sum(r.ran_10s for r in res)}/{sum(r.commands for r in res)}"
+        lines.append(f"| {row.name} | {row.lever} | {len(res)} | {_f(_mean(r.ep_len for r in res), '.0f')} | "
+                     f"{_f(_mean(r.vel_err for r in res), '.3f')} | {_f(_mean(r.train_match for r in res))} | "
+                     f"{_f(_mean(r.ends_yaw for r in res))} | {per_seed} | {ran} |")
+    return "\n".join(lines)
+
+
 def table(root: Path, rows=ROWS) -> str:
-    lines = ["| row | lever | seed | train ep len | train vel err (m/s) | train gait match | value loss | "
+    lines = ["| row | seed | train ep len | train vel err (m/s) | train gait match | value loss | "
              "train ends: height / yaw | chosen | eval match @1 m/s | ran 10 s | vx @1 / @2 / @3 m/s | job min |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
         for r in seed_results(root, row):
             speeds = " / ".join(_f(r.speeds.get(v)) for v in (1.0, 2.0, 3.0))
-            lines.append(f"| {row.name} | {row.lever} | {r.seed} | {_f(r.ep_len, '.0f')} | {_f(r.vel_err, '.3f')} | "
+            lines.append(f"| {row.name} | {r.seed} | {_f(r.ep_len, '.0f')} | {_f(r.vel_err, '.3f')} | "
                          f"{_f(r.train_match)} | {_f(r.value_loss, '.0f')} | {_f(r.ends_height)} / {_f(r.ends_yaw)} | "
                          f"{r.chosen} | {_f(r.match_1)} | "
                          f"{r.ran_10s}/{r.commands} | {speeds} | {_f(r.minutes, '.1f')} |")
@@ -160,7 +182,7 @@ def main(argv: list[str] | None = None) -> None:
             rc = run_row(args.root, row, tuple(args.overrides))
             if rc != 0:
                 print(f"row {row.name}: exit status {rc} (see {args.root / row.name}.log)", file=sys.stderr)
-    print(table(args.root, rows))
+    print(summary(args.root, rows) + "\n\n" + table(args.root, rows))
 
 
 if __name__ == "__main__":

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from analysis.study import ROWS, main, seed_results, table
+from analysis.study import ROWS, main, seed_results, summary, table
 
 TINY = ("train=smoke", "eval.duration_s=0.4", "eval.select.duration_s=0.2", "train.log_envs=0", "eval.mcap=false")
 
@@ -24,7 +24,7 @@ def test_a_row_runs_both_seeds_and_tabulates(tmp_path, capsys):
         assert r.commands == 3 and 0 <= r.ran_10s <= 3 and r.match_1 is not None and 0.0 <= r.match_1 <= 1.0
         assert r.vel_err is not None and r.minutes is not None and r.chosen.startswith("model_")
     md = table(tmp_path, [row])
-    assert md.count("| heading |") == 2
+    assert md.count("| heading |") == 2 and summary(tmp_path, [row]).count("| heading |") == 1
     assert "| heading |" in capsys.readouterr().out
 
 

@@ -3,9 +3,11 @@
 Without a curriculum, vx is uniform in `env.command.vx` or, with `vx_levels`, one of those values
 (the evaluation's three speeds can be given as levels so that training sees exactly them). With
 `curriculum.enabled`, the top of the vx range starts at `start_max` and is promoted by `step` (up to
-the range's top) each time the episodes that just ended earned, on average, more than `threshold` of
-the lin_vel reward a full-length episode of perfect tracking would: legged_gym's rule, which grows the
-range only as fast as the policy keeps up. vy and yaw rate stay uniform in their ranges.
+the range's top) at the end of each window of one episode length (in policy steps) in which the
+episodes that ended earned, on average, more than `threshold` of the lin_vel reward a full-length
+episode of perfect tracking would: legged_gym's rule, which grows the range at most once per episode
+length, as fast as the policy keeps up. (Checking at every step instead promoted from 1 to 3 m/s
+within 20 iterations: docs/study.md.) vy and yaw rate stay uniform in their ranges.
 """
 
 from __future__ import annotations
@@ -25,12 +27,17 @@ def promote(vx_max: float, tracking_ratio: float, cfg: CommandConfig) -> float:
 
 
 class CommandSampler:
-    """Draws each new episode's command; keeps the curriculum's current top speed."""
+    """Draws each new episode's command; keeps the curriculum's current top speed, judged once per
+    window of `window_steps` policy steps (the episode length)."""
 
-    def __init__(self, cfg: CommandConfig):
+    def __init__(self, cfg: CommandConfig, window_steps: int = 1):
         self.cfg = cfg
         self.vx_max = cfg.curriculum.start_max if cfg.curriculum.enabled else cfg.vx[1]
         self.levels = np.asarray(cfg.vx_levels, dtype=float)
+        self.window_steps = max(1, int(window_steps))
+        self._steps = 0
+        self._ratio_sum = 0.0
+        self._episodes = 0
 
     def sample(self, rng: np.random.Generator, k: int) -> np.ndarray:
         """(k, 3) commands for k episodes."""
@@ -42,6 +49,13 @@ class CommandSampler:
             vx = rng.uniform(c.vx[0], self.vx_max, k)
         return np.stack([vx, rng.uniform(*c.vy, k), rng.uniform(*c.yaw_rate, k)], axis=1)
 
-    def update(self, tracking_ratio: float) -> None:
-        """Called with the mean tracking ratio of the episodes that ended in a step."""
-        self.vx_max = promote(self.vx_max, tracking_ratio, self.cfg)
+    def record(self, tracking_ratios: np.ndarray) -> None:
+        """Called once per policy step with the tracking ratios of the episodes that ended in it
+        (possibly none); at each window's end the window's mean decides a promotion."""
+        self._ratio_sum += float(np.sum(tracking_ratios))
+        self._episodes += int(np.size(tracking_ratios))
+        self._steps += 1
+        if self._steps % self.window_steps == 0:
+            if self._episodes:
+                self.vx_max = promote(self.vx_max, self._ratio_sum / self._episodes, self.cfg)
+            self._ratio_sum, self._episodes = 0.0, 0

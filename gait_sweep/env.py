@@ -87,7 +87,7 @@ class GaitEnv(VecEnv):
         self.rng = np.random.default_rng(seed)
 
         self.rewards = RewardTable(cfg.reward)
-        self.commands = CommandSampler(cfg.env.command)
+        self.commands = CommandSampler(cfg.env.command, window_steps=self.max_episode_length)
         # the lin_vel sum of a full episode of perfect tracking: the curriculum's yardstick
         self.lin_vel_episode_best = lin_vel_best(cfg.reward, self.dt) * self.max_episode_length
         self.model = build_model(cfg.robot, cfg.control, cfg.env)
@@ -252,8 +252,8 @@ class GaitEnv(VecEnv):
             terminated |= hit
         time_out = ep_len >= self.max_episode_length
         done = terminated | time_out
-        if done.any() and self.fixed_command is None and self.lin_vel_episode_best > 0:
-            self.commands.update(float(np.mean(self.episode_sums["lin_vel"][done])) / self.lin_vel_episode_best)
+        if self.fixed_command is None and self.lin_vel_episode_best > 0:
+            self.commands.record(self.episode_sums["lin_vel"][done] / self.lin_vel_episode_best)
 
         extras = {"time_outs": torch.as_tensor(time_out & ~terminated, device=self.device),
                   "log": self._log(done, aborts, signals)}

@@ -34,7 +34,7 @@ def test_uniform_sampling_respects_the_curriculum_top():
     rng = np.random.default_rng(0)
     vx = sampler.sample(rng, 4000)[:, 0]
     assert vx.min() >= 0.0 and vx.max() <= 1.0 and vx.max() > 0.95
-    sampler.update(0.9)
+    sampler.record(np.array([0.9]))
     assert sampler.vx_max == 1.5
     assert sampler.sample(rng, 4000)[:, 0].max() > 1.4
 
@@ -46,9 +46,24 @@ def test_levels_are_the_only_values_drawn_and_obey_the_curriculum():
     cfg = CommandConfig(vx_levels=[0.0, 1.0, 2.0, 3.0], curriculum=CurriculumConfig(enabled=True, start_max=1.0))
     sampler = CommandSampler(cfg)
     assert set(np.unique(sampler.sample(rng, 500)[:, 0])) == {0.0, 1.0}
-    sampler.update(0.99)
-    sampler.update(0.99)
+    sampler.record(np.array([0.99]))
+    sampler.record(np.array([0.99]))
     assert set(np.unique(sampler.sample(rng, 500)[:, 0])) == {0.0, 1.0, 2.0}
+
+
+def test_record_promotes_at_most_once_per_window_on_the_windows_mean():
+    sampler = CommandSampler(curriculum(start_max=1.0, step=0.5, threshold=0.8), window_steps=4)
+    for _ in range(3):
+        sampler.record(np.array([0.95, 0.9]))  # good episodes, but the window is not over
+    assert sampler.vx_max == 1.0
+    sampler.record(np.array([]))  # the window's 4th step: mean 0.925 > 0.8
+    assert sampler.vx_max == 1.5
+    for ratios in ([0.9], [0.1, 0.2], [], [0.5]):  # mean 0.425: no promotion
+        sampler.record(np.array(ratios))
+    assert sampler.vx_max == 1.5
+    for _ in range(4):  # a window without ended episodes decides nothing
+        sampler.record(np.array([]))
+    assert sampler.vx_max == 1.5
 
 
 def test_lin_vel_best_is_the_term_at_zero_error():

@@ -53,6 +53,8 @@ ROWS = (
         "48 steps per env per iteration, half the iterations (same samples)"),
     Row("gamma_0.996", ("ppo.gamma=0.996",), "gamma 0.996 (raisimGymTorch's ANYmal runner)"),
     Row("max_state_0.3", ("gait.max_state_s=0.3",), "r_gg stops paying after 0.3 s in one state (from 0.5)"),
+    Row("gait_w4_gated", ("reward.weights.gait=4.0", "reward.constants.gait_gate=tracking"),
+        "r_gg weight 4, paid in proportion to eq. 5's tracking kernel"),
     Row("gait_signed", ("reward.constants.gait_form=signed",), "r_gg per foot in [-1, 1]: a wrong foot costs"),
     Row("gait_per_foot", ("reward.constants.gait_form=per_foot",), "r_gg = fraction of feet in the desired state"),
 )

@@ -337,6 +337,9 @@ class RewardConstants:
     # fraction of feet that match (denser: one foot right is worth something); signed maps that fraction
     # to [-1, 1] (a wrong foot costs what a right one pays). All obey the tracker's anti-parking guard.
     gait_form: str = "exact"
+    # tracking: r_gg is multiplied by eq. 5's kernel normalised to (0, 1], so a gait pays only while
+    # the commanded velocity is tracked (without it a heavy gait weight learns to pace in place)
+    gait_gate: str = "none"  # none | tracking
 
     def __post_init__(self) -> None:
         if self.foot_clearance_form not in ("printed", "product"):
@@ -345,6 +348,8 @@ class RewardConstants:
             )
         if self.gait_form not in ("exact", "per_foot", "signed"):
             raise ConfigError(f"reward.constants.gait_form: 'exact', 'per_foot' or 'signed', got {self.gait_form!r}")
+        if self.gait_gate not in ("none", "tracking"):
+            raise ConfigError(f"reward.constants.gait_gate: 'none' or 'tracking', got {self.gait_gate!r}")
 
 
 @dataclass

@@ -51,11 +51,16 @@ def logistic_kernel(x: np.ndarray) -> np.ndarray:
     return -1.0 / (np.exp(x) + 2.0 + np.exp(-x))
 
 
-def lin_vel_tracking(s: Signals, k: RewardConstants) -> np.ndarray:
-    """Eq. 5: r_bv = c_v1 LK(|c_v2 (v - v_des)|), v = [vx, vy, vz] (Euclidean norm of the error)."""
+def _lin_vel_kernel(s: Signals, k: RewardConstants) -> np.ndarray:
+    """LK(|c_v2 (v - v_des)|) of eq. 5, in [-0.25, 0)."""
     scale = k.c_v2 * s.dt if k.v_scale_dt else k.c_v2
     err = np.linalg.norm(s.base_lin_vel - s.lin_vel_cmd, axis=-1)
-    return k.c_v1 * s.dt * logistic_kernel(np.abs(scale * err))
+    return logistic_kernel(np.abs(scale * err))
+
+
+def lin_vel_tracking(s: Signals, k: RewardConstants) -> np.ndarray:
+    """Eq. 5: r_bv = c_v1 LK(|c_v2 (v - v_des)|), v = [vx, vy, vz] (Euclidean norm of the error)."""
+    return k.c_v1 * s.dt * _lin_vel_kernel(s, k)
 
 
 def lin_vel_best(cfg: RewardConfig, dt: float) -> float:
@@ -129,8 +134,11 @@ def gait_generation(s: Signals, k: RewardConstants) -> np.ndarray:
     """Eq. 15: r_gg = 1 if the measured contact set C_f equals the desired one, else 0 (gait_form
     "exact"); "per_foot" pays the fraction of the four feet whose contact state matches; "signed" pays
     that fraction mapped to [-1, 1] (each foot +1/4 when right, -1/4 when wrong), so a four-foot stand
-    or a random stepping pattern earns about 0 and only the reference earns more. Nothing is paid
-    without a gait or while the tracker is parked beyond max_state_s (gait_sweep/gaits.py)."""
+    or a random stepping pattern earns about 0 and only the reference earns more. With gait_gate
+    "tracking" the value is multiplied by eq. 5's kernel normalised to (0, 1] (1 at the commanded
+    velocity), so the gait pays only while the robot also moves as commanded: pacing in place earns
+    little. Nothing is paid without a gait or while the tracker is parked beyond max_state_s
+    (gait_sweep/gaits.py)."""
     agree = s.contact == s.gait_desired
     if k.gait_form == "exact":
         value = np.all(agree, axis=1).astype(float)
@@ -138,6 +146,8 @@ def gait_generation(s: Signals, k: RewardConstants) -> np.ndarray:
         value = np.mean(agree, axis=1)
     else:
         value = 2.0 * np.mean(agree, axis=1) - 1.0
+    if k.gait_gate == "tracking":
+        value = value * _lin_vel_kernel(s, k) / logistic_kernel(np.zeros(1))[0]
     return np.where(s.gait_live, value, 0.0)
 
 

@@ -142,3 +142,17 @@ def test_global_scale_multiplies_every_term_and_the_total():
     assert total[0] == pytest.approx(0.1 * base_total[0])
     for name in terms:
         assert terms[name][0] == pytest.approx(0.1 * base_terms[name][0])
+
+
+def test_tracking_gate_scales_the_gait_reward_by_the_normalised_kernel():
+    desired = np.array([[True, False, False, True]] * 3)
+    vel = np.array([[1.0, 0, 0], [0.8, 0, 0], [0.0, 0, 0]])
+    cmd = np.array([[1.0, 0, 0]] * 3)
+    s = signals(3, contact=desired.copy(), gait_desired=desired, gait_live=np.ones(3, dtype=bool),
+                base_lin_vel=vel, lin_vel_cmd=cmd)
+    gated = RewardConstants(c_v2=-5.0, v_scale_dt=False, gait_gate="tracking")
+    r = R.gait_generation(s, gated)
+    assert r[0] == pytest.approx(1.0)  # on the reference at the commanded speed: the full reward
+    assert r[1] == pytest.approx(R.logistic_kernel(np.array([1.0]))[0] / -0.25)  # 0.2 m/s slow: error scale 5
+    assert r[2] < 0.03  # in the reference set but standing still at a 1 m/s command: next to nothing
+    assert R.gait_generation(s, RewardConstants(c_v2=-5.0, v_scale_dt=False)).tolist() == [1.0, 1.0, 1.0]

@@ -55,6 +55,10 @@ ROWS = (
     Row("max_state_0.3", ("gait.max_state_s=0.3",), "r_gg stops paying after 0.3 s in one state (from 0.5)"),
     Row("gait_w4_gated", ("reward.weights.gait=4.0", "reward.constants.gait_gate=tracking"),
         "r_gg weight 4, paid in proportion to eq. 5's tracking kernel"),
+    Row("recipe", ("reward.scale=0.1", "env.observe_heading=true", "reward.weights.gait=4.0"),
+        "the winners together: reward x 0.1, heading observation, r_gg weight 4"),
+    Row("recipe_gated", ("reward.scale=0.1", "env.observe_heading=true", "reward.weights.gait=4.0",
+                         "reward.constants.gait_gate=tracking"), "recipe with the r_gg tracking gate"),
     Row("gait_signed", ("reward.constants.gait_form=signed",), "r_gg per foot in [-1, 1]: a wrong foot costs"),
     Row("gait_per_foot", ("reward.constants.gait_form=per_foot",), "r_gg = fraction of feet in the desired state"),
 )

@@ -254,6 +254,41 @@ class EnvConfig:
 
 # ------------------------------------------------------------------------------------------- control
 @dataclass
+class PriorConfig:
+    """A fading PD prior under a torque policy (DecAP, Sood et al. 2023, arXiv 2310.05714):
+    tau = clip(tau_ff + action_scale a + beta(it) [kp (q_ref - q) - kd qdot], +-peak_torque), the PD part
+    evaluated by MuJoCo at every physics step, q_ref the stance. beta(it) over training iterations:
+    exponential: 0.5^(it / half_life_iterations); linear: 1 - it / end_iteration; both exactly 0 from
+    end_iteration on, so the rest of training, checkpoint selection and evaluation are pure torque.
+    kp = 0 switches the prior off."""
+
+    kp: float = 0.0  # N m / rad
+    kd: float = 0.0  # N m s / rad
+    schedule: str = "exponential"  # exponential | linear
+    half_life_iterations: float = 50.0  # exponential: iterations for beta to halve
+    end_iteration: int = 300  # beta = 0 from this training iteration on
+
+    @property
+    def enabled(self) -> bool:
+        return self.kp > 0.0 or self.kd > 0.0
+
+    def beta(self, iteration: int) -> float:
+        """The prior's weight during training iteration `iteration` (0-based)."""
+        if not self.enabled or iteration >= self.end_iteration:
+            return 0.0
+        if self.schedule == "linear":
+            return 1.0 - iteration / self.end_iteration
+        return 0.5 ** (iteration / self.half_life_iterations)
+
+    def __post_init__(self) -> None:
+        _non_negative("control.prior", self, "kp", "kd")
+        _positive("control.prior", self, "half_life_iterations")
+        _at_least_one("control.prior", self, "end_iteration")
+        if self.schedule not in ("exponential", "linear"):
+            raise ConfigError(f"control.prior.schedule: 'exponential' or 'linear', got {self.schedule!r}")
+
+
+@dataclass
 class ControlConfig:
     """How the 12 policy outputs become joint torques.
 
@@ -271,6 +306,7 @@ class ControlConfig:
     # torque mode only: "stance" adds the joint torques that hold the standing pose (measured under PD
     # when the env is built) to the policy's output, so a zero action stands instead of collapsing
     feedforward: str = "none"  # none | stance
+    prior: PriorConfig = field(default_factory=PriorConfig)  # torque mode only: a fading PD prior
 
     def __post_init__(self) -> None:
         if self.mode not in ("torque", "pd"):
@@ -279,6 +315,9 @@ class ControlConfig:
             raise ConfigError(f"control.feedforward: 'none' or 'stance', got {self.feedforward!r}")
         _positive("control", self, "action_scale", "action_clip")
         _non_negative("control", self, "kp", "kd")
+        if self.mode != "torque" and self.prior.enabled:
+            raise ConfigError("control.prior: a PD prior is for torque output (control.mode=torque); "
+                              f"mode {self.mode!r} has kp/kd of its own")
 
 
 # ------------------------------------------------------------------------------------------ rewards
@@ -550,6 +589,12 @@ class Config:
     torch_threads: int = 2
     evaluate_after_training: bool = True
     analysis_report: bool = True  # a multirun builds SWEEP_DIR/report when it ends (analysis.callback)
+
+    def __post_init__(self) -> None:
+        prior = self.control.prior
+        if prior.enabled and prior.end_iteration >= self.train.max_iterations:
+            raise ConfigError(f"control.prior.end_iteration: {prior.end_iteration} must be below "
+                              f"train.max_iterations ({self.train.max_iterations}), so training ends pure torque")
 
 
 GROUPS = ("robot", "env", "control", "reward", "constraints", "gait", "ppo", "train", "eval")

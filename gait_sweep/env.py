@@ -29,6 +29,8 @@ the sensors (the torque is the one applied during the last sub-step).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import mujoco
 import mujoco.rollout
 import numpy as np
@@ -47,6 +49,23 @@ from gait_sweep.robot import SensorLayout, build_model, stance_qpos, stance_torq
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 MAX_SPEED = 1e3  # rad/s or m/s in any generalised velocity: beyond it a world has diverged
+
+
+@dataclass(frozen=True)
+class PhysicsRecord:
+    """The physics sub-steps of the last policy step, (N, decimation, 12) each, read-only views.
+    Row k of joint_torque is the actuator torque applied during sub-step k, computed from the state
+    before it: row k-1 of joint_position / joint_velocity (for k = 0, the state before the step)."""
+
+    joint_torque: np.ndarray
+    joint_position: np.ndarray  # after sub-step k
+    joint_velocity: np.ndarray  # after sub-step k
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    v = a.view()
+    v.flags.writeable = False
+    return v
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -115,6 +134,8 @@ class GaitEnv(VecEnv):
         self.torque_feedforward = (stance_torques(cfg.robot, cfg.env)
                                    if cfg.control.mode == "torque" and cfg.control.feedforward == "stance"
                                    else np.zeros(12))
+        self.prior = cfg.control.prior
+        self.prior_weight = 0.0  # beta of the fading PD prior (torque mode); 0: pure torque
         self.command = np.zeros((n, 3))
         self.actions = np.zeros((n, 12))
         self.joint_torque = np.zeros((n, 12))
@@ -192,10 +213,24 @@ class GaitEnv(VecEnv):
         self._obs = self._compute_obs()
 
     # ----------------------------------------------------------------------------------- control
+    def set_prior_weight(self, beta: float) -> None:
+        """Weight of the fading PD prior (torque mode with control.prior): MuJoCo then adds
+        beta [kp (q_stance - q) - kd qdot] to the policy's torque at every physics step. 0 (the value
+        an env starts with, hence in evaluation) leaves the policy's torque alone, constant over the
+        policy step."""
+        if not self.prior.enabled:
+            raise ValueError("set_prior_weight: control.prior is off (kp = kd = 0) or the mode is not torque")
+        self.prior_weight = float(beta)
+        self.model.actuator_biasprm[:, 1] = -self.prior_weight * self.prior.kp
+        self.model.actuator_biasprm[:, 2] = -self.prior_weight * self.prior.kd
+
     def _control_from_actions(self, actions: np.ndarray) -> np.ndarray:
         c = self.cfg.control
         if c.mode == "torque":
-            return np.clip(self.torque_feedforward + c.action_scale * actions, -self.torque_limit, self.torque_limit)
+            tau = np.clip(self.torque_feedforward + c.action_scale * actions, -self.torque_limit, self.torque_limit)
+            if self.prior_weight:  # the PD prior's constant part; its q and qdot parts are in the actuators
+                tau = tau + self.prior_weight * self.prior.kp * self.stance_joints
+            return tau
         return self.stance_joints + c.action_scale * actions
 
     # ---------------------------------------------------------------------------------- stepping
@@ -227,6 +262,15 @@ class GaitEnv(VecEnv):
         self.energy += actuator_energies(self._sensor_out[:, :, self.layout.joint_torque], dq).sum(axis=1)
         self.state[:] = self._state_out[:, -1]
         self.sensors = self._sensor_out[:, -1]
+
+    def physics_record(self) -> PhysicsRecord:
+        """What the physics sub-steps of the last policy step applied and reached (observers' view)."""
+        qvel_at = self.qvel_slice.start + 6
+        return PhysicsRecord(
+            joint_torque=_readonly(self._sensor_out[:, :, self.layout.joint_torque]),
+            joint_position=_readonly(self._state_out[:, :, self.joint_qpos_slice]),
+            joint_velocity=_readonly(self._state_out[:, :, qvel_at:qvel_at + 12]),
+        )
 
     def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
         a = actions.detach().to("cpu", torch.float64).numpy()
@@ -324,6 +368,8 @@ class GaitEnv(VecEnv):
         if self.gait.enabled:
             log["Metrics/gait_match"] = float(np.mean(self.gait_match))
         log["Metrics/physics_blowups_total"] = float(self.blowups_total)
+        if self.prior.enabled:
+            log["Control/prior_weight"] = self.prior_weight
         if self.cfg.env.command.curriculum.enabled:
             log["Curriculum/vx_max"] = float(self.commands.vx_max)
         if done.any():

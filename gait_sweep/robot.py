@@ -49,7 +49,13 @@ def _add_actuators(spec: mujoco.MjSpec, robot: RobotConfig, control: ControlConf
         act = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.forcerange = [-limit, limit]
-        if control.mode == "torque":
+        if control.mode == "torque" and control.prior.enabled:
+            # force = ctrl + biasprm[1] q + biasprm[2] qdot: GaitEnv.set_prior_weight sets the PD prior's
+            # gains in biasprm (zero: pure torque) and adds its constant part to ctrl; the force range
+            # clips the sum at the peak torque
+            act.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+            act.biasprm[:3] = [0.0, 0.0, 0.0]
+        elif control.mode == "torque":
             act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
             act.ctrlrange = [-limit, limit]
         else:  # PD evaluated by MuJoCo each physics step: force = kp * ctrl - kp * q - kd * qdot

@@ -66,6 +66,7 @@ class ProgressLogger(Logger):
     run), TensorBoard discards the earlier events from that iteration on."""
 
     purge_step: int | None = None
+    iteration_hooks: tuple = ()  # called with the next iteration's number after each iteration
 
     def init_logging_writer(self) -> None:
         super().init_logging_writer()
@@ -94,6 +95,8 @@ class ProgressLogger(Logger):
         print(f"it {it + 1:5d}/{total_it} | {steps / (collect_time + learn_time):7.0f} steps/s "
               f"(collect {collect_time:.2f}s learn {learn_time:.2f}s) | reward {reward} | ep len {ep_len} | "
               f"vel err {err} m/s{gait} | lr {learning_rate:.1e} | ETA {eta / 60:5.1f} min", flush=True)
+        for hook in self.iteration_hooks:
+            hook(it + 1)
 
 
 def seed_everything(seed: int) -> None:
@@ -175,6 +178,10 @@ def train(cfg: Config, run_dir: Path) -> None:
         runner.logger.purge_step = start
         print(f"resuming from {found[-1].name}: iterations {start}..{cfg.train.max_iterations - 1}", flush=True)
     remaining = cfg.train.max_iterations - start
+    prior = cfg.control.prior
+    if cfg.control.mode == "torque" and prior.enabled:  # beta follows the iteration, resumes included
+        env.set_prior_weight(prior.beta(start))
+        runner.logger.iteration_hooks = (lambda it: env.set_prior_weight(prior.beta(it)),)
     if remaining <= 0:
         env.close()
         return

@@ -3,3 +3,11 @@ mode: torque
 action_scale: 20.0     # N m per unit action
 action_clip: 4.0       # |a| <= 4, so |tau| <= 80 N m
 feedforward: none      # stance: add the stance-holding torques to the output (docs/results.md)
+# Fading PD prior (DecAP): tau += beta(it) [kp (q_stance - q) - kd qdot] during training only; beta is
+# exactly 0 from end_iteration on (must be below train.max_iterations). kp = kd = 0: off.
+prior:
+  kp: 0.0
+  kd: 0.0
+  schedule: exponential
+  half_life_iterations: 50.0
+  end_iteration: 300

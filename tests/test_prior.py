@@ -1,0 +1,94 @@
+"""The fading PD prior under a torque policy: its schedule, its checks, its physics, and that a
+torque checkpoint is evaluated as pure torque."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from gait_sweep.config import ConfigError, PriorConfig
+from gait_sweep.env import GaitEnv
+
+PRIOR = ["control=torque", "control.prior.kp=80.0", "control.prior.kd=2.0"]
+
+
+def test_beta_schedule_start_middle_and_exactly_zero_after_the_end():
+    exp = PriorConfig(kp=80.0, kd=2.0, schedule="exponential", half_life_iterations=50.0, end_iteration=300)
+    assert exp.beta(0) == 1.0
+    assert exp.beta(50) == pytest.approx(0.5) and exp.beta(100) == pytest.approx(0.25)
+    assert exp.beta(299) > 0.0
+    assert exp.beta(300) == 0.0 and exp.beta(301) == 0.0 and exp.beta(10_000) == 0.0
+    lin = PriorConfig(kp=80.0, schedule="linear", end_iteration=200)
+    assert lin.beta(0) == 1.0 and lin.beta(100) == pytest.approx(0.5) and lin.beta(199) == pytest.approx(0.005)
+    assert lin.beta(200) == 0.0
+    assert PriorConfig().beta(0) == 0.0  # kp = kd = 0: no prior
+
+
+@pytest.mark.parametrize("overrides, file, message", [
+    (PRIOR + ["control.prior.end_iteration=650"], "control/torque.yaml",
+     "control.prior.end_iteration: 650 must be below train.max_iterations (650)"),
+    (PRIOR + ["control.prior.schedule=cosine"], "control/torque.yaml", "control.prior.schedule:"),
+    (PRIOR + ["control.prior.half_life_iterations=0"], "control/torque.yaml",
+     "control.prior.half_life_iterations: must be > 0"),
+    (["control=torque", "control.prior.kp=-1.0"], "control/torque.yaml", "control.prior.kp: must be >= 0"),
+    (["control=pd", "control.prior.kp=80.0"], "control/pd.yaml", "control.prior: a PD prior is for torque"),
+])
+def test_prior_settings_are_checked_and_name_the_file(compose, overrides, file, message):
+    with pytest.raises(ConfigError) as err:
+        compose(overrides)
+    assert file in str(err.value) and message in str(err.value)
+
+
+def _substep_torques(env: GaitEnv, action: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """One policy step; the (N, decimation, 12) torques applied and joint positions reached."""
+    env.step(torch.full((env.num_envs, 12), action))
+    sens = env.physics_record()
+    return sens.joint_torque, sens.joint_position
+
+
+def test_prior_adds_pd_feedback_and_vanishes_at_zero_weight(compose):
+    env = GaitEnv(compose(PRIOR + ["env.decimation=4", "env.timestep=0.005"]), num_envs=2, seed=0)
+    env.set_prior_weight(1.0)
+    tau, q = _substep_torques(env)
+    # with the prior on, the torque follows q within the policy step (PD at the physics rate)
+    assert np.ptp(tau, axis=1).max() > 0.1
+    expected = 80.0 * (env.stance_joints - q[:, :-1]) - 2.0 * env.physics_record().joint_velocity[:, :-1]
+    np.testing.assert_allclose(tau[:, 1:], np.clip(expected, -80, 80), atol=1e-6)
+    env.set_prior_weight(0.0)
+    tau, q = _substep_torques(env, action=0.1)
+    np.testing.assert_allclose(tau, 20.0 * 0.1, atol=1e-12)  # pure torque: constant, the policy's alone
+    assert np.ptp(q, axis=1).max() > 1e-4  # while the joints move
+    env.close()
+
+
+def test_training_with_the_prior_logs_beta_and_evaluation_runs_pure_torque(compose, tmp_path):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    from gait_sweep.evaluate import evaluate_checkpoint
+    from gait_sweep.train import last_checkpoint, train
+
+    cfg = compose(PRIOR + ["train=smoke", "train.max_iterations=4", "control.prior.end_iteration=2",
+                           "control.prior.schedule=linear", "train.log_envs=0"])
+    train(cfg, tmp_path)
+    ea = EventAccumulator(str(tmp_path))
+    ea.Reload()
+    beta = [e.value for e in ea.Scalars("Control/prior_weight")]
+    assert beta == pytest.approx([1.0, 0.5, 0.0, 0.0])
+    seen = []
+    orig = GaitEnv.step
+
+    def spy(self, actions):
+        out = orig(self, actions)
+        rec = self.physics_record()
+        seen.append((self.prior_weight, np.ptp(rec.joint_torque, axis=1).max(), np.ptp(rec.joint_position, axis=1).max()))
+        return out
+
+    GaitEnv.step = spy
+    try:
+        evaluate_checkpoint(cfg, last_checkpoint(tmp_path), duration_s=0.2)
+    finally:
+        GaitEnv.step = orig
+    assert seen and all(w == 0.0 for w, _, _ in seen)
+    assert all(dtau == 0.0 for _, dtau, _ in seen)  # held constant over each policy step...
+    assert max(dq for _, _, dq in seen) > 1e-4  # ...while q changes

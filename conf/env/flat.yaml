@@ -23,3 +23,6 @@ command:               # sampled uniformly once per episode
   yaw_rate: [0.0, 0.0]
 init_joint_noise: 0.1
 init_velocity_noise: 0.1
+# sin, cos of the yaw since the episode's start in the observation: removes the yaw-drift aborts
+# (docs/study.md)
+observe_heading: true

@@ -13,11 +13,17 @@
 # - only_positive: the per-step total is clipped at 0 (legged_gym's device), so ending an episode
 #   early is never better than living; without it the policy learned to touch down its knees.
 # - z_acc: weight -0.02 (from -0.1): a walking gait's vertical bounce otherwise dominates the sum.
-# - gait (r_gg, eq. 15, exact form as printed): weight 2 (from 0.5). Pace pilots, 1024 envs, 250
-#   iterations: at 0.5 the training gait match fell from 0.13 to 0.09; at 2 it rose to 0.28 (0.44 at
-#   1 m/s in evaluation). The per-foot form (gait_form: per_foot) was worse at 2 (0.11 at 120 it vs
-#   0.16): it pays a four-foot stand half the reward, a local optimum for pace.
+# - gait (r_gg, eq. 15, exact form as printed): weight 4 (from 0.5), paid in proportion to eq. 5's
+#   tracking kernel (gait_gate: tracking). Pace pilots, 1024 envs, 250 iterations: at 0.5 the training
+#   gait match fell from 0.13 to 0.09; at 2 it rose to 0.28. The study (docs/study.md, 200 iterations,
+#   2 seeds): weight 4 alone paces at 1 m/s and ignores faster commands; with the gate it tracks
+#   (0.99 m/s at 1, 2.05-2.10 at 2) and paces. The per-foot form (gait_form: per_foot) was worse at 2
+#   (0.11 at 120 it vs 0.16): it pays a four-foot stand half the reward, a local optimum for pace.
+# - scale 0.1: every term x 0.1 (the same optimum). The critic's targets fall from ~1,000-2,000 to
+#   ~100-200, which Adam and rsl-rl's clipped value loss (0.2 per update) fit ten times sooner: the
+#   study's largest single gain (docs/study.md).
 name: tuned
+scale: 0.1
 weights:
   lin_vel: 130.0
   ang_vel: 10.0
@@ -29,7 +35,7 @@ weights:
   orientation: -1000.0
   air_time: 0.2
   z_acc: -0.02
-  gait: 2.0
+  gait: 4.0
 constants:
   c_v1: -10.0
   c_v2: -5.0
@@ -48,3 +54,4 @@ constants:
   air_time_limit: 1.5
   only_positive: true
   gait_form: exact
+  gait_gate: tracking

@@ -6,7 +6,7 @@ import torch
 
 from gait_sweep.env import GaitEnv, quat_rotate_inverse, quat_to_rpy
 
-OBS_DIM = 52
+OBS_DIM = 54  # 52 + sin, cos of the heading (env.observe_heading, on in conf/env/flat.yaml)
 
 
 @pytest.fixture(scope="module")
@@ -37,6 +37,7 @@ def test_observation_layout(env):
     np.testing.assert_allclose(obs[:, 6:9], [[0, 0, -1]] * 8, atol=1e-6)  # projected gravity, upright
     np.testing.assert_allclose(obs[:, 37:40], [[1.5, 0, 0]] * 8)  # command
     np.testing.assert_allclose(obs[:, 40:52], 0.0)  # previous action after reset
+    np.testing.assert_allclose(obs[:, 52:54], [[0.0, 1.0]] * 8, atol=1e-6)  # heading: yaw 0 at the start
     assert np.all(np.abs(obs[:, 9:21]) <= env.cfg.env.init_joint_noise + 1e-6)  # joints near stance
     env.fixed_command = None
 
@@ -172,12 +173,12 @@ def test_heading_slot_is_sin_cos_of_yaw_since_the_start(compose):
     cfg = compose(["env.observe_heading=true"])
     e = GaitEnv(cfg, num_envs=3, seed=0)
     obs = e.reset()["policy"].numpy()
-    assert obs.shape == (3, OBS_DIM + 2)
+    assert obs.shape == (3, OBS_DIM)
     np.testing.assert_allclose(obs[:, 52:54], [[0.0, 1.0]] * 3, atol=1e-6)  # every episode starts at yaw 0
     yaw = np.array([0.3, -1.2, 2.5])
     e.qpos[:, 3:7] = np.stack([np.cos(yaw / 2), 0 * yaw, 0 * yaw, np.sin(yaw / 2)], axis=1)
     np.testing.assert_allclose(e.heading(), np.stack([np.sin(yaw), np.cos(yaw)], axis=1), atol=1e-12)
     e.close()
-    off = GaitEnv(compose([]), num_envs=2, seed=0)
-    assert off.heading().shape == (2, 0)
+    off = GaitEnv(compose(["env.observe_heading=false"]), num_envs=2, seed=0)
+    assert off.heading().shape == (2, 0) and off.obs_dim == OBS_DIM - 2
     off.close()

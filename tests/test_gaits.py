@@ -17,6 +17,8 @@ ROOT = Path(__file__).resolve().parent.parent
 GAITS = sorted(p.stem for p in (ROOT / "conf" / "gait").glob("*.yaml"))
 DT = 0.02
 
+CORE = 54  # observation values before the gait slot: 52 + the heading (conf/env/flat.yaml)
+
 
 def mask(*legs: str) -> list[bool]:
     return [leg in legs for leg in ("LF", "RF", "LH", "RH")]
@@ -141,10 +143,10 @@ def test_no_gait_is_empty():
 def test_env_carries_the_gait_reference_and_r_gg(compose):
     from gait_sweep.env import GaitEnv
 
-    env = GaitEnv(compose(["gait=trot"]), num_envs=4, seed=0)
+    env = GaitEnv(compose(["gait=trot", "reward.constants.gait_gate=none"]), num_envs=4, seed=0)
     obs = env.get_observations()["policy"]
-    assert obs.shape == (4, 52 + 9)
-    np.testing.assert_array_equal(obs[:, 52:60].numpy(), [mask("LF", "RH") + mask("RF", "LH")] * 4)
+    assert obs.shape == (4, CORE + 9)
+    np.testing.assert_array_equal(obs[:, CORE:CORE + 8].numpy(), [mask("LF", "RH") + mask("RF", "LH")] * 4)
     for _ in range(10):
         desired = env.gait.desired().copy()  # what the step is measured against (no advance yet)
         _, _, _, extras = env.step(torch.zeros(4, 12))
@@ -166,9 +168,10 @@ def test_env_in_clocked_mode_observes_the_phase(compose):
 
     env = GaitEnv(compose(["gait=pace", "gait.mode=clocked", "gait.period_s=0.4"]), num_envs=2, seed=0)
     obs = env.get_observations()["policy"].numpy()
-    assert obs.shape == (2, 52 + 10)
-    np.testing.assert_allclose(obs[:, 60:62], [[0.0, 1.0]] * 2, atol=1e-6)  # phase 0 after reset
+    assert obs.shape == (2, CORE + 10)
+    phase = slice(CORE + 8, CORE + 10)
+    np.testing.assert_allclose(obs[:, phase], [[0.0, 1.0]] * 2, atol=1e-6)  # phase 0 after reset
     for _ in range(5):  # a quarter of the 0.4 s stride
         obs = env.step(torch.zeros(2, 12))[0]["policy"].numpy()
-    np.testing.assert_allclose(obs[:, 60:62], [[1.0, 0.0]] * 2, atol=1e-5)
+    np.testing.assert_allclose(obs[:, phase], [[1.0, 0.0]] * 2, atol=1e-5)
     env.close()

@@ -141,5 +141,5 @@ def test_action_std_floor_reaches_the_distribution(compose):
     with torch.no_grad():
         actor.distribution.std_param.fill_(0.05)  # what a collapsing policy would learn
     actor(env.get_observations(), stochastic_output=True)
-    assert float(actor.distribution.std.min()) == pytest.approx(0.3)
+    assert float(actor.distribution.std.detach().min()) == pytest.approx(0.3)
     env.close()

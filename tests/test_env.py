@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 import torch
 
-from gait_sweep.env import GaitEnv, quat_rotate_inverse, quat_to_rpy
+from gait_sweep.env import GaitEnv
+from gait_sweep.geometry import quat_rotate_inverse, quat_to_rpy
 
 OBS_DIM = 54  # 52 + sin, cos of the heading (env.observe_heading, on in conf/env/flat.yaml)
 

@@ -39,7 +39,7 @@ class Row:
 
 
 ROWS = (
-    Row("baseline", (), "today's recipe: reward=tuned, ppo=paper (gamma 0.998, clipped value loss)"),
+    Row("baseline", (), "the 2026-12-12 recipe (pinned by +experiment=study): gamma 0.998, clipped value loss"),
     Row("heading", ("env.observe_heading=true",), "sin, cos of the yaw since the start in the observation"),
     Row("gamma_0.99", ("ppo.gamma=0.99",), "gamma 0.99 (value targets ~100x smaller horizon)"),
     Row("no_value_clip", ("ppo.use_clipped_value_loss=false",), "plain MSE value loss"),

@@ -182,8 +182,9 @@ class SolverConfig:
 @dataclass
 class CurriculumConfig:
     """A forward-speed curriculum (legged_gym's command curriculum): the top of the vx range starts at
-    `start_max` and grows by `step` whenever the envs whose episodes just ended tracked well, i.e. their
-    mean lin_vel reward sum exceeds `threshold` x the most an episode of full length can earn."""
+    `start_max` and grows by `step` at the end of each episode-length window in which the episodes that
+    ended earned, on average, more than `threshold` x the lin_vel sum of a full episode of perfect
+    tracking (gait_sweep/commands.py)."""
 
     enabled: bool = False
     start_max: float = 1.0  # m/s, the first top of the vx range
@@ -596,6 +597,9 @@ class Config:
     analysis_report: bool = True  # a multirun builds SWEEP_DIR/report when it ends (analysis.callback)
 
     def __post_init__(self) -> None:
+        if self.env.command.curriculum.enabled and self.reward.weights.lin_vel <= 0:
+            raise ConfigError("env.command.curriculum.enabled: the curriculum judges tracking by the lin_vel "
+                              f"reward, but reward.weights.lin_vel is {self.reward.weights.lin_vel}")
         prior = self.control.prior
         if prior.enabled and prior.end_iteration >= self.train.max_iterations:
             raise ConfigError(f"control.prior.end_iteration: {prior.end_iteration} must be below "

@@ -4,7 +4,7 @@ All per-env state lives in (N, ...) numpy arrays; one `Rollout.rollout` call adv
 `decimation` physics steps in MuJoCo's C++ thread pool; rewards, aborts, resets and observations are
 array operations over all envs (no Python loop over envs).
 
-Observation "policy" (float32, dim 52 + gait reference), in this order:
+Observation "policy" (float32, dim 52 + heading (2, on by default) + gait reference), in this order:
   base linear velocity, base frame (3)    state estimator
   base angular velocity, base frame (3)   IMU gyro
   projected gravity, base frame (3)       IMU orientation
@@ -44,7 +44,7 @@ from gait_sweep.config import Config
 from gait_sweep.constraints import AbortState, evaluate_aborts
 from gait_sweep.energy import ENERGY_DEFINITIONS, actuator_energies
 from gait_sweep.gaits import GaitTracker
-from gait_sweep.geometry import quat_rotate_inverse, quat_to_rpy
+from gait_sweep.geometry import quat_rotate_inverse, quat_to_rpy, yaw_sin_cos
 from gait_sweep.rewards import RewardTable, Signals, lin_vel_best
 from gait_sweep.robot import SensorLayout, build_model, stance_qpos, stance_torques
 
@@ -273,7 +273,7 @@ class GaitEnv(VecEnv):
             terminated |= hit
         time_out = ep_len >= self.max_episode_length
         done = terminated | time_out
-        if self.fixed_command is None and self.lin_vel_episode_best > 0:
+        if self.cfg.env.command.curriculum.enabled and self.fixed_command is None:
             self.commands.record(self.episode_sums["lin_vel"][done] / self.lin_vel_episode_best)
 
         extras = {"time_outs": torch.as_tensor(time_out & ~terminated, device=self.device),
@@ -366,8 +366,7 @@ class GaitEnv(VecEnv):
         Every episode starts heading along +x, so the world yaw is the yaw relative to the start."""
         if not self.cfg.env.observe_heading:
             return np.zeros((self.num_envs, 0))
-        yaw = quat_to_rpy(self.qpos[:, 3:7])[2]
-        return np.stack([np.sin(yaw), np.cos(yaw)], axis=1)
+        return yaw_sin_cos(self.qpos[:, 3:7])
 
     def _compute_obs(self) -> TensorDict:
         quat = self.qpos[:, 3:7]

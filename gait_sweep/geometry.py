@@ -21,6 +21,14 @@ def quat_rotate_inverse(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     return v - w * t + cross(u, t)
 
 
+def yaw_sin_cos(q: np.ndarray) -> np.ndarray:
+    """(N, 2): sin and cos of the yaw of unit quaternions q (N, 4, w x y z), the yaw of quat_to_rpy,
+    without the arctangent (both are the normalised arguments of its atan2)."""
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    s, c = 2 * (w * z + x * y), 1 - 2 * (y * y + z * z)
+    return np.stack([s, c], axis=1) / np.hypot(s, c)[:, None]
+
+
 def quat_to_rpy(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
     roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))

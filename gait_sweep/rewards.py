@@ -51,6 +51,9 @@ def logistic_kernel(x: np.ndarray) -> np.ndarray:
     return -1.0 / (np.exp(x) + 2.0 + np.exp(-x))
 
 
+LK_MAX = float(logistic_kernel(np.zeros(1))[0])  # eq. 3 at zero error, -0.25: the kernel's extreme
+
+
 def _lin_vel_kernel(s: Signals, k: RewardConstants) -> np.ndarray:
     """LK(|c_v2 (v - v_des)|) of eq. 5, in [-0.25, 0)."""
     scale = k.c_v2 * s.dt if k.v_scale_dt else k.c_v2
@@ -65,7 +68,7 @@ def lin_vel_tracking(s: Signals, k: RewardConstants) -> np.ndarray:
 
 def lin_vel_best(cfg: RewardConfig, dt: float) -> float:
     """The most the weighted lin_vel term pays in one policy step (zero tracking error)."""
-    return cfg.scale * cfg.weights.lin_vel * cfg.constants.c_v1 * dt * float(logistic_kernel(np.zeros(1))[0])
+    return cfg.scale * cfg.weights.lin_vel * cfg.constants.c_v1 * dt * LK_MAX
 
 
 def ang_vel_tracking(s: Signals, k: RewardConstants) -> np.ndarray:
@@ -147,7 +150,7 @@ def gait_generation(s: Signals, k: RewardConstants) -> np.ndarray:
     else:
         value = 2.0 * np.mean(agree, axis=1) - 1.0
     if k.gait_gate == "tracking":
-        value = value * _lin_vel_kernel(s, k) / logistic_kernel(np.zeros(1))[0]
+        value = value * _lin_vel_kernel(s, k) / LK_MAX
     return np.where(s.gait_live, value, 0.0)
 
 

@@ -179,7 +179,7 @@ def train(cfg: Config, run_dir: Path) -> None:
         print(f"resuming from {found[-1].name}: iterations {start}..{cfg.train.max_iterations - 1}", flush=True)
     remaining = cfg.train.max_iterations - start
     prior = cfg.control.prior
-    if cfg.control.mode == "torque" and prior.enabled:  # beta follows the iteration, resumes included
+    if prior.enabled:  # (torque mode only, config-checked) beta follows the iteration, resumes included
         env.set_prior_weight(prior.beta(start))
         runner.logger.iteration_hooks = (lambda it: env.set_prior_weight(prior.beta(it)),)
     if remaining <= 0:

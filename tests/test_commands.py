@@ -74,8 +74,8 @@ def test_lin_vel_best_is_the_term_at_zero_error():
 
 
 def test_env_promotes_after_well_tracked_full_episodes(compose):
-    # vx_levels [0]: a standing command is tracked nearly perfectly by a standing robot, so every
-    # full-length episode earns close to the best lin_vel sum and the curriculum must promote
+    # start_max 0.5 leaves only the level 0: a standing command is tracked nearly perfectly by a
+    # standing robot, so the full-length episodes earn most of the best lin_vel sum and it must promote
     cfg = compose(["env.episode_length_s=0.2", "env.command.vx=[0.0,3.0]", "env.command.vx_levels=[0.0,2.0]",
                    "env.command.curriculum.enabled=true", "env.command.curriculum.start_max=0.5",
                    "env.command.curriculum.threshold=0.5"])

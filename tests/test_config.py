@@ -141,6 +141,8 @@ def test_cli_rejects_robot_file_with_missing_field(tmp_path):
     ("env.command.curriculum.enabled=true env.command.curriculum.start_max=5.0", "env/flat.yaml",
      "env.command.curriculum.start_max: 5.0 lies outside"),
     ("reward.scale=0.0", "reward/tuned.yaml", "reward.scale: must be > 0"),
+    ("env.command.curriculum.enabled=true reward.weights.lin_vel=0.0", "env/flat.yaml",
+     "env.command.curriculum.enabled: the curriculum judges tracking by the lin_vel"),
     ("reward.constants.gait_gate=speed", "reward/tuned.yaml", "reward.constants.gait_gate:"),
     ("ppo.min_std=1.5", "ppo/paper.yaml", "ppo.min_std: must be below ppo.init_noise_std"),
     ("ppo.min_std=-0.1", "ppo/paper.yaml", "ppo.min_std: must be >= 0"),

@@ -183,3 +183,13 @@ def test_heading_slot_is_sin_cos_of_yaw_since_the_start(compose):
     off = GaitEnv(compose(["env.observe_heading=false"]), num_envs=2, seed=0)
     assert off.heading().shape == (2, 0) and off.obs_dim == OBS_DIM - 2
     off.close()
+
+
+def test_yaw_sin_cos_equals_the_yaw_of_quat_to_rpy_under_roll_and_pitch():
+    from gait_sweep.geometry import yaw_sin_cos
+
+    rng = np.random.default_rng(0)
+    q = rng.normal(size=(200, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    yaw = quat_to_rpy(q)[2]
+    np.testing.assert_allclose(yaw_sin_cos(q), np.stack([np.sin(yaw), np.cos(yaw)], axis=1), atol=1e-12)

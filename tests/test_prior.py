@@ -62,7 +62,7 @@ def test_prior_adds_pd_feedback_and_vanishes_at_zero_weight(compose):
     env.close()
 
 
-def test_training_with_the_prior_logs_beta_and_evaluation_runs_pure_torque(compose, tmp_path):
+def test_training_with_the_prior_logs_beta_and_evaluation_runs_pure_torque(compose, tmp_path, monkeypatch):
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
     from gait_sweep.evaluate import evaluate_checkpoint
@@ -84,11 +84,8 @@ def test_training_with_the_prior_logs_beta_and_evaluation_runs_pure_torque(compo
         seen.append((self.prior_weight, np.ptp(rec.joint_torque, axis=1).max(), np.ptp(rec.joint_position, axis=1).max()))
         return out
 
-    GaitEnv.step = spy
-    try:
-        evaluate_checkpoint(cfg, last_checkpoint(tmp_path), duration_s=0.2)
-    finally:
-        GaitEnv.step = orig
+    monkeypatch.setattr(GaitEnv, "step", spy)
+    evaluate_checkpoint(cfg, last_checkpoint(tmp_path), duration_s=0.2)
     assert seen and all(w == 0.0 for w, _, _ in seen)
     assert all(dtau == 0.0 for _, dtau, _ in seen)  # held constant over each policy step...
     assert max(dq for _, _, dq in seen) > 1e-4  # ...while q changes

@@ -3,10 +3,10 @@
 - Figure 2 (`gait_diagram`): per gait, the stance phases of LH, RH, LF, RF over time, the reference
   (the tracker's desired set, yellow) above the learned contacts (orange), touchdowns of the first
   learned stride numbered in footfall order; from eval.mcap at one command.
-- Figures 3 and 4 (`training_curves`): per constraint mode, log learning rate, log mean action-noise
+- Figures 3 and 4 (`training_curves`): per constraint mode and action space, log learning rate, log mean action-noise
   std, surrogate loss and value-function loss against iteration, one line per gait; every scalar in
   the event files is read (no reservoir down-sampling).
-- CoT against commanded speed per gait and mode; mean training reward per gait and mode.
+- CoT against commanded speed per gait, mode and action space; mean training reward likewise.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator  # noqa: E402
 
-from analysis.sweep import GAIT_LABELS, GAITS, Job, Sweep, mode_order  # noqa: E402
+from analysis.sweep import GAIT_LABELS, GAITS, Job, Setting, Sweep, setting_order  # noqa: E402
 from gait_sweep.mcap_log import logged_episodes, read_mcap  # noqa: E402
 
 logging.getLogger("tensorboard").setLevel(logging.WARNING)  # its directory watcher chats at INFO
@@ -58,8 +58,8 @@ def _label(job: Job, jobs: list[Job]) -> str:
     return label
 
 
-def training_curves(sweep: Sweep, mode: str, path: Path) -> Path | None:
-    jobs = gait_order([j for j in sweep.jobs if j.mode == mode])
+def training_curves(sweep: Sweep, setting: Setting, path: Path) -> Path | None:
+    jobs = gait_order([j for j in sweep.jobs if j.setting == setting])
     data = [(j, scalars(j.dir)) for j in jobs]
     data = [(j, s) for j, s in data if s]
     if not data:
@@ -80,7 +80,9 @@ def training_curves(sweep: Sweep, mode: str, path: Path) -> Path | None:
     axes[1, 0].set_ylabel("loss")
     axes[1, 1].set_ylabel("loss")
     axes[0, 0].legend(fontsize=8)
-    fig.suptitle(f"PPO training, {mode} constraints ({'Figure 3' if mode == 'soft' else 'Figure 4' if mode == 'hard' else 'cf. Figures 3-4'})")
+    mode = setting.mode
+    fig.suptitle(f"PPO training, {setting.caption} "
+                 f"({'Figure 3' if mode == 'soft' else 'Figure 4' if mode == 'hard' else 'cf. Figures 3-4'})")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -88,19 +90,19 @@ def training_curves(sweep: Sweep, mode: str, path: Path) -> Path | None:
 
 
 def training_reward(sweep: Sweep, path: Path) -> Path | None:
-    modes = mode_order({j.mode for j in sweep.jobs})
-    if not modes:
+    settings = setting_order({j.setting for j in sweep.jobs})
+    if not settings:
         return None
-    fig, axes = plt.subplots(1, len(modes), figsize=(5.5 * len(modes), 4), squeeze=False)
+    fig, axes = plt.subplots(1, len(settings), figsize=(5.5 * len(settings), 4), squeeze=False)
     drew = False
-    for ax, mode in zip(axes[0], modes):
-        jobs = gait_order([j for j in sweep.jobs if j.mode == mode])
+    for ax, setting in zip(axes[0], settings):
+        jobs = gait_order([j for j in sweep.jobs if j.setting == setting])
         for job in jobs:
             s = scalars(job.dir).get("Train/mean_reward")
             if s is not None:
                 ax.plot(s.index, s.values, label=_label(job, jobs), lw=1.2)
                 drew = True
-        ax.set_title(f"mean episode reward, {mode} constraints")
+        ax.set_title(f"mean episode reward, {setting.caption}", fontsize=10)
         ax.set_xlabel("training iteration")
         ax.set_ylabel("reward per episode")
         ax.grid(alpha=0.3)
@@ -114,10 +116,10 @@ def training_reward(sweep: Sweep, path: Path) -> Path | None:
 def cot_vs_speed(df: pd.DataFrame, path: Path, energy: str) -> Path | None:
     if df.empty or df["cot"].dropna().empty:
         return None
-    modes = mode_order(df["mode"])
-    fig, axes = plt.subplots(1, len(modes), figsize=(5.5 * len(modes), 4), squeeze=False, sharey=True)
-    for ax, mode in zip(axes[0], modes):
-        d = df[(df["mode"] == mode)].dropna(subset=["cot"])
+    settings = setting_order({Setting(m, a) for m, a in zip(df["mode"], df["action"])})
+    fig, axes = plt.subplots(1, len(settings), figsize=(5.5 * len(settings), 4), squeeze=False, sharey=True)
+    for ax, setting in zip(axes[0], settings):
+        d = df[(df["mode"] == setting.mode) & (df["action"] == setting.action)].dropna(subset=["cot"])
         for gait, _ in GAITS + [(g, g) for g in sorted(set(d["gait"]) - set(GAIT_LABELS))]:
             g = d[d["gait"] == gait]
             if g.empty:
@@ -128,7 +130,7 @@ def cot_vs_speed(df: pd.DataFrame, path: Path, energy: str) -> Path | None:
             ax.scatter(good["vx_cmd"], good["cot"], color=line.get_color(), s=45, zorder=3)
             ax.scatter(bad["vx_cmd"], bad["cot"], facecolors="white", edgecolors=line.get_color(), s=60,
                        linewidths=1.5, zorder=3)
-        ax.set_title(f"{mode} constraints")
+        ax.set_title(setting.caption, fontsize=10)
         ax.set_xlabel("commanded forward speed (m/s)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
@@ -202,7 +204,7 @@ def gait_diagram(job: Job, path: Path, command_vx: float = 1.0, window_s: float 
         names.insert(0, "reference (desired contact set)")
     ax.legend(handles, names, loc="upper right", fontsize=8, ncol=2, bbox_to_anchor=(1, 1.18))
     match = np.mean(np.all(contact == desired, axis=1)) if has_ref else None
-    title = f"{GAIT_LABELS.get(job.gait, job.gait)}, {job.mode} constraints, {command_vx:g} m/s"
+    title = f"{GAIT_LABELS.get(job.gait, job.gait)}, {job.setting.caption}, {command_vx:g} m/s"
     if match is not None:
         title += f": measured = desired {100 * match:.0f}% of steps shown"
     ax.set_title(title, loc="left", fontsize=10)

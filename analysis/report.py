@@ -11,7 +11,7 @@ from pathlib import Path
 
 from analysis import figures
 from analysis.results import episodes
-from analysis.sweep import GAIT_LABELS, GAITS, Sweep, load_sweep, mode_order
+from analysis.sweep import GAIT_LABELS, GAITS, Sweep, load_sweep, setting_order
 from analysis.tables import (cells, gait_match_by_seed, render_gait_match_markdown, render_html,
                              render_markdown, write_tables)
 from gait_sweep.mcap_log import read_mcap
@@ -63,11 +63,11 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
     extra_table = (cells(sweep, episodes(sweep, energy=extra_energy, success=success, source=source))
                    if extra_energy else None)
 
-    for mode in mode_order({j.mode for j in sweep.jobs}):
-        p = figures.training_curves(sweep, mode, out_dir / f"training_{mode}.png")
+    for setting in setting_order({j.setting for j in sweep.jobs}):
+        p = figures.training_curves(sweep, setting, out_dir / f"training_{setting.slug}.png")
         if p:
-            fig_no = {"soft": "Figure 3", "hard": "Figure 4"}.get(mode, "Training")
-            rep.figures.append((f"{fig_no}: PPO metrics, {mode} constraints", p))
+            fig_no = {"soft": "Figure 3", "hard": "Figure 4"}.get(setting.mode, "Training")
+            rep.figures.append((f"{fig_no}: PPO metrics, {setting.caption}", p))
     p = figures.cot_vs_speed(df, out_dir / "cot_vs_speed.png", energy_name)
     if p:
         rep.figures.append((f"CoT ({energy_name}) against commanded speed", p))
@@ -75,9 +75,11 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
     if p:
         rep.figures.append(("Mean episode reward during training", p))
     for job in figures.gait_order(sweep.jobs):
-        p, note = figures.gait_diagram(job, out_dir / f"gait_{job.mode}_{job.gait}_s{job.seed}.png", diagram_speed)
+        p, note = figures.gait_diagram(job, out_dir / f"gait_{job.setting.slug}_{job.gait}_s{job.seed}.png",
+                                       diagram_speed)
         if p:
-            cap = f"Figure 2: {GAIT_LABELS.get(job.gait, job.gait)} ({job.mode}, seed {job.seed}) at {diagram_speed:g} m/s"
+            cap = (f"Figure 2: {GAIT_LABELS.get(job.gait, job.gait)} ({job.setting.caption}, seed {job.seed}) "
+                   f"at {diagram_speed:g} m/s")
             rep.figures.append((cap + (f" [{note}]" if note else ""), p))
         elif note:
             rep.problems.append(f"{job.name}: gait diagram not drawn: {note}")

@@ -20,7 +20,7 @@ from analysis.sweep import Job, Sweep
 from gait_sweep.energy import ENERGY_DEFINITIONS, cost_of_transport, logged_energy
 from gait_sweep.mcap_log import logged_episodes, read_mcap
 
-COLUMNS = ["mode", "gait", "seed", "job", "command", "vx_cmd", "episode", "success", "aborted", "abort_reason",
+COLUMNS = ["mode", "action", "gait", "seed", "job", "command", "vx_cmd", "episode", "success", "aborted", "abort_reason",
            "abort_time_s", "time_s", "mean_forward_speed", "distance_m", "energy_j", "cot", "gait_match",
            "source", "flag"]
 
@@ -124,7 +124,7 @@ def episodes(sweep: Sweep, energy: str | None = None, success: str = "no_abort",
         else:
             continue
         for r in job_rows:
-            r.update(mode=job.mode, gait=job.gait, seed=job.seed, job=job.name)
+            r.update(mode=job.mode, action=job.action, gait=job.gait, seed=job.seed, job=job.name)
             r["success"] = bool(is_success(r))
             rows.append(r)
     return pd.DataFrame(rows, columns=COLUMNS)

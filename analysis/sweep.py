@@ -22,10 +22,43 @@ GAIT_LABELS = dict(GAITS)
 MODES = {"soft": "Table 2 (soft constraints)", "hard": "Table 3 (hard constraints)"}
 
 
+# The policy's action space (control.mode): tables of different action spaces never mix
+ACTIONS = {"pd": "PD-target actions", "torque": "torque actions"}
+
+
 def mode_order(modes) -> list[str]:
     """Soft, hard (the paper's Tables 2, 3), then any other constraint set by name."""
     known = list(MODES)
     return sorted(set(modes), key=lambda m: (known.index(m) if m in known else len(known), m))
+
+
+@dataclass(frozen=True)
+class Setting:
+    """What one table (and one figure panel) holds: a constraint mode under one action space."""
+
+    mode: str  # constraints group name: soft, hard, ...
+    action: str  # control.mode: pd or torque
+
+    @property
+    def title(self) -> str:
+        return f"{MODES.get(self.mode, f'constraints={self.mode}')}, {ACTIONS.get(self.action, self.action)}"
+
+    @property
+    def caption(self) -> str:
+        return f"{self.mode} constraints, {ACTIONS.get(self.action, self.action)}"
+
+    @property
+    def slug(self) -> str:  # for file names
+        return f"{self.mode}_{self.action}"
+
+
+def setting_order(settings) -> list[Setting]:
+    """Constraint modes in mode_order, each with PD targets before torques, then other action spaces."""
+    modes = mode_order({s.mode for s in settings})
+    actions = list(ACTIONS)
+    return sorted(set(settings), key=lambda s: (modes.index(s.mode),
+                                               actions.index(s.action) if s.action in actions else len(actions),
+                                               s.action))
 
 
 class SweepError(Exception):
@@ -57,6 +90,14 @@ class Job:
         return int(self.config.get("seed", 0))
 
     @property
+    def action(self) -> str:
+        return self.config.get("control", {}).get("mode", "?")
+
+    @property
+    def setting(self) -> Setting:
+        return Setting(self.mode, self.action)
+
+    @property
     def mcap(self) -> Path | None:
         for name in ("eval.mcap", "eval.mcap.part"):
             if (self.dir / name).is_file():
@@ -76,6 +117,14 @@ class Missing:
     @property
     def mode(self) -> str:
         return self.overrides.get("constraints", "soft")
+
+    @property
+    def action(self) -> str:  # the control group chosen, pd unless overridden (conf/config.yaml)
+        return self.overrides.get("control", "pd")
+
+    @property
+    def setting(self) -> Setting:
+        return Setting(self.mode, self.action)
 
 
 @dataclass

@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.results import command_label
-from analysis.sweep import GAITS, MODES, Sweep, mode_order
+from analysis.sweep import ACTIONS, GAITS, Setting, Sweep, setting_order
 
 PAPER_COMMANDS = [(3.0, 0.0, 0.0), (2.0, 0.0, 0.0), (1.0, 0.0, 0.0)]
 # The paper's Tables 2 and 3 (CoT at {3,0,0}, {2,0,0}, {1,0,0}); its colours did not survive in the text
@@ -26,7 +26,7 @@ PAPER_COT = {
     "hard": {"canter": (1.49, 1.50, 1.55), "half_bound": (1.41, 1.47, 1.62), "pace": (1.61, 1.58, 1.63),
              "rotary_gallop": (1.48, 1.50, 1.65), "trot": (1.50, 1.49, 1.60), "none": (1.46, 1.47, 1.60)},
 }
-CELL_COLUMNS = ["table", "mode", "gait", "gait_label", "command", "n", "successes", "cot_mean", "cot_std",
+CELL_COLUMNS = ["table", "mode", "action", "gait", "gait_label", "command", "n", "successes", "cot_mean", "cot_std",
                 "status", "paper_cot", "diff", "note"]
 STATUS_COLOUR = {"success": "#c6efce", "abort": "#f8cbad", "partial": "#ffeb9c", "missing": "#d9d9d9"}
 
@@ -38,22 +38,25 @@ def _commands(df: pd.DataFrame) -> list[str]:
 
 
 def cells(sweep: Sweep, df: pd.DataFrame) -> pd.DataFrame:
-    """One row per (mode, gait, command) for every mode present in the sweep (CELL_COLUMNS)."""
-    modes = mode_order({j.mode for j in sweep.jobs} | {m.mode for m in sweep.missing})
+    """One row per (mode, action space, gait, command) for every setting in the sweep (CELL_COLUMNS)."""
+    settings = setting_order({j.setting for j in sweep.jobs} | {m.setting for m in sweep.missing})
     commands = _commands(df)
     rows = []
-    for mode in modes:
-        table = MODES.get(mode, f"constraints={mode}")
-        gaits = [g for g, _ in GAITS] + sorted({j.gait for j in sweep.jobs if j.mode == mode} - {g for g, _ in GAITS})
+    for setting in settings:
+        mode, action = setting.mode, setting.action
+        in_setting = df[(df["mode"] == mode) & (df["action"] == action)]
+        set_jobs = [j for j in sweep.jobs if j.setting == setting]
+        gaits = [g for g, _ in GAITS] + sorted({j.gait for j in set_jobs} - {g for g, _ in GAITS})
         for gait in gaits:
-            jobs = [j for j in sweep.jobs if j.mode == mode and j.gait == gait]
-            missing = [m for m in sweep.missing if m.mode == mode and m.gait == gait]
+            jobs = [j for j in set_jobs if j.gait == gait]
+            missing = [m for m in sweep.missing if m.setting == setting and m.gait == gait]
             asked = bool(jobs or missing)
             for ci, cmd in enumerate(commands):
-                sel = df[(df["mode"] == mode) & (df["gait"] == gait) & (df["command"] == cmd)]
+                sel = in_setting[(in_setting["gait"] == gait) & (in_setting["command"] == cmd)]
                 paper = PAPER_COT.get(mode, {}).get(gait, (None,) * 3)[ci] if ci < 3 else None
-                row = {"table": table, "mode": mode, "gait": gait, "gait_label": dict(GAITS).get(gait, gait),
-                       "command": cmd, "paper_cot": paper, "n": len(sel), "successes": int(sel["success"].sum())}
+                row = {"table": setting.title, "mode": mode, "action": action, "gait": gait,
+                       "gait_label": dict(GAITS).get(gait, gait), "command": cmd, "paper_cot": paper,
+                       "n": len(sel), "successes": int(sel["success"].sum())}
                 notes = [f"{j.name}: {j.problem}" for j in jobs if j.problem]
                 notes += [f"{_ov(m.overrides)}: {m.reason}" for m in missing]
                 notes += sorted({f for f in sel["flag"] if f})
@@ -198,27 +201,30 @@ def write_tables(cells_df: pd.DataFrame, out_dir: Path, energy: str) -> dict[str
 
 
 def gait_match_by_seed(df: pd.DataFrame) -> pd.DataFrame:
-    """Per (mode, gait, command, seed): the evaluated episodes' mean gait match and success count, so a
-    cell's mean never hides a seed that does not perform its gait."""
+    """Per (mode, action space, gait, command, seed): the evaluated episodes' mean gait match and success
+    count, so a cell's mean never hides a seed that does not perform its gait."""
+    keys = ["mode", "action", "gait", "command", "seed"]
     with_gait = df[(df["gait"] != "none") & df["gait_match"].notna()]
     if with_gait.empty:
-        return pd.DataFrame(columns=["mode", "gait", "command", "seed", "gait_match", "successes", "n"])
-    grouped = with_gait.groupby(["mode", "gait", "command", "seed"], sort=False)
+        return pd.DataFrame(columns=keys + ["gait_match", "successes", "n"])
+    grouped = with_gait.groupby(keys, sort=False)
     out = grouped.agg(gait_match=("gait_match", "mean"), successes=("success", "sum"), n=("success", "size"))
     return out.reset_index()
 
 
 def render_gait_match_markdown(by_seed: pd.DataFrame) -> str:
-    """One row per (mode, gait), one column per command: each seed's match and outcome, seed order."""
+    """One row per (mode, action space, gait), one column per command: each seed's match and outcome."""
     if by_seed.empty:
         return ""
     commands = [c for c in (command_label(p) for p in PAPER_COMMANDS) if c in set(by_seed["command"])]
     commands += sorted(set(by_seed["command"]) - set(commands))
     out = ["### Gait match per seed (fraction of policy steps in the desired contact set; k/n ran 10 s)\n",
-           "| constraints | gait | " + " | ".join(commands) + " |", "|---|---|" + "---|" * len(commands)]
-    for mode in mode_order(set(by_seed["mode"])):
-        for gait in [g for g, _ in GAITS] + sorted(set(by_seed["gait"]) - {g for g, _ in GAITS}):
-            sel = by_seed[(by_seed["mode"] == mode) & (by_seed["gait"] == gait)]
+           "| constraints | actions | gait | " + " | ".join(commands) + " |", "|---|---|---|" + "---|" * len(commands)]
+    settings = setting_order({Setting(m, a) for m, a in zip(by_seed["mode"], by_seed["action"])})
+    for setting in settings:
+        in_setting = by_seed[(by_seed["mode"] == setting.mode) & (by_seed["action"] == setting.action)]
+        for gait in [g for g, _ in GAITS] + sorted(set(in_setting["gait"]) - {g for g, _ in GAITS}):
+            sel = in_setting[in_setting["gait"] == gait]
             if sel.empty:
                 continue
             texts = []
@@ -226,5 +232,6 @@ def render_gait_match_markdown(by_seed: pd.DataFrame) -> str:
                 rows = sel[sel["command"] == c].sort_values("seed")
                 texts.append(", ".join(f"s{int(r.seed)} {r.gait_match:.2f} ({int(r.successes)}/{int(r.n)})"
                                        for r in rows.itertuples()))
-            out.append(f"| {mode} | {dict(GAITS).get(gait, gait)} | " + " | ".join(texts) + " |")
+            out.append(f"| {setting.mode} | {ACTIONS.get(setting.action, setting.action)} | "
+                       f"{dict(GAITS).get(gait, gait)} | " + " | ".join(texts) + " |")
     return "\n".join(out) + "\n"

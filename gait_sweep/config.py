@@ -290,6 +290,32 @@ class PriorConfig:
 
 
 @dataclass
+class TorqueLimitConfig:
+    """A torque-limit curriculum under a torque policy (SATA, RSS 2025): the limit grows linearly from
+    start_fraction x the peak torque at iteration 0 to the peak at end_iteration, so early, random
+    actions cannot throw the robot; from end_iteration on, and in selection and evaluation, the limit
+    is the peak. start_fraction = 1 switches it off."""
+
+    start_fraction: float = 1.0  # of robot.actuators.peak_torque at iteration 0
+    end_iteration: int = 100  # the full peak from this training iteration on
+
+    @property
+    def enabled(self) -> bool:
+        return self.start_fraction < 1.0
+
+    def fraction(self, iteration: int) -> float:
+        """The torque limit during training iteration `iteration` (0-based), as a fraction of the peak."""
+        if not self.enabled or iteration >= self.end_iteration:
+            return 1.0
+        return self.start_fraction + (1.0 - self.start_fraction) * iteration / self.end_iteration
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.start_fraction <= 1.0:
+            raise ConfigError(f"control.torque_limit.start_fraction: must be in (0, 1], got {self.start_fraction}")
+        _at_least_one("control.torque_limit", self, "end_iteration")
+
+
+@dataclass
 class ControlConfig:
     """How the 12 policy outputs become joint torques.
 
@@ -308,6 +334,7 @@ class ControlConfig:
     # when the env is built) to the policy's output, so a zero action stands instead of collapsing
     feedforward: str = "none"  # none | stance
     prior: PriorConfig = field(default_factory=PriorConfig)  # torque mode only: a fading PD prior
+    torque_limit: TorqueLimitConfig = field(default_factory=TorqueLimitConfig)  # torque mode only
 
     def __post_init__(self) -> None:
         if self.mode not in ("torque", "pd"):
@@ -316,6 +343,9 @@ class ControlConfig:
             raise ConfigError(f"control.feedforward: 'none' or 'stance', got {self.feedforward!r}")
         _positive("control", self, "action_scale", "action_clip")
         _non_negative("control", self, "kp", "kd")
+        if self.mode != "torque" and self.torque_limit.enabled:
+            raise ConfigError("control.torque_limit: a torque-limit curriculum is for torque output "
+                              f"(control.mode=torque), not mode {self.mode!r}")
         if self.mode != "torque" and self.prior.enabled:
             raise ConfigError("control.prior: a PD prior is for torque output (control.mode=torque); "
                               f"mode {self.mode!r} has kp/kd of its own")
@@ -604,6 +634,10 @@ class Config:
         if prior.enabled and prior.end_iteration >= self.train.max_iterations:
             raise ConfigError(f"control.prior.end_iteration: {prior.end_iteration} must be below "
                               f"train.max_iterations ({self.train.max_iterations}), so training ends pure torque")
+        limit = self.control.torque_limit
+        if limit.enabled and limit.end_iteration >= self.train.max_iterations:
+            raise ConfigError(f"control.torque_limit.end_iteration: {limit.end_iteration} must be below "
+                              f"train.max_iterations ({self.train.max_iterations}), so training ends at the peak")
 
 
 GROUPS = ("robot", "env", "control", "reward", "constraints", "gait", "ppo", "train", "eval")

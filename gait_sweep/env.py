@@ -39,6 +39,7 @@ from tensordict import TensorDict
 
 from rsl_rl.env import VecEnv
 
+from gait_sweep.actuation import Actuation
 from gait_sweep.commands import CommandSampler
 from gait_sweep.config import Config
 from gait_sweep.constraints import AbortState, evaluate_aborts
@@ -46,7 +47,7 @@ from gait_sweep.energy import ENERGY_DEFINITIONS, actuator_energies
 from gait_sweep.gaits import GaitTracker
 from gait_sweep.geometry import quat_rotate_inverse, quat_to_rpy, yaw_sin_cos
 from gait_sweep.rewards import RewardTable, Signals, lin_vel_best
-from gait_sweep.robot import SensorLayout, build_model, stance_qpos, stance_torques
+from gait_sweep.robot import SensorLayout, build_model, stance_qpos
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 MAX_SPEED = 1e3  # rad/s or m/s in any generalised velocity: beyond it a world has diverged
@@ -107,12 +108,7 @@ class GaitEnv(VecEnv):
         self.stance_joints = stance_qpos(cfg.robot)[7:]
         self.base_height_init = cfg.robot.standing_pose.base_height
         self.foot_radius = cfg.robot.foot.radius
-        self.torque_limit = cfg.robot.actuators.peak_torque
-        self.torque_feedforward = (stance_torques(cfg.robot, cfg.env)
-                                   if cfg.control.mode == "torque" and cfg.control.feedforward == "stance"
-                                   else np.zeros(12))
-        self.prior = cfg.control.prior
-        self.prior_weight = 0.0  # beta of the fading PD prior (torque mode); 0: pure torque
+        self.actuation = Actuation(m, cfg)  # actions -> torques, and the training-time schedules
         self.command = np.zeros((n, 3))
         self.actions = np.zeros((n, 12))
         self.joint_torque = np.zeros((n, 12))
@@ -189,27 +185,6 @@ class GaitEnv(VecEnv):
         self.command[:] = self.fixed_command
         self._obs = self._compute_obs()
 
-    # ----------------------------------------------------------------------------------- control
-    def set_prior_weight(self, beta: float) -> None:
-        """Weight of the fading PD prior (torque mode with control.prior): MuJoCo then adds
-        beta [kp (q_stance - q) - kd qdot] to the policy's torque at every physics step. 0 (the value
-        an env starts with, hence in evaluation) leaves the policy's torque alone, constant over the
-        policy step."""
-        if not self.prior.enabled:
-            raise ValueError("set_prior_weight: control.prior is off (kp = kd = 0) or the mode is not torque")
-        self.prior_weight = float(beta)
-        self.model.actuator_biasprm[:, 1] = -self.prior_weight * self.prior.kp
-        self.model.actuator_biasprm[:, 2] = -self.prior_weight * self.prior.kd
-
-    def _control_from_actions(self, actions: np.ndarray) -> np.ndarray:
-        c = self.cfg.control
-        if c.mode == "torque":
-            tau = np.clip(self.torque_feedforward + c.action_scale * actions, -self.torque_limit, self.torque_limit)
-            if self.prior_weight:  # the PD prior's constant part; its q and qdot parts are in the actuators
-                tau = tau + self.prior_weight * self.prior.kp * self.stance_joints
-            return tau
-        return self.stance_joints + c.action_scale * actions
-
     # ---------------------------------------------------------------------------------- stepping
     def physics_step(self, ctrl: np.ndarray) -> None:
         """Advance every env by `decimation` physics steps under constant ctrl (N, nu)."""
@@ -253,7 +228,7 @@ class GaitEnv(VecEnv):
         a = actions.detach().to("cpu", torch.float64).numpy()
         a = np.clip(a, -self.cfg.control.action_clip, self.cfg.control.action_clip)
         self.actions[:] = a
-        self.physics_step(self._control_from_actions(a))
+        self.physics_step(self.actuation.ctrl(a))
         self.episode_length_buf += 1
 
         signals, abort_state = self._signals()
@@ -345,8 +320,7 @@ class GaitEnv(VecEnv):
         if self.gait.enabled:
             log["Metrics/gait_match"] = float(np.mean(self.gait_match))
         log["Metrics/physics_blowups_total"] = float(self.blowups_total)
-        if self.prior.enabled:
-            log["Control/prior_weight"] = self.prior_weight
+        log.update(self.actuation.log())
         if self.cfg.env.command.curriculum.enabled:
             log["Curriculum/vx_max"] = float(self.commands.vx_max)
         if done.any():

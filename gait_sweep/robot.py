@@ -50,7 +50,7 @@ def _add_actuators(spec: mujoco.MjSpec, robot: RobotConfig, control: ControlConf
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.forcerange = [-limit, limit]
         if control.mode == "torque" and control.prior.enabled:
-            # force = ctrl + biasprm[1] q + biasprm[2] qdot: GaitEnv.set_prior_weight sets the PD prior's
+            # force = ctrl + biasprm[1] q + biasprm[2] qdot: Actuation.set_prior_weight sets the PD prior's
             # gains in biasprm (zero: pure torque) and adds its constant part to ctrl; the force range
             # clips the sum at the peak torque
             act.biastype = mujoco.mjtBias.mjBIAS_AFFINE

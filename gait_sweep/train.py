@@ -178,10 +178,10 @@ def train(cfg: Config, run_dir: Path) -> None:
         runner.logger.purge_step = start
         print(f"resuming from {found[-1].name}: iterations {start}..{cfg.train.max_iterations - 1}", flush=True)
     remaining = cfg.train.max_iterations - start
-    prior = cfg.control.prior
-    if prior.enabled:  # (torque mode only, config-checked) beta follows the iteration, resumes included
-        env.set_prior_weight(prior.beta(start))
-        runner.logger.iteration_hooks = (lambda it: env.set_prior_weight(prior.beta(it)),)
+    schedules = control_schedules(cfg, env)
+    for set_for in schedules:  # the schedules follow the iteration, resumes included
+        set_for(start)
+    runner.logger.iteration_hooks = schedules
     if remaining <= 0:
         env.close()
         return
@@ -205,6 +205,19 @@ def train(cfg: Config, run_dir: Path) -> None:
     wall = time.time() - t0
     note = f" (MCAP logging of {cfg.train.log_envs} env: {steps.seconds:.1f} s, {100 * steps.seconds / wall:.1f}%)" if steps else ""
     print(f"training took {wall:.1f} s{note}", flush=True)
+
+
+def control_schedules(cfg: Config, env: GaitEnv) -> tuple:
+    """The training-time control schedules (torque mode only, config-checked), each a function of the
+    iteration: the fading PD prior's weight and the torque-limit curriculum. Both end before training
+    does, so late training, selection and evaluation run the plain action space."""
+    prior, limit = cfg.control.prior, cfg.control.torque_limit
+    hooks = []
+    if prior.enabled:
+        hooks.append(lambda it: env.actuation.set_prior_weight(prior.beta(it)))
+    if limit.enabled:
+        hooks.append(lambda it: env.actuation.set_torque_limit_fraction(limit.fraction(it)))
+    return tuple(hooks)
 
 
 def checkpoints(run_dir: Path) -> list[Path]:

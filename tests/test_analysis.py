@@ -41,14 +41,14 @@ def _eval(sweep: Path, gait: str) -> dict:
 def test_multirun_end_builds_the_report_and_every_file_parses(sweep):
     rep = sweep / "report"
     for name in ("report.html", "report.md", "report.json", "tables.csv", "tables.md", "tables.tex",
-                 "tables.html", "episodes.csv", "training_soft.png", "cot_vs_speed.png", "training_reward.png",
-                 "gait_soft_trot_s0.png", "gait_soft_pace_s0.png"):
+                 "tables.html", "episodes.csv", "training_soft_pd.png", "cot_vs_speed.png", "training_reward.png",
+                 "gait_soft_pd_trot_s0.png", "gait_soft_pd_pace_s0.png"):
         assert (rep / name).is_file(), name
     cells = pd.read_csv(rep / "tables.csv")
     assert set(cells["gait"]) == set(GAITS) and set(cells["command"]) == {"{3, 0, 0}", "{2, 0, 0}", "{1, 0, 0}"}
     assert set(cells["paper_cot"]) <= {1.42, 1.47, 1.57, 1.36, 1.41}
     md = (rep / "tables.md").read_text()
-    assert "Table 2 (soft constraints)" in md and "| Trot |" in md and "| Pace |" in md
+    assert "Table 2 (soft constraints), PD-target actions" in md and "| Trot |" in md and "| Pace |" in md
     tex = (rep / "tables.tex").read_text()
     assert tex.count("\\begin{tabular}") == tex.count("\\end{tabular}") == 1 and "\\cellcolor" in tex
     HTMLParser().feed((rep / "report.html").read_text())  # parses
@@ -136,5 +136,27 @@ def test_report_lists_each_seeds_gait_match_and_positive_work(sweep):
             assert row["gait_match"] == pytest.approx(c["gait_match"], rel=1e-12)
             assert row["successes"] == c["success"] and row["n"] == c["episodes"]
     md = (rep / "report.md").read_text()
-    assert "### Gait match per seed" in md and "| soft | Pace |" in md
+    assert "### Gait match per seed" in md and "| soft | PD-target actions | Pace |" in md
     assert "## The same cells under positive work" in md and "CoT (positive energy)" in md
+
+
+def test_torque_and_pd_runs_get_tables_of_their_own(sweep, tmp_path):
+    mixed = tmp_path / "mixed"
+    shutil.copytree(sweep, mixed, ignore=shutil.ignore_patterns("report*"))
+    run = mixed / "torque_trot"  # a real torque-output job beside the PD ones
+    r = subprocess.run([sys.executable, "-m", "gait_sweep", "gait=trot", "control=torque", "train=smoke",
+                        "eval.duration_s=0.5", "eval.select.duration_s=0.2", "eval.min_distance_m=0.001",
+                        f"hydra.run.dir={run}"], cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    build_report(mixed)
+    cells = pd.read_csv(mixed / "report" / "tables.csv")
+    assert set(cells["action"]) == {"pd", "torque"}
+    torque = cells[cells["action"] == "torque"]
+    assert set(torque["table"]) == {"Table 2 (soft constraints), torque actions"} and set(torque["gait"]) == {"trot"}
+    pd_trot = cells[(cells["action"] == "pd") & (cells["gait"] == "trot")]
+    assert (pd_trot["n"] == 1).all() and (torque["n"] == 1).all()  # one episode each: nothing mixed
+    episodes = pd.read_csv(mixed / "report" / "episodes.csv")
+    assert set(episodes[episodes["job"] == run.name]["action"]) == {"torque"}
+    md = (mixed / "report" / "report.md").read_text()
+    assert "| soft | torque actions | Trot |" in md and "| soft | PD-target actions | Trot |" in md
+    assert (mixed / "report" / "training_soft_torque.png").is_file()

@@ -159,14 +159,14 @@ def test_torque_feedforward_is_the_stance_holding_torque(compose):
     legs mirror left/right (HAA opposite, HFE and KFE equal) and the hips carry the weight."""
     cfg = compose(["control=torque", "control.feedforward=stance", "env.nthread=1"])
     env = GaitEnv(cfg, 2)
-    ff = env.torque_feedforward.reshape(4, 3)  # LF RF LH RH x HAA HFE KFE
-    np.testing.assert_allclose(env._control_from_actions(np.zeros((2, 12))), np.tile(ff.ravel(), (2, 1)))
+    ff = env.actuation.torque_feedforward.reshape(4, 3)  # LF RF LH RH x HAA HFE KFE
+    np.testing.assert_allclose(env.actuation.ctrl(np.zeros((2, 12))), np.tile(ff.ravel(), (2, 1)))
     np.testing.assert_allclose(ff[0, 1:], ff[1, 1:], rtol=0.05)  # LF vs RF
     np.testing.assert_allclose(ff[0, 0], -ff[1, 0], rtol=0.05, atol=0.2)
     assert np.all(np.abs(ff[:, 1]) > 5.0)  # HFE torques hold a 45 kg body
     env.close()
     plain = GaitEnv(compose(["control=pd", "control.feedforward=stance", "env.nthread=1"]), 1)
-    assert not plain.torque_feedforward.any()  # PD targets already hold the stance
+    assert not plain.actuation.torque_feedforward.any()  # PD targets already hold the stance
     plain.close()
 
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import torch
 
-from gait_sweep.config import ConfigError, PriorConfig
+from gait_sweep.config import ConfigError, PriorConfig, TorqueLimitConfig
 from gait_sweep.env import GaitEnv
 
 PRIOR = ["control=torque", "control.prior.kp=80.0", "control.prior.kd=2.0"]
@@ -49,13 +49,13 @@ def _substep_torques(env: GaitEnv, action: float = 0.0) -> tuple[np.ndarray, np.
 
 def test_prior_adds_pd_feedback_and_vanishes_at_zero_weight(compose):
     env = GaitEnv(compose(PRIOR + ["env.decimation=4", "env.timestep=0.005"]), num_envs=2, seed=0)
-    env.set_prior_weight(1.0)
+    env.actuation.set_prior_weight(1.0)
     tau, q = _substep_torques(env)
     # with the prior on, the torque follows q within the policy step (PD at the physics rate)
     assert np.ptp(tau, axis=1).max() > 0.1
     expected = 80.0 * (env.stance_joints - q[:, :-1]) - 2.0 * env.physics_record().joint_velocity[:, :-1]
     np.testing.assert_allclose(tau[:, 1:], np.clip(expected, -80, 80), atol=1e-6)
-    env.set_prior_weight(0.0)
+    env.actuation.set_prior_weight(0.0)
     tau, q = _substep_torques(env, action=0.1)
     np.testing.assert_allclose(tau, 20.0 * 0.1, atol=1e-12)  # pure torque: constant, the policy's alone
     assert np.ptp(q, axis=1).max() > 1e-4  # while the joints move
@@ -81,7 +81,7 @@ def test_training_with_the_prior_logs_beta_and_evaluation_runs_pure_torque(compo
     def spy(self, actions):
         out = orig(self, actions)
         rec = self.physics_record()
-        seen.append((self.prior_weight, np.ptp(rec.joint_torque, axis=1).max(), np.ptp(rec.joint_position, axis=1).max()))
+        seen.append((self.actuation.prior_weight, np.ptp(rec.joint_torque, axis=1).max(), np.ptp(rec.joint_position, axis=1).max()))
         return out
 
     monkeypatch.setattr(GaitEnv, "step", spy)
@@ -89,3 +89,72 @@ def test_training_with_the_prior_logs_beta_and_evaluation_runs_pure_torque(compo
     assert seen and all(w == 0.0 for w, _, _ in seen)
     assert all(dtau == 0.0 for _, dtau, _ in seen)  # held constant over each policy step...
     assert max(dq for _, _, dq in seen) > 1e-4  # ...while q changes
+
+
+# ----------------------------------------------------------------------- torque-limit curriculum
+LIMIT = ["control=torque", "control.torque_limit.start_fraction=0.3", "control.torque_limit.end_iteration=2"]
+
+
+def test_torque_limit_grows_linearly_to_the_peak_and_stays_there():
+    lim = TorqueLimitConfig(start_fraction=0.3, end_iteration=100)
+    assert lim.fraction(0) == pytest.approx(0.3) and lim.fraction(50) == pytest.approx(0.65)
+    assert lim.fraction(99) < 1.0 and lim.fraction(100) == 1.0 and lim.fraction(10_000) == 1.0
+    assert TorqueLimitConfig().fraction(0) == 1.0 and not TorqueLimitConfig().enabled
+
+
+@pytest.mark.parametrize("overrides, file, message", [
+    (["control=torque", "control.torque_limit.start_fraction=0"], "control/torque.yaml",
+     "control.torque_limit.start_fraction: must be in (0, 1]"),
+    (["control=torque", "control.torque_limit.start_fraction=1.5"], "control/torque.yaml",
+     "control.torque_limit.start_fraction: must be in (0, 1]"),
+    (LIMIT[:2] + ["control.torque_limit.end_iteration=0"], "control/torque.yaml",
+     "control.torque_limit.end_iteration: must be >= 1"),
+    (LIMIT[:2] + ["control.torque_limit.end_iteration=650"], "control/torque.yaml",
+     "control.torque_limit.end_iteration: 650 must be below train.max_iterations (650)"),
+    (["control=pd", "control.torque_limit.start_fraction=0.5"], "control/pd.yaml",
+     "control.torque_limit: a torque-limit curriculum is for torque output"),
+])
+def test_torque_limit_settings_are_checked_and_name_the_file(compose, overrides, file, message):
+    with pytest.raises(ConfigError) as err:
+        compose(overrides)
+    assert file in str(err.value) and message in str(err.value)
+
+
+@pytest.mark.parametrize("with_prior", [False, True])
+def test_the_limit_clips_the_applied_torque(compose, with_prior):
+    extra = PRIOR[1:] if with_prior else []
+    env = GaitEnv(compose(LIMIT + extra), num_envs=2, seed=0)
+    if with_prior:
+        env.actuation.set_prior_weight(1.0)
+    env.actuation.set_torque_limit_fraction(0.3)
+    tau, _ = _substep_torques(env, action=4.0)  # asks for 80 N m
+    assert np.abs(tau).max() == pytest.approx(24.0)
+    env.actuation.set_torque_limit_fraction(1.0)
+    if with_prior:
+        env.actuation.set_prior_weight(0.0)
+    tau, _ = _substep_torques(env, action=2.0)
+    np.testing.assert_allclose(tau, 40.0, atol=1e-9)
+    env.close()
+
+
+def test_training_with_the_limit_logs_it_and_evaluation_has_the_peak(compose, tmp_path, monkeypatch):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    from gait_sweep.evaluate import evaluate_checkpoint
+    from gait_sweep.train import last_checkpoint, train
+
+    cfg = compose(LIMIT + ["train=smoke", "train.max_iterations=3", "train.log_envs=0"])
+    train(cfg, tmp_path)
+    ea = EventAccumulator(str(tmp_path))
+    ea.Reload()
+    assert [e.value for e in ea.Scalars("Control/torque_limit")] == pytest.approx([24.0, 52.0, 80.0])
+    limits = []
+    orig = GaitEnv.step
+
+    def spy(self, actions):
+        limits.append((self.actuation.torque_limit, float(self.model.actuator_forcerange[:, 1].min())))
+        return orig(self, actions)
+
+    monkeypatch.setattr(GaitEnv, "step", spy)
+    evaluate_checkpoint(cfg, last_checkpoint(tmp_path), duration_s=0.1)
+    assert limits and all(lim == (80.0, 80.0) for lim in limits)

@@ -11,3 +11,8 @@ prior:
   schedule: exponential
   half_life_iterations: 50.0
   end_iteration: 300
+# Torque-limit curriculum (SATA): the limit grows linearly from start_fraction x 80 N m at iteration 0
+# to 80 N m at end_iteration (must be below train.max_iterations). start_fraction 1: off.
+torque_limit:
+  start_fraction: 1.0
+  end_iteration: 100

@@ -1,12 +1,19 @@
-"""The learning-quality study (docs/study.md): each lever against today's recipe, at one fixed budget.
+"""Learning-quality studies: each lever against a pinned recipe, at one fixed budget, every seed.
 
-Every row is one multirun of `+experiment=study` (gait=pace, soft constraints, seeds 0 and 1 side by
-side, train=study) plus the row's own overrides, in SWEEP_ROOT/<row>. Rows already finished are
-skipped (done.json), interrupted ones resume; `--only` runs a subset, `--table` only tabulates.
+A suite is a base experiment plus rows; every row is one multirun of `+experiment=<suite's base>`
+(two seeds side by side) plus the row's own overrides, in SWEEP_ROOT/<row>. Rows already finished
+are skipped (done.json), interrupted ones resume; `--only` runs a subset, `--table` only tabulates.
 
-    python -m analysis.study runs/study                  # run every row, then print the table
+    python -m analysis.study runs/study                  # the gait suite (docs/study.md): every row
     python -m analysis.study runs/study --only baseline,heading
+    python -m analysis.study runs/torque --suite torque  # torque output's levers (docs/torque.md)
     python -m analysis.study runs/study --table          # tabulate what has run (Markdown)
+
+Suites:
+  gait    gait=pace, soft, PD targets, train=study (conf/experiment/study.yaml): the critic's scale,
+          heading drift, commands, the gait reward, PPO's context (issue 10)
+  torque  gait=trot, soft, torque output, train=torque_study (conf/experiment/torque_study.yaml):
+          the fading PD prior, torque-limit curriculum, update rate, action scale and noise (issue 11)
 
 Per seed the table gives the training curve's end (mean of the last 10 iterations: episode length,
 velocity error over the 0-3 m/s commands, gait match, value loss, the shares of ended episodes that
@@ -38,7 +45,7 @@ class Row:
     lever: str  # what the row changes, for the table
 
 
-ROWS = (
+GAIT_ROWS = (
     Row("baseline", (), "the 2026-12-12 recipe (pinned by +experiment=study): gamma 0.998, clipped value loss"),
     Row("heading", ("env.observe_heading=true",), "sin, cos of the yaw since the start in the observation"),
     Row("gamma_0.99", ("ppo.gamma=0.99",), "gamma 0.99 (value targets ~100x smaller horizon)"),
@@ -63,10 +70,34 @@ ROWS = (
     Row("gait_per_foot", ("reward.constants.gait_form=per_foot",), "r_gg = fraction of feet in the desired state"),
 )
 
+PRIOR = ("control.prior.kp=80.0", "control.prior.kd=2.0")  # the PD gains of control=pd
+TORQUE_ROWS = (
+    Row("baseline", (), "pure torque from the start (the paper's action space as-is)"),
+    Row("prior", PRIOR, "fading PD prior kp 80, kd 2 under the torque, beta halves every 50 it, 0 from it 250"),
+    Row("prior_linear", (*PRIOR, "control.prior.schedule=linear"), "the prior with beta falling linearly to 0 at 250"),
+    Row("prior_feedforward", (*PRIOR, "control.feedforward=stance"), "the prior plus the stance-holding torque"),
+    Row("prior_limit", (*PRIOR, "control.torque_limit.start_fraction=0.3", "control.torque_limit.end_iteration=150"),
+        "the prior plus a torque limit growing 0.3 -> 1 x 80 N m by it 150"),
+    Row("prior_100hz", (*PRIOR, "env.decimation=1"), "the prior with a 100 Hz policy (torque updated every 10 ms)"),
+    Row("prior_scale10", (*PRIOR, "control.action_scale=10.0", "control.action_clip=8.0"),
+        "the prior with 10 N m per unit action (from 20; clip keeps 80 N m)"),
+    Row("prior_noise0.5", (*PRIOR, "ppo.init_noise_std=0.5"), "the prior with initial action std 0.5 (from 1)"),
+    Row("feedforward", ("control.feedforward=stance",), "no prior, the stance-holding torque only"),
+)
 
-def run_row(root: Path, row: Row, extra: tuple[str, ...] = ()) -> int:
+
+@dataclass(frozen=True)
+class Suite:
+    experiment: str  # conf/experiment/<experiment>.yaml: the pinned base every row starts from
+    rows: tuple[Row, ...]
+
+
+SUITES = {"gait": Suite("study", GAIT_ROWS), "torque": Suite("torque_study", TORQUE_ROWS)}
+
+
+def run_row(root: Path, row: Row, extra: tuple[str, ...] = (), experiment: str = "study") -> int:
     """One row's multirun (both seeds); `extra` overrides go last (e.g. train=smoke in tests)."""
-    cmd = [sys.executable, "-m", "gait_sweep", "-m", "+experiment=study", *row.overrides, *extra,
+    cmd = [sys.executable, "-m", "gait_sweep", "-m", f"+experiment={experiment}", *row.overrides, *extra,
            f"hydra.sweep.dir={root / row.name}"]
     print("$ " + " ".join(cmd), flush=True)
     with open(root / f"{row.name}.log", "a") as out:
@@ -138,7 +169,7 @@ def _mean(values) -> float | None:
     return float(np.mean(values)) if values else None
 
 
-def summary(root: Path, rows=ROWS) -> str:
+def summary(root: Path, rows) -> str:
     """One line per row: seed means of the training curve's end, and each seed's evaluation."""
     lines = ["| row | lever | seeds | train ep len | train vel err (m/s) | train gait match | train ends on yaw | "
              "eval match @1 m/s (per seed) | commands run 10 s |",
@@ -155,7 +186,7 @@ def summary(root: Path, rows=ROWS) -> str:
     return "\n".join(lines)
 
 
-def table(root: Path, rows=ROWS) -> str:
+def table(root: Path, rows) -> str:
     lines = ["| row | seed | train ep len | train vel err (m/s) | train gait match | value loss | "
              "train ends: height / yaw | chosen | eval match @1 m/s | ran 10 s | vx @1 / @2 / @3 m/s | job min |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -172,21 +203,23 @@ def table(root: Path, rows=ROWS) -> str:
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m analysis.study", description=__doc__.splitlines()[0])
     ap.add_argument("root", type=Path, help="where the rows' sweeps go, e.g. runs/study")
+    ap.add_argument("--suite", default="gait", choices=list(SUITES), help="which study (default: gait)")
     ap.add_argument("--only", default="", help="comma-separated row names (default: all)")
     ap.add_argument("--table", action="store_true", help="only tabulate the rows found under ROOT")
     ap.add_argument("overrides", nargs="*", help="extra Hydra overrides for every row (after the row's own)")
     args = ap.parse_intermixed_args(argv)
-    known = {r.name: r for r in ROWS}
+    suite = SUITES[args.suite]
+    known = {r.name: r for r in suite.rows}
     names = [n for n in args.only.split(",") if n] or list(known)
     unknown = [n for n in names if n not in known]
     if unknown:
-        print(f"error: unknown study rows {unknown}; rows are {list(known)}", file=sys.stderr)
+        print(f"error: unknown {args.suite} study rows {unknown}; rows are {list(known)}", file=sys.stderr)
         sys.exit(2)
     rows = [known[n] for n in names]
     if not args.table:
         args.root.mkdir(parents=True, exist_ok=True)
         for row in rows:
-            rc = run_row(args.root, row, tuple(args.overrides))
+            rc = run_row(args.root, row, tuple(args.overrides), suite.experiment)
             if rc != 0:
                 print(f"row {row.name}: exit status {rc} (see {args.root / row.name}.log)", file=sys.stderr)
     print(summary(args.root, rows) + "\n\n" + table(args.root, rows))

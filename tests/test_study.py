@@ -5,18 +5,20 @@ from __future__ import annotations
 
 import pytest
 
-from analysis.study import ROWS, main, seed_results, summary, table
+from analysis.study import SUITES, main, seed_results, summary, table
 
 TINY = ("train=smoke", "eval.duration_s=0.4", "eval.select.duration_s=0.2", "train.log_envs=0", "eval.mcap=false")
 
 
-def test_rows_are_unique_and_baseline_first():
-    names = [r.name for r in ROWS]
-    assert names[0] == "baseline" and ROWS[0].overrides == () and len(set(names)) == len(names)
+@pytest.mark.parametrize("suite", sorted(SUITES))
+def test_rows_are_unique_and_baseline_first(suite):
+    rows = SUITES[suite].rows
+    names = [r.name for r in rows]
+    assert names[0] == "baseline" and rows[0].overrides == () and len(set(names)) == len(names)
 
 
 def test_a_row_runs_both_seeds_and_tabulates(tmp_path, capsys):
-    row = next(r for r in ROWS if r.name == "heading")
+    row = next(r for r in SUITES["gait"].rows if r.name == "heading")
     main([str(tmp_path), "--only", "heading", *TINY])
     results = seed_results(tmp_path, row)
     assert [r.seed for r in results] == [0, 1]
@@ -33,3 +35,19 @@ def test_unknown_row_is_refused_before_anything_runs(tmp_path, capsys):
         main([str(tmp_path), "--only", "baseline,warp_drive"])
     assert exc.value.code == 2 and "warp_drive" in capsys.readouterr().err
     assert not any(tmp_path.iterdir())
+
+
+def test_every_torque_row_composes_and_its_schedules_end_before_training(compose):
+    from analysis.study import SUITES as suites
+
+    for row in suites["torque"].rows:
+        cfg = compose(["+experiment=torque_study", *row.overrides])
+        assert cfg.control.mode == "torque" and cfg.gait.name == "trot"
+        assert cfg.control.prior.beta(cfg.train.max_iterations - 1) == 0.0
+        assert cfg.control.torque_limit.fraction(cfg.train.max_iterations - 1) == 1.0
+
+
+def test_unknown_torque_row_names_the_suite(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main([str(tmp_path), "--suite", "torque", "--only", "heading"])
+    assert exc.value.code == 2 and "unknown torque study rows ['heading']" in capsys.readouterr().err

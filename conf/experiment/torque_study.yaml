@@ -1,0 +1,29 @@
+# @package _global_
+# The base of one torque-output study row (python -m analysis.study ROOT --suite torque; docs/torque.md):
+# gait=trot under soft constraints (a gait row with a measurable match and the simplest footfall),
+# the paper's torque output (control=torque) with no prior, seeds 0 and 1 side by side on 2 cores,
+# at the torque study budget (train=torque_study). Every row adds its own overrides; the prior's
+# schedule is pinned here so each prior row fades the same way and ends 100 iterations before training.
+defaults:
+  - override /train: torque_study
+  - override /gait: trot
+  - override /env: flat
+  - override /control: torque
+  - override /reward: tuned
+  - override /ppo: paper
+  - override /hydra/launcher: parallel
+
+torch_threads: 1
+env:
+  nthread: 1
+control:
+  prior:
+    schedule: exponential
+    half_life_iterations: 50.0
+    end_iteration: 250
+analysis_report: false
+
+hydra:
+  sweeper:
+    params:
+      seed: 0,1

@@ -23,7 +23,7 @@ import pandas as pd  # noqa: E402
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator  # noqa: E402
 
 from analysis.sweep import GAIT_LABELS, GAITS, Job, Setting, Sweep, setting_order  # noqa: E402
-from gait_sweep.mcap_log import logged_episodes, read_mcap  # noqa: E402
+from gait_sweep.mcap_log import logged_episodes  # noqa: E402
 
 logging.getLogger("tensorboard").setLevel(logging.WARNING)  # its directory watcher chats at INFO
 
@@ -153,16 +153,16 @@ def gait_diagram(job: Job, path: Path, command_vx: float = 1.0, window_s: float 
     """Figure 2 for one job. Returns (path or None, a note on what was drawn or why not)."""
     if job.mcap is None:
         return None, "no eval.mcap"
-    log = read_mcap(job.mcap)
-    env = None
-    for name, label in log.metadata.get("gait_sweep.envs", {}).items():
-        if label.startswith("{") and abs(float(label[1:].split(",")[0]) - command_vx) < 1e-9:
-            env = int(name[3:])
+    log = job.log
+    eps = None
+    for name in log.metadata.get("gait_sweep.envs", {}):  # the first env whose episode ran at command_vx
+        found = logged_episodes(log, int(name[3:]))
+        if found and abs(float(found[0][0]["command"][0]) - command_vx) < 1e-9:
+            eps = found
             break
-    if env is None:
+    if eps is None:
         return None, f"no env at {command_vx:g} m/s in {job.mcap.name}"
-    eps = logged_episodes(log, env)
-    if not eps or not eps[0][1]:
+    if not eps[0][1]:
         return None, f"{job.mcap.name}: no steps logged"
     start, steps = eps[0]
     dt = start["policy_dt"]

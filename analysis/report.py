@@ -12,9 +12,14 @@ from pathlib import Path
 from analysis import figures
 from analysis.results import episodes
 from analysis.sweep import GAIT_LABELS, GAITS, Sweep, load_sweep, setting_order
-from analysis.tables import (cells, gait_match_by_seed, render_gait_match_markdown, render_html,
-                             render_markdown, write_tables)
-from gait_sweep.mcap_log import read_mcap
+from analysis.tables import (
+    cells,
+    gait_match_by_seed,
+    render_gait_match_markdown,
+    render_html,
+    render_markdown,
+    write_tables,
+)
 
 
 @dataclass
@@ -88,7 +93,7 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
         if job.problem:
             rep.problems.append(f"{job.name}: {job.problem}")
         if job.mcap is not None:
-            log = read_mcap(job.mcap)
+            log = job.log
             if not log.complete:
                 rep.problems.append(f"{job.name}: {job.mcap.name} damaged: {log.note}")
         elif job.eval is not None:

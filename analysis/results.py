@@ -17,16 +17,14 @@ import numpy as np
 import pandas as pd
 
 from analysis.sweep import Job, Sweep
+from gait_sweep.config import EvalConfig
 from gait_sweep.energy import ENERGY_DEFINITIONS, cost_of_transport, logged_energy
-from gait_sweep.mcap_log import logged_episodes, read_mcap
+from gait_sweep.mcap_log import logged_episodes
+from gait_sweep.outcome import command_label
 
 COLUMNS = ["mode", "action", "gait", "seed", "job", "command", "vx_cmd", "episode", "success", "aborted", "abort_reason",
            "abort_time_s", "time_s", "mean_forward_speed", "distance_m", "energy_j", "cot", "gait_match",
            "source", "flag"]
-
-
-def command_label(cmd) -> str:
-    return "{" + ", ".join(f"{float(x):g}" for x in cmd) + "}"
 
 
 def parse_success(rule: str):
@@ -45,24 +43,25 @@ def parse_success(rule: str):
 
 def _rows_from_eval(job: Job, energy: str) -> list[dict]:
     rows = []
-    for c in job.eval["commands"]:
-        for k, r in enumerate(c.get("runs", [])):
+    for c in job.eval.commands:
+        for k, r in enumerate(c.runs):
             rows.append({
-                "command": command_label(c["command"]), "vx_cmd": float(c["command"][0]), "episode": k,
-                "aborted": bool(r["aborted"]), "abort_reason": r.get("abort_reason", ""),
-                "abort_time_s": r.get("abort_time_s"), "time_s": r["time_s"],
-                "mean_forward_speed": r["mean_forward_speed"], "distance_m": r["distance_m"],
-                "energy_j": r["energy_j"][energy], "cot": r["cot"][energy], "gait_match": r.get("gait_match"),
+                "command": command_label(c.command), "vx_cmd": c.vx, "episode": k,
+                "aborted": r.aborted, "abort_reason": r.abort_reason, "abort_time_s": r.abort_time_s,
+                "time_s": r.time_s, "mean_forward_speed": r.mean_forward_speed, "distance_m": r.distance_m,
+                "energy_j": r.energy_j[energy], "cot": r.cot[energy], "gait_match": r.gait_match,
                 "source": "eval.json", "flag": "",
             })
     return rows
 
 
 def _rows_from_mcap(job: Job, energy: str) -> list[dict]:
-    log = read_mcap(job.mcap)
+    log = job.log
     flag = "" if log.complete else f"damaged log: {log.note}"
-    min_d = (job.eval or {}).get("min_distance_m", 0.05)
-    duration = (job.eval or {}).get("duration_s") or job.config.get("eval", {}).get("duration_s", 10.0)
+    # the run's own settings: its eval.json's, else its config's (the schema's defaults where absent)
+    ev = job.eval
+    min_d = ev.min_distance_m if ev else job.config.get("eval", {}).get("min_distance_m", EvalConfig.min_distance_m)
+    duration = ev.duration_s if ev else job.config.get("eval", {}).get("duration_s", EvalConfig.duration_s)
     labels = log.metadata.get("gait_sweep.envs", {})
     per_command: dict[str, int] = {}
     rows = []
@@ -110,7 +109,7 @@ def episodes(sweep: Sweep, energy: str | None = None, success: str = "no_abort",
     is_success = parse_success(success)
     rows = []
     for job in sweep.jobs:
-        e = energy or (job.eval or {}).get("energy_default", "signed")
+        e = energy or (job.eval.energy_default if job.eval else job.config.get("eval", {}).get("energy", EvalConfig.energy))
         if source == "mcap":
             if job.mcap is None:
                 continue

@@ -17,9 +17,9 @@ import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from gait_sweep.evaluate import evaluate_checkpoint, load_run_config
+from gait_sweep.evaluate import evaluate_checkpoint
+from gait_sweep.rundir import SELECTION, checkpoints, load_run_config, read_selection
 from gait_sweep.select import checkpoint_score
-from gait_sweep.train import checkpoints
 
 
 @dataclass
@@ -43,12 +43,12 @@ class Comparison:
 def compare(run_dir: Path) -> Comparison:
     cfg = load_run_config(run_dir)
     found = checkpoints(run_dir)
-    chosen = json.loads((run_dir / "selection.json").read_text())["chosen"]
+    chosen = read_selection(run_dir).chosen
     picks: dict[str, Pick] = {}
     for path in found:
         res = evaluate_checkpoint(cfg, path, cfg.eval.duration_s)
         picks[path.name] = Pick(path.name, checkpoint_score(res, cfg.eval.select.gait_weight),
-                                sum(c["success"] == c["episodes"] for c in res["commands"]), len(res["commands"]))
+                                res.commands_run_full, len(res.commands))
     best = max(reversed(list(picks.values())), key=lambda p: p.full_score)  # ties: the later one
     return Comparison(str(run_dir), cfg.eval.select.duration_s, cfg.eval.duration_s, picks[chosen], best,
                       picks[found[-1].name])
@@ -61,10 +61,10 @@ def _cell(p: Pick) -> str:
 def run_dirs(paths: list[Path]) -> list[Path]:
     out = []
     for p in paths:
-        if (p / "selection.json").is_file():
+        if (p / SELECTION).is_file():
             out.append(p)
         else:
-            out += sorted(q.parent for q in p.glob("*/selection.json"))
+            out += sorted(q.parent for q in p.glob(f"*/{SELECTION}"))
     return out
 
 

@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from analysis.sweep import Job, load_sweep
+from gait_sweep import rundir
 
 TAIL = 10  # iterations averaged at the end of a training curve
 
@@ -110,8 +111,8 @@ def _tail(series, n: int = TAIL) -> float | None:
 
 def _wall_minutes(job: Job) -> float | None:
     try:
-        start = json.loads((job.dir / "run.json").read_text())["started"]
-        end = json.loads((job.dir / "done.json").read_text())["finished"]
+        start = json.loads((job.dir / rundir.RUN_RECORD).read_text())["started"]
+        end = json.loads((job.dir / rundir.DONE).read_text())["finished"]
     except (OSError, KeyError, json.JSONDecodeError):
         return None
     fmt = "%Y-%m-%dT%H:%M:%S"
@@ -145,17 +146,16 @@ def seed_results(root: Path, row: Row) -> list[SeedResult]:
     out = []
     for job in load_sweep(d).jobs:
         s = scalars(job.dir)
-        ev = job.eval or {"commands": [], "checkpoint": "-"}
-        by_v = {float(c["command"][0]): c for c in ev["commands"]}
+        ev = job.eval
         out.append(SeedResult(
             row=row.name, seed=job.seed, ep_len=_tail(s.get("Train/mean_episode_length")),
             vel_err=_tail(s.get("Metrics/lin_vel_error")), train_match=_tail(s.get("Metrics/gait_match")),
             value_loss=_tail(s.get("Loss/value")), ends_height=_tail(s.get("Episode_Termination/height")),
             ends_yaw=_tail(s.get("Episode_Termination/yaw_60")),
-            match_1=by_v[1.0].get("gait_match") if 1.0 in by_v else None,
-            ran_10s=sum(c["success"] == c["episodes"] for c in ev["commands"]), commands=len(ev["commands"]),
-            speeds={v: c["mean_forward_speed"] for v, c in by_v.items()},
-            chosen=Path(ev["checkpoint"]).stem, minutes=_wall_minutes(job),
+            match_1=ev.at(1.0).gait_match if ev and ev.at(1.0) else None,
+            ran_10s=ev.commands_run_full if ev else 0, commands=len(ev.commands) if ev else 0,
+            speeds={c.vx: c.mean_forward_speed for c in ev.commands} if ev else {},
+            chosen=Path(ev.checkpoint).stem if ev else "-", minutes=_wall_minutes(job),
         ))
     return sorted(out, key=lambda r: r.seed)
 

@@ -8,16 +8,21 @@ sweep of one job. Everything is read with safe YAML/JSON loaders; nothing is exe
 
 from __future__ import annotations
 
+import functools
 import itertools
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
 
-# Table rows in the paper's order: (gait config name, the paper's label)
-GAITS = [("canter", "Canter"), ("half_bound", "Half bound"), ("pace", "Pace"),
-         ("rotary_gallop", "Rotary gallop"), ("trot", "Trot"), ("none", "Without gait reference")]
+from gait_sweep import rundir
+from gait_sweep.config import discover_gaits
+from gait_sweep.mcap_log import McapContents, read_mcap
+from gait_sweep.outcome import EvalResult, OutcomeError
+
+# Table rows, discovered from conf/gait in the paper's order (by name, no reference last):
+# (gait config name, its label)
+GAITS = [(g.name, g.display_name) for g in discover_gaits()]
 GAIT_LABELS = dict(GAITS)
 MODES = {"soft": "Table 2 (soft constraints)", "hard": "Table 3 (hard constraints)"}
 
@@ -70,7 +75,7 @@ class Job:
     dir: Path
     overrides: dict[str, str]  # the job's command-line overrides, key -> value
     config: dict  # the resolved .hydra/config.yaml
-    eval: dict | None = None  # eval.json, if readable
+    eval: EvalResult | None = None  # eval.json, if readable
     problem: str = ""  # why eval is None, or what is wrong with the job's files
 
     @property
@@ -97,9 +102,14 @@ class Job:
     def setting(self) -> Setting:
         return Setting(self.mode, self.action)
 
+    @functools.cached_property
+    def log(self) -> McapContents | None:
+        """The evaluation's per-step log, decoded once per report (None without eval.mcap)."""
+        return read_mcap(self.mcap) if self.mcap is not None else None
+
     @property
     def mcap(self) -> Path | None:
-        for name in ("eval.mcap", "eval.mcap.part"):
+        for name in (rundir.EVAL_MCAP, rundir.EVAL_MCAP + ".part"):
             if (self.dir / name).is_file():
                 return self.dir / name
         return None
@@ -155,18 +165,18 @@ def _overrides_dict(items: list[str]) -> dict[str, str]:
 
 
 def _load_job(d: Path) -> Job:
-    config = _read_yaml(d / ".hydra" / "config.yaml") or {}
-    ov_path = d / ".hydra" / "overrides.yaml"
+    config = _read_yaml(d / rundir.CONFIG) or {}
+    ov_path = d / rundir.OVERRIDES
     overrides = _overrides_dict(_read_yaml(ov_path) if ov_path.is_file() else [])
     job = Job(dir=d, overrides=overrides, config=config)
-    ev = d / "eval.json"
+    ev = d / rundir.EVAL_JSON
     if ev.is_file():
         try:
-            job.eval = json.loads(ev.read_text())
-        except (OSError, json.JSONDecodeError) as exc:
+            job.eval = rundir.read_eval(ev)
+        except (OSError, OutcomeError) as exc:
             job.problem = f"eval.json unreadable ({exc})"
     else:
-        failed = d / "failed.txt"
+        failed = d / rundir.FAILED
         if failed.is_file():
             job.problem = "failed: " + failed.read_text().strip().splitlines()[-1]
         else:

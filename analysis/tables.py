@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from analysis.results import command_label
 from analysis.sweep import ACTIONS, GAITS, Setting, Sweep, setting_order
+from gait_sweep.outcome import command_label
 
 PAPER_COMMANDS = [(3.0, 0.0, 0.0), (2.0, 0.0, 0.0), (1.0, 0.0, 0.0)]
 # The paper's Tables 2 and 3 (CoT at {3,0,0}, {2,0,0}, {1,0,0}); its colours did not survive in the text
@@ -33,8 +33,8 @@ STATUS_COLOUR = {"success": "#c6efce", "abort": "#f8cbad", "partial": "#ffeb9c",
 
 def _commands(df: pd.DataFrame) -> list[str]:
     paper = [command_label(c) for c in PAPER_COMMANDS]
-    extra = sorted(set(df["command"]) - set(paper), key=lambda s: -float(s[1:].split(",")[0])) if len(df) else []
-    return paper + extra
+    others = df[~df["command"].isin(paper)].sort_values("vx_cmd", ascending=False)
+    return paper + list(dict.fromkeys(others["command"]))
 
 
 def cells(sweep: Sweep, df: pd.DataFrame) -> pd.DataFrame:

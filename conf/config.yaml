@@ -1,5 +1,5 @@
 # One run = robot + env + control + reward + constraints + gait + ppo + train budget + eval protocol.
-# Every group's schema is in gait_sweep/config.py; `python -m gait_sweep --cfg job` prints the result.
+# Every group's schema is in gait_sweep/config/; `python -m gait_sweep --cfg job` prints the result.
 defaults:
   - gait_sweep_schema
   - robot: anymal_c
@@ -34,4 +34,5 @@ hydra:
       override_dirname:  # a multirun job's directory: its overrides, e.g. constraints=soft,gait=trot
         # ...less those that change how a job runs, not what it computes: a sweep re-run with other
         # threads or another launcher finds (and skips or resumes) the same directories
-        exclude_keys: [experiment, analysis_report, evaluate_after_training, torch_threads, env.nthread]
+        # (gait_sweep.job leaves the same keys out of the config hash)
+        exclude_keys: [experiment, analysis_report, evaluate_after_training, torch_threads, env.nthread, gait.label]

@@ -11,13 +11,12 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig
 
-from gait_sweep.config import ConfigError, register_schemas, validate
+from gait_sweep.config import CONF_DIR, ConfigError, register_schemas, validate
 
-CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")
 register_schemas()
 
 
-@hydra.main(config_path=CONF_DIR, config_name="config", version_base="1.3")
+@hydra.main(config_path=str(CONF_DIR), config_name="config", version_base="1.3")
 def run(dcfg: DictConfig) -> None:
     try:
         cfg = validate(dcfg)
@@ -48,7 +47,8 @@ def run(dcfg: DictConfig) -> None:
 
 
 def _train_select_evaluate(cfg, run_dir: Path) -> None:
-    from gait_sweep.evaluate import evaluate_checkpoint, print_report, write_json
+    from gait_sweep.evaluate import evaluate_checkpoint, print_report
+    from gait_sweep.rundir import EVAL_JSON, EVAL_MCAP, write_eval
     from gait_sweep.select import print_selection, select_checkpoint
     from gait_sweep.train import train
 
@@ -56,10 +56,10 @@ def _train_select_evaluate(cfg, run_dir: Path) -> None:
     if cfg.evaluate_after_training:
         selection = select_checkpoint(cfg, run_dir)
         print_selection(selection)
-        results = evaluate_checkpoint(cfg, run_dir / selection["chosen"],
-                                      mcap_path=run_dir / "eval.mcap" if cfg.eval.mcap else None)
-        write_json(run_dir / "eval.json", results)
-        print_report(results)
+        result = evaluate_checkpoint(cfg, run_dir / selection.chosen,
+                                     mcap_path=run_dir / EVAL_MCAP if cfg.eval.mcap else None)
+        write_eval(run_dir / EVAL_JSON, result)
+        print_report(result)
 
 
 def main() -> None:

@@ -7,7 +7,8 @@
 4. train + MCAP: the same with `log_envs` envs writing every step to an MCAP file (train.log_envs),
    printed as a ratio against plain training, and the logger's own share of the time.
 
-    python -m gait_sweep.bench [--num-envs 1024] [--threads 2] [--steps 20] [--rounds 7] [--iterations 3] [--log-envs 1] [overrides...]
+    python -m gait_sweep.bench [--num-envs 1024] [--threads 2] [--steps 20] [--rounds 7] [--iterations 3]
+                               [--log-envs 1] [overrides...]
 """
 
 from __future__ import annotations
@@ -19,26 +20,9 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import torch
-from hydra import compose, initialize_config_dir
-from hydra.core.hydra_config import HydraConfig
-from omegaconf import open_dict
 
-from gait_sweep.config import Config, register_schemas, validate
+from gait_sweep.config import Config, compose_config
 from gait_sweep.env import STATE_SPEC, GaitEnv
-
-CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")
-
-
-def compose_config(overrides: list[str]) -> Config:
-    """The typed config for these overrides, as `python -m gait_sweep` would build it (errors name
-    the group file, so Hydra's runtime record of the chosen options is set up as an app would)."""
-    register_schemas()
-    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
-        cfg = compose(config_name="config", overrides=overrides, return_hydra_config=True)
-        HydraConfig.instance().set_config(cfg)
-        with open_dict(cfg):
-            del cfg["hydra"]
-        return validate(cfg)
 
 
 def record_env(env: GaitEnv, steps: int) -> tuple[float, list[tuple[np.ndarray, np.ndarray]]]:
@@ -46,13 +30,16 @@ def record_env(env: GaitEnv, steps: int) -> tuple[float, list[tuple[np.ndarray, 
     gen = torch.Generator().manual_seed(0)
     actions = [0.3 * torch.randn(env.num_envs, 12, generator=gen) for _ in range(8)]
     record = []
+    ctrls = []
+    env.step_hooks.append(lambda rec: ctrls.append(rec.ctrl.copy()))  # the torques or targets held
     t_env = 0.0
     for i in range(steps):
         start = env.state.copy()
         t0 = time.perf_counter()
         env.step(actions[i % 8])
         t_env += time.perf_counter() - t0
-        record.append((start, env._control[:, 0].copy()))
+        record.append((start, ctrls[-1]))
+    env.step_hooks.pop()
     return env.num_envs * steps / t_env, record
 
 

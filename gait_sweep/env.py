@@ -29,15 +29,14 @@ the sensors (the torque is the one applied during the last sub-step).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import mujoco
 import mujoco.rollout
 import numpy as np
 import torch
-from tensordict import TensorDict
-
 from rsl_rl.env import VecEnv
+from tensordict import TensorDict
 
 from gait_sweep.actuation import Actuation
 from gait_sweep.commands import CommandSampler
@@ -46,6 +45,7 @@ from gait_sweep.constraints import AbortState, evaluate_aborts
 from gait_sweep.energy import ENERGY_DEFINITIONS, actuator_energies
 from gait_sweep.gaits import GaitTracker
 from gait_sweep.geometry import quat_rotate_inverse, quat_to_rpy, yaw_sin_cos
+from gait_sweep.records import PhysicsRecord, StepRecord
 from gait_sweep.rewards import RewardTable, Signals, lin_vel_best
 from gait_sweep.robot import SensorLayout, build_model, stance_qpos
 
@@ -53,21 +53,22 @@ STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 MAX_SPEED = 1e3  # rad/s or m/s in any generalised velocity: beyond it a world has diverged
 
 
-@dataclass(frozen=True)
-class PhysicsRecord:
-    """The physics sub-steps of the last policy step, (N, decimation, 12) each, read-only views.
-    Row k of joint_torque is the actuator torque applied during sub-step k, computed from the state
-    before it: row k-1 of joint_position / joint_velocity (for k = 0, the state before the step)."""
-
-    joint_torque: np.ndarray
-    joint_position: np.ndarray  # after sub-step k
-    joint_velocity: np.ndarray  # after sub-step k
-
-
 def _readonly(a: np.ndarray) -> np.ndarray:
     v = a.view()
     v.flags.writeable = False
     return v
+
+
+class _Events(NamedTuple):
+    """What _advance_trackers found this step, for the pure reads after it."""
+
+    touchdown: np.ndarray  # (N, 4) feet that touched down this step
+    swing_time: np.ndarray  # (N, 4) the ended swing's air time at a touchdown, else 0
+    prev_torque: np.ndarray  # (N, 12) last step's joint torques
+    gait_live: np.ndarray  # (N,) the gait tracker pays r_gg this step
+    roll: np.ndarray
+    pitch: np.ndarray
+    yaw: np.ndarray
 
 
 class GaitEnv(VecEnv):
@@ -83,7 +84,7 @@ class GaitEnv(VecEnv):
         self.episode_length_buf = torch.zeros(num_envs, dtype=torch.long, device=device)
         self.rng = np.random.default_rng(seed)
 
-        self.rewards = RewardTable(cfg.reward)
+        self.rewards = RewardTable(cfg.reward, self.dt)
         self.commands = CommandSampler(cfg.env.command, window_steps=self.max_episode_length)
         # the lin_vel sum of a full episode of perfect tracking: the curriculum's yardstick
         self.lin_vel_episode_best = lin_vel_best(cfg.reward, self.dt) * self.max_episode_length
@@ -101,6 +102,7 @@ class GaitEnv(VecEnv):
         self._sensor_out = np.zeros((n, dec, m.nsensordata))
         self._control = np.zeros((n, dec, m.nu))
         self.sensors = np.zeros((n, m.nsensordata))
+        self.ctrl = np.zeros((n, m.nu))  # actuator inputs of the last policy step
         # skip_checks=True wants the model list and chunk size spelled out (rollout's own defaults)
         self._models = [m] * n
         self._chunk = max(1, n // (self.nthread * 10))
@@ -123,10 +125,11 @@ class GaitEnv(VecEnv):
         self.gait_reference_dim = self.gait.observation_dim
         self.gait_match = np.zeros(n, dtype=bool)
         self.fixed_command: np.ndarray | None = None  # (N, 3): evaluation pins each env's command
-        # observers (evaluation, MCAP logging): step hooks see every env after its step, before
-        # terminated envs are reset, as hook(env, aborts); reset hooks get the ids just reset
+        # observers (evaluation, MCAP logging): step hooks get a StepRecord of every env after its
+        # step, before terminated envs are reset; reset hooks get the ids just reset
         self.step_hooks: list = []
         self.reset_hooks: list = []
+        self.last_record: StepRecord | None = None
         self.blown = np.zeros(n, dtype=bool)  # worlds that diverged in the last step
         self.blowups_total = 0
 
@@ -189,6 +192,7 @@ class GaitEnv(VecEnv):
     def physics_step(self, ctrl: np.ndarray) -> None:
         """Advance every env by `decimation` physics steps under constant ctrl (N, nu)."""
         self._control[:] = ctrl[:, None, :]
+        self.ctrl = ctrl
         t_expected = self.state[:, 0] + self._control.shape[1] * self.model.opt.timestep
         self.rollout.rollout(
             self._models, self.datas, self.state, self._control, nstep=self._control.shape[1],
@@ -231,18 +235,18 @@ class GaitEnv(VecEnv):
         self.physics_step(self.actuation.ctrl(a))
         self.episode_length_buf += 1
 
-        signals, abort_state = self._signals()
+        events = self._advance_trackers()
+        signals = self._signals(events)
         reward, terms = self.rewards.compute(signals)
-        self.last_terms = terms
         for name, value in terms.items():
             self.episode_sums[name] += value
         ep_len = self.episode_length_buf.cpu().numpy()
         armed = ep_len > self.cfg.constraints.grace_steps
-        aborts = {name: hit & armed for name, hit in evaluate_aborts(self.cfg.constraints, abort_state).items()}
+        hits = evaluate_aborts(self.cfg.constraints, self._abort_state(signals, events.yaw))
+        aborts = {name: hit & armed for name, hit in hits.items()}
         aborts["physics_blowup"] = self.blown.copy()  # always on, armed or not
         if self.blown.any():
             reward[self.blown] = 0.0
-        self.last_aborts = aborts
         terminated = np.zeros(self.num_envs, dtype=bool)
         for hit in aborts.values():
             terminated |= hit
@@ -255,21 +259,19 @@ class GaitEnv(VecEnv):
                   "log": self._log(done, aborts, signals)}
         self.prev_joint_vel[:] = signals.joint_vel
         self.prev_base_vz[:] = signals.base_vz
+        self.last_record = self._record(ep_len, signals, terms, aborts)
         for hook in self.step_hooks:
-            hook(self, aborts)
+            hook(self.last_record)
         self._reset_envs(np.flatnonzero(done))
         self._obs = self._compute_obs()
         return (self._obs, torch.from_numpy(reward.astype(np.float32)).to(self.device),
                 torch.as_tensor(done, dtype=torch.long, device=self.device), extras)
 
-    def _signals(self) -> tuple[Signals, AbortState]:
-        L, sens = self.layout, self.sensors
-        quat = self.qpos[:, 3:7]
-        lin_vel_w = self.qvel[:, :3]
-        roll, pitch, yaw = quat_to_rpy(quat)
-        n = self.num_envs
-        contact_rows = sens[:, L.foot_contact].reshape(n, 4, 4)
-        contact = contact_rows[:, :, 0] > 0
+    def _advance_trackers(self) -> "_Events":
+        """Advance what the step changes besides the physics: foot contacts and air times, the torque
+        history and the gait tracker. Everything after this reads state without changing it."""
+        L, sens, n = self.layout, self.sensors, self.num_envs
+        contact = sens[:, L.foot_contact].reshape(n, 4, 4)[:, :, 0] > 0
         touchdown = contact & ~self.contact
         self.air_time += self.dt
         swing_time = np.where(touchdown, self.air_time, 0.0)
@@ -277,40 +279,59 @@ class GaitEnv(VecEnv):
         self.contact = contact
         prev_torque = self.joint_torque.copy()
         self.joint_torque = sens[:, L.joint_torque].copy()
-        foot_pos = sens[:, L.foot_pos].reshape(n, 4, 3)
         self.gait_match, gait_live = self.gait.update(contact)
+        roll, pitch, yaw = quat_to_rpy(self.qpos[:, 3:7])
+        return _Events(touchdown, swing_time, prev_torque, gait_live, roll, pitch, yaw)
+
+    def _signals(self, ev: "_Events") -> Signals:
+        """The reward inputs of this step (a pure read of the state after _advance_trackers)."""
+        L, sens, n = self.layout, self.sensors, self.num_envs
+        quat = self.qpos[:, 3:7]
+        lin_vel_w = self.qvel[:, :3]
+        foot_pos = sens[:, L.foot_pos].reshape(n, 4, 3)
         cmd = self.command
-        s = Signals(
+        return Signals(
             dt=self.dt,
             base_lin_vel=quat_rotate_inverse(quat, lin_vel_w),
             lin_vel_cmd=np.stack([cmd[:, 0], cmd[:, 1], np.zeros(n)], axis=1),
             base_ang_vel=self.qvel[:, 3:6],  # MuJoCo's free-joint angular velocity is in the body frame
             ang_vel_cmd=np.stack([np.zeros(n), np.zeros(n), cmd[:, 2]], axis=1),
             joint_torque=self.joint_torque,
-            prev_joint_torque=prev_torque,
+            prev_joint_torque=ev.prev_torque,
             joint_vel=self.qvel[:, 6:],
             prev_joint_vel=self.prev_joint_vel,
             foot_height=foot_pos[:, :, 2] - self.foot_radius,
             foot_vel=sens[:, L.foot_vel].reshape(n, 4, 3),
-            contact=contact,
-            touchdown=touchdown,
-            air_time=swing_time,
-            roll=roll,
-            pitch=pitch,
+            contact=self.contact,
+            touchdown=ev.touchdown,
+            air_time=ev.swing_time,
+            roll=ev.roll,
+            pitch=ev.pitch,
             base_height=self.qpos[:, 2].copy(),
             base_height_target=self.base_height_init,
             base_vz=lin_vel_w[:, 2].copy(),
             prev_base_vz=self.prev_base_vz,
             gait_desired=self.gait.desired() if self.gait.enabled else np.zeros((n, 4), dtype=bool),
-            gait_live=gait_live,
+            gait_live=ev.gait_live,
         )
-        sub = self._sensor_out  # any sub-step in which the floor touched more than the feet
+
+    def _abort_state(self, s: Signals, yaw: np.ndarray) -> AbortState:
+        L, n, sub = self.layout, self.num_envs, self._sensor_out
+        # any sub-step in which the floor touched more than the feet
         foot_found = sub[:, :, L.foot_contact].reshape(n, sub.shape[1], 4, 4)[..., 0].sum(axis=2)
         non_foot = np.any(sub[:, :, L.floor_contacts.start] > foot_found, axis=1)
-        self.last_signals = s
-        aborts = AbortState(non_foot_contact=non_foot, base_height=s.base_height,
-                            base_height_init=self.base_height_init, base_xy=self.qpos[:, :2].copy(), yaw=yaw)
-        return s, aborts
+        return AbortState(non_foot_contact=non_foot, base_height=s.base_height,
+                          base_height_init=self.base_height_init, base_xy=self.qpos[:, :2].copy(), yaw=yaw)
+
+    def _record(self, ep_len: np.ndarray, s: Signals, terms: dict, aborts: dict) -> StepRecord:
+        L, n, sens = self.layout, self.num_envs, self.sensors
+        return StepRecord(
+            step=_readonly(ep_len), time_s=_readonly(ep_len * self.dt), command=_readonly(self.command),
+            qpos=_readonly(self.qpos), qvel=_readonly(self.qvel), ctrl=_readonly(self.ctrl), signals=s,
+            rewards=terms, gait_match=_readonly(self.gait_match), energy=_readonly(self.energy), aborts=aborts,
+            foot_force=_readonly(sens[:, L.foot_contact].reshape(n, 4, 4)[:, :, 1:]),
+            foot_position=_readonly(sens[:, L.foot_pos].reshape(n, 4, 3)), physics=self.physics_record(),
+        )
 
     def _log(self, done: np.ndarray, aborts: dict[str, np.ndarray], s: Signals) -> dict:
         log: dict[str, float] = {

@@ -13,32 +13,22 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
 import torch
-from omegaconf import OmegaConf
 
-from gait_sweep.config import LEGS, Config, ConfigError, config_json, validate
+from gait_sweep.config import LEGS, Config, ConfigError, config_json
 from gait_sweep.energy import ENERGY_DEFINITIONS, cost_of_transport
 from gait_sweep.mcap_log import McapLog
+from gait_sweep.outcome import CommandResult, EpisodeResult, EvalResult, OutcomeError, command_label
+from gait_sweep.records import StepRecord
+from gait_sweep.rundir import EVAL_JSON, EVAL_MCAP, chosen_checkpoint, load_run_config, write_eval
 from gait_sweep.steplog import StepLogger
-from gait_sweep.train import CheckpointError, last_checkpoint, make_runner
+from gait_sweep.train import CheckpointError, make_runner
 
 DIAGRAM_S = 1.0  # seconds of contact history printed per command
-
-
-def load_run_config(run_dir: Path) -> Config:
-    path = Path(run_dir) / ".hydra" / "config.yaml"
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: not a gait_sweep run directory (no .hydra/config.yaml)")
-    merged = OmegaConf.merge(OmegaConf.structured(Config), OmegaConf.load(path))
-    try:
-        return validate(merged)
-    except ConfigError as exc:
-        raise ConfigError(f"{path}: {exc}") from None
 
 
 def contact_label(mask: np.ndarray) -> str:
@@ -75,27 +65,25 @@ class _EpisodeStats:
         self.start_xy = env.qpos[:, :2].copy()
         self.end_xy = env.qpos[:, :2].copy()
         self.energy = np.zeros_like(env.energy)
+        self.dt = env.dt
         self.t = 0
 
-    def on_step(self, env, aborts: dict[str, np.ndarray]) -> None:
-        a, s = self.alive, env.last_signals
+    def on_step(self, rec: StepRecord) -> None:
+        a, s = self.alive, rec.signals
         self.speed_sum += a * s.base_lin_vel[:, 0]
         self.err_sum += a * np.linalg.norm((s.base_lin_vel - s.lin_vel_cmd)[:, :2], axis=1)
-        self.match_sum += a * env.gait_match
+        self.match_sum += a * rec.gait_match
         self.alive_steps += a
         self.stance_steps += a[:, None] * s.contact
         self.touchdowns += a[:, None] * s.touchdown
         self.contacts[self.t] = s.contact
-        self.end_xy[a] = env.qpos[a, :2]
-        self.energy[a] = env.energy[a]
+        self.end_xy[a] = rec.qpos[a, :2]
+        self.energy[a] = rec.energy[a]
         self.t += 1
-        ended = np.zeros_like(a)
-        for hit in aborts.values():
-            ended |= hit
-        ended &= a
+        ended = rec.ended & a
         if ended.any():
-            self.abort_time[ended] = self.t * env.dt
-            self.abort_reason[ended] = [",".join(k for k, v in aborts.items() if v[i]) for i in np.flatnonzero(ended)]
+            self.abort_time[ended] = self.t * self.dt
+            self.abort_reason[ended] = [",".join(rec.abort_names(i)) for i in np.flatnonzero(ended)]
             self.alive &= ~ended
 
 
@@ -105,7 +93,7 @@ def _mean_defined(values: list) -> float | None:
 
 
 def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None = None,
-                        mcap_path: Path | None = None) -> dict:
+                        mcap_path: Path | None = None) -> EvalResult:
     """Roll the deterministic policy out at every eval command at once (eval.num_envs per command),
     under the final-evaluation abort set; with mcap_path, every step of every env goes to that file."""
     ev = cfg.eval
@@ -125,7 +113,7 @@ def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None 
     mass = float(np.sum(env.model.body_mass))
     log = logger = None
     if mcap_path is not None:
-        labels = [f"{_command_label(commands[i // per])} #{i % per}" for i in range(n)]
+        labels = [f"{command_label(commands[i // per])} #{i % per}" for i in range(n)]
         log = McapLog(mcap_path, metadata=_mcap_metadata(cfg, checkpoint, duration, labels))
         logger = StepLogger(env, log, np.arange(n), labels)
     stats = _EpisodeStats(env, steps)
@@ -143,68 +131,62 @@ def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None 
     gait_on = env.gait.enabled
     env.close()
 
-    results = {"checkpoint": str(checkpoint), "duration_s": duration, "aborts": list(ev.aborts.aborts),
-               "gait": cfg.gait.name, "gait_sequence": [list(x) for x in cfg.gait.sequence],
-               "mass_kg": mass, "energy_definitions": list(ENERGY_DEFINITIONS), "energy_default": ev.energy,
-               "min_distance_m": ev.min_distance_m,
-               "mcap": mcap_path.name if mcap_path is not None else None, "commands": []}
     diagram_steps = int(round(DIAGRAM_S / env.dt))
+    per_command = []
     for c, cmd in enumerate(commands):
         ids = np.arange(c * per, (c + 1) * per)
-        runs = [_episode_entry(stats, i, env.dt, mass, ev.min_distance_m) for i in ids]
+        runs = [_episode_result(stats, i, env.dt, mass, ev.min_distance_m) for i in ids]
         first = ids[0]  # the diagram and footfall order show the command's first env, while it ran
         history = stats.contacts[: int(stats.alive_steps[first]), first]
-        entry = {
-            "command": cmd.tolist(),
-            "episodes": per,
-            "success": int(np.sum(stats.alive[ids])),
-            "aborted": int(np.sum(~stats.alive[ids])),
-            "mean_forward_speed": float(np.mean([r["mean_forward_speed"] for r in runs])),
-            "mean_tracking_error": float(np.mean([r["mean_tracking_error"] for r in runs])),
-            "survived_fraction": float(np.mean(stats.alive_steps[ids] / steps)),
-            "abort_times_s": [r["abort_time_s"] for r in runs if r["aborted"]],
-            "abort_reasons": [r["abort_reason"] for r in runs if r["aborted"]],
-            "distance_m": float(np.mean([r["distance_m"] for r in runs])),
-            "energy_j": {k: float(np.mean([r["energy_j"][k] for r in runs])) for k in ENERGY_DEFINITIONS},
-            "cot": {k: _mean_defined([r["cot"][k] for r in runs]) for k in ENERGY_DEFINITIONS},
-            "duty_factor": np.mean([r["duty_factor"] for r in runs], axis=0).round(6).tolist(),
-            "stride_frequency_hz": float(np.mean([r["stride_frequency_hz"] for r in runs])),
-            "footfall_order": footfall_order(history),
-            "contact_diagram": contact_diagram(history[-diagram_steps:]),
-            "runs": runs,
-        }
-        if gait_on:
-            entry["gait_match"] = float(np.mean([r["gait_match"] for r in runs]))
-        results["commands"].append(entry)
-    if logger is not None:
-        results["mcap_messages"] = log.messages
-        results["mcap_logging_s"] = round(logger.seconds, 3)
-    return results
+        per_command.append(CommandResult(
+            command=cmd.tolist(),
+            episodes=per,
+            success=int(np.sum(stats.alive[ids])),
+            aborted=int(np.sum(~stats.alive[ids])),
+            mean_forward_speed=float(np.mean([r.mean_forward_speed for r in runs])),
+            mean_tracking_error=float(np.mean([r.mean_tracking_error for r in runs])),
+            survived_fraction=float(np.mean(stats.alive_steps[ids] / steps)),
+            abort_times_s=[r.abort_time_s for r in runs if r.aborted],
+            abort_reasons=[r.abort_reason for r in runs if r.aborted],
+            distance_m=float(np.mean([r.distance_m for r in runs])),
+            energy_j={k: float(np.mean([r.energy_j[k] for r in runs])) for k in ENERGY_DEFINITIONS},
+            cot={k: _mean_defined([r.cot[k] for r in runs]) for k in ENERGY_DEFINITIONS},
+            duty_factor=np.mean([r.duty_factor for r in runs], axis=0).round(6).tolist(),
+            stride_frequency_hz=float(np.mean([r.stride_frequency_hz for r in runs])),
+            footfall_order=footfall_order(history),
+            contact_diagram=contact_diagram(history[-diagram_steps:]),
+            runs=runs,
+            gait_match=float(np.mean([r.gait_match for r in runs])) if gait_on else None,
+        ))
+    return EvalResult(
+        checkpoint=str(checkpoint), duration_s=duration, aborts=list(ev.aborts.aborts), gait=cfg.gait.name,
+        gait_sequence=[list(x) for x in cfg.gait.sequence], mass_kg=mass, energy_definitions=list(ENERGY_DEFINITIONS),
+        energy_default=ev.energy, min_distance_m=ev.min_distance_m,
+        mcap=mcap_path.name if mcap_path is not None else None, commands=per_command,
+        mcap_messages=log.messages if logger is not None else None,
+        mcap_logging_s=round(logger.seconds, 3) if logger is not None else None,
+    )
 
 
-def _episode_entry(stats: _EpisodeStats, i: int, dt: float, mass: float, min_distance: float) -> dict:
+def _episode_result(stats: _EpisodeStats, i: int, dt: float, mass: float, min_distance: float) -> EpisodeResult:
     lived = max(stats.alive_steps[i], 1.0)
     distance = float(np.linalg.norm(stats.end_xy[i] - stats.start_xy[i]))
     energy = dict(zip(ENERGY_DEFINITIONS, stats.energy[i].tolist()))
-    return {
-        "aborted": bool(not stats.alive[i]),
-        "abort_time_s": float(stats.abort_time[i]) if not stats.alive[i] else None,
-        "abort_reason": str(stats.abort_reason[i]),
-        "time_s": float(stats.alive_steps[i] * dt),
-        "mean_forward_speed": float(stats.speed_sum[i] / lived),
-        "mean_tracking_error": float(stats.err_sum[i] / lived),
-        "gait_match": float(stats.match_sum[i] / lived),
-        "distance_m": distance,
-        "energy_j": energy,
-        "cot": {k: cost_of_transport(e, mass, distance, min_distance=min_distance) for k, e in energy.items()},
-        "duty_factor": (stats.stance_steps[i] / lived).tolist(),
+    return EpisodeResult(
+        aborted=bool(not stats.alive[i]),
+        abort_time_s=float(stats.abort_time[i]) if not stats.alive[i] else None,
+        abort_reason=str(stats.abort_reason[i]),
+        time_s=float(stats.alive_steps[i] * dt),
+        mean_forward_speed=float(stats.speed_sum[i] / lived),
+        mean_tracking_error=float(stats.err_sum[i] / lived),
+        gait_match=float(stats.match_sum[i] / lived),
+        distance_m=distance,
+        energy_j=energy,
+        cot={k: cost_of_transport(e, mass, distance, min_distance=min_distance) for k, e in energy.items()},
+        duty_factor=(stats.stance_steps[i] / lived).tolist(),
         # touchdowns per second, averaged over the legs: one touchdown per leg per stride
-        "stride_frequency_hz": float(stats.touchdowns[i].mean() / (lived * dt)),
-    }
-
-
-def _command_label(cmd: np.ndarray) -> str:
-    return "{" + ",".join(f"{x:g}" for x in cmd) + "}"
+        stride_frequency_hz=float(stats.touchdowns[i].mean() / (lived * dt)),
+    )
 
 
 def _mcap_metadata(cfg: Config, checkpoint: Path, duration: float, labels: list[str]) -> dict:
@@ -220,48 +202,31 @@ def _fmt(x: float | None) -> str:
     return f"{x:8.3f}" if x is not None else f"{'n/d':>8}"
 
 
-def print_report(results: dict) -> None:
-    gait = results.get("gait", "none")
-    print(f"evaluation of {results['checkpoint']} ({results['duration_s']:.0f} s per command, gait {gait}, "
-          f"aborts {results.get('aborts')})")
-    print(f"{'command':>14} {'mean vx':>8} {'trk err':>8} {'CoT':>8} {'CoT pos':>8} {'CoT abs':>8} "
-          f"{'gait':>6} {'stride':>7}  success")
-    for r in results["commands"]:
-        ab = f"{r['success']}/{r['episodes']}"
-        if r["abort_times_s"]:
-            ab += f", abort at {min(r['abort_times_s']):.2f} s ({r['abort_reasons'][0]})"
-        match = f"{r['gait_match']:6.3f}" if "gait_match" in r else f"{'-':>6}"
-        cot = r["cot"]
-        print(f"{_command_label(r['command']):>14} {r['mean_forward_speed']:8.3f} {r['mean_tracking_error']:8.3f} "
-              f"{_fmt(cot['signed'])} {_fmt(cot['positive'])} {_fmt(cot['absolute'])} {match} "
-              f"{r['stride_frequency_hz']:5.2f}Hz  {ab}")
-    print("CoT = E / (m g d), eq. 21-23: signed (the paper's), positive work only, sum |tau dq|; "
-          "n/d: travelled < 5 cm, not defined")
-    if gait != "none":
-        print("reference: " + " > ".join("+".join(s) or "-" for s in results["gait_sequence"]))
-    for r in results["commands"]:
-        duty = " ".join(f"{leg} {d:.2f}" for leg, d in zip(LEGS, r["duty_factor"]))
-        print(f"{_command_label(r['command'])}: duty factor {duty}; footfall order (last sets): "
-              f"{' > '.join(r['footfall_order'])}")
-        for row in r["contact_diagram"]:
+def print_report(result: EvalResult) -> None:
+    print(f"evaluation of {result.checkpoint} ({result.duration_s:.0f} s per command, gait {result.gait}, "
+          f"aborts {result.aborts})")
+    cot_heads = " ".join(f"{'CoT ' + k[:3]:>8}" for k in result.energy_definitions)
+    print(f"{'command':>14} {'mean vx':>8} {'trk err':>8} {cot_heads} {'gait':>6} {'stride':>7}  success")
+    for r in result.commands:
+        ab = f"{r.success}/{r.episodes}"
+        if r.abort_times_s:
+            ab += f", abort at {min(r.abort_times_s):.2f} s ({r.abort_reasons[0]})"
+        match = f"{r.gait_match:6.3f}" if r.gait_match is not None else f"{'-':>6}"
+        cots = " ".join(_fmt(r.cot[k]) for k in result.energy_definitions)
+        print(f"{command_label(r.command):>14} {r.mean_forward_speed:8.3f} {r.mean_tracking_error:8.3f} "
+              f"{cots} {match} {r.stride_frequency_hz:5.2f}Hz  {ab}")
+    print(f"CoT = E / (m g d), eq. 21-23, energy as {', '.join(result.energy_definitions)} work "
+          f"(gait_sweep.energy); n/d: travelled < {result.min_distance_m:g} m, not defined")
+    if result.gait != "none":
+        print("reference: " + " > ".join("+".join(s) or "-" for s in result.gait_sequence))
+    for r in result.commands:
+        duty = " ".join(f"{leg} {d:.2f}" for leg, d in zip(LEGS, r.duty_factor))
+        print(f"{command_label(r.command)}: duty factor {duty}; footfall order (last sets): "
+              f"{' > '.join(r.footfall_order)}")
+        for row in r.contact_diagram:
             print(f"    {row}")
-    if results.get("mcap"):
-        print(f"per-step log: {results['mcap']} ({results.get('mcap_messages', 0)} messages)")
-
-
-def write_json(path: Path, data: dict) -> None:
-    """Write via a temporary name and rename, so a killed process never leaves half a file."""
-    tmp = path.with_name(path.name + ".part")
-    tmp.write_text(json.dumps(data, indent=2))
-    tmp.replace(path)
-
-
-def chosen_checkpoint(run_dir: Path) -> Path:
-    """The checkpoint gait_sweep.select recorded for this run, else its last one."""
-    sel = Path(run_dir) / "selection.json"
-    if sel.is_file():
-        return Path(run_dir) / json.loads(sel.read_text())["chosen"]
-    return last_checkpoint(run_dir)
+    if result.mcap:
+        print(f"per-step log: {result.mcap} ({result.mcap_messages or 0} messages)")
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -274,22 +239,23 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     try:
         cfg = load_run_config(args.run_dir)
-    except (ConfigError, FileNotFoundError) as exc:
+        checkpoint = args.checkpoint or chosen_checkpoint(args.run_dir)
+    except (ConfigError, FileNotFoundError, OutcomeError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
-    checkpoint = args.checkpoint or chosen_checkpoint(args.run_dir)
     if not Path(checkpoint).is_file():
         print(f"error: {checkpoint}: no such checkpoint", file=sys.stderr)
         sys.exit(2)
     # eval.json/.mcap belong to the run's own (chosen) checkpoint; others get their own files
-    stem = "eval" if args.checkpoint is None else f"eval_{checkpoint.stem}"
-    mcap_path = args.run_dir / f"{stem}.mcap" if cfg.eval.mcap and not args.no_mcap else None
+    json_name, mcap_name = (EVAL_JSON, EVAL_MCAP) if args.checkpoint is None else (
+        f"eval_{checkpoint.stem}.json", f"eval_{checkpoint.stem}.mcap")
+    mcap_path = args.run_dir / mcap_name if cfg.eval.mcap and not args.no_mcap else None
     try:
         results = evaluate_checkpoint(cfg, checkpoint, args.duration, mcap_path=mcap_path)
     except CheckpointError as exc:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
-    write_json(args.run_dir / f"{stem}.json", results)
+    write_eval(args.run_dir / json_name, results)
     print_report(results)
 
 

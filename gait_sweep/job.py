@@ -18,22 +18,41 @@ import time
 import traceback
 from pathlib import Path
 
-from gait_sweep.config import Config, ConfigError, config_json
+from omegaconf import OmegaConf
 
-RUN_RECORD, DONE, FAILED = "run.json", "done.json", "failed.txt"
-# settings that change how fast a run goes or what it prints, not what it computes (each env's
-# physics is independent of the rollout pool's thread count)
-_NOT_HASHED = ("torch_threads", "evaluate_after_training", "analysis_report", "env.nthread")
+from gait_sweep.config import CONF_DIR, Config, ConfigError, config_json
+from gait_sweep.rundir import DONE, FAILED, RUN_RECORD, write_text
+
+# Fields added after runs existed, each with the test that it is switched off: off, a run computes
+# what it computed before the field existed, so the field is hashed as absent and old run directories
+# stay resumable; switched on, it is hashed and the run is another config.
+ADDED_FIELDS = {"control.torque_limit": lambda v: v["start_fraction"] >= 1.0}
+
+
+def not_hashed() -> tuple[str, ...]:
+    """The settings that change how a job runs or prints, not what it computes (thread counts, what
+    runs after training, display labels): conf/config.yaml's override_dirname.exclude_keys, the one
+    list that also keeps them out of multirun directory names (a group name there is not a field)."""
+    keys = OmegaConf.load(CONF_DIR / "config.yaml").hydra.job.config.override_dirname.exclude_keys
+    return tuple(k for k in keys if k != "experiment")
+
+
+def _pop(data: dict, key: str):
+    *parents, leaf = key.split(".")
+    node = data
+    for p in parents:
+        node = node.get(p, {})
+    return node.pop(leaf, None)
 
 
 def config_hash(cfg: Config) -> str:
     data = json.loads(config_json(cfg))
-    for key in _NOT_HASHED:
-        *parents, leaf = key.split(".")
-        node = data
-        for p in parents:
-            node = node.get(p, {})
-        node.pop(leaf, None)
+    for key in not_hashed():
+        _pop(data, key)
+    for key, is_off in ADDED_FIELDS.items():
+        value = _pop(data, key)
+        if value is not None and not is_off(value):
+            data[key] = value
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -56,12 +75,6 @@ def code_version() -> str:
     return f"{v}+{commit}{'.dirty' if dirty else ''}" if commit else v
 
 
-def _write(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".part")
-    tmp.write_text(text)
-    tmp.replace(path)
-
-
 def claim(run_dir: Path, cfg: Config) -> bool:
     """Check the run directory against this config; False if the job is already done (skip it).
 
@@ -77,18 +90,18 @@ def claim(run_dir: Path, cfg: Config) -> bool:
         if (run_dir / DONE).is_file():
             return False
     else:
-        _write(record, json.dumps({"config_hash": h, "code_version": code_version(),
+        write_text(record, json.dumps({"config_hash": h, "code_version": code_version(),
                                    "started": time.strftime("%Y-%m-%dT%H:%M:%S")}, indent=2))
     (run_dir / FAILED).unlink(missing_ok=True)  # a new attempt
     return True
 
 
 def mark_done(run_dir: Path, cfg: Config, summary: dict | None = None) -> None:
-    _write(run_dir / DONE, json.dumps({"config_hash": config_hash(cfg), "code_version": code_version(),
+    write_text(run_dir / DONE, json.dumps({"config_hash": config_hash(cfg), "code_version": code_version(),
                                        "finished": time.strftime("%Y-%m-%dT%H:%M:%S"), **(summary or {})}, indent=2))
 
 
 def mark_failed(run_dir: Path) -> str:
     text = traceback.format_exc()
-    _write(run_dir / FAILED, text)
+    write_text(run_dir / FAILED, text)
     return text

@@ -28,6 +28,8 @@ from mcap.records import Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 
+from gait_sweep.energy import ENERGY_DEFINITIONS
+
 PART_SUFFIX = ".part"
 
 _VEC3 = {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3}
@@ -72,7 +74,7 @@ STEP_SCHEMA = _obj({
     "gait_match": {"type": "boolean"},
     "rewards": {"type": "object", "additionalProperties": {"type": "number"},
                 "description": "each weighted reward term of eq. 4 at this step"},
-    "energy": _obj({k: {"type": "number"} for k in ("signed", "positive", "absolute")},
+    "energy": _obj({k: {"type": "number"} for k in ENERGY_DEFINITIONS},
                    description="eq. 23 since the episode began, J"),
     "aborts": {"type": "array", "items": {"type": "string"}, "description": "aborts that fired this step"},
 }, title="gait_sweep.Step", description="one policy step of one env")

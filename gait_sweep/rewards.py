@@ -1,20 +1,27 @@
 """The paper's reward terms (eq. 3-15) as pure functions over batched numpy arrays, and the term table.
 
-Each term takes the step's `Signals` (all envs at once) and the reward constants and returns one
-unweighted value per env. `RewardTable` pairs each term with its eq. 4 weight; a weight of 0 leaves
-the term out of the sum (its episode sum is still logged, at zero cost to learning).
+Each term is declared once, in TERMS: its function, its eq. 4 weight as printed (the schema's default:
+gait_sweep.config.reward builds RewardWeights from TERMS) and its sign class (a reward's weight is
+>= 0, a cost's <= 0: eq. 4 adds rewards and subtracts costs). A function takes the step's `Signals`
+(all envs at once) and the per-step constants and returns one unweighted value per env. The paper's
+constants c_* carry a Delta t: `per_step` multiplies them by dt once, centrally, and the functions
+use them as they are. `RewardTable` pairs each term with its configured weight; a weight of 0 leaves
+the term out of the sum (its episode sum is still logged, at zero cost to learning). Adding a term is
+one function and one TERMS line (and its weight in conf/reward/*.yaml where it should differ).
 
 Where the printed equations are ambiguous, the reading taken is stated in the term's docstring.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
-from typing import Callable
+import dataclasses
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from gait_sweep.config import RewardConfig, RewardConstants
+if TYPE_CHECKING:  # the config's reward schema is built from TERMS, so no import of it at run time
+    from gait_sweep.config import RewardConfig, RewardConstants
 
 
 @dataclass
@@ -63,7 +70,7 @@ def _lin_vel_kernel(s: Signals, k: RewardConstants) -> np.ndarray:
 
 def lin_vel_tracking(s: Signals, k: RewardConstants) -> np.ndarray:
     """Eq. 5: r_bv = c_v1 LK(|c_v2 (v - v_des)|), v = [vx, vy, vz] (Euclidean norm of the error)."""
-    return k.c_v1 * s.dt * _lin_vel_kernel(s, k)
+    return k.c_v1 * _lin_vel_kernel(s, k)
 
 
 def lin_vel_best(cfg: RewardConfig, dt: float) -> float:
@@ -74,17 +81,17 @@ def lin_vel_best(cfg: RewardConfig, dt: float) -> float:
 def ang_vel_tracking(s: Signals, k: RewardConstants) -> np.ndarray:
     """Eq. 6: r_bw = c_w LK(|w - w_des|), w = [wx, wy, wz]."""
     err = np.linalg.norm(s.base_ang_vel - s.ang_vel_cmd, axis=-1)
-    return k.c_w * s.dt * logistic_kernel(err)
+    return k.c_w * logistic_kernel(err)
 
 
 def joint_torque(s: Signals, k: RewardConstants) -> np.ndarray:
     """Eq. 7: r_jt = c_tau sum tau_i^2."""
-    return k.c_tau * s.dt * np.sum(s.joint_torque**2, axis=-1)
+    return k.c_tau * np.sum(s.joint_torque**2, axis=-1)
 
 
 def joint_speed(s: Signals, k: RewardConstants) -> np.ndarray:
     """Eq. 8: r_jv = c_vj sum v_j^2."""
-    return k.c_vj * s.dt * np.sum(s.joint_vel**2, axis=-1)
+    return k.c_vj * np.sum(s.joint_vel**2, axis=-1)
 
 
 def foot_clearance(s: Signals, k: RewardConstants) -> np.ndarray:
@@ -96,26 +103,26 @@ def foot_clearance(s: Signals, k: RewardConstants) -> np.ndarray:
         per_foot = dz2 - np.sum(s.foot_vel**2, axis=-1)
     else:
         per_foot = dz2 * np.linalg.norm(s.foot_vel[..., :2], axis=-1)
-    return k.c_fcc * s.dt * np.sum(per_foot * ~s.contact, axis=-1)
+    return k.c_fcc * np.sum(per_foot * ~s.contact, axis=-1)
 
 
 def foot_slip(s: Signals, k: RewardConstants) -> np.ndarray:
     """Eq. 10 over stance feet: c_vf sum v_f^2."""
-    return k.c_vf * s.dt * np.sum(np.sum(s.foot_vel**2, axis=-1) * s.contact, axis=-1)
+    return k.c_vf * np.sum(np.sum(s.foot_vel**2, axis=-1) * s.contact, axis=-1)
 
 
 def smoothness(s: Signals, k: RewardConstants) -> np.ndarray:
     """Eq. 11: c_sc sum ((tau_t - tau_t-1)^2 + (v_t - v_t-1)^2)."""
     d_tau = s.joint_torque - s.prev_joint_torque
     d_vel = s.joint_vel - s.prev_joint_vel
-    return k.c_sc * s.dt * np.sum(d_tau**2 + d_vel**2, axis=-1)
+    return k.c_sc * np.sum(d_tau**2 + d_vel**2, axis=-1)
 
 
 def body_orientation(s: Signals, k: RewardConstants) -> np.ndarray:
     """Eq. 12: c_boc (theta_x + theta_y + (p_z - p_z_des)^2), the angles read as magnitudes |roll|,
     |pitch| (the text penalises deviations; signed angles would reward a tilt)."""
     dz2 = (s.base_height - s.base_height_target) ** 2
-    return k.c_boc * s.dt * (np.abs(s.roll) + np.abs(s.pitch) + dz2)
+    return k.c_boc * (np.abs(s.roll) + np.abs(s.pitch) + dz2)
 
 
 def air_time(s: Signals, k: RewardConstants) -> np.ndarray:
@@ -123,7 +130,7 @@ def air_time(s: Signals, k: RewardConstants) -> np.ndarray:
     less e^t_f once t_f exceeds 1.5 s."""
     t = s.air_time
     per_foot = t - k.air_time_offset - np.where(t > k.air_time_limit, np.exp(np.minimum(t, 50.0)), 0.0)
-    return k.c_atc * s.dt * np.sum(per_foot * s.touchdown, axis=-1)
+    return k.c_atc * np.sum(per_foot * s.touchdown, axis=-1)
 
 
 def body_z_acceleration(s: Signals, k: RewardConstants) -> np.ndarray:
@@ -131,7 +138,8 @@ def body_z_acceleration(s: Signals, k: RewardConstants) -> np.ndarray:
     return np.abs(s.base_vz - s.prev_base_vz) / s.dt
 
 
-RewardFn = Callable[[Signals, RewardConstants], np.ndarray]
+RewardFn = Callable[[Signals, "RewardConstants"], np.ndarray]
+
 
 def gait_generation(s: Signals, k: RewardConstants) -> np.ndarray:
     """Eq. 15: r_gg = 1 if the measured contact set C_f equals the desired one, else 0 (gait_form
@@ -154,52 +162,60 @@ def gait_generation(s: Signals, k: RewardConstants) -> np.ndarray:
     return np.where(s.gait_live, value, 0.0)
 
 
-# term name (a field of RewardWeights) -> function
-TERMS: dict[str, RewardFn] = {
-    "lin_vel": lin_vel_tracking,
-    "ang_vel": ang_vel_tracking,
-    "joint_torque": joint_torque,
-    "joint_speed": joint_speed,
-    "foot_clearance": foot_clearance,
-    "foot_slip": foot_slip,
-    "smoothness": smoothness,
-    "orientation": body_orientation,
-    "air_time": air_time,
-    "z_acc": body_z_acceleration,
-    "gait": gait_generation,
-}
+REWARD, COST = "reward", "cost"
 
 
 @dataclass(frozen=True)
-class RewardTerm:
+class RewTerm:
+    """One term of eq. 4: its function, its weight as printed in eq. 4, and its sign class."""
+
     name: str
     fn: RewardFn
-    weight: float
+    weight: float  # the paper's; the RewardWeights schema's default
+    kind: str  # REWARD (weight >= 0) or COST (weight <= 0)
+
+
+TERMS: tuple[RewTerm, ...] = (
+    RewTerm("lin_vel", lin_vel_tracking, 130.0, REWARD),
+    RewTerm("ang_vel", ang_vel_tracking, 1.0, REWARD),
+    RewTerm("joint_torque", joint_torque, -10.0, COST),
+    RewTerm("joint_speed", joint_speed, -10.0, COST),
+    RewTerm("foot_clearance", foot_clearance, -100.0, COST),
+    RewTerm("foot_slip", foot_slip, -100.0, COST),
+    RewTerm("smoothness", smoothness, -0.1, COST),
+    RewTerm("orientation", body_orientation, -1000.0, COST),
+    RewTerm("air_time", air_time, 0.2, REWARD),
+    RewTerm("z_acc", body_z_acceleration, -0.1, COST),
+    RewTerm("gait", gait_generation, 0.5, REWARD),  # r_gg, eq. 15 (0 without a gait reference)
+)
+
+
+def per_step(k: RewardConstants, dt: float) -> RewardConstants:
+    """The constants as one policy step uses them: each c_* the paper gives in units of Delta t
+    (RewardConstants.PER_DT) multiplied by dt, once."""
+    return dataclasses.replace(k, **{name: getattr(k, name) * dt for name in k.PER_DT})
 
 
 class RewardTable:
     """Eq. 4: r_final = scale * sum_i w_i r_i, with each weighted term kept for logging."""
 
-    def __init__(self, cfg: RewardConfig):
-        names = [f.name for f in fields(cfg.weights)]
-        missing = [n for n in names if n not in TERMS]
-        if missing:
-            raise KeyError(f"reward.weights: no reward function for {missing}")
-        self.terms = [RewardTerm(n, TERMS[n], getattr(cfg.weights, n)) for n in names]
-        self.constants = cfg.constants
+    def __init__(self, cfg: RewardConfig, dt: float):
+        self.terms = [(t, getattr(cfg.weights, t.name)) for t in TERMS]
+        self.constants = cfg.constants  # as configured (c_* per Delta t)
+        self.step_constants = per_step(cfg.constants, dt)  # what the term functions get
         self.scale = cfg.scale
 
     @property
     def names(self) -> list[str]:
-        return [t.name for t in self.terms]
+        return [t.name for t, _ in self.terms]
 
     def compute(self, s: Signals) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Total reward (N,) and each term's weighted contribution (N,)."""
         weighted = {}
         total = np.zeros(s.base_height.shape[0])
-        for t in self.terms:
-            w = self.scale * t.weight
-            value = w * t.fn(s, self.constants) if w != 0.0 else np.zeros_like(total)
+        for t, weight in self.terms:
+            w = self.scale * weight
+            value = w * t.fn(s, self.step_constants) if w != 0.0 else np.zeros_like(total)
             weighted[t.name] = value
             total += value
         if self.constants.only_positive:

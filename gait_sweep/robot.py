@@ -137,8 +137,8 @@ def _add_sensor(spec, name, stype, objtype, objname, reftype=None, refname="", i
 
 
 def _add_sensors(spec: mujoco.MjSpec) -> None:
-    S, O = mujoco.mjtSensor, mujoco.mjtObj
-    site = O.mjOBJ_SITE
+    S, Obj = mujoco.mjtSensor, mujoco.mjtObj
+    site = Obj.mjOBJ_SITE
     _add_sensor(spec, "base_pos", S.mjSENS_FRAMEPOS, site, IMU_SITE)
     _add_sensor(spec, "base_quat", S.mjSENS_FRAMEQUAT, site, IMU_SITE)
     _add_sensor(spec, "base_linvel", S.mjSENS_VELOCIMETER, site, IMU_SITE)  # base frame (state estimator)
@@ -146,21 +146,21 @@ def _add_sensors(spec: mujoco.MjSpec) -> None:
     _add_sensor(spec, "base_gyro", S.mjSENS_GYRO, site, IMU_SITE)
     _add_sensor(spec, "base_acc", S.mjSENS_ACCELEROMETER, site, IMU_SITE)
     for name in joint_names():
-        _add_sensor(spec, f"{name}_pos", S.mjSENS_JOINTPOS, O.mjOBJ_JOINT, name)
+        _add_sensor(spec, f"{name}_pos", S.mjSENS_JOINTPOS, Obj.mjOBJ_JOINT, name)
     for name in joint_names():
-        _add_sensor(spec, f"{name}_vel", S.mjSENS_JOINTVEL, O.mjOBJ_JOINT, name)
+        _add_sensor(spec, f"{name}_vel", S.mjSENS_JOINTVEL, Obj.mjOBJ_JOINT, name)
     for name in joint_names():
-        _add_sensor(spec, f"{name}_torque", S.mjSENS_ACTUATORFRC, O.mjOBJ_ACTUATOR, name)
+        _add_sensor(spec, f"{name}_torque", S.mjSENS_ACTUATORFRC, Obj.mjOBJ_ACTUATOR, name)
     for leg in LEGS:
         _add_sensor(spec, f"{leg}_foot_pos", S.mjSENS_FRAMEPOS, site, foot_name(leg))
     for leg in LEGS:
         _add_sensor(spec, f"{leg}_foot_vel", S.mjSENS_FRAMELINVEL, site, foot_name(leg))
     # contact sensor intprm: data spec bits (1 found, 2 force), reduce (3 = net force), num
     for leg in LEGS:
-        _add_sensor(spec, f"{leg}_foot_contact", S.mjSENS_CONTACT, O.mjOBJ_GEOM, foot_name(leg),
-                    O.mjOBJ_GEOM, FLOOR, intprm=[3, 3, 1])
+        _add_sensor(spec, f"{leg}_foot_contact", S.mjSENS_CONTACT, Obj.mjOBJ_GEOM, foot_name(leg),
+                    Obj.mjOBJ_GEOM, FLOOR, intprm=[3, 3, 1])
     # one sensor counts every floor contact; those beyond the feet' are wrong contacts (eq. 16)
-    _add_sensor(spec, "floor_contacts", S.mjSENS_CONTACT, O.mjOBJ_GEOM, FLOOR, intprm=[1, 0, 1])
+    _add_sensor(spec, "floor_contacts", S.mjSENS_CONTACT, Obj.mjOBJ_GEOM, FLOOR, intprm=[1, 0, 1])
 
 
 def build_spec(robot: RobotConfig, control: ControlConfig, env: EnvConfig) -> mujoco.MjSpec:

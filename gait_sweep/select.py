@@ -15,64 +15,62 @@ import sys
 from pathlib import Path
 
 from gait_sweep.config import Config, ConfigError
-from gait_sweep.evaluate import evaluate_checkpoint, load_run_config, write_json
-from gait_sweep.train import checkpoints
+from gait_sweep.evaluate import evaluate_checkpoint
+from gait_sweep.outcome import EvalResult, ScoredCheckpoint, ScoredCommand, Selection
+from gait_sweep.rundir import checkpoints, load_run_config, write_selection
 
 SCORE_DOC = ("mean over eval commands of survived fraction x max(0, 1 - |v_x - v_cmd| / max(|v_cmd|, 0.5)) "
              "x gait-match fraction (runs with a reference gait, when eval.select.gait_weight)")
 
 
-def checkpoint_score(results: dict, gait_weight: bool) -> float:
+def checkpoint_score(result: EvalResult, gait_weight: bool) -> float:
     """The selection criterion, in [0, 1]: 1 = ran every command to the end at the commanded speed
     (and, with a gait, always in the desired contact set)."""
     per_command = []
-    for r in results["commands"]:
-        v_cmd = r["command"][0]
-        accuracy = max(0.0, 1.0 - abs(r["mean_forward_speed"] - v_cmd) / max(abs(v_cmd), 0.5))
-        value = r["survived_fraction"] * accuracy
-        if gait_weight and "gait_match" in r:
-            value *= r["gait_match"]
+    for r in result.commands:
+        accuracy = max(0.0, 1.0 - abs(r.mean_forward_speed - r.vx) / max(abs(r.vx), 0.5))
+        value = r.survived_fraction * accuracy
+        if gait_weight and r.gait_match is not None:
+            value *= r.gait_match
         per_command.append(value)
     return sum(per_command) / len(per_command)
 
 
-def select_checkpoint(cfg: Config, run_dir: Path) -> dict:
-    """Score the run's checkpoints, write RUN_DIR/selection.json and return its content."""
+def _scored(path: Path, score: float, result: EvalResult) -> ScoredCheckpoint:
+    return ScoredCheckpoint(checkpoint=path.name, score=score, commands=[
+        ScoredCommand(command=r.command, mean_forward_speed=r.mean_forward_speed, survived_fraction=r.survived_fraction,
+                      abort_reasons=r.abort_reasons, gait_match=r.gait_match) for r in result.commands])
+
+
+def select_checkpoint(cfg: Config, run_dir: Path) -> Selection:
+    """Score the run's checkpoints, write RUN_DIR/selection.json and return it."""
     sel = cfg.eval.select
     found = checkpoints(run_dir)
     if not found:
         raise FileNotFoundError(f"{run_dir}: no model_*.pt checkpoint to select from")
-    record: dict = {"criterion": sel.criterion, "duration_s": sel.duration_s, "scored": []}
     if sel.criterion == "last":
-        record["description"] = "the last checkpoint"
-        chosen = found[-1]
+        selection = Selection(criterion=sel.criterion, duration_s=sel.duration_s, scored=[],
+                              description="the last checkpoint", chosen=found[-1].name)
     else:
-        record["description"] = SCORE_DOC
+        scored = []
         best = (-1.0, found[-1])
         for path in found:
-            results = evaluate_checkpoint(cfg, path, sel.duration_s)
-            score = checkpoint_score(results, sel.gait_weight)
-            record["scored"].append({
-                "checkpoint": path.name,
-                "score": score,
-                "commands": [{k: r[k] for k in ("command", "mean_forward_speed", "survived_fraction",
-                                                "gait_match", "abort_reasons") if k in r}
-                             for r in results["commands"]],
-            })
+            result = evaluate_checkpoint(cfg, path, sel.duration_s)
+            score = checkpoint_score(result, sel.gait_weight)
+            scored.append(_scored(path, score, result))
             if score >= best[0]:
                 best = (score, path)
-        chosen = best[1]
-        record["score"] = best[0]
-    record["chosen"] = chosen.name
-    write_json(Path(run_dir) / "selection.json", record)
-    return record
+        selection = Selection(criterion=sel.criterion, duration_s=sel.duration_s, scored=scored,
+                              description=SCORE_DOC, chosen=best[1].name, score=best[0])
+    write_selection(run_dir, selection)
+    return selection
 
 
-def print_selection(record: dict) -> None:
-    for s in record["scored"]:
-        print(f"  {s['checkpoint']:>16}: score {s['score']:.3f}")
-    score = f" (score {record['score']:.3f})" if "score" in record else ""
-    print(f"chosen checkpoint: {record['chosen']}{score}; criterion: {record['description']}")
+def print_selection(selection: Selection) -> None:
+    for s in selection.scored:
+        print(f"  {s.checkpoint:>16}: score {s.score:.3f}")
+    score = f" (score {selection.score:.3f})" if selection.score is not None else ""
+    print(f"chosen checkpoint: {selection.chosen}{score}; criterion: {selection.description}")
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -15,6 +15,7 @@ import numpy as np
 
 from gait_sweep.energy import ENERGY_DEFINITIONS
 from gait_sweep.mcap_log import McapLog
+from gait_sweep.records import StepRecord
 
 NS = 1_000_000_000
 
@@ -56,35 +57,31 @@ class StepLogger:
             }, self._now_ns())
         self.seconds += time.perf_counter() - t0
 
-    def on_step(self, env, aborts: dict[str, np.ndarray]) -> None:
+    def on_step(self, rec: StepRecord) -> None:
         t0 = time.perf_counter()
         self.global_step += 1
         now = self._now_ns()
-        s, L, ids = env.last_signals, env.layout, self.ids
-        sens = env.sensors[ids]
-        qpos, qvel = env.qpos[ids], env.qvel[ids]
-        sub_tau = env._sensor_out[ids][:, :, L.joint_torque]
-        sub_q = env._state_out[ids][:, :, env.joint_qpos_slice]
-        force = sens[:, L.foot_contact].reshape(len(ids), 4, 4)[:, :, 1:]
-        feet = sens[:, L.foot_pos].reshape(len(ids), 4, 3)
-        steps = env.episode_length_buf.numpy()[ids]
-        for k, i in enumerate(ids):
+        s, ids, dt = rec.signals, self.ids, self.env.dt
+        sub_tau, sub_q = rec.physics.joint_torque, rec.physics.joint_position
+        for i in ids:
+            qpos, qvel = rec.qpos[i], rec.qvel[i]
             msg = {
-                "time": float(steps[k] * env.dt), "step": int(steps[k]), "command": env.command[i].tolist(),
-                "base": {"position": qpos[k, :3].tolist(), "orientation": _quat_xyzw(qpos[k, 3:7]),
+                "time": float(rec.step[i] * dt), "step": int(rec.step[i]), "command": rec.command[i].tolist(),
+                "base": {"position": qpos[:3].tolist(), "orientation": _quat_xyzw(qpos[3:7]),
                          "lin_vel": s.base_lin_vel[i].tolist(), "ang_vel": s.base_ang_vel[i].tolist()},
-                "joints": {"position": qpos[k, 7:].tolist(), "velocity": qvel[k, 6:].tolist(),
+                "joints": {"position": qpos[7:].tolist(), "velocity": qvel[6:].tolist(),
                            "torque": s.joint_torque[i].tolist()},
-                "substeps": {"joint_torque": sub_tau[k].tolist(), "joint_position": sub_q[k].tolist()},
-                "feet": {"contact": s.contact[i].tolist(), "force": force[k].tolist(), "position": feet[k].tolist()},
+                "substeps": {"joint_torque": sub_tau[i].tolist(), "joint_position": sub_q[i].tolist()},
+                "feet": {"contact": s.contact[i].tolist(), "force": rec.foot_force[i].tolist(),
+                         "position": rec.foot_position[i].tolist()},
                 "desired_contact": s.gait_desired[i].tolist(),
-                "gait_match": bool(env.gait_match[i]),
-                "rewards": {name: float(v[i]) for name, v in env.last_terms.items()},
-                "energy": dict(zip(ENERGY_DEFINITIONS, env.energy[i].tolist())),
-                "aborts": [name for name, hit in aborts.items() if hit[i]],
+                "gait_match": bool(rec.gait_match[i]),
+                "rewards": {name: float(v[i]) for name, v in rec.rewards.items()},
+                "energy": dict(zip(ENERGY_DEFINITIONS, rec.energy[i].tolist())),
+                "aborts": rec.abort_names(i),
             }
             self.log.write(f"/env{int(i)}/step", "gait_sweep.Step", msg, now)
-            self._write_transforms(int(i), qpos[k], now)
+            self._write_transforms(int(i), qpos, now)
         self.seconds += time.perf_counter() - t0
 
     def _write_transforms(self, i: int, qpos: np.ndarray, now: int) -> None:

@@ -18,6 +18,7 @@ from rsl_rl.utils.logger import Logger
 from gait_sweep.config import Config, config_json
 from gait_sweep.env import GaitEnv
 from gait_sweep.mcap_log import McapLog
+from gait_sweep.rundir import checkpoints
 from gait_sweep.steplog import StepLogger
 
 
@@ -203,7 +204,8 @@ def train(cfg: Config, run_dir: Path) -> None:
         if log is not None:
             log.close(complete=finished)
     wall = time.time() - t0
-    note = f" (MCAP logging of {cfg.train.log_envs} env: {steps.seconds:.1f} s, {100 * steps.seconds / wall:.1f}%)" if steps else ""
+    note = (f" (MCAP logging of {cfg.train.log_envs} env: {steps.seconds:.1f} s, {100 * steps.seconds / wall:.1f}%)"
+            if steps else "")
     print(f"training took {wall:.1f} s{note}", flush=True)
 
 
@@ -218,14 +220,3 @@ def control_schedules(cfg: Config, env: GaitEnv) -> tuple:
     if limit.enabled:
         hooks.append(lambda it: env.actuation.set_torque_limit_fraction(limit.fraction(it)))
     return tuple(hooks)
-
-
-def checkpoints(run_dir: Path) -> list[Path]:
-    return sorted(Path(run_dir).glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
-
-
-def last_checkpoint(run_dir: Path) -> Path:
-    found = checkpoints(run_dir)
-    if not found:
-        raise FileNotFoundError(f"{run_dir}: no model_*.pt checkpoint")
-    return found[-1]

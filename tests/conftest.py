@@ -5,7 +5,7 @@ import os
 import pytest
 import torch
 
-from gait_sweep.bench import compose_config
+from gait_sweep.config import compose_config
 
 
 @pytest.fixture(autouse=True, scope="session")

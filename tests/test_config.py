@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import importlib
 import os
 import subprocess
 import sys
@@ -151,3 +152,19 @@ def test_out_of_range_values_name_file_and_field(compose, override, file, messag
     with pytest.raises(ConfigError) as err:
         compose(override.split(" "))
     assert file in str(err.value) and message in str(err.value)
+
+
+@pytest.mark.parametrize("group, name", [("env", "flat"), ("control", "pd"), ("reward", "paper"),
+                                         ("constraints", "soft"), ("ppo", "paper"), ("train", "default"),
+                                         ("eval", "paper")])
+def test_schema_defaults_are_the_group_file_they_describe(group, name):
+    """One source per default: each schema's defaults equal the group file they stand for (the default
+    choice, or the paper's where the default choice is tuned), so no default hides in two places."""
+    import dataclasses
+
+    from gait_sweep.config import CONF_DIR, load_group_file
+    from gait_sweep.config.composed import Config
+
+    schema = {f.name: f.type for f in dataclasses.fields(Config)}[group]
+    schema = getattr(importlib.import_module("gait_sweep.config"), schema) if isinstance(schema, str) else schema
+    assert load_group_file(CONF_DIR / group / f"{name}.yaml", schema, group) == schema()

@@ -4,8 +4,7 @@ import numpy as np
 import pytest
 import torch
 
-from gait_sweep.energy import (ENERGY_DEFINITIONS, actuator_energies, actuator_energy, cost_of_transport,
-                               logged_energy)
+from gait_sweep.energy import ENERGY_DEFINITIONS, actuator_energies, actuator_energy, cost_of_transport, logged_energy
 
 
 def test_constant_torque_over_known_displacement():

@@ -12,7 +12,7 @@ OBS_DIM = 54  # 52 + sin, cos of the heading (env.observe_heading, on in conf/en
 
 @pytest.fixture(scope="module")
 def env():
-    from gait_sweep.bench import compose_config
+    from gait_sweep.config import compose_config
 
     e = GaitEnv(compose_config([]), num_envs=8, seed=3)
     yield e
@@ -104,7 +104,7 @@ def test_torque_mode_applies_scaled_clipped_torques(compose):
     a[0, 0] = 1.0
     a[1, 0] = 100.0  # clipped at the 80 N m peak
     e.step(a)
-    tau = e.last_signals.joint_torque
+    tau = e.last_record.signals.joint_torque
     assert tau[0, 0] == pytest.approx(cfg.control.action_scale)
     assert tau[1, 0] == pytest.approx(cfg.robot.actuators.peak_torque)
     e.close()
@@ -124,7 +124,7 @@ def test_a_physics_blowup_is_reset_counted_and_training_goes_on(tmp_path):
     at the stance, nothing non-finite reaches PPO, the count is logged, and training completes."""
     import math
 
-    from gait_sweep.bench import compose_config
+    from gait_sweep.config import compose_config
     from gait_sweep.train import make_runner
 
     cfg = compose_config(["train=smoke"])
@@ -143,7 +143,7 @@ def test_a_physics_blowup_is_reset_counted_and_training_goes_on(tmp_path):
     for _ in range(3):
         obs, rew, done, extras = env.step(torch.zeros(env.num_envs, 12))
     k = 3 % env.num_envs
-    assert bool(done[k]) and float(rew[k]) == 0.0 and env.last_aborts["physics_blowup"][k]
+    assert bool(done[k]) and float(rew[k]) == 0.0 and env.last_record.aborts["physics_blowup"][k]
     assert torch.isfinite(obs["policy"]).all() and torch.isfinite(rew).all()
     assert extras["log"]["Metrics/physics_blowups_total"] == 1.0 and env.episode_length_buf[k] == 0
     runner.learn(cfg.train.max_iterations)

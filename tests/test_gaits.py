@@ -3,18 +3,16 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
 
-from gait_sweep.config import ConfigError, GaitConfig, load_gait
+from gait_sweep.config import CONF_DIR, ConfigError, GaitConfig, discover_gaits, load_gait
 from gait_sweep.gaits import GaitTracker, contact_masks
 from gait_sweep.rewards import gait_generation
 
-ROOT = Path(__file__).resolve().parent.parent
-GAITS = sorted(p.stem for p in (ROOT / "conf" / "gait").glob("*.yaml"))
+GAITS = sorted(p.stem for p in (CONF_DIR / "gait").glob("*.yaml"))
 DT = 0.02
 
 CORE = 54  # observation values before the gait slot: 52 + the heading (conf/env/flat.yaml)
@@ -26,19 +24,33 @@ def mask(*legs: str) -> list[bool]:
 
 @pytest.mark.parametrize("name", GAITS)
 def test_every_gait_file_loads(name):
-    gait = load_gait(ROOT / "conf" / "gait" / f"{name}.yaml")
+    gait = load_gait(CONF_DIR / "gait" / f"{name}.yaml")
     assert gait.name == name
     assert (len(gait.sequence) == 0) == (name == "none")
 
 
+def test_gaits_are_discovered_from_the_gait_group_in_table_order(tmp_path):
+    from analysis.sweep import GAITS as TABLE_ROWS
+
+    names = [g.name for g in discover_gaits()]
+    assert sorted(names) == GAITS and names[-1] == "none" and [g for g, _ in TABLE_ROWS] == names
+    assert dict(TABLE_ROWS)["half_bound"] == "Half bound" and dict(TABLE_ROWS)["none"] == "Without gait reference"
+    # a new gait is one YAML file
+    (tmp_path / "gait").mkdir()
+    for p in (CONF_DIR / "gait").glob("*.yaml"):
+        (tmp_path / "gait" / p.name).write_text(p.read_text())
+    (tmp_path / "gait" / "bound.yaml").write_text("name: bound\nsequence: [[LF, RF], [LH, RH]]\n")
+    found = [(g.name, g.display_name) for g in discover_gaits(tmp_path)]
+    assert ("bound", "Bound") in found and found[-1][0] == "none"
+
+
 def test_footfall_orders_follow_gaits_md():
-    seq = {n: contact_masks(load_gait(ROOT / "conf" / "gait" / f"{n}.yaml").sequence) for n in GAITS}
+    seq = {n: contact_masks(load_gait(CONF_DIR / "gait" / f"{n}.yaml").sequence) for n in GAITS}
     assert seq["trot"].tolist() == [mask("LF", "RH"), mask("RF", "LH")]
     assert seq["pace"].tolist() == [mask("LF", "LH"), mask("RF", "RH")]
     assert seq["canter"].tolist() == [mask("RH"), mask("LH", "RF"), mask("LF")]
     assert seq["half_bound"].tolist() == [mask("LH", "RH"), mask("RF"), mask("LF")]
     assert seq["rotary_gallop"].tolist() == [mask("RH"), mask("LH"), mask("LF"), mask("RF")]
-    assert set(GAITS) == {"canter", "half_bound", "none", "pace", "rotary_gallop", "trot"}
 
 
 @pytest.mark.parametrize("body,message", [
@@ -150,10 +162,10 @@ def test_env_carries_the_gait_reference_and_r_gg(compose):
     for _ in range(10):
         desired = env.gait.desired().copy()  # what the step is measured against (no advance yet)
         _, _, _, extras = env.step(torch.zeros(4, 12))
-        s = env.last_signals
+        s = env.last_record.signals
         now = env.gait.desired()
         matched = np.all(s.contact == now, axis=1)
-        r_gg = gait_generation(s, env.rewards.constants)
+        r_gg = gait_generation(s, env.rewards.step_constants)
         assert np.array_equal(r_gg, (matched & s.gait_live).astype(float))  # eq. 15, exact form
         assert np.array_equal(s.gait_desired, now)
         moved = ~np.all(now == desired, axis=1)

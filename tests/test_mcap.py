@@ -14,6 +14,7 @@ from mcap.reader import make_reader
 
 from gait_sweep.energy import ENERGY_DEFINITIONS, cost_of_transport, logged_energy
 from gait_sweep.mcap_log import PART_SUFFIX, STEP_SCHEMA, McapLog, logged_episodes, read_mcap
+from gait_sweep.outcome import to_json
 
 COMMANDS = [[1.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
 
@@ -21,7 +22,7 @@ COMMANDS = [[1.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
 @pytest.fixture(scope="module")
 def evaluated(tmp_path_factory):
     """A smoke-trained trot policy evaluated for 1 s at two commands, 2 envs each, with its MCAP log."""
-    from gait_sweep.bench import compose_config
+    from gait_sweep.config import compose_config
     from gait_sweep.evaluate import evaluate_checkpoint
     from gait_sweep.train import train
 
@@ -37,7 +38,7 @@ def evaluated(tmp_path_factory):
 def test_every_channel_round_trips(evaluated):
     run, cfg, results = evaluated
     log = read_mcap(run / "eval.mcap")
-    assert log.complete and log.message_count == results["mcap_messages"]
+    assert log.complete and log.message_count == results.mcap_messages
     assert not (run / ("eval.mcap" + PART_SUFFIX)).exists()
     n = len(COMMANDS) * 2
     assert {f"/env{i}/step" for i in range(n)} | {f"/env{i}/episode" for i in range(n)} | {"/tf"} == set(log.messages)
@@ -51,52 +52,52 @@ def test_every_channel_round_trips(evaluated):
     assert set(step["energy"]) == set(ENERGY_DEFINITIONS)
     assert len(step["desired_contact"]) == 4 and step["command"] == COMMANDS[0]
     steps = int(round(1.0 / cfg.env.dt))
-    survived = [r for c in results["commands"] for r in c["runs"]]
+    survived = [r for c in results.commands for r in c.runs]
     for i in range(n):
         # an env logs until the evaluation ends (aborted ones go on after their reset)
-        assert len(log.topic(f"/env{i}/step")) >= min(steps, round(max(r["time_s"] for r in survived) / cfg.env.dt))
+        assert len(log.topic(f"/env{i}/step")) >= min(steps, round(max(r.time_s for r in survived) / cfg.env.dt))
     # one transform per body (base + 12 links) per env per step, all hanging off "world"
     tf = log.topic("/tf")
     frames = {m["child_frame_id"] for m in tf}
     assert {f"env0/{b}" for b in ("base", "LF_THIGH", "RH_SHANK")} <= frames and len(frames) == 13 * n
     assert {m["parent_frame_id"] for m in tf} == {"world"}
     assert set(tf[0]["rotation"]) == {"x", "y", "z", "w"} and set(tf[0]["timestamp"]) == {"sec", "nsec"}
-    assert log.metadata["gait_sweep.envs"]["env0"].startswith("{1,0,0}")
+    assert log.metadata["gait_sweep.envs"]["env0"].startswith("{1, 0, 0}")
     assert json.loads(log.metadata["gait_sweep.config"]["json"])["gait"]["name"] == "trot"
 
 
 def test_cot_recomputed_from_the_mcap_equals_the_online_one(evaluated):
     run, cfg, results = evaluated
     log = read_mcap(run / "eval.mcap")
-    runs = [r for c in results["commands"] for r in c["runs"]]
+    runs = [r for c in results.commands for r in c.runs]
     checked = 0
     for i, online in enumerate(runs):
         start, steps = logged_episodes(log, i)[0]
-        steps = steps[: int(round(online["time_s"] / cfg.env.dt))]  # the evaluated episode, to its abort
+        steps = steps[: int(round(online.time_s / cfg.env.dt))]  # the evaluated episode, to its abort
         tau = np.concatenate([s["substeps"]["joint_torque"] for s in steps])
         q = np.concatenate([s["substeps"]["joint_position"] for s in steps])
         d = float(np.linalg.norm(np.subtract(steps[-1]["base"]["position"][:2], start["start_position"][:2])))
-        assert d == pytest.approx(online["distance_m"], rel=1e-12, abs=1e-15)
+        assert d == pytest.approx(online.distance_m, rel=1e-12, abs=1e-15)
         for k in ENERGY_DEFINITIONS:
             e = logged_energy(start["start_joint_position"], tau, q, k)
-            assert e == pytest.approx(online["energy_j"][k], rel=1e-9)
-            assert steps[-1]["energy"][k] == pytest.approx(online["energy_j"][k], rel=1e-12)
-            cot = cost_of_transport(e, start["mass"], d, min_distance=results["min_distance_m"])
-            if online["cot"][k] is None:
+            assert e == pytest.approx(online.energy_j[k], rel=1e-9)
+            assert steps[-1]["energy"][k] == pytest.approx(online.energy_j[k], rel=1e-12)
+            cot = cost_of_transport(e, start["mass"], d, min_distance=results.min_distance_m)
+            if online.cot[k] is None:
                 assert cot is None
             else:
-                assert cot == pytest.approx(online["cot"][k], rel=1e-9)
+                assert cot == pytest.approx(online.cot[k], rel=1e-9)
                 checked += 1
     assert checked > 0
 
 
 def test_cot_is_not_defined_below_the_distance_threshold(evaluated):
     _, _, results = evaluated
-    runs = [r for c in results["commands"] for r in c["runs"]]
+    runs = [r for c in results.commands for r in c.runs]
     for r in runs:
         for k in ENERGY_DEFINITIONS:
-            assert (r["cot"][k] is None) == (r["distance_m"] < results["min_distance_m"])
-    json.dumps(results, allow_nan=False)  # eval.json never holds inf or NaN
+            assert (r.cot[k] is None) == (r.distance_m < results.min_distance_m)
+    json.dumps(to_json(results), allow_nan=False)  # eval.json never holds inf or NaN
 
 
 def test_a_zero_distance_run_has_cot_not_defined(compose, tmp_path, capsys):
@@ -110,13 +111,13 @@ def test_a_zero_distance_run_has_cot_not_defined(compose, tmp_path, capsys):
     runner.save(str(tmp_path / "model_0.pt"))
     env.close()
     results = evaluate_checkpoint(cfg, tmp_path / "model_0.pt", duration_s=0.5)
-    entry = results["commands"][0]
-    assert entry["cot"] == {k: None for k in ENERGY_DEFINITIONS}
-    assert json.loads(json.dumps(results))["commands"][0]["cot"]["signed"] is None
+    entry = results.commands[0]
+    assert entry.cot == {k: None for k in ENERGY_DEFINITIONS}
+    assert json.loads(json.dumps(to_json(results)))["commands"][0]["cot"]["signed"] is None
     capsys.readouterr()
     print_report(results)
-    row = next(line for line in capsys.readouterr().out.splitlines() if line.strip().startswith("{0,0,0}"))
-    assert row.split()[3:6] == ["n/d", "n/d", "n/d"]
+    row = next(line for line in capsys.readouterr().out.splitlines() if line.strip().startswith("{0, 0, 0}"))
+    assert row.split()[5:8] == ["n/d", "n/d", "n/d"]
 
 
 def test_file_passes_an_indexed_read_with_foxglove_schema_names(evaluated):
@@ -182,7 +183,7 @@ def test_a_truncated_file_is_read_up_to_its_last_complete_chunk(tmp_path, evalua
     cut.write_bytes(data[: len(data) // 2])
     log = read_mcap(cut)
     assert not log.complete and "recovered" in log.note
-    assert 0 < log.message_count < results["mcap_messages"]
+    assert 0 < log.message_count < results.mcap_messages
     first = read_mcap(full).messages["/env0/step"]
     assert log.messages["/env0/step"] == first[: len(log.messages["/env0/step"])]  # a clean prefix
 

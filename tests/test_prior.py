@@ -66,7 +66,8 @@ def test_training_with_the_prior_logs_beta_and_evaluation_runs_pure_torque(compo
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
     from gait_sweep.evaluate import evaluate_checkpoint
-    from gait_sweep.train import last_checkpoint, train
+    from gait_sweep.rundir import last_checkpoint
+    from gait_sweep.train import train
 
     cfg = compose(PRIOR + ["train=smoke", "train.max_iterations=4", "control.prior.end_iteration=2",
                            "control.prior.schedule=linear", "train.log_envs=0"])
@@ -81,7 +82,8 @@ def test_training_with_the_prior_logs_beta_and_evaluation_runs_pure_torque(compo
     def spy(self, actions):
         out = orig(self, actions)
         rec = self.physics_record()
-        seen.append((self.actuation.prior_weight, np.ptp(rec.joint_torque, axis=1).max(), np.ptp(rec.joint_position, axis=1).max()))
+        seen.append((self.actuation.prior_weight, np.ptp(rec.joint_torque, axis=1).max(),
+                     np.ptp(rec.joint_position, axis=1).max()))
         return out
 
     monkeypatch.setattr(GaitEnv, "step", spy)
@@ -141,7 +143,8 @@ def test_training_with_the_limit_logs_it_and_evaluation_has_the_peak(compose, tm
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
     from gait_sweep.evaluate import evaluate_checkpoint
-    from gait_sweep.train import last_checkpoint, train
+    from gait_sweep.rundir import last_checkpoint
+    from gait_sweep.train import train
 
     cfg = compose(LIMIT + ["train=smoke", "train.max_iterations=3", "train.log_envs=0"])
     train(cfg, tmp_path)

@@ -108,7 +108,7 @@ def test_a_failing_job_is_recorded_and_the_sweep_goes_on(tmp_path):
 
 def test_a_write_that_fails_midway_never_leaves_a_file_that_looks_complete(tmp_path, monkeypatch):
     """Disk full (or a kill) while writing eval.json: the old file stays whole, no new one appears."""
-    from gait_sweep.evaluate import write_json
+    from gait_sweep.rundir import write_json
 
     target = tmp_path / "eval.json"
     write_json(target, {"commands": [1, 2, 3]})
@@ -128,3 +128,17 @@ def test_a_write_that_fails_midway_never_leaves_a_file_that_looks_complete(tmp_p
         write_json(tmp_path / "new.json", {"x": 1})
     monkeypatch.undo()
     assert not (tmp_path / "new.json").exists()
+
+
+def test_config_hash_ignores_run_settings_and_switched_off_added_fields(compose):
+    from gait_sweep.job import config_hash, not_hashed
+
+    base = config_hash(compose([]))
+    assert {"torch_threads", "env.nthread", "gait.label"} <= set(not_hashed())
+    assert config_hash(compose(["torch_threads=1", "env.nthread=1", "analysis_report=false"])) == base
+    # a torque-limit curriculum that is off computes what runs before the field computed
+    assert config_hash(compose(["control.torque_limit.end_iteration=7"])) == base
+    torque = config_hash(compose(["control=torque"]))
+    assert torque != base
+    assert config_hash(compose(["control=torque", "control.torque_limit.start_fraction=0.5"])) != torque
+    assert config_hash(compose(["seed=1"])) != base

@@ -7,7 +7,7 @@ from gait_sweep import rewards as R
 from gait_sweep.config import RewardConfig, RewardConstants
 
 DT = 0.02
-K = RewardConstants()  # the paper's constants
+K = R.per_step(RewardConstants(), DT)  # the paper's constants, as one policy step uses them
 
 
 def signals(n: int = 2, **over) -> R.Signals:
@@ -43,7 +43,7 @@ def test_lin_vel_tracking_paper_constants_are_nearly_flat():
 
 
 def test_lin_vel_tracking_plain_scale():
-    k = RewardConstants(v_scale_dt=False)
+    k = R.per_step(RewardConstants(v_scale_dt=False), DT)
     s = signals(base_lin_vel=np.array([[0.0, 0, 0]]), lin_vel_cmd=np.array([[1.0, 0, 0]]))
     assert R.lin_vel_tracking(s, k)[0] == pytest.approx(-10 * DT * -1 / (np.exp(4) + 2 + np.exp(-4)))
 
@@ -54,8 +54,10 @@ def test_ang_vel_tracking():
 
 
 def test_joint_torque_and_speed():
-    tau = np.zeros((1, 12)); tau[0, :3] = [10.0, -20.0, 5.0]
-    qd = np.zeros((1, 12)); qd[0, 5] = 3.0
+    tau = np.zeros((1, 12))
+    tau[0, :3] = [10.0, -20.0, 5.0]
+    qd = np.zeros((1, 12))
+    qd[0, 5] = 3.0
     s = signals(n=1, joint_torque=tau, joint_vel=qd)
     assert R.joint_torque(s, K)[0] == pytest.approx(0.0005 * DT * 525.0)
     assert R.joint_speed(s, K)[0] == pytest.approx(0.003 * DT * 9.0)
@@ -64,16 +66,19 @@ def test_joint_torque_and_speed():
 def test_foot_clearance_swing_feet_only():
     contact = np.array([[True, False, True, True]])
     height = np.array([[0.0, 0.04, 0.3, 0.0]])  # the stance feet's heights must not count
-    vel = np.zeros((1, 4, 3)); vel[0, 1] = [0.6, 0.8, 0.0]
+    vel = np.zeros((1, 4, 3))
+    vel[0, 1] = [0.6, 0.8, 0.0]
     s = signals(n=1, contact=contact, foot_height=height, foot_vel=vel)
     assert R.foot_clearance(s, K)[0] == pytest.approx(0.1 * DT * ((0.1 - 0.04) ** 2 - 1.0))
-    prod = RewardConstants(foot_clearance_form="product")
+    prod = R.per_step(RewardConstants(foot_clearance_form="product"), DT)
     assert R.foot_clearance(s, prod)[0] == pytest.approx(0.1 * DT * (0.1 - 0.04) ** 2 * 1.0)
 
 
 def test_foot_slip_stance_feet_only():
     contact = np.array([[True, False, False, False]])
-    vel = np.zeros((1, 4, 3)); vel[0, 0] = [0.1, 0.2, 0.0]; vel[0, 1] = [5.0, 0, 0]
+    vel = np.zeros((1, 4, 3))
+    vel[0, 0] = [0.1, 0.2, 0.0]
+    vel[0, 1] = [5.0, 0, 0]
     s = signals(n=1, contact=contact, foot_vel=vel)
     assert R.foot_slip(s, K)[0] == pytest.approx(2.0 * DT * 0.05)
 
@@ -106,14 +111,14 @@ def test_body_z_acceleration():
 def test_table_weights_and_switch_off():
     cfg = RewardConfig()
     cfg.weights.joint_torque = 0.0
-    table = R.RewardTable(cfg)
+    table = R.RewardTable(cfg, DT)
     tau = np.full((1, 12), 10.0)
     s = signals(n=1, joint_torque=tau, base_lin_vel=np.zeros((1, 3)))
     total, terms = table.compute(s)
     assert terms["joint_torque"][0] == 0.0
     assert terms["lin_vel"][0] == pytest.approx(130 * -10 * DT * -0.25)
     assert total[0] == pytest.approx(sum(v[0] for v in terms.values()))
-    assert set(table.names) == set(R.TERMS)
+    assert table.names == [t.name for t in R.TERMS]
 
 
 def test_gait_generation_exact_and_per_foot():
@@ -135,10 +140,10 @@ def test_gait_generation_exact_and_per_foot():
 
 def test_global_scale_multiplies_every_term_and_the_total():
     s = signals(n=1, joint_torque=np.full((1, 12), 10.0), base_lin_vel=np.array([[0.3, 0.0, 0.0]]))
-    base_total, base_terms = R.RewardTable(RewardConfig()).compute(s)
+    base_total, base_terms = R.RewardTable(RewardConfig(), DT).compute(s)
     scaled = RewardConfig()
     scaled.scale = 0.1
-    total, terms = R.RewardTable(scaled).compute(s)
+    total, terms = R.RewardTable(scaled, DT).compute(s)
     assert total[0] == pytest.approx(0.1 * base_total[0])
     for name in terms:
         assert terms[name][0] == pytest.approx(0.1 * base_terms[name][0])
@@ -156,3 +161,36 @@ def test_tracking_gate_scales_the_gait_reward_by_the_normalised_kernel():
     assert r[1] == pytest.approx(R.logistic_kernel(np.array([1.0]))[0] / -0.25)  # 0.2 m/s slow: error scale 5
     assert r[2] < 0.03  # in the reference set but standing still at a 1 m/s command: next to nothing
     assert R.gait_generation(s, RewardConstants(c_v2=-5.0, v_scale_dt=False)).tolist() == [1.0, 1.0, 1.0]
+
+
+def test_every_term_is_declared_once_with_a_sign_class_and_its_weight_field():
+    import dataclasses
+
+    from gait_sweep.config import ConfigError, RewardWeights
+
+    names = [t.name for t in R.TERMS]
+    assert len(set(names)) == len(names) and all(t.kind in (R.REWARD, R.COST) for t in R.TERMS)
+    assert all((t.weight >= 0) == (t.kind == R.REWARD) or t.weight == 0 for t in R.TERMS)
+    fields = dataclasses.fields(RewardWeights)
+    assert [f.name for f in fields] == names and [f.default for f in fields] == [t.weight for t in R.TERMS]
+    with pytest.raises(ConfigError, match="reward.weights.joint_torque: a cost term's weight must be <= 0"):
+        RewardWeights(joint_torque=1.0)
+    with pytest.raises(ConfigError, match="reward.weights.gait: a reward term's weight must be >= 0"):
+        RewardWeights(gait=-1.0)
+    with pytest.raises(ConfigError, match="reward.weights.lin_vel: must be a finite number"):
+        RewardWeights(lin_vel=float("inf"))
+
+
+def test_dt_is_applied_once_to_the_constants_that_carry_it():
+    k = RewardConstants()
+    step = R.per_step(k, 0.5)
+    for f in dataclasses_fields(k):
+        expected = getattr(k, f) * 0.5 if f in k.PER_DT else getattr(k, f)
+        assert getattr(step, f) == expected, f
+    assert "c_v2" not in k.PER_DT  # eq. 5's error scale has its own dt switch (v_scale_dt)
+
+
+def dataclasses_fields(obj) -> list[str]:
+    import dataclasses
+
+    return [f.name for f in dataclasses.fields(obj)]

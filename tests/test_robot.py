@@ -10,7 +10,7 @@ from gait_sweep.robot import SensorLayout, build_model, stance_qpos
 
 @pytest.fixture(scope="module")
 def pd_model(request):
-    from gait_sweep.bench import compose_config
+    from gait_sweep.config import compose_config
 
     cfg = compose_config(["control=pd"])
     return cfg, build_model(cfg.robot, cfg.control, cfg.env)

@@ -1,5 +1,7 @@
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -8,8 +10,10 @@ from gait_sweep.select import checkpoint_score
 
 
 def result(*cmds):
-    return {"commands": [dict(command=[v, 0, 0], mean_forward_speed=speed, survived_fraction=alive, **extra)
-                         for v, speed, alive, extra in cmds]}
+    """The fields of an EvalResult that the score reads (the rest do not enter it)."""
+    return SimpleNamespace(commands=[
+        SimpleNamespace(vx=v, mean_forward_speed=speed, survived_fraction=alive, gait_match=extra.get("gait_match"))
+        for v, speed, alive, extra in cmds])
 
 
 def test_score_is_one_for_a_perfect_run_and_falls_with_each_shortfall():

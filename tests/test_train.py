@@ -31,7 +31,7 @@ def test_smoke_run_writes_tensorboard_checkpoints_and_eval(tmp_path):
     reward_terms = {t.split("/")[1] for t in tags if t.startswith("Episode_Reward/")}
     from gait_sweep.rewards import TERMS
 
-    assert reward_terms == set(TERMS)
+    assert reward_terms == {t.name for t in TERMS}
     assert sorted(p.name for p in out.glob("model_*.pt")) == ["model_0.pt", "model_1.pt"]
     results = json.loads((out / "eval.json").read_text())
     assert [c["command"] for c in results["commands"]] == [[3, 0, 0], [2, 0, 0], [1, 0, 0]]
@@ -44,7 +44,7 @@ def test_smoke_run_writes_tensorboard_checkpoints_and_eval(tmp_path):
     r2 = subprocess.run([sys.executable, "-m", "gait_sweep.evaluate", str(out), "--duration", "0.3"],
                         cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert r2.returncode == 0, r2.stderr[-3000:]
-    assert "{1,0,0}" in r2.stdout and "CoT" in r2.stdout
+    assert "{1, 0, 0}" in r2.stdout and "CoT" in r2.stdout
     assert (out / "eval.mcap").is_file() and json.loads((out / "eval.json").read_text())["duration_s"] == 0.3
 
 

@@ -1,4 +1,4 @@
-# Canter, left lead, 3 beats: RH, then LH and RF together, then LF, the leading fore (shared/gaits.md).
+# Canter, left lead, 3 beats: RH, then LH and RF together, then LF, the leading fore (Hildebrand's gait classification; docs/gaits.md).
 name: canter
 sequence:
   - [RH]

@@ -1,5 +1,6 @@
-# ANYmal C numbers, taken verbatim from shared/robots/anymal_c.yaml (see that file's notes).
-# Collision shapes of non-foot links are our modelling choice: see 'collision' in gait_sweep/config.py.
+# ANYmal C numbers from the robot's public description: ANYbotics' URDF (anymal_c_simple_description),
+# as lumped into rigid links by MuJoCo Menagerie's anybotics_anymal_c model (base frame, joints at zero).
+# Collision shapes of non-foot links are our modelling choice: see CollisionConfig in gait_sweep/config/robot.py.
 total_mass: 44.9652
 base:
   mass: 19.2035

@@ -1,0 +1,156 @@
+"""The composed run config (every group together, with the checks that span groups) and how configs
+are loaded: through Hydra (`validate`) or one group file on its own (`load_group_file`); a bad field
+raises ConfigError naming its group file and field."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from hydra import compose, initialize_config_dir
+from hydra.core.config_store import ConfigStore
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import MISSING, DictConfig, OmegaConf, open_dict
+from omegaconf.errors import OmegaConfBaseException
+
+from gait_sweep.config.checks import ConfigError
+from gait_sweep.config.control import ControlConfig
+from gait_sweep.config.environment import EnvConfig
+from gait_sweep.config.gait import GaitConfig
+from gait_sweep.config.learning import EvalConfig, PPOConfig, TrainConfig
+from gait_sweep.config.reward import ConstraintsConfig, RewardConfig
+from gait_sweep.config.robot import RobotConfig
+
+CONF_DIR = Path(__file__).resolve().parent.parent.parent / "conf"  # the Hydra config groups
+
+
+@dataclass
+class Config:
+    robot: RobotConfig = MISSING
+    env: EnvConfig = MISSING
+    control: ControlConfig = MISSING
+    reward: RewardConfig = MISSING
+    constraints: ConstraintsConfig = MISSING
+    gait: GaitConfig = MISSING
+    ppo: PPOConfig = MISSING
+    train: TrainConfig = MISSING
+    eval: EvalConfig = MISSING
+    seed: int = 0
+    device: str = "cpu"  # cpu | cuda | cuda:N (the network; physics is MuJoCo on the CPU)
+    torch_threads: int = 2
+    evaluate_after_training: bool = True
+    analysis_report: bool = True  # a multirun builds SWEEP_DIR/report when it ends (analysis.callback)
+
+    def __post_init__(self) -> None:
+        if self.env.command.curriculum.enabled and self.reward.weights.lin_vel <= 0:
+            raise ConfigError("env.command.curriculum.enabled: the curriculum judges tracking by the lin_vel "
+                              f"reward, but reward.weights.lin_vel is {self.reward.weights.lin_vel}")
+        prior = self.control.prior
+        if prior.enabled and prior.end_iteration >= self.train.max_iterations:
+            raise ConfigError(f"control.prior.end_iteration: {prior.end_iteration} must be below "
+                              f"train.max_iterations ({self.train.max_iterations}), so training ends pure torque")
+        limit = self.control.torque_limit
+        if limit.enabled and limit.end_iteration >= self.train.max_iterations:
+            raise ConfigError(f"control.torque_limit.end_iteration: {limit.end_iteration} must be below "
+                              f"train.max_iterations ({self.train.max_iterations}), so training ends at the peak")
+
+
+GROUPS = ("robot", "env", "control", "reward", "constraints", "gait", "ppo", "train", "eval")
+
+
+def register_schemas() -> None:
+    ConfigStore.instance().store(name="gait_sweep_schema", node=Config)
+
+
+def _group_file(key: str) -> str:
+    """The group file a top-level key came from: Hydra's chosen option, looked up on its search path."""
+    try:
+        from hydra.core.hydra_config import HydraConfig
+
+        runtime = HydraConfig.get().runtime
+    except ValueError:  # composed outside a Hydra app
+        return "the composed config"
+    choice = runtime.choices.get(key)
+    if not choice:
+        return "the composed config"
+    for source in runtime.config_sources:
+        if source.schema == "file":
+            candidate = Path(source.path) / key / f"{choice}.yaml"
+            if candidate.is_file():
+                return str(candidate)
+    return f"{key}/{choice}.yaml"
+
+
+def _to_object(build, where, prefix: str = ""):
+    """Run an OmegaConf build step; a bad field becomes a ConfigError naming its file and field.
+
+    `where(key)` names the file of a top-level key; `prefix` is prepended to OmegaConf's key path.
+    """
+    try:
+        return build()
+    except ConfigError as exc:
+        raise ConfigError(f"{where(str(exc).split('.', 1)[0])}: {exc}") from None
+    except OmegaConfBaseException as exc:
+        key = getattr(exc, "full_key", None)
+        full_key = prefix + str(key) if key not in (None, "") else prefix.rstrip(".")
+        msg = str(exc).splitlines()[0]
+        raise ConfigError(f"{where(full_key.split('.', 1)[0])}: field '{full_key}': {msg}") from None
+
+
+def validate(cfg: DictConfig) -> Config:
+    """Build typed objects from a composed config; a bad field raises ConfigError naming file and field."""
+    obj = _to_object(lambda: OmegaConf.to_object(cfg), _group_file)
+    assert isinstance(obj, Config)
+    return obj
+
+
+def load_group_file(path: str | Path, schema: type, key: str) -> Any:
+    """Load and check one group file on its own (outside Hydra) against its schema; errors name the
+    file and the field, e.g. `load_group_file("conf/gait/trot.yaml", GaitConfig, "gait")`."""
+    path = Path(path)
+
+    def build() -> Any:
+        merged = OmegaConf.merge(OmegaConf.structured(schema), OmegaConf.load(path))
+        return OmegaConf.to_object(merged)
+
+    return _to_object(build, lambda _key: str(path), prefix=f"{key}.")
+
+
+def load_robot(path: str | Path) -> RobotConfig:
+    robot = load_group_file(path, RobotConfig, "robot")
+    assert isinstance(robot, RobotConfig)
+    return robot
+
+
+def load_gait(path: str | Path) -> GaitConfig:
+    gait = load_group_file(path, GaitConfig, "gait")
+    assert isinstance(gait, GaitConfig)
+    return gait
+
+
+def config_json(cfg: Config) -> str:
+    """The resolved config as JSON, for logs that must say what produced them (MCAP metadata)."""
+    import dataclasses
+    import json
+
+    return json.dumps(dataclasses.asdict(cfg), sort_keys=True)
+
+
+def discover_gaits(conf_dir: Path = CONF_DIR) -> list[GaitConfig]:
+    """Every gait of the gait group (conf/gait/*.yaml), checked, in the paper's table order: by name,
+    the run without a reference (`none`) last. A new gait is one new YAML file."""
+    gaits = [load_gait(p) for p in sorted(Path(conf_dir, "gait").glob("*.yaml"))]
+    return sorted(gaits, key=lambda g: (g.name == "none", g.name))
+
+
+def compose_config(overrides: list[str]) -> Config:
+    """The typed config for these overrides, as `python -m gait_sweep` would build it (errors name
+    the group file, so Hydra's runtime record of the chosen options is set up as an app would)."""
+    register_schemas()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=overrides, return_hydra_config=True)
+        HydraConfig.instance().set_config(cfg)
+        with open_dict(cfg):
+            del cfg["hydra"]
+        return validate(cfg)

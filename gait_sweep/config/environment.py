@@ -1,0 +1,101 @@
+"""Schemas of the env group (conf/env/*.yaml): physics rates, contact, solver, commands, resets."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import List
+
+from gait_sweep.config.checks import ConfigError, at_least_one, non_negative, positive, unit_interval, vector
+
+
+@dataclass
+class ContactConfig:
+    """Floor contact settings (see docs/contact.md for why these values)."""
+
+    solref: List[float] = field(default_factory=lambda: [0.02, 1.0])  # MuJoCo's default
+    solimp: List[float] = field(default_factory=lambda: [0.9, 0.95, 0.001, 0.5, 2.0])  # MuJoCo's default
+    cone: str = "pyramidal"  # pyramidal | elliptic
+    impratio: float = 1.0
+    condim: int = 3
+    noslip_iterations: int = 2  # the noslip pass removes the soft contacts' creep of planted feet
+
+
+@dataclass
+class SolverConfig:
+    solver: str = "newton"  # newton | cg | pgs
+    iterations: int = 8
+    ls_iterations: int = 8
+    tolerance: float = 1e-8
+
+
+@dataclass
+class CurriculumConfig:
+    """A forward-speed curriculum (legged_gym's command curriculum): the top of the vx range starts at
+    `start_max` and grows by `step` at the end of each episode-length window in which the episodes that
+    ended earned, on average, more than `threshold` x the lin_vel sum of a full episode of perfect
+    tracking (gait_sweep/commands.py)."""
+
+    enabled: bool = False
+    start_max: float = 1.0  # m/s, the first top of the vx range
+    step: float = 0.5  # m/s added per promotion
+    threshold: float = 0.8  # fraction of the best possible episode lin_vel sum
+
+    def __post_init__(self) -> None:
+        positive("env.command.curriculum", self, "step")
+        unit_interval("env.command.curriculum", self, "threshold")
+
+
+@dataclass
+class CommandConfig:
+    """Velocity commands (vx, vy, yaw rate), sampled once per episode: uniformly within each range, or
+    vx from the listed `vx_levels` (e.g. the evaluation speeds), under an optional curriculum."""
+
+    vx: List[float] = field(default_factory=lambda: [0.0, 3.0])  # m/s
+    vy: List[float] = field(default_factory=lambda: [0.0, 0.0])  # m/s
+    yaw_rate: List[float] = field(default_factory=lambda: [0.0, 0.0])  # rad/s
+    vx_levels: List[float] = field(default_factory=list)  # non-empty: vx drawn uniformly from these values
+    curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
+
+    def __post_init__(self) -> None:
+        for name in ("vx", "vy", "yaw_rate"):
+            lo_hi = getattr(self, name)
+            vector(f"env.command.{name}", lo_hi, 2)
+            if lo_hi[0] > lo_hi[1]:
+                raise ConfigError(f"env.command.{name}: low {lo_hi[0]} > high {lo_hi[1]}")
+        for i, v in enumerate(self.vx_levels):
+            if not self.vx[0] <= v <= self.vx[1]:
+                raise ConfigError(f"env.command.vx_levels[{i}]: {v} lies outside env.command.vx {list(self.vx)}")
+        cur = self.curriculum
+        if cur.enabled and not self.vx[0] <= cur.start_max <= self.vx[1]:
+            raise ConfigError(f"env.command.curriculum.start_max: {cur.start_max} lies outside env.command.vx "
+                              f"{list(self.vx)}")
+        if cur.enabled and self.vx_levels and min(self.vx_levels) > cur.start_max:
+            raise ConfigError(f"env.command.curriculum.start_max: {cur.start_max} is below every vx level "
+                              f"{list(self.vx_levels)}: no command to start from")
+
+
+@dataclass
+class EnvConfig:
+    timestep: float = 0.01  # s, physics step (100 Hz; docs/results.md compares 200 Hz)
+    decimation: int = 2  # physics steps per policy step (50 Hz policy, the paper's dt = 0.02)
+    episode_length_s: float = 20.0
+    nthread: int = 2  # mujoco.rollout worker threads
+    contact: ContactConfig = field(default_factory=ContactConfig)
+    solver: SolverConfig = field(default_factory=SolverConfig)
+    command: CommandConfig = field(default_factory=CommandConfig)
+    init_joint_noise: float = 0.1  # rad, uniform noise on the stance joint angles at reset
+    init_velocity_noise: float = 0.1  # m/s and rad/s, uniform noise on the base twist at reset
+    # append sin and cos of the base yaw relative to the episode's start heading to the observation
+    # (a state estimator's quantity): without it the policy cannot see a heading it has drifted into
+    observe_heading: bool = True
+
+    @property
+    def dt(self) -> float:
+        return self.timestep * self.decimation
+
+    def __post_init__(self) -> None:
+        positive("env", self, "timestep", "episode_length_s")
+        at_least_one("env", self, "decimation", "nthread")
+        non_negative("env", self, "init_joint_noise", "init_velocity_noise")
+        if self.episode_length_s < self.dt:
+            raise ConfigError(f"env.episode_length_s: shorter than one policy step ({self.dt} s)")

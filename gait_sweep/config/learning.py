@@ -1,0 +1,106 @@
+"""Schemas of the learning and measuring groups: ppo (Table 1), train (budgets), eval (Section 5)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import List
+
+from gait_sweep.config.checks import ConfigError, at_least_one, non_negative, one_of, positive, unit_interval
+from gait_sweep.config.reward import ConstraintsConfig
+from gait_sweep.energy import ENERGY_DEFINITIONS, MIN_DISTANCE_M
+
+
+@dataclass
+class PPOConfig:
+    """Table 1, plus what rsl-rl needs that the paper does not print."""
+
+    learning_rate: float = 5e-4
+    gamma: float = 0.998
+    num_learning_epochs: int = 4
+    lam: float = 0.95
+    clip_param: float = 0.2
+    entropy_coef: float = 0.0
+    num_mini_batches: int = 4
+    schedule: str = "adaptive"  # adaptive (KL-driven learning rate, Figure 3a) | fixed
+    desired_kl: float = 0.01
+    value_loss_coef: float = 1.0
+    max_grad_norm: float = 1.0
+    use_clipped_value_loss: bool = True
+    init_noise_std: float = 1.0
+    min_std: float = 0.0  # floor of the action std (raisimGymTorch's ANYmal runner keeps 0.2); 0: none
+    actor_hidden_dims: List[int] = field(default_factory=lambda: [256, 128, 64])
+    critic_hidden_dims: List[int] = field(default_factory=lambda: [256, 128, 64])
+    activation: str = "elu"
+    obs_normalization: bool = True
+
+    def __post_init__(self) -> None:
+        positive("ppo", self, "learning_rate", "clip_param", "init_noise_std", "desired_kl", "max_grad_norm")
+        at_least_one("ppo", self, "num_learning_epochs", "num_mini_batches")
+        non_negative("ppo", self, "entropy_coef", "value_loss_coef", "min_std")
+        if self.min_std >= self.init_noise_std:
+            raise ConfigError(f"ppo.min_std: must be below ppo.init_noise_std ({self.init_noise_std}), got {self.min_std}")
+        unit_interval("ppo", self, "gamma", "lam")
+        one_of("ppo", self, "schedule", ("adaptive", "fixed"))
+        for name in ("actor_hidden_dims", "critic_hidden_dims"):
+            dims = getattr(self, name)
+            if not dims or any(d < 1 for d in dims):
+                raise ConfigError(f"ppo.{name}: a non-empty list of positive layer widths, got {list(dims)}")
+
+
+@dataclass
+class TrainConfig:
+    num_envs: int = 1024
+    num_steps_per_env: int = 24
+    max_iterations: int = 650
+    save_interval: int = 50
+    # envs 0..log_envs-1 write every training step to RUN_DIR/train.mcap (0: no training MCAP)
+    log_envs: int = 1
+
+    def __post_init__(self) -> None:
+        at_least_one("train", self, "num_envs", "num_steps_per_env", "max_iterations", "save_interval")
+        if not 0 <= self.log_envs <= self.num_envs:
+            raise ConfigError(f"train.log_envs: between 0 and train.num_envs ({self.num_envs}), got {self.log_envs}")
+
+
+@dataclass
+class SelectConfig:
+    """Retrospective best-checkpoint selection (Section 5): every saved checkpoint is run through the
+    evaluation protocol and scored; the best one is recorded in RUN_DIR/selection.json.
+
+    score: per eval command, survived fraction x speed accuracy (1 - |v - v_cmd| / v_cmd, floored at 0)
+    x (gait_weight: the gait-match fraction, if the run has a gait), averaged over commands.
+    last: the final checkpoint, as most codebases do.
+    """
+
+    criterion: str = "score"  # score | last
+    gait_weight: bool = True  # multiply in the gait-match fraction (runs with a reference gait)
+    duration_s: float = 5.0  # s per command when scoring (the final evaluation uses eval.duration_s)
+
+    def __post_init__(self) -> None:
+        one_of("eval.select", self, "criterion", ("score", "last"))
+        positive("eval.select", self, "duration_s")
+
+
+@dataclass
+class EvalConfig:
+    commands: List[List[float]] = field(default_factory=lambda: [[3.0, 0.0, 0.0], [2.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    duration_s: float = 10.0
+    num_envs: int = 1  # per command: episodes per command, each from its own randomised start
+    seed: int = 0  # seeds the start perturbations of the evaluation envs
+    energy: str = "signed"  # the tables' CoT: signed (eq. 23, the paper) | positive | absolute
+    mcap: bool = True  # write every evaluation step to RUN_DIR/eval.mcap
+    min_distance_m: float = MIN_DISTANCE_M  # a run that travels less has no CoT ("not defined")
+    # footnote 3: the abort set of the final CoT measurements
+    aborts: ConstraintsConfig = field(default_factory=lambda: ConstraintsConfig(name="final"))
+    select: SelectConfig = field(default_factory=SelectConfig)
+
+    def __post_init__(self) -> None:
+        for i, c in enumerate(self.commands):
+            if len(c) != 3:
+                raise ConfigError(f"eval.commands[{i}]: a triple (vx, vy, yaw rate), got {list(c)}")
+        if not self.commands:
+            raise ConfigError("eval.commands: at least one command")
+        positive("eval", self, "duration_s")
+        non_negative("eval", self, "min_distance_m")
+        at_least_one("eval", self, "num_envs")
+        one_of("eval", self, "energy", ENERGY_DEFINITIONS)

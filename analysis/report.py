@@ -9,7 +9,7 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from analysis import figures
+from analysis import figures, targets
 from analysis.results import episodes
 from analysis.sweep import GAIT_LABELS, GAITS, Sweep, load_sweep, setting_order
 from analysis.tables import (
@@ -110,8 +110,9 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
     settings = f"energy definition: {energy_name}; success rule: {success}; numbers from: " + (
         "eval.json" if source == "eval" else "eval.mcap, recomputed")
     config = _sweep_config(sweep)
+    checks = targets.check_all(df)
     md = [f"# gait_sweep report: {sweep.root.name}", "", settings, "", render_markdown(table, energy_name),
-          render_gait_match_markdown(by_seed)]
+          render_gait_match_markdown(by_seed), targets.render_markdown(checks)]
     if extra_table is not None:
         md += [f"## The same cells under {extra_energy} work", "", render_markdown(extra_table, extra_energy)]
     md += ["## Figures", ""]

@@ -1,0 +1,100 @@
+"""Is a grid's measurement trustworthy? Three checks on the evaluated episodes, per setting
+(constraints x action space), every seed counted:
+
+1. gait: each gait row performs its gait: the gait match at 1 m/s under soft constraints reaches
+   `match_two_beat` for the two-beat gaits (trot, pace) and `match_other` for the others, in every seed;
+2. success: at least `soft_success` (soft) / `hard_success` (hard) of the cells (gait row x command x
+   seed) run their full duration without an abort;
+3. speed: in the cells that ran their full duration at the `speed_commands`, the mean forward speed is
+   within `speed_tolerance` of the command.
+
+A check on rows or cells that are not in the sweep says so (nothing to judge) rather than passing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import pandas as pd
+
+from analysis.sweep import ACTIONS, Setting, setting_order
+
+
+@dataclass(frozen=True)
+class Targets:
+    match_two_beat: float = 0.80
+    match_other: float = 0.70
+    two_beat: tuple[str, ...] = ("trot", "pace")
+    match_speed: float = 1.0  # m/s, the command the gait match is judged at
+    soft_success: float = 0.80
+    hard_success: float = 0.60
+    speed_commands: tuple[float, ...] = (1.0, 2.0)
+    speed_tolerance: float = 0.10
+
+
+@dataclass(frozen=True)
+class Check:
+    setting: Setting
+    name: str  # gait | success | speed
+    required: str
+    measured: str
+    passed: bool | None  # None: nothing in the sweep to judge
+    shortfall: str  # what missed, and by how much ("" when passed)
+
+
+def _cells(df: pd.DataFrame) -> pd.DataFrame:
+    """One row per (gait, command, seed): all its episodes ran the full duration; mean speed, match."""
+    g = df.groupby(["gait", "vx_cmd", "seed"], sort=True)
+    return g.agg(ran=("success", "all"), speed=("mean_forward_speed", "mean"),
+                 match=("gait_match", "mean")).reset_index()
+
+
+def check_setting(df: pd.DataFrame, setting: Setting, t: Targets = Targets()) -> list[Check]:
+    """The three checks for one setting's episodes (episodes() rows; success = ran without an abort)."""
+    d = df[(df["mode"] == setting.mode) & (df["action"] == setting.action)]
+    cells = _cells(d) if len(d) else pd.DataFrame(columns=["gait", "vx_cmd", "seed", "ran", "speed", "match"])
+    out = []
+    if setting.mode == "soft":
+        at = cells[(cells["gait"] != "none") & ((cells["vx_cmd"] - t.match_speed).abs() < 1e-9)]
+        misses, parts = [], []
+        for gait, rows in at.groupby("gait", sort=True):
+            need = t.match_two_beat if gait in t.two_beat else t.match_other
+            parts.append(f"{gait} " + ", ".join(f"s{int(r.seed)} {r.match:.2f}" for r in rows.itertuples()))
+            misses += [f"{gait} s{int(r.seed)} {r.match:.2f} < {need:.2f} (by {need - r.match:.2f})"
+                       for r in rows.itertuples() if r.match < need]
+        out.append(Check(setting, "gait", f">= {t.match_two_beat:.2f} ({', '.join(t.two_beat)}), >= "
+                         f"{t.match_other:.2f} (others) at {t.match_speed:g} m/s, every seed",
+                         "; ".join(parts) or "-", (not misses) if len(at) else None, "; ".join(misses)))
+    need = t.soft_success if setting.mode == "soft" else t.hard_success if setting.mode == "hard" else None
+    if need is not None:
+        k, n = int(cells["ran"].sum()), len(cells)
+        share = k / n if n else 0.0
+        out.append(Check(setting, "success", f">= {100 * need:.0f}% of cells run their full duration",
+                         f"{k}/{n} ({100 * share:.0f}%)" if n else "-", (share >= need) if n else None,
+                         "" if not n or share >= need else f"{100 * (need - share):.0f} points short"))
+    ran = cells[cells["ran"] & cells["vx_cmd"].isin(t.speed_commands)]
+    err = (ran["speed"] - ran["vx_cmd"]).abs() / ran["vx_cmd"]
+    off = ran[err > t.speed_tolerance]
+    out.append(Check(setting, "speed", f"within {100 * t.speed_tolerance:.0f}% of the command at "
+                     f"{', '.join(f'{v:g}' for v in t.speed_commands)} m/s (cells that ran)",
+                     f"worst {100 * err.max():.1f}% over {len(ran)} cells" if len(ran) else "-",
+                     off.empty if len(ran) else None,
+                     "; ".join(f"{r.gait} s{int(r.seed)} at {r.vx_cmd:g}: {r.speed:.2f} m/s" for r in off.itertuples())))
+    return out
+
+
+def check_all(df: pd.DataFrame, t: Targets = Targets()) -> list[Check]:
+    settings = setting_order({Setting(m, a) for m, a in zip(df["mode"], df["action"])})
+    return [c for s in settings for c in check_setting(df, s, t)]
+
+
+def render_markdown(checks: list[Check]) -> str:
+    if not checks:
+        return ""
+    lines = ["### Quality targets (every seed counted; analysis/targets.py)\n",
+             "| constraints | actions | target | required | measured | met | shortfall |", "|---|---|---|---|---|---|---|"]
+    for c in checks:
+        met = {True: "yes", False: "**no**", None: "n/a"}[c.passed]
+        lines.append(f"| {c.setting.mode} | {ACTIONS.get(c.setting.action, c.setting.action)} | {c.name} | "
+                     f"{c.required} | {c.measured} | {met} | {c.shortfall} |")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,53 @@
+"""The quality targets on hand-made episode tables: each check passes, fails with its shortfall
+named, or says there is nothing to judge."""
+
+from __future__ import annotations
+
+import pandas as pd
+
+from analysis.sweep import Setting
+from analysis.targets import Targets, check_all, check_setting, render_markdown
+
+SOFT = Setting("soft", "pd")
+
+
+def episodes(rows) -> pd.DataFrame:
+    """rows: (mode, gait, seed, vx, success, speed, match)."""
+    return pd.DataFrame([dict(mode=m, action="pd", gait=g, seed=s, vx_cmd=v, success=ok, mean_forward_speed=sp,
+                              gait_match=gm) for m, g, s, v, ok, sp, gm in rows])
+
+
+def by_name(checks):
+    return {c.name: c for c in checks}
+
+
+def test_a_grid_that_meets_every_target():
+    rows = [("soft", g, s, v, True, v * 1.02, 0.9) for g in ("trot", "canter") for s in (0, 1) for v in (1.0, 2.0, 3.0)]
+    c = by_name(check_setting(episodes(rows), SOFT))
+    assert c["gait"].passed and c["success"].passed and c["speed"].passed
+    assert c["success"].measured == "12/12 (100%)"
+
+
+def test_each_shortfall_is_named_with_its_size():
+    rows = [("soft", "trot", 0, 1.0, True, 1.0, 0.85), ("soft", "trot", 1, 1.0, True, 1.0, 0.74),
+            ("soft", "canter", 0, 1.0, True, 1.0, 0.71), ("soft", "canter", 0, 2.0, True, 1.7, 0.6),
+            ("soft", "canter", 0, 3.0, False, 1.0, 0.2), ("soft", "trot", 0, 3.0, False, 0.5, 0.1)]
+    c = by_name(check_setting(episodes(rows), SOFT))
+    assert not c["gait"].passed and c["gait"].shortfall == "trot s1 0.74 < 0.80 (by 0.06)"  # canter 0.71 >= 0.70
+    assert not c["success"].passed and c["success"].measured == "4/6 (67%)" and "13 points short" in c["success"].shortfall
+    assert not c["speed"].passed and c["speed"].shortfall == "canter s0 at 2: 1.70 m/s"  # 15% slow; 3 m/s not judged
+
+
+def test_hard_constraints_use_their_own_share_and_no_gait_check():
+    rows = [("hard", "pace", 0, v, v != 3.0, v, 0.1) for v in (1.0, 2.0, 3.0)]
+    c = by_name(check_setting(episodes(rows), Setting("hard", "pd")))
+    assert "gait" not in c and c["success"].passed  # 2/3 = 67% >= 60%
+    assert not by_name(check_setting(episodes(rows), Setting("hard", "pd"), Targets(hard_success=0.7)))["success"].passed
+
+
+def test_nothing_to_judge_is_not_a_pass():
+    rows = [("soft", "none", 0, 3.0, False, 0.2, 0.0)]
+    c = by_name(check_setting(episodes(rows), SOFT))
+    assert c["gait"].passed is None and c["speed"].passed is None and c["success"].passed is False
+    md = render_markdown(check_all(episodes(rows)))
+    assert "| soft | PD-target actions | gait |" in md and "n/a" in md

@@ -28,6 +28,8 @@ hydra:
   sweep:
     dir: runs/multirun  # jobs land in runs/multirun/<their overrides>: the same grid, the same dirs
     subdir: ${hydra.job.override_dirname}
+  # gait_sweep writes RUN_DIR/.hydra itself, after claiming the directory (gait_sweep.job.write_hydra_record)
+  output_subdir: null
   job:
     chdir: false
     config:

@@ -26,24 +26,29 @@ def run(dcfg: DictConfig) -> None:
     hc = HydraConfig.get()
     run_dir = Path(hc.runtime.output_dir)
     from gait_sweep import job
+    from gait_sweep.rundir import RunDirBusy, RunLock
 
     try:
-        if not job.claim(run_dir, cfg):
-            print(f"{run_dir}: already complete (done.json, same config): skipped", flush=True)
-            return
-    except ConfigError as exc:
-        print(f"config error: {exc}", file=sys.stderr)
+        job.check_memory(cfg)
+        with RunLock(run_dir):
+            if not job.claim(run_dir, cfg):
+                print(f"{run_dir}: already complete (done.json, same config): skipped", flush=True)
+                return
+            # only now, with the directory claimed for this config, its record of the config is written
+            job.write_hydra_record(run_dir, dcfg, hc)
+            print(f"run directory: {run_dir}", flush=True)
+            try:
+                _train_select_evaluate(cfg, run_dir)
+            except Exception:  # noqa: BLE001 - recorded in the run directory; a sweep's other jobs go on
+                trace = job.mark_failed(run_dir)
+                print(f"job failed, traceback in {run_dir / job.FAILED}:\n{trace}", file=sys.stderr, flush=True)
+                if hc.mode != RunMode.MULTIRUN:
+                    sys.exit(1)
+                return
+            job.mark_done(run_dir, cfg)
+    except (ConfigError, RunDirBusy) as exc:
+        print(f"config error: {exc}" if isinstance(exc, ConfigError) else f"error: {exc}", file=sys.stderr)
         sys.exit(2)
-    print(f"run directory: {run_dir}", flush=True)
-    try:
-        _train_select_evaluate(cfg, run_dir)
-    except Exception:  # noqa: BLE001 - recorded in the run directory; a sweep's other jobs go on
-        trace = job.mark_failed(run_dir)
-        print(f"job failed, traceback in {run_dir / job.FAILED}:\n{trace}", file=sys.stderr, flush=True)
-        if hc.mode != RunMode.MULTIRUN:
-            sys.exit(1)
-        return
-    job.mark_done(run_dir, cfg)
 
 
 def _train_select_evaluate(cfg, run_dir: Path) -> None:

@@ -21,7 +21,7 @@ from pathlib import Path
 from omegaconf import OmegaConf
 
 from gait_sweep.config import CONF_DIR, Config, ConfigError, config_json
-from gait_sweep.rundir import DONE, FAILED, RUN_RECORD, write_text
+from gait_sweep.rundir import DONE, FAILED, HYDRA_DIR, RUN_RECORD, write_text
 
 # Fields added after runs existed, each with the test that it is switched off: off, a run computes
 # what it computed before the field existed, so the field is hashed as absent and old run directories
@@ -105,3 +105,48 @@ def mark_failed(run_dir: Path) -> str:
     text = traceback.format_exc()
     write_text(run_dir / FAILED, text)
     return text
+
+
+def memory_estimate_bytes(cfg: Config) -> int:
+    """The buffers that grow with train.num_envs (so a lower bound on what training allocates): per env
+    the MuJoCo state, sensor and control rows of every physics sub-step (float64) and rsl-rl's rollout
+    storage (float32: actor and critic observations, actions with their mean and std, six scalars)."""
+    import mujoco
+
+    from gait_sweep.env import STATE_SPEC
+    from gait_sweep.robot import build_model
+
+    m = build_model(cfg.robot, cfg.control, cfg.env)
+    per_env_physics = 8 * (cfg.env.decimation + 2) * (mujoco.mj_stateSize(m, STATE_SPEC) + m.nsensordata + m.nu)
+    obs = 100  # above any observation this project builds (52 + heading + gait slot)
+    per_env_storage = 4 * cfg.train.num_steps_per_env * (2 * obs + 3 * m.nu + 6)
+    return cfg.train.num_envs * (per_env_physics + per_env_storage)
+
+
+def available_memory_bytes() -> int | None:
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return None
+
+
+def check_memory(cfg: Config) -> None:
+    """Refuse, before the run directory is claimed, a budget whose buffers cannot fit in memory."""
+    need, have = memory_estimate_bytes(cfg), available_memory_bytes()
+    if have is not None and need > have:
+        raise ConfigError(f"train.num_envs: {cfg.train.num_envs} envs x {cfg.train.num_steps_per_env} steps need about "
+                          f"{need / 2**30:.1f} GiB, and {have / 2**30:.1f} GiB are available; lower train.num_envs")
+
+
+def write_hydra_record(run_dir: Path, task_cfg, hydra_cfg) -> None:
+    """RUN_DIR/.hydra/{config,hydra,overrides}.yaml, as Hydra itself would write them; Hydra's own
+    writing is off (hydra.output_subdir: null in conf/config.yaml) because it comes before the claim,
+    and a refused run must leave the directory's record of its config alone."""
+    out = run_dir / HYDRA_DIR
+    out.mkdir(parents=True, exist_ok=True)
+    write_text(out / "config.yaml", OmegaConf.to_yaml(task_cfg))
+    write_text(out / "hydra.yaml", OmegaConf.to_yaml(OmegaConf.create({"hydra": hydra_cfg})))
+    write_text(out / "overrides.yaml", OmegaConf.to_yaml(OmegaConf.create(list(hydra_cfg.overrides.task))))

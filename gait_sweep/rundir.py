@@ -6,6 +6,7 @@ typed records of its evaluation and selection (gait_sweep.outcome), every write 
     selection.json       the chosen checkpoint (gait_sweep.select)
     eval.json, eval.mcap the chosen checkpoint's evaluation and its per-step log
     run.json, done.json, failed.txt   the job's markers (gait_sweep.job)
+    lock                 held while a process runs the job (RunLock)
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ OVERRIDES = Path(".hydra") / "overrides.yaml"
 SELECTION = "selection.json"
 EVAL_JSON, EVAL_MCAP = "eval.json", "eval.mcap"
 RUN_RECORD, DONE, FAILED = "run.json", "done.json", "failed.txt"
+LOCK = "lock"  # held by the process that runs the job (RunLock)
+HYDRA_DIR = Path(".hydra")
 
 
 def write_text(path: Path, text: str) -> None:
@@ -88,3 +91,43 @@ def chosen_checkpoint(run_dir: Path) -> Path:
     """The checkpoint gait_sweep.select recorded for this run, else its last one."""
     selection = read_selection(run_dir)
     return Path(run_dir) / selection.chosen if selection is not None else last_checkpoint(run_dir)
+
+
+class RunDirBusy(RuntimeError):
+    """Another live process holds the run directory."""
+
+
+class RunLock:
+    """An exclusive lock on a run directory for the life of one job (flock on RUN_DIR/lock). The OS drops
+    it when the holding process ends, however it ends, so a killed job's directory is free at once; the
+    file keeps the last holder's pid and start time for the refusal message."""
+
+    def __init__(self, run_dir: Path):
+        self.path = Path(run_dir) / LOCK
+        self._file = None
+
+    def __enter__(self) -> "RunLock":
+        import fcntl
+        import os
+        import time
+
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        f = open(self.path, "a+")
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            f.seek(0)
+            holder = f.read().strip() or "another process"
+            f.close()
+            raise RunDirBusy(f"{self.path.parent}: in use by {holder}; wait for it to finish or stop it") from None
+        f.seek(0)
+        f.truncate()
+        f.write(f"pid {os.getpid()} since {time.strftime('%Y-%m-%dT%H:%M:%S')}\n")
+        f.flush()
+        self._file = f
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._file is not None:
+            self._file.close()  # closing the descriptor releases the flock
+            self._file = None

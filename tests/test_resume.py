@@ -84,6 +84,9 @@ def test_changed_config_for_the_same_directory_is_refused(tmp_path):
     r = subprocess.run(cmd + ["reward.weights.joint_torque=-1.0"], cwd=tmp_path, capture_output=True, text=True,
                        timeout=300)
     assert r.returncode == 2 and "holds a run of another config" in r.stderr
+    # the refused run left the directory's record of its config alone
+    assert "joint_torque=-1.0" not in (out / ".hydra" / "overrides.yaml").read_text()
+    assert "joint_torque: -1.0" not in (out / ".hydra" / "config.yaml").read_text()
     record = json.loads((out / "run.json").read_text())
     assert len(record["config_hash"]) == 16 and record["code_version"]
     r = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=300)

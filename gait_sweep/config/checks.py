@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any, Sequence
 
@@ -20,6 +21,22 @@ def finite(group: str, obj: Any, *names: str) -> None:
         v = _value(obj, n)
         if isinstance(v, float) and not math.isfinite(v):
             raise ConfigError(f"{group}.{n}: must be a finite number, got {v}")
+
+
+def finite_tree(where: str, obj: Any) -> None:
+    """Every number anywhere in a schema object (dataclass fields, lists, dicts) is finite: .nan and
+    .inf never reach training, whatever field they sit in."""
+    if dataclasses.is_dataclass(obj):
+        for f in dataclasses.fields(obj):
+            finite_tree(f"{where}.{f.name}", getattr(obj, f.name))
+    elif isinstance(obj, dict):
+        for k, v in obj.items():
+            finite_tree(f"{where}.{k}", v)
+    elif isinstance(obj, (list, tuple)):
+        for i, v in enumerate(obj):
+            finite_tree(f"{where}[{i}]", v)
+    elif isinstance(obj, float) and not math.isfinite(obj):
+        raise ConfigError(f"{where}: must be a finite number, got {obj}")
 
 
 def positive(group: str, obj: Any, *names: str) -> None:

@@ -14,7 +14,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import MISSING, DictConfig, OmegaConf, open_dict
 from omegaconf.errors import OmegaConfBaseException
 
-from gait_sweep.config.checks import ConfigError
+from gait_sweep.config.checks import ConfigError, finite_tree
 from gait_sweep.config.control import ControlConfig
 from gait_sweep.config.environment import EnvConfig
 from gait_sweep.config.gait import GaitConfig
@@ -43,6 +43,10 @@ class Config:
     analysis_report: bool = True  # a multirun builds SWEEP_DIR/report when it ends (analysis.callback)
 
     def __post_init__(self) -> None:
+        for group in GROUPS:
+            finite_tree(group, getattr(self, group))
+        if not 0 <= self.seed < 2**32:
+            raise ConfigError(f"seed: must be in [0, 2^32) (numpy's seed range), got {self.seed}")
         if self.env.command.curriculum.enabled and self.reward.weights.lin_vel <= 0:
             raise ConfigError("env.command.curriculum.enabled: the curriculum judges tracking by the lin_vel "
                               f"reward, but reward.weights.lin_vel is {self.reward.weights.lin_vel}")

@@ -5,9 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
+import numpy as np
 from omegaconf import MISSING
 
-from gait_sweep.config.checks import ConfigError, vector
+from gait_sweep.config.checks import ConfigError, finite_tree, positive, vector
 
 LEGS = ("LF", "RF", "LH", "RH")
 JOINTS = ("HAA", "HFE", "KFE")
@@ -89,6 +90,18 @@ class CollisionConfig:
     shank_fraction: float = 0.6  # ...covering this fraction of the way, so a planted foot never trips it
 
 
+def inertia(where: str, i: InertiaConfig) -> None:
+    """A physical inertia tensor: positive principal moments that obey the triangle inequality."""
+    tensor = np.array([[i.ixx, i.ixy, i.ixz], [i.ixy, i.iyy, i.iyz], [i.ixz, i.iyz, i.izz]])
+    moments = np.linalg.eigvalsh(tensor)
+    if moments.min() <= 0:
+        raise ConfigError(f"{where}: not positive definite (principal moments {np.round(moments, 9).tolist()})")
+    a, b, c = moments
+    if a + b < c * (1 - 1e-9):
+        raise ConfigError(f"{where}: principal moments {np.round(moments, 9).tolist()} violate the triangle "
+                          f"inequality (the two smaller must add up to at least the largest)")
+
+
 @dataclass
 class RobotConfig:
     """The robot's physical numbers (conf/robot/*.yaml; ANYmal C: ANYbotics' URDF as lumped by MuJoCo Menagerie)."""
@@ -103,6 +116,10 @@ class RobotConfig:
     notes: List[str] = field(default_factory=list)
 
     def __post_init__(self) -> None:
+        finite_tree("robot", self)
+        positive("robot", self, "total_mass")
+        positive("robot.base", self.base, "mass")
+        inertia("robot.base.inertia", self.base.inertia)
         if sorted(self.legs) != sorted(LEGS):
             raise ConfigError(f"robot.legs: expected legs {list(LEGS)}, got {sorted(self.legs)}")
         vector("robot.base.com", self.base.com, 3)
@@ -114,8 +131,9 @@ class RobotConfig:
                     vector(f"robot.legs.{leg_name}.{j}.{vec}", getattr(joint, vec), 3)
                 if joint.range is not None:
                     vector(f"robot.legs.{leg_name}.{j}.range", joint.range, 2)
-                if joint.link_mass <= 0:
-                    raise ConfigError(f"robot.legs.{leg_name}.{j}.link_mass: must be > 0")
+                positive(f"robot.legs.{leg_name}.{j}", joint, "link_mass")
+                inertia(f"robot.legs.{leg_name}.{j}.link_inertia", joint.link_inertia)
             vector(f"robot.standing_pose.{leg_name}", getattr(self.standing_pose, leg_name), 3)
-        if self.base.mass <= 0:
-            raise ConfigError("robot.base.mass: must be > 0")
+        parts = self.base.mass + sum(getattr(leg, j).link_mass for leg in self.legs.values() for j in JOINTS)
+        if abs(parts - self.total_mass) > 1e-3 * self.total_mass:
+            raise ConfigError(f"robot.total_mass: {self.total_mass} kg, but the base and links add up to {parts:.4f} kg")

@@ -1,0 +1,104 @@
+"""Hostile and clumsy inputs: one process per run directory, non-finite and out-of-range values, an
+impossible budget and unphysical robot numbers all refused with the file and field named, before
+anything is trained or the run directory is touched."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from gait_sweep.config import CONF_DIR, ConfigError, load_robot
+from gait_sweep.rundir import RunDirBusy, RunLock
+
+
+def _run(tmp_path: Path, out: Path, *overrides: str, timeout: int = 300) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "gait_sweep", "evaluate_after_training=false",
+                           f"hydra.run.dir={out}", *overrides], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def test_a_run_directory_has_one_owner_and_a_dead_owner_frees_it(tmp_path):
+    out = tmp_path / "run"
+    budget = ("train=smoke", "train.max_iterations=200", "train.save_interval=5")
+    first = subprocess.Popen([sys.executable, "-m", "gait_sweep", *budget,
+                              "evaluate_after_training=false", f"hydra.run.dir={out}"], cwd=tmp_path,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.time() + 120
+        while not list(out.glob("model_*.pt")) and time.time() < deadline:
+            time.sleep(0.2)
+        assert list(out.glob("model_*.pt")), "the first run never started training"
+        second = _run(tmp_path, out, *budget)
+        assert second.returncode == 2 and f"in use by pid {first.pid}" in second.stderr
+        first.kill()
+        first.wait(timeout=60)
+        # killed: the OS released its lock, so the same command takes the directory over and resumes
+        third = _run(tmp_path, out, *budget, timeout=600)
+        assert third.returncode == 0 and "resuming from" in third.stdout, third.stderr[-2000:]
+    finally:
+        if first.poll() is None:
+            first.kill()
+
+
+def test_the_lock_is_exclusive_within_one_machine(tmp_path):
+    with RunLock(tmp_path):
+        code = ("import sys; from gait_sweep.rundir import RunLock, RunDirBusy\n"
+                f"try:\n    RunLock({str(tmp_path)!r}).__enter__()\nexcept RunDirBusy as e:\n    print(e); sys.exit(3)")
+        r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+        assert r.returncode == 3 and "in use by pid" in r.stdout
+    with RunLock(tmp_path):  # released on exit: free again
+        pass
+    with pytest.raises(RunDirBusy), RunLock(tmp_path), RunLock(tmp_path):
+        pass
+
+
+@pytest.mark.parametrize("override, file, message", [
+    ("reward.weights.lin_vel=inf", "reward/tuned.yaml", "reward.weights.lin_vel: must be a finite number"),
+    ("reward.constants.c_tau=inf", "reward/tuned.yaml", "reward.constants.c_tau: must be a finite number"),
+    ("reward.constants.c_tau=nan", "reward/tuned.yaml", "reward.constants.c_tau: must be a finite number"),
+    ("env.command.vx=[0.0,inf]", "env/flat.yaml", "env.command.vx[1]: must be a finite number"),
+    ("env.command.vx=[nan,1.0]", "env/flat.yaml", "env.command.vx[0]: must be a finite number"),
+    ("ppo.learning_rate=nan", "ppo/paper.yaml", "ppo.learning_rate: must be a finite number"),
+    ("seed=-1", "the composed config", "seed: must be in [0, 2^32)"),
+    ("seed=4294967296", "the composed config", "seed: must be in [0, 2^32)"),
+])
+def test_non_finite_and_out_of_range_values_are_refused_naming_the_field(compose, override, file, message):
+    with pytest.raises(ConfigError) as err:
+        compose([override])
+    assert message in str(err.value) and file in str(err.value)
+
+
+def test_an_impossible_budget_is_refused_before_the_directory_is_claimed(tmp_path):
+    out = tmp_path / "run"
+    r = _run(tmp_path, out, "train.num_envs=100000000")
+    assert r.returncode == 2 and "train.num_envs: 100000000 envs" in r.stderr and "GiB" in r.stderr
+    assert not (out / "run.json").exists() and not (out / ".hydra").exists()
+
+
+def _robot_with(tmp_path: Path, edit) -> Path:
+    data = yaml.safe_load((CONF_DIR / "robot" / "anymal_c.yaml").read_text())
+    edit(data)
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda d: d.update(total_mass=-1.0), "robot.total_mass: must be > 0"),
+    (lambda d: d.update(total_mass=50.0), "robot.total_mass: 50.0 kg, but the base and links add up to"),
+    (lambda d: d["legs"]["LF"]["HFE"].update(link_mass=float("nan")), "robot.legs.LF.HFE.link_mass: must be a finite"),
+    (lambda d: d["legs"]["RH"]["KFE"]["link_inertia"].update(ixx=0.0, iyy=0.0, izz=0.0, ixy=0.0, ixz=0.0, iyz=0.0),
+     "robot.legs.RH.KFE.link_inertia: not positive definite"),
+    (lambda d: d["legs"]["LH"]["HAA"]["link_inertia"].update(ixx=-0.01), "robot.legs.LH.HAA.link_inertia: not positive"),
+    (lambda d: d["base"]["inertia"].update(ixx=0.01, iyy=0.01, izz=1.0), "robot.base.inertia: principal moments"),
+])
+def test_unphysical_robot_numbers_are_refused_naming_file_and_field(tmp_path, edit, message):
+    path = _robot_with(tmp_path, edit)
+    with pytest.raises(ConfigError) as err:
+        load_robot(path)
+    assert str(path) in str(err.value) and message in str(err.value)

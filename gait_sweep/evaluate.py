@@ -6,7 +6,8 @@ config (RUN_DIR/.hydra/config.yaml). Without --checkpoint it evaluates the run's
 reports the mean forward speed, the mean horizontal tracking error, whether (and when, and why) the
 run was aborted under the final-evaluation abort set (`eval.aborts`, footnote 3), and with a gait the
 fraction of time the measured contact set equals the desired one, the footfall order it produced and a
-contact diagram. Results go to RUN_DIR/eval.json, or RUN_DIR/eval_model_N.json with --checkpoint.
+contact diagram. Results go to RUN_DIR/eval.json and eval.mcap; another checkpoint or duration writes
+RUN_DIR/eval_model_N.json, eval_3s.json or eval_model_N_3s.json (and .mcap) beside them, never over them.
 """
 
 from __future__ import annotations
@@ -246,9 +247,13 @@ def main(argv: list[str] | None = None) -> None:
     if not Path(checkpoint).is_file():
         print(f"error: {checkpoint}: no such checkpoint", file=sys.stderr)
         sys.exit(2)
-    # eval.json/.mcap belong to the run's own (chosen) checkpoint; others get their own files
-    json_name, mcap_name = (EVAL_JSON, EVAL_MCAP) if args.checkpoint is None else (
-        f"eval_{checkpoint.stem}.json", f"eval_{checkpoint.stem}.mcap")
+    # eval.json/.mcap are the run's official evaluation: its chosen checkpoint at the configured
+    # duration; any other checkpoint or duration gets files of its own beside them
+    custom = [checkpoint.stem] if args.checkpoint is not None else []
+    if args.duration is not None and args.duration != cfg.eval.duration_s:
+        custom.append(f"{args.duration:g}s")
+    stem = "_".join(["eval", *custom])
+    json_name, mcap_name = (EVAL_JSON, EVAL_MCAP) if not custom else (f"{stem}.json", f"{stem}.mcap")
     mcap_path = args.run_dir / mcap_name if cfg.eval.mcap and not args.no_mcap else None
     try:
         results = evaluate_checkpoint(cfg, checkpoint, args.duration, mcap_path=mcap_path)

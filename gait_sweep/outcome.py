@@ -121,6 +121,7 @@ class Selection:
     description: str
     chosen: str  # file name in the run directory
     score: float | None = None  # the chosen one's (criterion "score")
+    skipped: list[str] | None = None  # checkpoints that could not be loaded, each with the reason
 
 
 def to_json(record: Any) -> dict:

@@ -18,6 +18,7 @@ from gait_sweep.config import Config, ConfigError
 from gait_sweep.evaluate import evaluate_checkpoint
 from gait_sweep.outcome import EvalResult, ScoredCheckpoint, ScoredCommand, Selection
 from gait_sweep.rundir import checkpoints, load_run_config, write_selection
+from gait_sweep.train import CheckpointError
 
 SCORE_DOC = ("mean over eval commands of survived fraction x max(0, 1 - |v_x - v_cmd| / max(|v_cmd|, 0.5)) "
              "x gait-match fraction (runs with a reference gait, when eval.select.gait_weight)")
@@ -52,21 +53,29 @@ def select_checkpoint(cfg: Config, run_dir: Path) -> Selection:
         selection = Selection(criterion=sel.criterion, duration_s=sel.duration_s, scored=[],
                               description="the last checkpoint", chosen=found[-1].name)
     else:
-        scored = []
-        best = (-1.0, found[-1])
+        scored, skipped = [], []
+        best = (-1.0, None)
         for path in found:
-            result = evaluate_checkpoint(cfg, path, sel.duration_s)
+            try:
+                result = evaluate_checkpoint(cfg, path, sel.duration_s)
+            except CheckpointError as exc:  # a truncated or foreign file: say so, score the others
+                skipped.append(str(exc))
+                continue
             score = checkpoint_score(result, sel.gait_weight)
             scored.append(_scored(path, score, result))
             if score >= best[0]:
                 best = (score, path)
+        if best[1] is None:
+            raise CheckpointError(f"{run_dir}: no checkpoint could be loaded: " + "; ".join(skipped))
         selection = Selection(criterion=sel.criterion, duration_s=sel.duration_s, scored=scored,
-                              description=SCORE_DOC, chosen=best[1].name, score=best[0])
+                              description=SCORE_DOC, chosen=best[1].name, score=best[0], skipped=skipped or None)
     write_selection(run_dir, selection)
     return selection
 
 
 def print_selection(selection: Selection) -> None:
+    for reason in selection.skipped or []:
+        print(f"  skipped {reason}")
     for s in selection.scored:
         print(f"  {s.checkpoint:>16}: score {s.score:.3f}")
     score = f" (score {selection.score:.3f})" if selection.score is not None else ""

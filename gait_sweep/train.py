@@ -134,9 +134,29 @@ class GaitRunner(OnPolicyRunner):
         except Exception as exc:  # noqa: BLE001 - UnpicklingError, a truncated zip, a missing file
             raise CheckpointError(f"{path}: refused or unreadable as a plain-tensor checkpoint "
                                   f"(torch.load weights_only=True): {type(exc).__name__}: {exc}") from None
+        self._check_sizes(path, loaded)
         if self.alg.load(loaded, load_cfg, strict):
             self.current_learning_iteration = loaded["iter"]
         return loaded["infos"]
+
+    def _check_sizes(self, path: str, loaded: dict) -> None:
+        """A policy trained on other observations (another gait's reference slot, the heading on or
+        off) cannot run here; say so with both sizes instead of load_state_dict's tensor list."""
+        actor = loaded.get("actor_state_dict", {})
+        first = next((v for v in actor.values() if getattr(v, "ndim", 0) == 2), None)
+        if first is None or first.shape[1] == self.env.obs_dim:
+            return
+        cfg = self.env.cfg
+        made_with = ""
+        record = Path(path).parent / ".hydra" / "config.yaml"
+        if record.is_file():
+            import yaml
+
+            gait = (yaml.safe_load(record.read_text()) or {}).get("gait", {}).get("name")
+            made_with = f"; it was trained with gait={gait} (its run directory's .hydra/config.yaml)"
+        raise CheckpointError(f"{path}: its policy takes {first.shape[1]} observations, but this config's env "
+                              f"gives {self.env.obs_dim} (gait={cfg.gait.name}, env.observe_heading="
+                              f"{str(cfg.env.observe_heading).lower()}){made_with}")
 
 
 def make_runner(cfg: Config, run_dir: Path | None, num_envs: int | None = None,
@@ -177,7 +197,10 @@ def train(cfg: Config, run_dir: Path) -> None:
         start = runner.current_learning_iteration + 1
         runner.current_learning_iteration = start
         runner.logger.purge_step = start
-        print(f"resuming from {found[-1].name}: iterations {start}..{cfg.train.max_iterations - 1}", flush=True)
+        if start < cfg.train.max_iterations:
+            print(f"resuming from {found[-1].name}: iterations {start}..{cfg.train.max_iterations - 1}", flush=True)
+        else:
+            print(f"training already complete ({found[-1].name})", flush=True)
     remaining = cfg.train.max_iterations - start
     schedules = control_schedules(cfg, env)
     for set_for in schedules:  # the schedules follow the iteration, resumes included

@@ -102,3 +102,44 @@ def test_unphysical_robot_numbers_are_refused_naming_file_and_field(tmp_path, ed
     with pytest.raises(ConfigError) as err:
         load_robot(path)
     assert str(path) in str(err.value) and message in str(err.value)
+
+
+def test_a_checkpoint_of_another_config_is_refused_with_both_sizes(compose, tmp_path):
+    from gait_sweep.evaluate import evaluate_checkpoint
+    from gait_sweep.train import CheckpointError, make_runner
+
+    trot = compose(["train=smoke", "gait=trot"])
+    runner, env = make_runner(trot, tmp_path)
+    runner.save(str(tmp_path / "model_0.pt"))
+    env.close()
+    with pytest.raises(CheckpointError) as err:
+        evaluate_checkpoint(compose(["train=smoke", "gait=none"]), tmp_path / "model_0.pt", duration_s=0.1)
+    assert "takes 63 observations, but this config's env gives 54 (gait=none" in str(err.value)
+
+
+def test_selection_skips_a_truncated_checkpoint_and_says_so(compose, tmp_path, capsys):
+    from gait_sweep.rundir import read_selection
+    from gait_sweep.select import print_selection, select_checkpoint
+    from gait_sweep.train import train
+
+    cfg = compose(["train=smoke", "train.log_envs=0", "eval.select.duration_s=0.1"])
+    train(cfg, tmp_path)
+    data = (tmp_path / "model_1.pt").read_bytes()
+    (tmp_path / "model_1.pt").write_bytes(data[: len(data) // 2])
+    selection = select_checkpoint(cfg, tmp_path)
+    assert selection.chosen == "model_0.pt" and len(selection.skipped) == 1 and "model_1.pt" in selection.skipped[0]
+    assert read_selection(tmp_path) == selection
+    print_selection(selection)
+    assert "skipped" in capsys.readouterr().out
+
+
+def test_a_malformed_selection_names_its_file(tmp_path):
+    from gait_sweep.outcome import OutcomeError
+    from gait_sweep.rundir import chosen_checkpoint
+
+    (tmp_path / "selection.json").write_text('{"criterion": "score", "chos')
+    with pytest.raises(OutcomeError, match="selection.json: not valid JSON"):
+        chosen_checkpoint(tmp_path)
+    (tmp_path / "selection.json").write_text('{"criterion": "score"}')
+    with pytest.raises(OutcomeError, match="selection.json: missing key 'duration_s'"):
+        chosen_checkpoint(tmp_path)

@@ -39,13 +39,19 @@ def test_smoke_run_writes_tensorboard_checkpoints_and_eval(tmp_path):
     assert set(results["commands"][0]["cot"]) == {"signed", "positive", "absolute"}
     assert results["mcap"] == "eval.mcap" and (out / "eval.mcap").is_file() and (out / "train.mcap").is_file()
 
-    # the standalone evaluator re-reads the run's own config
-    (out / "eval.mcap").unlink()
+    # the standalone evaluator re-reads the run's own config; a shorter run goes beside the official one
+    official = (out / "eval.json").read_text()
     r2 = subprocess.run([sys.executable, "-m", "gait_sweep.evaluate", str(out), "--duration", "0.3"],
                         cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert r2.returncode == 0, r2.stderr[-3000:]
     assert "{1, 0, 0}" in r2.stdout and "CoT" in r2.stdout
-    assert (out / "eval.mcap").is_file() and json.loads((out / "eval.json").read_text())["duration_s"] == 0.3
+    assert json.loads((out / "eval_0.3s.json").read_text())["duration_s"] == 0.3 and (out / "eval_0.3s.mcap").is_file()
+    assert (out / "eval.json").read_text() == official
+    # re-evaluating at the configured duration rewrites the official files
+    (out / "eval.mcap").unlink()
+    r3 = subprocess.run([sys.executable, "-m", "gait_sweep.evaluate", str(out)], cwd=tmp_path, capture_output=True,
+                        text=True, timeout=300)
+    assert r3.returncode == 0 and (out / "eval.mcap").is_file(), r3.stderr[-3000:]
 
 
 def test_same_seed_same_first_iterations(compose, tmp_path):

@@ -86,9 +86,13 @@ def _rows_from_mcap(job: Job, energy: str) -> list[dict]:
         d = float(np.linalg.norm(np.subtract(steps[-1]["base"]["position"][:2], start["start_position"][:2])))
         time_s = steps[-1]["time"]
         aborted = cut is not None
-        row_flag = flag
         if not aborted and time_s < duration - 1e-6:
-            row_flag = row_flag or f"log ends at {time_s:.2f} s of {duration:g} s"
+            # the log was cut before this episode ended: neither a success nor an abort is known, and
+            # its energy and distance are partial, so it is left out and the job says so
+            cut_note = f"{env_name} ({label}): log ends at {time_s:.2f} s of {duration:g} s, episode left out"
+            job.problem = f"{job.problem}; {cut_note}" if job.problem else cut_note
+            continue
+        row_flag = flag
         rows.append({
             "command": label, "vx_cmd": float(cmd[0]), "episode": k, "aborted": aborted,
             "abort_reason": ",".join(steps[-1]["aborts"]) if aborted else "",

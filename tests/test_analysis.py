@@ -117,6 +117,25 @@ def test_damaged_sweep_still_reports_and_marks_what_is_missing(sweep, tmp_path):
     assert set(re_cells["status"]) <= {"missing", "success", "abort", "partial"}
 
 
+def test_episodes_a_log_ends_before_their_end_are_left_out(sweep, tmp_path):
+    """A log that stops before the evaluation's duration (a cut file: here the record says the episodes
+    ran 5 s, the log holds 1 s of them) proves neither a success nor an abort: such episodes are left
+    out of a re-analysis and the job says so; aborted ones, complete up to their abort, stay."""
+    cut = tmp_path / "cut"
+    shutil.copytree(sweep, cut, ignore=shutil.ignore_patterns("report*"))
+    trot = next(p for p in cut.iterdir() if "gait=trot" in p.name)
+    record = json.loads((trot / "eval.json").read_text())
+    record["duration_s"] = 5.0
+    (trot / "eval.json").write_text(json.dumps(record))
+    build_report(cut, tmp_path / "re", source="mcap", energy="positive")
+    eps = pd.read_csv(tmp_path / "re" / "episodes.csv")
+    trot_eps = eps[eps["gait"] == "trot"]
+    assert not trot_eps["success"].astype(bool).any() and trot_eps["aborted"].astype(bool).all()
+    problems = "\n".join(json.loads((tmp_path / "re" / "report.json").read_text())["problems"])
+    ran_full = sum(r["time_s"] >= 1.0 - 1e-6 for c in record["commands"] for r in c["runs"])
+    assert problems.count("episode left out") == ran_full > 0
+
+
 def test_an_unrelated_directory_gets_a_clear_error(tmp_path, capsys):
     (tmp_path / "notes.txt").write_text("hello")
     with pytest.raises(SweepError, match="not a gait_sweep sweep"):

@@ -118,14 +118,14 @@ class GaitRunner(OnPolicyRunner):
     a checkpoint from someone else's run directory must not be able to do that.
     """
 
-    on_save: tuple = ()  # called after each checkpoint (the training MCAP log flushes its chunk)
+    on_save: tuple = ()  # called before each checkpoint is published (the training MCAP log flushes its chunk)
 
     def save(self, path: str, infos: dict | None = None) -> None:
         tmp = f"{path}.part"
         super().save(tmp, infos)
-        os.replace(tmp, path)
-        for hook in self.on_save:
+        for hook in self.on_save:  # the MCAP log's chunk first: a published checkpoint has its data on disk
             hook()
+        os.replace(tmp, path)
 
     def load(self, path: str, load_cfg: dict | None = None, strict: bool = True,
              map_location: str | None = None) -> dict:
@@ -201,6 +201,8 @@ def train(cfg: Config, run_dir: Path) -> None:
             print(f"resuming from {found[-1].name}: iterations {start}..{cfg.train.max_iterations - 1}", flush=True)
         else:
             print(f"training already complete ({found[-1].name})", flush=True)
+    elif list(run_dir.glob("events.out.tfevents.*")):
+        runner.logger.purge_step = 0  # killed before its first checkpoint: its events are discarded
     remaining = cfg.train.max_iterations - start
     schedules = control_schedules(cfg, env)
     for set_for in schedules:  # the schedules follow the iteration, resumes included

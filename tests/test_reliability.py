@@ -143,3 +143,30 @@ def test_a_malformed_selection_names_its_file(tmp_path):
     (tmp_path / "selection.json").write_text('{"criterion": "score"}')
     with pytest.raises(OutcomeError, match="selection.json: missing key 'duration_s'"):
         chosen_checkpoint(tmp_path)
+
+
+def test_a_checkpoint_appears_only_after_the_training_log_is_on_disk(compose, tmp_path):
+    from gait_sweep.train import make_runner
+
+    runner, env = make_runner(compose(["train=smoke"]), tmp_path)
+    seen = []
+    runner.on_save = (lambda: seen.append((tmp_path / "model_7.pt").exists()),)
+    runner.save(str(tmp_path / "model_7.pt"))
+    env.close()
+    assert seen == [False] and (tmp_path / "model_7.pt").is_file()
+
+
+def test_a_rerun_after_a_kill_before_the_first_checkpoint_counts_no_step_twice(compose, tmp_path):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    from gait_sweep.train import train
+
+    cfg = compose(["train=smoke", "train.max_iterations=3", "train.save_interval=10", "train.log_envs=0"])
+    train(cfg, tmp_path)  # saves only its last checkpoint: stands for a run killed before its first
+    for p in tmp_path.glob("model_*.pt"):
+        p.unlink()
+    train(cfg, tmp_path)
+    ea = EventAccumulator(str(tmp_path), size_guidance={"scalars": 0})
+    ea.Reload()
+    steps = [e.step for e in ea.Scalars("Loss/value")]
+    assert steps == [0, 1, 2]

@@ -262,3 +262,27 @@ def logged_episodes(contents: McapContents, env: int) -> list[tuple[dict, list[d
             episodes.append((starts[len(episodes)], []))
         episodes[-1][1].append(msg)
     return episodes
+
+
+KILLED_SUFFIX = ".killed"  # a .part being finalised (finalize_part); picked up again if that is killed too
+
+
+def finalize_part(part: Path) -> Path:
+    """Turn an unfinished log (`<name>.mcap.part` of a killed process, or `<name>.mcap.part.killed`
+    of a killed finalisation) into a complete `<name>.mcap` that any MCAP reader opens: the messages
+    `read_mcap` recovers, in log-time order, the original metadata, and a `gait_sweep.recovered`
+    record saying what was lost. The unfinished file is removed once the complete one is in place."""
+    part = Path(part)
+    source = part if part.name.endswith(KILLED_SUFFIX) else part.rename(part.with_name(part.name + KILLED_SUFFIX))
+    name = source.name[: -len(PART_SUFFIX + KILLED_SUFFIX)]
+    contents = read_mcap(source)
+    metadata = dict(contents.metadata)
+    metadata["gait_sweep.recovered"] = {"from": name + PART_SUFFIX, "note": contents.note}
+    records = sorted(((t, topic, msg) for topic, msgs in contents.messages.items() for t, msg in msgs),
+                     key=lambda r: r[0])
+    target = source.with_name(name)
+    with McapLog(target, metadata=metadata) as log:
+        for t, topic, msg in records:
+            log.write(topic, contents.schemas[topic], msg, t)
+    source.unlink()
+    return target

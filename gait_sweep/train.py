@@ -17,7 +17,7 @@ from rsl_rl.utils.logger import Logger
 
 from gait_sweep.config import Config, config_json
 from gait_sweep.env import GaitEnv
-from gait_sweep.mcap_log import McapLog
+from gait_sweep.mcap_log import KILLED_SUFFIX, PART_SUFFIX, McapLog, finalize_part
 from gait_sweep.rundir import checkpoints
 from gait_sweep.steplog import StepLogger
 
@@ -211,6 +211,9 @@ def train(cfg: Config, run_dir: Path) -> None:
     if remaining <= 0:
         env.close()
         return
+    unfinished = sorted(run_dir.glob("*.mcap" + PART_SUFFIX)) + sorted(run_dir.glob(f"*.mcap{PART_SUFFIX}{KILLED_SUFFIX}"))
+    for part in unfinished:  # an earlier, killed segment: made whole
+        print(f"finalised {finalize_part(part).name} from the killed run's {part.name}", flush=True)
     log = steps = None
     if cfg.train.log_envs > 0:
         name = "train.mcap" if start == 0 else f"train_from_{start}.mcap"

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 import torch
+from mcap.reader import make_reader
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from gait_sweep.mcap_log import PART_SUFFIX, read_mcap
@@ -67,8 +68,14 @@ def test_killed_job_resumes_finished_job_is_skipped(tmp_path):
     # TensorBoard: every iteration exactly once, across the killed and the resumed event files
     for tag in ("Loss/value", "Loss/learning_rate"):
         assert _steps(pace, tag) == list(range(ITERATIONS)), tag
-    # the pre-kill MCAP is still there, and the resumed segment starts where the checkpoint left off
-    assert read_mcap(pace / ("train.mcap" + PART_SUFFIX)).message_count == before.message_count
+    # the pre-kill MCAP is finalised whole (the mcap library's own reader opens it), and the resumed
+    # segment starts where the checkpoint left off
+    assert not (pace / ("train.mcap" + PART_SUFFIX)).exists()
+    whole = read_mcap(pace / "train.mcap")
+    assert whole.complete and whole.message_count == before.message_count
+    assert "gait_sweep.recovered" in whole.metadata and "gait_sweep.training" in whole.metadata
+    with open(pace / "train.mcap", "rb") as f:
+        assert sum(1 for _ in make_reader(f).iter_messages()) == before.message_count
     resumed = list(pace.glob("train_from_*.mcap"))
     assert len(resumed) == 1 and read_mcap(resumed[0]).complete
     first = int(read_mcap(resumed[0]).metadata["gait_sweep.training"]["first_iteration"])

@@ -42,6 +42,7 @@ def run(dcfg: DictConfig) -> None:
             except Exception:  # noqa: BLE001 - recorded in the run directory; a sweep's other jobs go on
                 trace = job.mark_failed(run_dir)
                 print(f"job failed, traceback in {run_dir / job.FAILED}:\n{trace}", file=sys.stderr, flush=True)
+                print(f"error: {run_dir}: {job.failure_cause()}", file=sys.stderr, flush=True)
                 if hc.mode != RunMode.MULTIRUN:
                     sys.exit(1)
                 return

@@ -102,9 +102,29 @@ def mark_done(run_dir: Path, cfg: Config, summary: dict | None = None) -> None:
 
 
 def mark_failed(run_dir: Path) -> str:
+    """Record the exception being handled in RUN_DIR/failed.txt and return its traceback. Where the
+    directory cannot be written (read-only, disk full) the traceback is still returned, with the
+    cause in one line at its end, and no half-written file is left."""
     text = traceback.format_exc()
-    write_text(run_dir / FAILED, text)
+    try:
+        write_text(run_dir / FAILED, text)
+    except OSError as exc:
+        (run_dir / (FAILED + ".part")).unlink(missing_ok=True)
+        text += f"(not recorded in {run_dir / FAILED}: {exc.strerror or exc})\n"
     return text
+
+
+def failure_cause() -> str:
+    """The exception being handled, in one line: its innermost cause first named, e.g. the file an
+    OSError could not write, so a read-only directory or a full disk reads as such."""
+    import sys
+
+    exc = sys.exc_info()[1]
+    while exc is not None and (exc.__cause__ or exc.__context__) is not None:
+        exc = exc.__cause__ or exc.__context__
+    if isinstance(exc, OSError):
+        return f"{exc.strerror or type(exc).__name__}: {exc.filename or ''}".rstrip(": ")
+    return f"{type(exc).__name__}: {exc}" if exc is not None else ""
 
 
 def memory_estimate_bytes(cfg: Config) -> int:

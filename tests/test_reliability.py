@@ -170,3 +170,24 @@ def test_a_rerun_after_a_kill_before_the_first_checkpoint_counts_no_step_twice(c
     ea.Reload()
     steps = [e.step for e in ea.Scalars("Loss/value")]
     assert steps == [0, 1, 2]
+
+
+def test_a_failure_on_a_full_disk_is_returned_in_one_line_and_leaves_no_half_file(tmp_path, monkeypatch):
+    from gait_sweep import job
+
+    real_write = Path.write_text
+
+    def disk_full(self, data, *args, **kwargs):
+        real_write(self, data[:10], *args, **kwargs)
+        raise OSError(28, "No space left on device", str(self))
+
+    try:
+        open(tmp_path / "missing" / "events.out", "rb")
+    except FileNotFoundError:
+        monkeypatch.setattr(Path, "write_text", disk_full)
+        trace = job.mark_failed(tmp_path)
+        cause = job.failure_cause()
+    monkeypatch.undo()
+    assert "FileNotFoundError" in trace and "not recorded in" in trace and "No space left on device" in trace
+    assert not list(tmp_path.glob("failed.txt*"))
+    assert cause == f"No such file or directory: {tmp_path / 'missing' / 'events.out'}"

@@ -15,7 +15,8 @@ defaults:
 
 seed: 0
 device: cpu            # network device: cpu | cuda (physics always runs on the CPU in MuJoCo)
-torch_threads: 2       # collection and learning alternate, so torch and the rollout pool can share cores
+torch_threads: 0       # 0: this job's share of the CPUs (CPUs / parallel jobs); collection and learning
+                       # alternate, so torch and the rollout pool share it
 evaluate_after_training: true
 analysis_report: true  # a multirun ends with `python -m analysis SWEEP_DIR` (tables, figures, report)
 

@@ -25,11 +25,13 @@ def run(dcfg: DictConfig) -> None:
         sys.exit(2)
     hc = HydraConfig.get()
     run_dir = Path(hc.runtime.output_dir)
-    from gait_sweep import job
+    from gait_sweep import job, resources
     from gait_sweep.rundir import RunDirBusy, RunLock
 
+    parallel = int(hc.launcher.get("n_jobs", 1) or 1) if hc.mode == RunMode.MULTIRUN else 1
+    cfg = resources.with_threads(cfg, parallel if parallel > 0 else resources.available_cpus())
     try:
-        job.check_memory(cfg)
+        resources.check_memory(cfg)
         with RunLock(run_dir):
             if not job.claim(run_dir, cfg):
                 print(f"{run_dir}: already complete (done.json, same config): skipped", flush=True)

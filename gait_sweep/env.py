@@ -46,6 +46,7 @@ from gait_sweep.energy import ENERGY_DEFINITIONS, actuator_energies
 from gait_sweep.gaits import GaitTracker
 from gait_sweep.geometry import quat_rotate_inverse, quat_to_rpy, yaw_sin_cos
 from gait_sweep.records import PhysicsRecord, StepRecord
+from gait_sweep.resources import cpu_share
 from gait_sweep.rewards import RewardTable, Signals, lin_vel_best
 from gait_sweep.robot import SensorLayout, build_model, stance_qpos
 
@@ -90,7 +91,7 @@ class GaitEnv(VecEnv):
         self.lin_vel_episode_best = lin_vel_best(cfg.reward, self.dt) * self.max_episode_length
         self.model = build_model(cfg.robot, cfg.control, cfg.env)
         self.layout = SensorLayout.of(self.model)
-        self.nthread = max(1, cfg.env.nthread)
+        self.nthread = cfg.env.nthread or cpu_share()  # 0: this process's CPUs (gait_sweep.resources)
         self.datas = [mujoco.MjData(self.model) for _ in range(self.nthread)]
         self.rollout = mujoco.rollout.Rollout(nthread=self.nthread if self.nthread > 1 else 0)
         self._init_state_template()

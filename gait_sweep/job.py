@@ -127,40 +127,6 @@ def failure_cause() -> str:
     return f"{type(exc).__name__}: {exc}" if exc is not None else ""
 
 
-def memory_estimate_bytes(cfg: Config) -> int:
-    """The buffers that grow with train.num_envs (so a lower bound on what training allocates): per env
-    the MuJoCo state, sensor and control rows of every physics sub-step (float64) and rsl-rl's rollout
-    storage (float32: actor and critic observations, actions with their mean and std, six scalars)."""
-    import mujoco
-
-    from gait_sweep.env import STATE_SPEC
-    from gait_sweep.robot import build_model
-
-    m = build_model(cfg.robot, cfg.control, cfg.env)
-    per_env_physics = 8 * (cfg.env.decimation + 2) * (mujoco.mj_stateSize(m, STATE_SPEC) + m.nsensordata + m.nu)
-    obs = 100  # above any observation this project builds (52 + heading + gait slot)
-    per_env_storage = 4 * cfg.train.num_steps_per_env * (2 * obs + 3 * m.nu + 6)
-    return cfg.train.num_envs * (per_env_physics + per_env_storage)
-
-
-def available_memory_bytes() -> int | None:
-    try:
-        for line in Path("/proc/meminfo").read_text().splitlines():
-            if line.startswith("MemAvailable:"):
-                return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    return None
-
-
-def check_memory(cfg: Config) -> None:
-    """Refuse, before the run directory is claimed, a budget whose buffers cannot fit in memory."""
-    need, have = memory_estimate_bytes(cfg), available_memory_bytes()
-    if have is not None and need > have:
-        raise ConfigError(f"train.num_envs: {cfg.train.num_envs} envs x {cfg.train.num_steps_per_env} steps need about "
-                          f"{need / 2**30:.1f} GiB, and {have / 2**30:.1f} GiB are available; lower train.num_envs")
-
-
 def write_hydra_record(run_dir: Path, task_cfg, hydra_cfg) -> None:
     """RUN_DIR/.hydra/{config,hydra,overrides}.yaml, as Hydra itself would write them; Hydra's own
     writing is off (hydra.output_subdir: null in conf/config.yaml) because it comes before the claim,

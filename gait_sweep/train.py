@@ -18,6 +18,7 @@ from rsl_rl.utils.logger import Logger
 from gait_sweep.config import Config, config_json
 from gait_sweep.env import GaitEnv
 from gait_sweep.mcap_log import KILLED_SUFFIX, PART_SUFFIX, McapLog, finalize_part
+from gait_sweep.resources import cpu_share
 from gait_sweep.rundir import checkpoints
 from gait_sweep.steplog import StepLogger
 
@@ -162,7 +163,7 @@ class GaitRunner(OnPolicyRunner):
 def make_runner(cfg: Config, run_dir: Path | None, num_envs: int | None = None,
                 env_seed: int | None = None) -> tuple[GaitRunner, GaitEnv]:
     seed_everything(cfg.seed)
-    torch.set_num_threads(cfg.torch_threads)
+    torch.set_num_threads(cfg.torch_threads or cpu_share())
     env = GaitEnv(cfg, num_envs or cfg.train.num_envs, device="cpu", seed=cfg.seed if env_seed is None else env_seed)
     with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints both networks in full
         runner = GaitRunner(env, runner_config(cfg), log_dir=str(run_dir) if run_dir else None,

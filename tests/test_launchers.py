@@ -3,13 +3,17 @@ submitit_local (the code path of SLURM), and the cluster presets compose."""
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 
 import pytest
 
+from gait_sweep.mcap_log import read_mcap
+from gait_sweep.resources import cpu_share
 
-@pytest.mark.parametrize("launcher, extra", [("parallel", ["env.nthread=1", "torch_threads=1"]), ("processes", [])])
+
+@pytest.mark.parametrize("launcher, extra", [("parallel", []), ("processes", ["env.nthread=1", "torch_threads=1"])])
 def test_two_job_sweep_through_a_launcher(tmp_path, launcher, extra):
     root = tmp_path / "sweep"
     r = subprocess.run([sys.executable, "-m", "gait_sweep", "-m", f"hydra/launcher={launcher}", "gait=trot,pace",
@@ -24,6 +28,11 @@ def test_two_job_sweep_through_a_launcher(tmp_path, launcher, extra):
         for name in ("done.json", "eval.json", "eval.mcap", "train.mcap", "selection.json"):
             assert (root / job / name).is_file(), (job, name)
     assert (root / "report" / "report.html").is_file()
+    if launcher == "parallel":  # automatic thread counts: each of the 2 side-by-side jobs got its share
+        share = cpu_share(2)
+        for job in jobs[:2]:
+            cfg = json.loads(read_mcap(root / job / "train.mcap").metadata["gait_sweep.config"]["json"])
+            assert cfg["torch_threads"] == share and cfg["env"]["nthread"] == share, job
 
 
 @pytest.mark.parametrize("launcher, target", [

@@ -191,3 +191,16 @@ def test_a_failure_on_a_full_disk_is_returned_in_one_line_and_leaves_no_half_fil
     assert "FileNotFoundError" in trace and "not recorded in" in trace and "No space left on device" in trace
     assert not list(tmp_path.glob("failed.txt*"))
     assert cause == f"No such file or directory: {tmp_path / 'missing' / 'events.out'}"
+
+
+def test_automatic_thread_counts_are_the_jobs_share_and_explicit_ones_stay(compose, monkeypatch):
+    from gait_sweep import resources
+
+    monkeypatch.setattr(resources, "available_cpus", lambda: 8)
+    assert resources.cpu_share(1) == 8 and resources.cpu_share(2) == 4 and resources.cpu_share(16) == 1
+    auto = resources.with_threads(compose([]), parallel_jobs=2)
+    assert auto.torch_threads == 4 and auto.env.nthread == 4
+    fixed = resources.with_threads(compose(["torch_threads=1", "env.nthread=3"]), parallel_jobs=2)
+    assert fixed.torch_threads == 1 and fixed.env.nthread == 3
+    with pytest.raises(ConfigError, match="torch_threads: must be >= 0"):
+        compose(["torch_threads=-1"])

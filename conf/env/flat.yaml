@@ -5,7 +5,7 @@
 timestep: 0.01
 decimation: 2
 episode_length_s: 20.0
-nthread: 2
+nthread: 0             # rollout threads; 0: this job's share of the CPUs (as torch_threads)
 contact:
   solref: [0.02, 1.0]
   solimp: [0.9, 0.95, 0.001, 0.5, 2.0]

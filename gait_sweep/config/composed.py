@@ -38,13 +38,15 @@ class Config:
     eval: EvalConfig = MISSING
     seed: int = 0
     device: str = "cpu"  # cpu | cuda | cuda:N (the network; physics is MuJoCo on the CPU)
-    torch_threads: int = 2
+    torch_threads: int = 0  # 0: this job's share of the CPUs (gait_sweep.resources)
     evaluate_after_training: bool = True
     analysis_report: bool = True  # a multirun builds SWEEP_DIR/report when it ends (analysis.callback)
 
     def __post_init__(self) -> None:
         for group in GROUPS:
             finite_tree(group, getattr(self, group))
+        if self.torch_threads < 0:
+            raise ConfigError(f"torch_threads: must be >= 0 (0: this job's share of the CPUs), got {self.torch_threads}")
         if not 0 <= self.seed < 2**32:
             raise ConfigError(f"seed: must be in [0, 2^32) (numpy's seed range), got {self.seed}")
         if self.env.command.curriculum.enabled and self.reward.weights.lin_vel <= 0:

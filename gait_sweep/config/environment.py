@@ -79,7 +79,7 @@ class EnvConfig:
     timestep: float = 0.01  # s, physics step (100 Hz; docs/results.md compares 200 Hz)
     decimation: int = 2  # physics steps per policy step (50 Hz policy, the paper's dt = 0.02)
     episode_length_s: float = 20.0
-    nthread: int = 2  # mujoco.rollout worker threads
+    nthread: int = 0  # mujoco.rollout worker threads; 0: this job's share of the CPUs (gait_sweep.resources)
     contact: ContactConfig = field(default_factory=ContactConfig)
     solver: SolverConfig = field(default_factory=SolverConfig)
     command: CommandConfig = field(default_factory=CommandConfig)
@@ -95,7 +95,9 @@ class EnvConfig:
 
     def __post_init__(self) -> None:
         positive("env", self, "timestep", "episode_length_s")
-        at_least_one("env", self, "decimation", "nthread")
+        at_least_one("env", self, "decimation")
+        if self.nthread < 0:
+            raise ConfigError(f"env.nthread: must be >= 0 (0: this job's share of the CPUs), got {self.nthread}")
         non_negative("env", self, "init_joint_noise", "init_velocity_noise")
         if self.episode_length_s < self.dt:
             raise ConfigError(f"env.episode_length_s: shorter than one policy step ({self.dt} s)")

@@ -1,6 +1,7 @@
-# Local parallel jobs through the joblib launcher (hydra-joblib-launcher). Give each job its share of
-# the cores, or they oversubscribe them: on 2 cores, 2 jobs x 1 thread:
-#   python -m gait_sweep -m hydra/launcher=parallel env.nthread=1 torch_threads=1 gait=trot,pace
+# Local parallel jobs through the joblib launcher (hydra-joblib-launcher). With the default automatic
+# thread counts (torch_threads=0, env.nthread=0) each job takes its share of the cores, CPUs / n_jobs
+# (on 2 cores: 2 jobs x 1 thread), so they never oversubscribe them:
+#   python -m gait_sweep -m hydra/launcher=parallel gait=trot,pace
 defaults:
   - joblib
 

@@ -1,0 +1,69 @@
+"""What the machine gives a job: its share of the CPUs and a check that its buffers fit in memory.
+
+Thread counts of 0 (the defaults: torch_threads, env.nthread) mean "this job's share": the CPUs this
+process may run on (its affinity mask) divided by the jobs a parallel launcher runs side by side, so
+two jobs on a 2-core machine get one thread each without being told (one more busy process on a
+2-core machine took the learn phase from ~0.4 s to 6-16 s per iteration). Collection (the MuJoCo pool) and learning
+(torch) alternate, so both get the whole share.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from pathlib import Path
+
+from gait_sweep.config import Config, ConfigError
+
+
+def available_cpus() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+def cpu_share(parallel_jobs: int = 1) -> int:
+    """Threads for one of `parallel_jobs` jobs side by side on this machine (at least 1)."""
+    return max(1, available_cpus() // max(1, parallel_jobs))
+
+
+def with_threads(cfg: Config, parallel_jobs: int = 1) -> Config:
+    """The config with automatic thread counts (0) replaced by this job's share of the CPUs."""
+    share = cpu_share(parallel_jobs)
+    env = dataclasses.replace(cfg.env, nthread=cfg.env.nthread or share)
+    return dataclasses.replace(cfg, env=env, torch_threads=cfg.torch_threads or share)
+
+
+def memory_estimate_bytes(cfg: Config) -> int:
+    """The buffers that grow with train.num_envs (so a lower bound on what training allocates): per env
+    the MuJoCo state, sensor and control rows of every physics sub-step (float64) and rsl-rl's rollout
+    storage (float32: actor and critic observations, actions with their mean and std, six scalars)."""
+    import mujoco
+
+    from gait_sweep.env import STATE_SPEC
+    from gait_sweep.robot import build_model
+
+    m = build_model(cfg.robot, cfg.control, cfg.env)
+    per_env_physics = 8 * (cfg.env.decimation + 2) * (mujoco.mj_stateSize(m, STATE_SPEC) + m.nsensordata + m.nu)
+    obs = 100  # above any observation this project builds (52 + heading + gait slot)
+    per_env_storage = 4 * cfg.train.num_steps_per_env * (2 * obs + 3 * m.nu + 6)
+    return cfg.train.num_envs * (per_env_physics + per_env_storage)
+
+
+def available_memory_bytes() -> int | None:
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return None
+
+
+def check_memory(cfg: Config) -> None:
+    """Refuse, before the run directory is claimed, a budget whose buffers cannot fit in memory."""
+    need, have = memory_estimate_bytes(cfg), available_memory_bytes()
+    if have is not None and need > have:
+        raise ConfigError(f"train.num_envs: {cfg.train.num_envs} envs x {cfg.train.num_steps_per_env} steps need about "
+                          f"{need / 2**30:.1f} GiB, and {have / 2**30:.1f} GiB are available; lower train.num_envs")

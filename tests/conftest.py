@@ -5,7 +5,7 @@ import os
 import pytest
 import torch
 
-from gait_sweep.config import compose_config
+from gait_sweep.config import GROUPS, compose_config
 
 
 @pytest.fixture(autouse=True, scope="session")
@@ -28,3 +28,14 @@ def _out_of_tree_cwd(tmp_path_factory):
 def compose():
     """Compose the project's Hydra config with overrides into typed objects."""
     return compose_config
+
+
+def named_source(overrides: list[str], file: str, message: str) -> str:
+    """What a config error must name as its source: the command-line override that set the rejected
+    field (the one the message starts with), else the group file the value came from."""
+    field = message.split(":", 1)[0].split("[", 1)[0]
+    for item in overrides:
+        key = item.split("=", 1)[0].lstrip("+~")
+        if key not in GROUPS and (field == key or field.startswith(key + ".")):
+            return f"command-line override {item}"
+    return file

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from conftest import named_source
 from hydra.errors import ConfigCompositionException
 from omegaconf.errors import ConfigKeyError, ValidationError
 
@@ -151,7 +152,7 @@ def test_cli_rejects_robot_file_with_missing_field(tmp_path):
 def test_out_of_range_values_name_file_and_field(compose, override, file, message):
     with pytest.raises(ConfigError) as err:
         compose(override.split(" "))
-    assert file in str(err.value) and message in str(err.value)
+    assert named_source(override.split(" "), file, message) in str(err.value) and message in str(err.value)
 
 
 @pytest.mark.parametrize("group, name", [("env", "flat"), ("control", "pd"), ("reward", "paper"),

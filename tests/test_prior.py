@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+from conftest import named_source
 
 from gait_sweep.config import ConfigError, PriorConfig, TorqueLimitConfig
 from gait_sweep.env import GaitEnv
@@ -37,7 +38,7 @@ def test_beta_schedule_start_middle_and_exactly_zero_after_the_end():
 def test_prior_settings_are_checked_and_name_the_file(compose, overrides, file, message):
     with pytest.raises(ConfigError) as err:
         compose(overrides)
-    assert file in str(err.value) and message in str(err.value)
+    assert named_source(overrides, file, message) in str(err.value) and message in str(err.value)
 
 
 def _substep_torques(env: GaitEnv, action: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
@@ -119,7 +120,7 @@ def test_torque_limit_grows_linearly_to_the_peak_and_stays_there():
 def test_torque_limit_settings_are_checked_and_name_the_file(compose, overrides, file, message):
     with pytest.raises(ConfigError) as err:
         compose(overrides)
-    assert file in str(err.value) and message in str(err.value)
+    assert named_source(overrides, file, message) in str(err.value) and message in str(err.value)
 
 
 @pytest.mark.parametrize("with_prior", [False, True])

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from conftest import named_source
 
 from gait_sweep.config import CONF_DIR, ConfigError, load_robot
 from gait_sweep.rundir import RunDirBusy, RunLock
@@ -70,7 +71,7 @@ def test_the_lock_is_exclusive_within_one_machine(tmp_path):
 def test_non_finite_and_out_of_range_values_are_refused_naming_the_field(compose, override, file, message):
     with pytest.raises(ConfigError) as err:
         compose([override])
-    assert message in str(err.value) and file in str(err.value)
+    assert message in str(err.value) and named_source([override], file, message) in str(err.value)
 
 
 def test_an_impossible_budget_is_refused_before_the_directory_is_claimed(tmp_path):
@@ -204,3 +205,12 @@ def test_automatic_thread_counts_are_the_jobs_share_and_explicit_ones_stay(compo
     assert fixed.torch_threads == 1 and fixed.env.nthread == 3
     with pytest.raises(ConfigError, match="torch_threads: must be >= 0"):
         compose(["torch_threads=-1"])
+
+
+def test_a_bad_value_from_the_command_line_names_the_override_not_the_group_file(compose):
+    with pytest.raises(ConfigError) as err:
+        compose(["control=torque", "control.prior.kp=-1.0"])
+    assert str(err.value).startswith("command-line override control.prior.kp=-1.0: control.prior.kp: must be >= 0")
+    with pytest.raises(ConfigError) as err:
+        compose(["control=pd", "control.prior.kp=80.0"])  # the check is on control.prior, in the file chosen
+    assert "control/pd.yaml: control.prior: a PD prior is for torque" in str(err.value)

@@ -69,14 +69,23 @@ def register_schemas() -> None:
     ConfigStore.instance().store(name="gait_sweep_schema", node=Config)
 
 
-def _group_file(key: str) -> str:
-    """The group file a top-level key came from: Hydra's chosen option, looked up on its search path."""
+def _source(path: str) -> str:
+    """Where a field's value came from: the command-line override that set it, else its group file
+    (Hydra's chosen option, looked up on its search path). `path` is the dotted field, e.g.
+    reward.weights.lin_vel or env.command.vx[1]."""
     try:
-        from hydra.core.hydra_config import HydraConfig
-
-        runtime = HydraConfig.get().runtime
+        hc = HydraConfig.get()
     except ValueError:  # composed outside a Hydra app
         return "the composed config"
+    field = path.split("[", 1)[0]
+    for item in hc.overrides.task:
+        key = str(item).split("=", 1)[0].lstrip("+~")
+        if key in GROUPS or key not in hc.runtime.choices and "/" in key:
+            continue  # a group choice (gait=trot): its values come from that group's file
+        if field == key or field.startswith(key + "."):
+            return f"command-line override {item}"
+    key = field.split(".", 1)[0]
+    runtime = hc.runtime
     choice = runtime.choices.get(key)
     if not choice:
         return "the composed config"
@@ -91,22 +100,22 @@ def _group_file(key: str) -> str:
 def _to_object(build, where, prefix: str = ""):
     """Run an OmegaConf build step; a bad field becomes a ConfigError naming its file and field.
 
-    `where(key)` names the file of a top-level key; `prefix` is prepended to OmegaConf's key path.
+    `where(field)` names the source of a dotted field; `prefix` is prepended to OmegaConf's key path.
     """
     try:
         return build()
     except ConfigError as exc:
-        raise ConfigError(f"{where(str(exc).split('.', 1)[0])}: {exc}") from None
+        raise ConfigError(f"{where(str(exc).split(':', 1)[0])}: {exc}") from None
     except OmegaConfBaseException as exc:
         key = getattr(exc, "full_key", None)
         full_key = prefix + str(key) if key not in (None, "") else prefix.rstrip(".")
         msg = str(exc).splitlines()[0]
-        raise ConfigError(f"{where(full_key.split('.', 1)[0])}: field '{full_key}': {msg}") from None
+        raise ConfigError(f"{where(full_key)}: field '{full_key}': {msg}") from None
 
 
 def validate(cfg: DictConfig) -> Config:
     """Build typed objects from a composed config; a bad field raises ConfigError naming file and field."""
-    obj = _to_object(lambda: OmegaConf.to_object(cfg), _group_file)
+    obj = _to_object(lambda: OmegaConf.to_object(cfg), _source)
     assert isinstance(obj, Config)
     return obj
 

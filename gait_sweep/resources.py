@@ -16,6 +16,23 @@ from pathlib import Path
 from gait_sweep.config import Config, ConfigError
 
 
+def die_with_parent() -> None:
+    """Linux: have the kernel kill this process (SIGKILL) when the process that started it ends, so a
+    parallel launcher's workers never train on as orphans after their sweep is killed (the run
+    directory's lock goes with them and the same sweep command resumes the job)."""
+    import ctypes
+    import signal
+
+    try:
+        libc = ctypes.CDLL("libc.so.6", use_errno=True)
+    except OSError:  # not Linux: nothing to arm
+        return
+    parent = os.getppid()
+    libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    if os.getppid() != parent:  # the parent ended before the request was armed
+        os.kill(os.getpid(), signal.SIGKILL)
+
+
 def available_cpus() -> int:
     try:
         return len(os.sched_getaffinity(0))

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -49,3 +50,35 @@ def test_launcher_presets_compose(tmp_path, launcher, target):
     assert f"_target_: {target}" in r.stdout
     if launcher == "slurm":
         assert "partition: gpu" in r.stdout and "gpus_per_node: 1" in r.stdout
+
+
+def test_a_killed_parallel_sweep_leaves_no_orphan_workers(tmp_path):
+    import os
+    import signal
+    import time
+
+    root = tmp_path / "sweep"
+    p = subprocess.Popen([sys.executable, "-m", "gait_sweep", "-m", "hydra/launcher=parallel", "gait=trot,pace",
+                          "train=smoke", "train.max_iterations=2000", "train.save_interval=500",
+                          "evaluate_after_training=false", f"hydra.sweep.dir={root}"], cwd=tmp_path,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    workers = []
+    deadline = time.time() + 120
+    while len(workers) < 2 and time.time() < deadline:
+        workers = [int(f.read_text().split()[1]) for f in root.glob("*/lock") if f.read_text().strip()]
+        time.sleep(0.2)
+    assert len(workers) == 2, "the two jobs never started"
+    os.kill(p.pid, signal.SIGKILL)  # the sweep's parent only, as a crash or an OOM kill would
+    p.wait(timeout=30)
+
+    def alive(pid: int) -> bool:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return False
+        return not Path(f"/proc/{pid}/stat").read_text().split()[2] == "Z"
+
+    deadline = time.time() + 30
+    while any(alive(w) for w in workers) and time.time() < deadline:
+        time.sleep(0.2)
+    assert not any(alive(w) for w in workers), "a worker trained on after its sweep was killed"

@@ -9,7 +9,6 @@ sweep of one job. Everything is read with safe YAML/JSON loaders; nothing is exe
 from __future__ import annotations
 
 import functools
-import itertools
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -19,6 +18,7 @@ from gait_sweep import rundir
 from gait_sweep.config import discover_gaits
 from gait_sweep.mcap_log import McapContents, read_mcap
 from gait_sweep.outcome import EvalResult, OutcomeError
+from gait_sweep.sweepcheck import sweep_overrides
 
 # Table rows, discovered from conf/gait in the paper's order (by name, no reference last):
 # (gait config name, its label)
@@ -188,20 +188,13 @@ def _load_job(d: Path) -> Job:
 
 def expected_jobs(multirun_yaml: dict) -> tuple[list[dict[str, str]], list[str]]:
     """The override combinations a multirun asked for (command-line sweeps and hydra.sweeper.params)."""
-    from hydra.core.override_parser.overrides_parser import OverridesParser
-
     hydra_cfg = (multirun_yaml or {}).get("hydra", {})
     task = list(hydra_cfg.get("overrides", {}).get("task", []) or [])
     params = hydra_cfg.get("sweeper", {}).get("params", {}) or {}
-    items = [f"{k}={v}" for k, v in params.items()] + task
-    parsed = OverridesParser.create().parse_overrides(items)
-    axes: dict[str, list[str]] = {}
-    for o in parsed:
-        key = o.key_or_group
-        values = list(o.sweep_string_iterator()) if o.is_sweep_override() else [o.get_value_element_as_str()]
-        axes[key] = values  # a command-line value overrides the sweeper param of the same key
-    keys = [k for k in axes if k != "experiment"]
-    combos = [dict(zip(keys, vals)) for vals in itertools.product(*(axes[k] for k in keys))]
+    combos = []
+    for job in sweep_overrides(task, params):
+        pairs = dict(item.partition("=")[::2] for item in job)
+        combos.append({k.lstrip("+~"): v for k, v in pairs.items() if k.lstrip("+~") != "experiment"})
     return combos, task
 
 

@@ -22,6 +22,8 @@ analysis_report: true  # a multirun ends with `python -m analysis SWEEP_DIR` (ta
 
 hydra:
   callbacks:
+    validate:  # every job of a multirun is checked before the first starts
+      _target_: gait_sweep.sweepcheck.ValidateSweep
     report:
       _target_: analysis.callback.ReportCallback
   run:

@@ -214,3 +214,19 @@ def test_a_bad_value_from_the_command_line_names_the_override_not_the_group_file
     with pytest.raises(ConfigError) as err:
         compose(["control=pd", "control.prior.kp=80.0"])  # the check is on control.prior, in the file chosen
     assert "control/pd.yaml: control.prior: a PD prior is for torque" in str(err.value)
+
+
+def test_a_bad_job_anywhere_in_a_sweep_stops_it_before_any_job_starts(tmp_path):
+    root = tmp_path / "sweep"
+    r = subprocess.run([sys.executable, "-m", "gait_sweep", "-m", "seed=0,-1", "train=smoke",
+                        f"hydra.sweep.dir={root}"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2 and "config error in sweep job seed=-1" in r.stderr and "seed: must be in" in r.stderr
+    assert not root.exists() or not [p for p in root.iterdir() if p.is_dir()]  # seed=0 never started
+
+
+def test_sweep_overrides_expand_like_hydra():
+    from gait_sweep.sweepcheck import sweep_overrides
+
+    jobs = sweep_overrides(["+experiment=laptop", "gait=pace,trot", "seed=1"], {"constraints": "soft,hard", "seed": "0,1"})
+    assert sorted(map(sorted, jobs)) == sorted(sorted(["+experiment=laptop", f"constraints={c}", f"gait={g}", "seed=1"])
+                                               for c in ("soft", "hard") for g in ("pace", "trot"))

@@ -67,9 +67,6 @@ class _Events(NamedTuple):
     swing_time: np.ndarray  # (N, 4) the ended swing's air time at a touchdown, else 0
     prev_torque: np.ndarray  # (N, 12) last step's joint torques
     gait_live: np.ndarray  # (N,) the gait tracker pays r_gg this step
-    roll: np.ndarray
-    pitch: np.ndarray
-    yaw: np.ndarray
 
 
 class GaitEnv(VecEnv):
@@ -103,7 +100,6 @@ class GaitEnv(VecEnv):
         self._sensor_out = np.zeros((n, dec, m.nsensordata))
         self._control = np.zeros((n, dec, m.nu))
         self.sensors = np.zeros((n, m.nsensordata))
-        self.ctrl = np.zeros((n, m.nu))  # actuator inputs of the last policy step
         # skip_checks=True wants the model list and chunk size spelled out (rollout's own defaults)
         self._models = [m] * n
         self._chunk = max(1, n // (self.nthread * 10))
@@ -193,7 +189,6 @@ class GaitEnv(VecEnv):
     def physics_step(self, ctrl: np.ndarray) -> None:
         """Advance every env by `decimation` physics steps under constant ctrl (N, nu)."""
         self._control[:] = ctrl[:, None, :]
-        self.ctrl = ctrl
         t_expected = self.state[:, 0] + self._control.shape[1] * self.model.opt.timestep
         self.rollout.rollout(
             self._models, self.datas, self.state, self._control, nstep=self._control.shape[1],
@@ -237,13 +232,14 @@ class GaitEnv(VecEnv):
         self.episode_length_buf += 1
 
         events = self._advance_trackers()
-        signals = self._signals(events)
+        roll, pitch, yaw = quat_to_rpy(self.qpos[:, 3:7])
+        signals = self._signals(events, roll, pitch)
         reward, terms = self.rewards.compute(signals)
         for name, value in terms.items():
             self.episode_sums[name] += value
         ep_len = self.episode_length_buf.cpu().numpy()
         armed = ep_len > self.cfg.constraints.grace_steps
-        hits = evaluate_aborts(self.cfg.constraints, self._abort_state(signals, events.yaw))
+        hits = evaluate_aborts(self.cfg.constraints, self._abort_state(signals, yaw))
         aborts = {name: hit & armed for name, hit in hits.items()}
         aborts["physics_blowup"] = self.blown.copy()  # always on, armed or not
         if self.blown.any():
@@ -281,10 +277,9 @@ class GaitEnv(VecEnv):
         prev_torque = self.joint_torque.copy()
         self.joint_torque = sens[:, L.joint_torque].copy()
         self.gait_match, gait_live = self.gait.update(contact)
-        roll, pitch, yaw = quat_to_rpy(self.qpos[:, 3:7])
-        return _Events(touchdown, swing_time, prev_torque, gait_live, roll, pitch, yaw)
+        return _Events(touchdown, swing_time, prev_torque, gait_live)
 
-    def _signals(self, ev: "_Events") -> Signals:
+    def _signals(self, ev: "_Events", roll: np.ndarray, pitch: np.ndarray) -> Signals:
         """The reward inputs of this step (a pure read of the state after _advance_trackers)."""
         L, sens, n = self.layout, self.sensors, self.num_envs
         quat = self.qpos[:, 3:7]
@@ -306,8 +301,8 @@ class GaitEnv(VecEnv):
             contact=self.contact,
             touchdown=ev.touchdown,
             air_time=ev.swing_time,
-            roll=ev.roll,
-            pitch=ev.pitch,
+            roll=roll,
+            pitch=pitch,
             base_height=self.qpos[:, 2].copy(),
             base_height_target=self.base_height_init,
             base_vz=lin_vel_w[:, 2].copy(),
@@ -328,7 +323,7 @@ class GaitEnv(VecEnv):
         L, n, sens = self.layout, self.num_envs, self.sensors
         return StepRecord(
             step=_readonly(ep_len), time_s=_readonly(ep_len * self.dt), command=_readonly(self.command),
-            qpos=_readonly(self.qpos), qvel=_readonly(self.qvel), ctrl=_readonly(self.ctrl), signals=s,
+            qpos=_readonly(self.qpos), qvel=_readonly(self.qvel), ctrl=_readonly(self._control[:, 0]), signals=s,
             rewards=terms, gait_match=_readonly(self.gait_match), energy=_readonly(self.energy), aborts=aborts,
             foot_force=_readonly(sens[:, L.foot_contact].reshape(n, 4, 4)[:, :, 1:]),
             foot_position=_readonly(sens[:, L.foot_pos].reshape(n, 4, 3)), physics=self.physics_record(),

@@ -9,6 +9,7 @@ the shape raises OutcomeError naming the file and the missing or malformed key.
 from __future__ import annotations
 
 import dataclasses
+import typing
 from dataclasses import dataclass
 from typing import Any
 
@@ -137,8 +138,11 @@ def to_json(record: Any) -> dict:
     return out
 
 
-_NESTED = {("CommandResult", "runs"): EpisodeResult, ("EvalResult", "commands"): CommandResult,
-           ("ScoredCheckpoint", "commands"): ScoredCommand, ("Selection", "scored"): ScoredCheckpoint}
+def _nested(cls: type, name: str) -> type | None:
+    """The record type of a field annotated list[<record>] (e.g. EvalResult.commands), else None."""
+    hint = typing.get_type_hints(cls)[name]
+    args = typing.get_args(hint) if typing.get_origin(hint) is list else ()
+    return args[0] if args and dataclasses.is_dataclass(args[0]) else None
 
 
 def from_json(cls: type, data: Any, where: str = "") -> Any:
@@ -153,7 +157,7 @@ def from_json(cls: type, data: Any, where: str = "") -> Any:
                 raise OutcomeError(f"{path}: missing key '{f.name}'")
             continue
         value = data[f.name]
-        nested = _NESTED.get((cls.__name__, f.name))
+        nested = _nested(cls, f.name)
         if nested is not None:
             if not isinstance(value, list):
                 raise OutcomeError(f"{path}: '{f.name}' must be a list")

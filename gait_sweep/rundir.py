@@ -11,7 +11,10 @@ typed records of its evaluation and selection (gait_sweep.outcome), every write 
 
 from __future__ import annotations
 
+import fcntl
 import json
+import os
+import time
 from pathlib import Path
 
 from omegaconf import OmegaConf
@@ -107,10 +110,6 @@ class RunLock:
         self._file = None
 
     def __enter__(self) -> "RunLock":
-        import fcntl
-        import os
-        import time
-
         self.path.parent.mkdir(parents=True, exist_ok=True)
         f = open(self.path, "a+")
         try:

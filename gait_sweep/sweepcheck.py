@@ -21,10 +21,13 @@ def sweep_overrides(task: list[str], params: dict | None = None) -> list[list[st
     items = [f"{k}={v}" for k, v in (params or {}).items()] + [str(t) for t in task]
     axes: dict[str, list[str]] = {}
     for o in OverridesParser.create().parse_overrides(items):
-        key = o.get_key_element()
-        values = list(o.sweep_string_iterator()) if o.is_sweep_override() else [o.input_line.split("=", 1)[1]
-                                                                              if "=" in o.input_line else None]
-        axes[key] = values
+        if o.is_sweep_override():
+            values = list(o.sweep_string_iterator())
+        elif "=" in o.input_line:
+            values = [o.input_line.split("=", 1)[1]]
+        else:
+            values = [None]  # a deletion, e.g. ~key
+        axes[o.get_key_element()] = values
     jobs = []
     for combo in itertools.product(*axes.values()):
         jobs.append([k if v is None else f"{k}={v}" for k, v in zip(axes, combo)])

@@ -5,16 +5,22 @@
    printed as the ratio env / raw;
 3. train: OnPolicyRunner iterations end to end, env-steps/s with the collect / learn split;
 4. train + MCAP: the same with `log_envs` envs writing every step to an MCAP file (train.log_envs),
-   printed as a ratio against plain training, and the logger's own share of the time.
+   printed as a ratio against plain training, and the logger's own share of the time;
+5. side by side (--side-by-side K): K trainings at once, first with every job at --threads (what each job
+   took before thread counts followed the CPU share), then with each job at its share (CPUs / K), as a
+   ratio of the two; this is the case of one more busy process on the machine.
 
     python -m gait_sweep.bench [--num-envs 1024] [--threads 2] [--steps 20] [--rounds 7] [--iterations 3]
-                               [--log-envs 1] [overrides...]
+                               [--log-envs 1] [--side-by-side 0] [overrides...]
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import multiprocessing as mp
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import mujoco
@@ -63,9 +69,10 @@ def bench_raw(env: GaitEnv, record: list[tuple[np.ndarray, np.ndarray]]) -> floa
     return n * len(record) / elapsed
 
 
-def bench_train(cfg: Config, iterations: int, log_envs: int = 0) -> dict:
+def bench_train(cfg: Config, iterations: int, log_envs: int = 0, warmed: Callable[[], None] | None = None) -> dict:
     """Training iterations end to end; with log_envs, that many envs write every step to an MCAP file
-    (as `train.log_envs` does in a real run) and the logger's own time is measured too."""
+    (as `train.log_envs` does in a real run) and the logger's own time is measured too. `warmed` is
+    called after the warm-up iteration (side-by-side jobs wait there for each other)."""
     import contextlib
     import io
     import tempfile
@@ -80,6 +87,8 @@ def bench_train(cfg: Config, iterations: int, log_envs: int = 0) -> dict:
             log = McapLog(Path(tmp) / "train.mcap") if log_envs else None
             steplog = StepLogger(env, log, np.arange(log_envs)) if log_envs else None
             runner.learn(1)  # warm-up: allocations, first normaliser update
+            if warmed is not None:
+                warmed()
             logger = runner.logger
             before = (logger.collect_s, logger.learn_s, steplog.seconds if steplog else 0.0)
             runner.learn(iterations)
@@ -93,6 +102,67 @@ def bench_train(cfg: Config, iterations: int, log_envs: int = 0) -> dict:
             "learn_s": learn / iterations, "logging_s": logging / iterations}
 
 
+def _side_job(cfg: Config, iterations: int, barrier, results) -> None:
+    torch.set_num_threads(cfg.torch_threads)
+    results.put(bench_train(cfg, iterations, warmed=barrier.wait))
+
+
+def bench_side_by_side(cfg: Config, jobs: int, iterations: int) -> dict:
+    """`jobs` trainings of `cfg` at once, in fresh processes that start measuring together; the mean
+    per-iteration collect and learn seconds over the jobs."""
+    ctx = mp.get_context("spawn")  # a fresh interpreter per job: torch's thread pool is set once
+    barrier, results = ctx.Barrier(jobs), ctx.Queue()
+    procs = [ctx.Process(target=_side_job, args=(cfg, iterations, barrier, results)) for _ in range(jobs)]
+    for p in procs:
+        p.start()
+    out = [results.get() for _ in procs]
+    for p in procs:
+        p.join()
+    return {k: float(np.mean([r[k] for r in out])) for k in ("collect_s", "learn_s")}
+
+
+def print_side_by_side(cfg: Config, jobs: int, threads: int, iterations: int) -> None:
+    from gait_sweep.resources import cpu_share
+
+    share = cpu_share(jobs)
+    rows = []
+    for t in (threads, share):
+        c = dataclasses.replace(cfg, torch_threads=t, env=dataclasses.replace(cfg.env, nthread=t))
+        rows.append((t, bench_side_by_side(c, jobs, iterations)))
+    for t, r in rows:
+        print(f"{jobs} jobs side by side, {t} thread(s) each (torch and rollout pool): per iteration collect "
+              f"{r['collect_s']:.2f} s, learn {r['learn_s']:.2f} s, total {r['collect_s'] + r['learn_s']:.2f} s")
+    (_, old), (_, new) = rows
+    print(f"side by side, speed-up of the CPU share ({share} thread(s)) over {threads} each: "
+          f"{(old['collect_s'] + old['learn_s']) / (new['collect_s'] + new['learn_s']):.2f}x "
+          f"(learn {old['learn_s'] / new['learn_s']:.2f}x, collect {old['collect_s'] / new['collect_s']:.2f}x)")
+
+
+def print_env_raw(cfg: Config, num_envs: int, threads: int, steps: int, rounds: int) -> None:
+    """Measurements 1 and 2, and their ratio."""
+    env = GaitEnv(cfg, num_envs)
+    dec = cfg.env.decimation
+    record_env(env, 5)  # warm-up
+    # Rounds of env then raw, back to back: a shared machine's load drifts by tens of percent over
+    # seconds, so each round's ratio compares like with like and the median ignores the outliers.
+    results = []
+    for _ in range(rounds):
+        stepped, record = record_env(env, steps)
+        results.append((stepped, bench_raw(env, record)))
+    env.close()
+    stepped_all, raw_all = np.array(results).T
+    ratios = stepped_all / raw_all
+    raw_med = float(np.median(raw_all))
+    print(f"N={num_envs} threads={threads} decimation={dec} ({cfg.env.timestep * 1e3:g} ms physics)"
+          f", {rounds} rounds of {steps} policy steps")
+    print(f"raw mujoco.rollout : {raw_med:10.0f} env-steps/s ({raw_med * dec:10.0f} physics steps/s)"
+          f"  [rounds: {raw_all.min():.0f}-{raw_all.max():.0f}]")
+    print(f"GaitEnv.step       : {float(np.median(stepped_all)):10.0f} env-steps/s"
+          f"  [rounds: {stepped_all.min():.0f}-{stepped_all.max():.0f}]")
+    print(f"env / raw ratio    : {float(np.median(ratios)):10.3f}  (median of rounds;"
+          f" range {ratios.min():.3f}-{ratios.max():.3f})")
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m gait_sweep.bench", description="throughput benchmark")
     ap.add_argument("--num-envs", type=int, default=1024)
@@ -101,32 +171,15 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--rounds", type=int, default=7, help="interleaved env/raw rounds; the ratio is their median")
     ap.add_argument("--iterations", type=int, default=3, help="training iterations measured")
     ap.add_argument("--log-envs", type=int, default=1, help="envs logged to MCAP in the logging comparison (0: skip)")
+    ap.add_argument("--side-by-side", type=int, default=0, metavar="K",
+                    help="also run K trainings at once, at --threads each and at their CPU share (0: skip)")
     ap.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. control=torque")
     args = ap.parse_args(argv)
     cfg = compose_config(args.overrides + [f"train.num_envs={args.num_envs}", f"env.nthread={args.threads}",
                                            f"torch_threads={args.threads}"])
     torch.set_num_threads(args.threads)
-    env = GaitEnv(cfg, args.num_envs)
-    dec = cfg.env.decimation
-    record_env(env, 5)  # warm-up
-    # Rounds of env then raw, back to back: a shared machine's load drifts by tens of percent over
-    # seconds, so each round's ratio compares like with like and the median ignores the outliers.
-    rounds = []
-    for _ in range(args.rounds):
-        stepped, record = record_env(env, args.steps)
-        rounds.append((stepped, bench_raw(env, record)))
-    env.close()
-    stepped_all, raw_all = np.array(rounds).T
-    ratios = stepped_all / raw_all
-    raw_med = float(np.median(raw_all))
-    print(f"N={args.num_envs} threads={args.threads} decimation={dec} ({cfg.env.timestep * 1e3:g} ms physics)"
-          f", {args.rounds} rounds of {args.steps} policy steps")
-    print(f"raw mujoco.rollout : {raw_med:10.0f} env-steps/s ({raw_med * dec:10.0f} physics steps/s)"
-          f"  [rounds: {raw_all.min():.0f}-{raw_all.max():.0f}]")
-    print(f"GaitEnv.step       : {float(np.median(stepped_all)):10.0f} env-steps/s"
-          f"  [rounds: {stepped_all.min():.0f}-{stepped_all.max():.0f}]")
-    print(f"env / raw ratio    : {float(np.median(ratios)):10.3f}  (median of rounds;"
-          f" range {ratios.min():.3f}-{ratios.max():.3f})")
+    if args.rounds > 0:
+        print_env_raw(cfg, args.num_envs, args.threads, args.steps, args.rounds)
     if args.iterations > 0:
         tr = bench_train(cfg, args.iterations)
         per_it = tr["collect_s"] + tr["learn_s"]
@@ -146,6 +199,8 @@ def main(argv: list[str] | None = None) -> None:
             print(f"training + MCAP log: {q:10.0f} env-steps/s with {args.log_envs} env logged, "
                   f"{p:.0f} without (medians of 3 alternated runs): ratio {q / p:.3f}; the logger's own "
                   f"time is {100 * share:.1f}% of each iteration")
+    if args.side_by_side > 0:
+        print_side_by_side(cfg, args.side_by_side, args.threads, max(args.iterations, 1))
 
 
 if __name__ == "__main__":

@@ -28,10 +28,9 @@ def run(dcfg: DictConfig) -> None:
     from gait_sweep import job, resources
     from gait_sweep.rundir import RunDirBusy, RunLock
 
-    parallel = int(hc.launcher.get("n_jobs", 1) or 1) if hc.mode == RunMode.MULTIRUN else 1
     if hc.mode == RunMode.MULTIRUN and "JoblibLauncher" in str(hc.launcher.get("_target_", "")):
         resources.die_with_parent()  # a joblib worker: it must not outlive a killed sweep
-    cfg = resources.with_threads(cfg, parallel if parallel > 0 else resources.available_cpus())
+    cfg = resources.with_threads(cfg, resources.concurrent_jobs(hc.launcher, hc.mode == RunMode.MULTIRUN))
     try:
         resources.check_memory(cfg)
         with RunLock(run_dir):

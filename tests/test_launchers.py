@@ -14,11 +14,11 @@ from gait_sweep.mcap_log import read_mcap
 from gait_sweep.resources import cpu_share
 
 
-@pytest.mark.parametrize("launcher, extra", [("parallel", []), ("processes", ["env.nthread=1", "torch_threads=1"])])
-def test_two_job_sweep_through_a_launcher(tmp_path, launcher, extra):
+@pytest.mark.parametrize("launcher", ["parallel", "processes"])
+def test_two_job_sweep_through_a_launcher(tmp_path, launcher):
     root = tmp_path / "sweep"
     r = subprocess.run([sys.executable, "-m", "gait_sweep", "-m", f"hydra/launcher={launcher}", "gait=trot,pace",
-                        "train=smoke", "eval.duration_s=0.3", "eval.select.duration_s=0.2", *extra,
+                        "train=smoke", "eval.duration_s=0.3", "eval.select.duration_s=0.2",
                         f"hydra.sweep.dir={root}"], cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     jobs = sorted(p.name for p in root.iterdir() if p.is_dir() and not p.name.startswith("."))
@@ -29,11 +29,12 @@ def test_two_job_sweep_through_a_launcher(tmp_path, launcher, extra):
         for name in ("done.json", "eval.json", "eval.mcap", "train.mcap", "selection.json"):
             assert (root / job / name).is_file(), (job, name)
     assert (root / "report" / "report.html").is_file()
-    if launcher == "parallel":  # automatic thread counts: each of the 2 side-by-side jobs got its share
-        share = cpu_share(2)
-        for job in jobs[:2]:
-            cfg = json.loads(read_mcap(root / job / "train.mcap").metadata["gait_sweep.config"]["json"])
-            assert cfg["torch_threads"] == share and cfg["env"]["nthread"] == share, job
+    # automatic thread counts: each of the 2 side-by-side jobs got its share, joblib's n_jobs=2 or
+    # submitit's two local processes, which start together
+    share = cpu_share(2)
+    for job in jobs[:2]:
+        cfg = json.loads(read_mcap(root / job / "train.mcap").metadata["gait_sweep.config"]["json"])
+        assert cfg["torch_threads"] == share and cfg["env"]["nthread"] == share, job
 
 
 @pytest.mark.parametrize("launcher, target", [

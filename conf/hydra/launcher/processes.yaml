@@ -1,4 +1,5 @@
 # Jobs as local processes managed by submitit (hydra-submitit-launcher): the code path SLURM takes.
+# All jobs start at once; with automatic thread counts each takes CPUs / jobs threads.
 defaults:
   - submitit_local
 

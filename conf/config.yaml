@@ -33,6 +33,10 @@ hydra:
     subdir: ${hydra.job.override_dirname}
   # gait_sweep writes RUN_DIR/.hydra itself, after claiming the directory (gait_sweep.job.write_hydra_record)
   output_subdir: null
+  job_logging:
+    handlers:
+      file:  # opened at the first log record, not before the claim: a refused run or a read-only
+        delay: true  # directory gets no empty __main__.log, and the real error is reported
   job:
     chdir: false
     config:

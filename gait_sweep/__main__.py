@@ -53,6 +53,10 @@ def run(dcfg: DictConfig) -> None:
     except (ConfigError, RunDirBusy) as exc:
         print(f"config error: {exc}" if isinstance(exc, ConfigError) else f"error: {exc}", file=sys.stderr)
         sys.exit(2)
+    except OSError as exc:  # the directory cannot be claimed or marked (read-only, disk full): nothing trained
+        print(f"error: {run_dir}: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)
+        if hc.mode != RunMode.MULTIRUN:
+            sys.exit(1)
 
 
 def _train_select_evaluate(cfg, run_dir: Path) -> None:

@@ -115,13 +115,18 @@ def mark_failed(run_dir: Path) -> str:
 
 
 def failure_cause() -> str:
-    """The exception being handled, in one line: its innermost cause first named, e.g. the file an
-    OSError could not write, so a read-only directory or a full disk reads as such."""
+    """The exception being handled, in one line: its first cause, or the first I/O error in its chain
+    with the file it could not write, so a read-only directory or a full disk reads as such."""
     import sys
 
+    chain = []
     exc = sys.exc_info()[1]
-    while exc is not None and (exc.__cause__ or exc.__context__) is not None:
+    while exc is not None and exc not in chain:
+        chain.append(exc)
         exc = exc.__cause__ or exc.__context__
+    # the first failure, unless an I/O error with an errno is in the chain: that one says why (a full
+    # disk's "iostream error" from torch is followed by the OSError of the next writer)
+    exc = next((e for e in reversed(chain) if isinstance(e, OSError) and e.errno), chain[-1] if chain else None)
     if isinstance(exc, OSError):
         return f"{exc.strerror or type(exc).__name__}: {exc.filename or ''}".rstrip(": ")
     return f"{type(exc).__name__}: {exc}" if exc is not None else ""

@@ -107,6 +107,21 @@ def seed_everything(seed: int) -> None:
     torch.manual_seed(seed)
 
 
+def unwritable(path: str, exc: Exception) -> OSError:
+    """An OSError for a file a library failed to write without saying why: a full disk when its file
+    system has no space left, else the library's own message."""
+    import errno
+    import shutil
+
+    try:
+        full = shutil.disk_usage(Path(path).parent).free == 0
+    except OSError:
+        full = False
+    if full:
+        return OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), path)
+    return OSError(errno.EIO, f"cannot write ({exc})", path)
+
+
 class CheckpointError(Exception):
     """A checkpoint that cannot be loaded safely (names the file)."""
 
@@ -123,7 +138,11 @@ class GaitRunner(OnPolicyRunner):
 
     def save(self, path: str, infos: dict | None = None) -> None:
         tmp = f"{path}.part"
-        super().save(tmp, infos)
+        try:
+            super().save(tmp, infos)
+        except RuntimeError as exc:  # torch's writer says only "iostream error": name the file and why
+            Path(tmp).unlink(missing_ok=True)
+            raise unwritable(tmp, exc) from exc
         for hook in self.on_save:  # the MCAP log's chunk first: a published checkpoint has its data on disk
             hook()
         os.replace(tmp, path)

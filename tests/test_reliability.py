@@ -230,3 +230,41 @@ def test_sweep_overrides_expand_like_hydra():
     jobs = sweep_overrides(["+experiment=laptop", "gait=pace,trot", "seed=1"], {"constraints": "soft,hard", "seed": "0,1"})
     assert sorted(map(sorted, jobs)) == sorted(sorted(["+experiment=laptop", f"constraints={c}", f"gait={g}", "seed=1"])
                                                for c in ("soft", "hard") for g in ("pace", "trot"))
+
+
+@pytest.fixture
+def small_fs(tmp_path):
+    """A real file system of 200 KiB (tmpfs; mounting needs root, as on this project's machines):
+    the mount point and a function that remounts it read-only."""
+    mnt = tmp_path / "fs"
+    mnt.mkdir()
+    r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=200k", "tmpfs", str(mnt)], capture_output=True, text=True)
+    if r.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here: {r.stderr.strip()}")
+
+    def read_only():
+        subprocess.run(["mount", "-o", "remount,ro", str(mnt)], check=True)
+
+    yield mnt, read_only
+    subprocess.run(["umount", str(mnt)], check=True)
+
+
+def test_a_full_disk_fails_the_run_in_one_line_naming_the_file_and_leaves_no_half_checkpoint(tmp_path, small_fs):
+    mnt, _ = small_fs
+    out = mnt / "run"
+    r = _run(tmp_path, out, "train=smoke")
+    assert r.returncode == 1
+    last = r.stderr.strip().splitlines()[-1]
+    assert last.startswith(f"error: {out}: No space left on device: {out}/"), last
+    assert (out / "run.json").is_file()  # it got past the claim and failed while training
+    assert not list(out.glob("*.pt.part")) and not list(out.glob("failed.txt*")) and not (out / "__main__.log").exists()
+
+
+def test_a_read_only_run_directory_is_refused_in_one_line(tmp_path, small_fs):
+    mnt, read_only = small_fs
+    out = mnt / "run"
+    out.mkdir()
+    read_only()
+    r = _run(tmp_path, out, "train=smoke")
+    assert r.returncode == 1
+    assert r.stderr.strip() == f"error: {out}: Read-only file system: {out}/lock", r.stderr[-2000:]

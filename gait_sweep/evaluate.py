@@ -116,7 +116,7 @@ def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None 
     if mcap_path is not None:
         labels = [f"{command_label(commands[i // per])} #{i % per}" for i in range(n)]
         log = McapLog(mcap_path, metadata=_mcap_metadata(cfg, checkpoint, duration, labels))
-        logger = StepLogger(env, log, np.arange(n), labels)
+        logger = StepLogger(env, log, np.arange(n), labels, one_episode=True)
     stats = _EpisodeStats(env, steps)
     env.step_hooks.append(stats.on_step)
     obs = env.get_observations()

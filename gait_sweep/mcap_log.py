@@ -6,6 +6,10 @@ zstd-compressed, indexed):
     /env<k>/episode   gait_sweep.Episode          once per episode: command, start pose and joints
     /env<k>/step      gait_sweep.Step             every policy step of env k (see STEP_SCHEMA)
     /tf               foxglove.FrameTransform     world -> env<k>/<body> for the base and every link
+    /floor            foxglove.SceneUpdate        the floor, once
+    /env<k>/robot     foxglove.SceneUpdate        the robot's shapes in its link frames, at each episode start
+    /env<k>/arrows    foxglove.SceneUpdate        every step: ground reaction per foot, commanded and
+                                                  measured velocity on the base
 
 The step message carries the physics-rate joint torques and positions of its sub-steps, so every
 energy definition (gait_sweep.energy) can be recomputed from the file alone. Metadata records hold
@@ -29,6 +33,7 @@ from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 
 from gait_sweep.energy import ENERGY_DEFINITIONS
+from gait_sweep.scene import published_schema
 
 PART_SUFFIX = ".part"
 
@@ -82,6 +87,7 @@ STEP_SCHEMA = _obj({
 EPISODE_SCHEMA = _obj({
     "env": {"type": "integer"},
     "label": {"type": "string"},
+    "episode": {"type": "integer", "description": "this env's episodes logged before this one"},
     "command": _VEC3,
     "start_position": {**_VEC3, "description": "base, world, m"},
     "start_joint_position": {**_VEC, "description": "rad"},
@@ -90,19 +96,12 @@ EPISODE_SCHEMA = _obj({
     "mass": {"type": "number", "description": "total robot mass, kg"},
 }, title="gait_sweep.Episode", description="the start of one env's episode")
 
-# Foxglove recognises transforms by this schema name and these field names
-FRAME_TRANSFORM_SCHEMA = _obj({
-    "timestamp": _obj({"sec": {"type": "integer"}, "nsec": {"type": "integer"}}),
-    "parent_frame_id": {"type": "string"},
-    "child_frame_id": {"type": "string"},
-    "translation": _obj({k: {"type": "number"} for k in "xyz"}),
-    "rotation": _obj({k: {"type": "number"} for k in "xyzw"}),
-}, title="foxglove.FrameTransform", description="A transform between two reference frames in 3D space")
-
 SCHEMAS = {
     "gait_sweep.Step": STEP_SCHEMA,
     "gait_sweep.Episode": EPISODE_SCHEMA,
-    "foxglove.FrameTransform": FRAME_TRANSFORM_SCHEMA,
+    # Foxglove recognises these by name; their schemas are Foxglove's own (gait_sweep/foxglove/)
+    "foxglove.FrameTransform": published_schema("foxglove.FrameTransform"),
+    "foxglove.SceneUpdate": published_schema("foxglove.SceneUpdate"),
 }
 
 
@@ -134,7 +133,7 @@ class McapLog:
             sid = self._schemas.get(schema)
             if sid is None:
                 sid = self._writer.register_schema(name=schema, encoding="jsonschema",
-                                                   data=json.dumps(SCHEMAS[schema]).encode())
+                                                   data=json.dumps(SCHEMAS[schema], separators=(",", ":")).encode())
                 self._schemas[schema] = sid
             ch = self._writer.register_channel(topic=topic, message_encoding="json", schema_id=sid)
             self._channels[topic] = ch

@@ -1,8 +1,10 @@
 """Per-step data of chosen envs, from a GaitEnv into an McapLog (layout: gait_sweep.mcap_log).
 
 `StepLogger(env, log, env_ids)` hooks into the env: at every step (before terminated envs are reset)
-it writes one gait_sweep.Step message and the base and link transforms of each logged env, and at
-every reset of a logged env one gait_sweep.Episode message with the start pose. Only the logged envs
+it writes one gait_sweep.Step message, the base and link transforms and the scene's arrows of each
+logged env, and at every reset of a logged env one gait_sweep.Episode message with the start pose and
+the robot's shapes (gait_sweep.scene). With `one_episode`, an env stops being logged when its first
+episode ends (an evaluation: what follows an abort's reset is not part of it). Only the logged envs
 are touched, so logging one env of a training batch costs one env's worth of Python per step.
 """
 
@@ -16,6 +18,7 @@ import numpy as np
 from gait_sweep.energy import ENERGY_DEFINITIONS
 from gait_sweep.mcap_log import McapLog
 from gait_sweep.records import StepRecord
+from gait_sweep.scene import arrow_entities, floor_entity, robot_entities, scene_update
 
 NS = 1_000_000_000
 
@@ -27,10 +30,13 @@ def _quat_xyzw(q_wxyz: np.ndarray) -> dict:
 class StepLogger:
     """Writes the listed envs' every step to `log`; `labels[i]` names env_ids[i] (e.g. its command)."""
 
-    def __init__(self, env, log: McapLog, env_ids: list[int] | np.ndarray, labels: list[str] | None = None):
+    def __init__(self, env, log: McapLog, env_ids: list[int] | np.ndarray, labels: list[str] | None = None,
+                 one_episode: bool = False):
         self.env, self.log = env, log
         self.ids = np.asarray(env_ids, dtype=int)
-        self.labels = list(labels) if labels is not None else [f"env{i}" for i in self.ids]
+        self.labels = dict(zip(self.ids.tolist(), labels if labels is not None else [f"env{i}" for i in self.ids]))
+        self.one_episode = one_episode
+        self.episodes = dict.fromkeys(self.ids.tolist(), 0)  # episodes each logged env has begun
         self.global_step = 0  # log time: policy steps since logging began, so time never runs backwards
         self.seconds = 0.0  # wall time spent in this logger (the benchmark reports it)
         m = env.model
@@ -40,21 +46,31 @@ class StepLogger:
         self._physics_dt = float(m.opt.timestep)
         env.step_hooks.append(self.on_step)
         env.reset_hooks.append(self.on_reset)
+        self.log.write("/floor", "foxglove.SceneUpdate", scene_update([floor_entity(self._stamp())]), self._now_ns())
         self.on_reset(self.ids)  # the episode in progress starts now, as far as this log knows
 
     def _now_ns(self) -> int:
         return int(round(self.global_step * self.env.dt * NS))
 
+    def _stamp(self) -> dict:
+        now = self._now_ns()
+        return {"sec": now // NS, "nsec": now % NS}
+
     def on_reset(self, ids: np.ndarray) -> None:
         t0 = time.perf_counter()
         env = self.env
-        for i in np.intersect1d(ids, self.ids):
-            k = int(np.flatnonzero(self.ids == i)[0])
-            self.log.write(f"/env{int(i)}/episode", "gait_sweep.Episode", {
-                "env": int(i), "label": self.labels[k], "command": env.command[i].tolist(),
+        if self.one_episode:  # an env whose logged episode just ended is done
+            begun = np.array([self.episodes[i] > 0 for i in self.ids.tolist()], dtype=bool)
+            self.ids = self.ids[~(np.isin(self.ids, ids) & begun)]
+        for i in np.intersect1d(ids, self.ids).tolist():
+            self.log.write(f"/env{i}/episode", "gait_sweep.Episode", {
+                "env": i, "label": self.labels[i], "episode": self.episodes[i], "command": env.command[i].tolist(),
                 "start_position": env.qpos[i, :3].tolist(), "start_joint_position": env.qpos[i, 7:].tolist(),
                 "policy_dt": env.dt, "physics_dt": self._physics_dt, "mass": self.mass,
             }, self._now_ns())
+            self.episodes[i] += 1
+            self.log.write(f"/env{i}/robot", "foxglove.SceneUpdate",
+                           scene_update(robot_entities(env.model, f"env{i}", self._stamp())), self._now_ns())
         self.seconds += time.perf_counter() - t0
 
     def on_step(self, rec: StepRecord) -> None:
@@ -82,6 +98,9 @@ class StepLogger:
             }
             self.log.write(f"/env{int(i)}/step", "gait_sweep.Step", msg, now)
             self._write_transforms(int(i), qpos, now)
+            arrows = arrow_entities(f"env{int(i)}", {"sec": now // NS, "nsec": now % NS}, rec.foot_position[i],
+                                    rec.foot_force[i], s.contact[i], rec.command[i], s.base_lin_vel[i])
+            self.log.write(f"/env{int(i)}/arrows", "foxglove.SceneUpdate", scene_update(arrows), now)
         self.seconds += time.perf_counter() - t0
 
     def _write_transforms(self, i: int, qpos: np.ndarray, now: int) -> None:

@@ -41,7 +41,8 @@ def test_every_channel_round_trips(evaluated):
     assert log.complete and log.message_count == results.mcap_messages
     assert not (run / ("eval.mcap" + PART_SUFFIX)).exists()
     n = len(COMMANDS) * 2
-    assert {f"/env{i}/step" for i in range(n)} | {f"/env{i}/episode" for i in range(n)} | {"/tf"} == set(log.messages)
+    per_env = ("step", "episode", "robot", "arrows")
+    assert {f"/env{i}/{t}" for i in range(n) for t in per_env} | {"/tf", "/floor"} == set(log.messages)
     assert log.schemas["/tf"] == "foxglove.FrameTransform" and log.schemas["/env0/step"] == "gait_sweep.Step"
     step = log.topic("/env0/step")[0]
     assert set(step) == set(STEP_SCHEMA["properties"])
@@ -52,10 +53,10 @@ def test_every_channel_round_trips(evaluated):
     assert set(step["energy"]) == set(ENERGY_DEFINITIONS)
     assert len(step["desired_contact"]) == 4 and step["command"] == COMMANDS[0]
     steps = int(round(1.0 / cfg.env.dt))
-    survived = [r for c in results.commands for r in c.runs]
-    for i in range(n):
-        # an env logs until the evaluation ends (aborted ones go on after their reset)
-        assert len(log.topic(f"/env{i}/step")) >= min(steps, round(max(r.time_s for r in survived) / cfg.env.dt))
+    for i, run_i in enumerate(r for c in results.commands for r in c.runs):
+        # an env logs its evaluation episode and nothing after it: an aborted one stops at its abort
+        assert len(log.topic(f"/env{i}/episode")) == 1
+        assert len(log.topic(f"/env{i}/step")) == (round(run_i.time_s / cfg.env.dt) if run_i.aborted else steps)
     # one transform per body (base + 12 links) per env per step, all hanging off "world"
     tf = log.topic("/tf")
     frames = {m["child_frame_id"] for m in tf}
@@ -127,7 +128,7 @@ def test_file_passes_an_indexed_read_with_foxglove_schema_names(evaluated):
         summary = reader.get_summary()
         assert summary is not None and summary.statistics is not None and summary.chunk_indexes
         assert {s.name for s in summary.schemas.values()} == {"gait_sweep.Step", "gait_sweep.Episode",
-                                                              "foxglove.FrameTransform"}
+                                                              "foxglove.FrameTransform", "foxglove.SceneUpdate"}
         assert {s.encoding for s in summary.schemas.values()} == {"jsonschema"}
         assert {c.message_encoding for c in summary.channels.values()} == {"json"}
         assert {ci.compression for ci in summary.chunk_indexes} == {"zstd"}
@@ -140,7 +141,10 @@ def test_file_passes_an_indexed_read_with_foxglove_schema_names(evaluated):
 def test_training_logs_its_first_env(evaluated):
     run, cfg, _ = evaluated
     log = read_mcap(run / "train.mcap")
-    assert log.complete and set(log.messages) == {"/env0/step", "/env0/episode", "/tf"}
+    assert log.complete and set(log.messages) == {"/env0/step", "/env0/episode", "/env0/robot", "/env0/arrows",
+                                                  "/tf", "/floor"}
+    # training logs every episode of its env, each with its own index
+    assert [m["episode"] for m in log.topic("/env0/episode")] == list(range(len(log.topic("/env0/episode"))))
     assert len(log.topic("/env0/step")) == cfg.train.num_steps_per_env * cfg.train.max_iterations
 
 

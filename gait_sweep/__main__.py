@@ -4,6 +4,7 @@ evaluate it, all in one run directory (a multirun job's directory is named after
 from __future__ import annotations
 
 import sys
+import time
 from pathlib import Path
 
 import hydra
@@ -25,18 +26,32 @@ def run(dcfg: DictConfig) -> None:
         sys.exit(2)
     hc = HydraConfig.get()
     run_dir = Path(hc.runtime.output_dir)
-    from gait_sweep import job, resources
-    from gait_sweep.rundir import RunDirBusy, RunLock
+    from gait_sweep import progress, resources
 
     if hc.mode == RunMode.MULTIRUN and "JoblibLauncher" in str(hc.launcher.get("_target_", "")):
         resources.die_with_parent()  # a joblib worker: it must not outlive a killed sweep
     cfg = resources.with_threads(cfg, resources.concurrent_jobs(hc.launcher, hc.mode == RunMode.MULTIRUN))
+    multirun = hc.mode == RunMode.MULTIRUN
+    status, t0 = "failed", time.time()
+    try:
+        status = _run_claimed(cfg, dcfg, hc, run_dir, multirun)
+    finally:
+        if multirun:  # job k of n, and an ETA from the sweep's jobs so far
+            print(progress.job_ended(Path(hc.sweep.dir), run_dir.name, status, time.time() - t0), flush=True)
+
+
+def _run_claimed(cfg, dcfg: DictConfig, hc, run_dir: Path, multirun: bool) -> str:
+    """Claim the run directory and train, select and evaluate in it: "finished", "skipped" (already
+    complete) or "failed" (recorded in the directory; a single run exits non-zero)."""
+    from gait_sweep import job, resources
+    from gait_sweep.rundir import RunDirBusy, RunLock
+
     try:
         resources.check_memory(cfg)
         with RunLock(run_dir):
             if not job.claim(run_dir, cfg):
                 print(f"{run_dir}: already complete (done.json, same config): skipped", flush=True)
-                return
+                return "skipped"
             # only now, with the directory claimed for this config, its record of the config is written
             job.write_hydra_record(run_dir, dcfg, hc)
             print(f"run directory: {run_dir}", flush=True)
@@ -46,23 +61,26 @@ def run(dcfg: DictConfig) -> None:
                 trace = job.mark_failed(run_dir)
                 print(f"job failed, traceback in {run_dir / job.FAILED}:\n{trace}", file=sys.stderr, flush=True)
                 print(f"error: {run_dir}: {job.failure_cause()}", file=sys.stderr, flush=True)
-                if hc.mode != RunMode.MULTIRUN:
+                if not multirun:
                     sys.exit(1)
-                return
+                return "failed"
             job.mark_done(run_dir, cfg)
+            return "finished"
     except (ConfigError, RunDirBusy) as exc:
         print(f"config error: {exc}" if isinstance(exc, ConfigError) else f"error: {exc}", file=sys.stderr)
         sys.exit(2)
     except OSError as exc:  # the directory cannot be claimed or marked (read-only, disk full): nothing trained
         print(f"error: {run_dir}: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)
-        if hc.mode != RunMode.MULTIRUN:
+        if not multirun:
             sys.exit(1)
+        return "failed"
 
 
 def _train_select_evaluate(cfg, run_dir: Path) -> None:
     from gait_sweep.evaluate import evaluate_checkpoint, print_report
     from gait_sweep.rundir import EVAL_JSON, EVAL_MCAP, write_eval
     from gait_sweep.select import print_selection, select_checkpoint
+    from gait_sweep.tb_summary import write_run_summary
     from gait_sweep.train import train
 
     train(cfg, run_dir)
@@ -73,6 +91,7 @@ def _train_select_evaluate(cfg, run_dir: Path) -> None:
                                      mcap_path=run_dir / EVAL_MCAP if cfg.eval.mcap else None)
         write_eval(run_dir / EVAL_JSON, result)
         print_report(result)
+        write_run_summary(run_dir, cfg, result, step=cfg.train.max_iterations - 1)
 
 
 def main() -> None:

@@ -14,6 +14,7 @@ import os
 from pathlib import Path
 
 from gait_sweep.config import Config, ConfigError
+from gait_sweep.progress import SWEEP_JOBS_ENV
 
 
 def die_with_parent() -> None:
@@ -45,11 +46,6 @@ def cpu_share(parallel_jobs: int = 1) -> int:
     return max(1, available_cpus() // max(1, parallel_jobs))
 
 
-# Set by the sweep's validation callback in the launching process and inherited by submitit's local
-# job processes, which all start at once and see every CPU: how many jobs share the machine.
-SWEEP_JOBS_ENV = "GAIT_SWEEP_SWEEP_JOBS"
-
-
 def concurrent_jobs(launcher: dict, multirun: bool) -> int:
     """How many jobs of this sweep run side by side on this machine: joblib's n_jobs (-1: one per CPU),
     every job of the sweep for submitit's local launcher, else 1 (SLURM and Ray give each job its own
@@ -61,6 +57,7 @@ def concurrent_jobs(launcher: dict, multirun: bool) -> int:
         n = int(launcher.get("n_jobs", 1) or 1)
         return n if n > 0 else available_cpus()
     if target.endswith("submitit_launcher.LocalLauncher"):
+        # all of the sweep's jobs start at once and see every CPU
         return int(os.environ.get(SWEEP_JOBS_ENV, "1"))
     return 1
 

@@ -7,7 +7,6 @@ job after the earlier ones ran.
 from __future__ import annotations
 
 import itertools
-import os
 import sys
 from typing import Any
 
@@ -15,7 +14,7 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
-from gait_sweep.resources import SWEEP_JOBS_ENV
+from gait_sweep.progress import announce_sweep
 
 
 def sweep_overrides(task: list[str], params: dict | None = None) -> list[list[str]]:
@@ -56,5 +55,6 @@ class ValidateSweep(Callback):
                 print(f"config error in sweep job {' '.join(overrides)}: {exc}\n(no job of the sweep was started)",
                       file=sys.stderr, flush=True)
                 sys.exit(2)
-        # submitit's local jobs start together and inherit this: each takes its share of the CPUs
-        os.environ[SWEEP_JOBS_ENV] = str(len(jobs))
+        # the jobs inherit this: submitit's local ones, which start together, take their share of the
+        # CPUs, and every job's progress line counts against it
+        announce_sweep(len(jobs))

@@ -90,6 +90,8 @@ def test_two_job_multirun_trains_selects_and_evaluates_each(tmp_path):
                        cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     jobs = sorted(p.name for p in sweep.iterdir() if p.is_dir() and p.name != "report")
+    assert "sweep: job 1 of 2 done (1 finished, 0 skipped, 0 failed), ETA " in r.stdout
+    assert "sweep: job 2 of 2 done (2 finished, 0 skipped, 0 failed)\n" in r.stdout
     # every command-line override names the directory, so runs with another budget never collide
     common = "eval.duration_s=0.3,eval.select.duration_s=0.2"
     assert jobs == [f"constraints=hard,{common},gait={g},train=smoke" for g in ("pace", "trot")]
@@ -105,6 +107,29 @@ def test_two_job_multirun_trains_selects_and_evaluates_each(tmp_path):
         assert results["gait"] == job.split("gait=")[1].split(",")[0]
         assert results["aborts"] == ["wrong_contact", "height", "yaw_60"]
         assert all(0.0 <= c["gait_match"] <= 1.0 for c in results["commands"])
+        # the HParams tab: the job's settings beside its final metrics, and its config as text
+        hp, metrics, text = _hparams(out)
+        assert hp["gait.name"] == job.split("gait=")[1].split(",")[0] and hp["constraints.name"] == "hard"
+        assert hp["train.max_iterations"] == 2 and not any(k.startswith("robot.") for k in hp)
+        vx = results["commands"][0]["command"][0]
+        assert {f"eval/vx{vx:g}/speed_error", f"eval/vx{vx:g}/gait_match", "eval/success"} <= set(metrics)
+        assert metrics[f"eval/vx{vx:g}/speed_error"] == pytest.approx(results["commands"][0]["mean_tracking_error"])
+        assert "gait:" in text and "name: hard" in text
+
+
+def _hparams(run_dir):
+    """What TensorBoard's HParams plugin and text plugin read from a run directory's event files."""
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+    from tensorboard.plugins.hparams import plugin_data_pb2
+
+    ea = EventAccumulator(str(run_dir), size_guidance={"scalars": 0, "tensors": 0})
+    ea.Reload()
+    content = ea.PluginTagToContent("hparams")
+    start = plugin_data_pb2.HParamsPluginData.FromString(content["_hparams_/session_start_info"]).session_start_info
+    hp = {k: v.string_value or v.number_value or v.bool_value for k, v in start.hparams.items()}
+    metrics = {t: ea.Scalars(t)[-1].value for t in ea.Tags()["scalars"] if t.startswith("eval/")}
+    text = ea.Tensors("config/text_summary")[-1].tensor_proto.string_val[0].decode()
+    return hp, metrics, text
 
 
 class _RunsCodeOnLoad:

@@ -1,0 +1,61 @@
+"""Where a sweep stands: each job, when it ends, appends a line to SWEEP_DIR/progress.jsonl and prints
+"sweep: job k of n done (... finished, ... skipped, ... failed), ETA ...", the ETA from the pace of the
+jobs this sweep has trained so far (elapsed time / jobs trained, so parallel launchers count right).
+
+The sweep's validation callback (gait_sweep.sweepcheck) announces the job count and start time in
+environment variables, which every launcher's job processes inherit.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+SWEEP_JOBS_ENV = "GAIT_SWEEP_SWEEP_JOBS"
+SWEEP_START_ENV = "GAIT_SWEEP_SWEEP_START"
+PROGRESS_FILE = "progress.jsonl"
+STATUSES = ("finished", "skipped", "failed")
+
+
+@dataclass(frozen=True)
+class JobEnd:
+    sweep_start: float  # the sweep's start (epoch s): entries of earlier runs of the same sweep differ
+    job: str
+    status: str  # one of STATUSES
+    wall_s: float
+    ended: float
+
+
+def announce_sweep(jobs: int) -> None:
+    os.environ[SWEEP_JOBS_ENV] = str(jobs)
+    os.environ[SWEEP_START_ENV] = repr(time.time())
+
+
+def progress_line(ends: list[JobEnd], total: int | None, now: float) -> str:
+    counts = {s: sum(e.status == s for e in ends) for s in STATUSES}
+    done = len(ends)
+    head = f"sweep: job {done} of {total} done" if total else f"sweep: job {done} done"
+    line = f"{head} ({', '.join(f'{counts[s]} {s}' for s in STATUSES)})"
+    trained = counts["finished"] + counts["failed"]
+    if total and done < total and trained:
+        eta = (now - ends[0].sweep_start) / trained * (total - done)
+        line += f", ETA {eta / 60:.0f} min at this sweep's pace"
+    return line
+
+
+def job_ended(sweep_dir: Path, job: str, status: str, wall_s: float) -> str:
+    """Record this job's end and say where the sweep stands."""
+    start = float(os.environ.get(SWEEP_START_ENV, "0") or 0)
+    total = int(os.environ.get(SWEEP_JOBS_ENV, "0") or 0) or None
+    end = JobEnd(sweep_start=start, job=job, status=status, wall_s=round(wall_s, 1), ended=time.time())
+    path = Path(sweep_dir) / PROGRESS_FILE
+    try:
+        with open(path, "a") as f:  # one short line per write: appends from parallel jobs do not interleave
+            f.write(json.dumps(asdict(end)) + "\n")
+        ends = [JobEnd(**json.loads(line)) for line in path.read_text().splitlines() if line.strip()]
+    except (OSError, ValueError, TypeError):
+        ends = [end]
+    return progress_line([e for e in ends if e.sweep_start == start], total, end.ended)

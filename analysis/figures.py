@@ -23,7 +23,7 @@ import pandas as pd  # noqa: E402
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator  # noqa: E402
 
 from analysis.sweep import GAIT_LABELS, GAITS, Job, Setting, Sweep, setting_order  # noqa: E402
-from gait_sweep.mcap_log import logged_episodes  # noqa: E402
+from gait_sweep.mcap_log import episode_at  # noqa: E402
 
 logging.getLogger("tensorboard").setLevel(logging.WARNING)  # its directory watcher chats at INFO
 
@@ -154,17 +154,12 @@ def gait_diagram(job: Job, path: Path, command_vx: float = 1.0, window_s: float 
     if job.mcap is None:
         return None, "no eval.mcap"
     log = job.log
-    eps = None
-    for name in log.metadata.get("gait_sweep.envs", {}):  # the first env whose episode ran at command_vx
-        found = logged_episodes(log, int(name[3:]))
-        if found and abs(float(found[0][0]["command"][0]) - command_vx) < 1e-9:
-            eps = found
-            break
-    if eps is None:
+    found = episode_at(log, command_vx)
+    if found is None:
         return None, f"no env at {command_vx:g} m/s in {job.mcap.name}"
-    if not eps[0][1]:
+    _, start, steps = found
+    if not steps:
         return None, f"{job.mcap.name}: no steps logged"
-    start, steps = eps[0]
     dt = start["policy_dt"]
     t = np.array([s["time"] for s in steps]) - dt
     contact = np.array([s["feet"]["contact"] for s in steps], dtype=bool)

@@ -9,7 +9,7 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from analysis import figures, targets
+from analysis import animation, figures, targets
 from analysis.results import episodes
 from analysis.sweep import GAIT_LABELS, GAITS, Sweep, load_sweep, setting_order
 from analysis.tables import (
@@ -27,6 +27,7 @@ class Report:
     out_dir: Path
     files: dict[str, Path] = field(default_factory=dict)
     figures: list[tuple[str, Path]] = field(default_factory=list)  # (caption, png)
+    animations: list[tuple[str, Path]] = field(default_factory=list)  # (caption, gif)
     problems: list[str] = field(default_factory=list)
 
 
@@ -41,6 +42,29 @@ def _sweep_config(sweep: Sweep) -> list[str]:
                      f"control={c.get('control', {}).get('mode')} budget={tr.get('max_iterations')} it x "
                      f"{tr.get('num_envs')} envs x {tr.get('num_steps_per_env')} steps")
     return lines
+
+
+def _animations(sweep: Sweep, out_dir: Path, speed: float) -> tuple[list[tuple[str, Path]], dict[str, int]]:
+    """Each job's evaluation episode at `speed`, animated from its eval.mcap (analysis.animation);
+    the captions and files, and how many each renderer drew."""
+    jobs = [j for j in figures.gait_order(sweep.jobs) if j.mcap is not None]
+    items = [(j.log, out_dir / f"anim_{j.setting.slug}_{j.gait}_s{j.seed}.gif") for j in jobs]
+    done = animation.animate_all(items, speed)
+    out, renderers = [], {}
+    for job, (_, gif) in zip(jobs, items):
+        a = done.get(gif)
+        if a is not None:
+            renderers[a.renderer] = renderers.get(a.renderer, 0) + 1
+            out.append((f"{GAIT_LABELS.get(job.gait, job.gait)} ({job.setting.caption}, seed {job.seed}) at "
+                        f"{speed:g} m/s, the episode's last {a.seconds:.2g} s", gif))
+    return out, renderers
+
+
+def _renderer_note(renderers: dict[str, int], speed: float) -> str:
+    used = ", ".join(f"{name} for {n}" for name, n in renderers.items())
+    return (f"Each job's evaluation episode at {speed:g} m/s, rendered from its eval.mcap ({used}; mujoco: "
+            "MuJoCo's offscreen renderer on the logged poses, matplotlib: a side view of the logged link frames, "
+            "when no OpenGL backend works).")
 
 
 def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | None = None,
@@ -89,6 +113,8 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
         elif note:
             rep.problems.append(f"{job.name}: gait diagram not drawn: {note}")
 
+    rep.animations, renderers = _animations(sweep, out_dir, diagram_speed)
+
     for job in sweep.jobs:
         if job.problem:
             rep.problems.append(f"{job.name}: {job.problem}")
@@ -117,6 +143,9 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
         md += [f"## The same cells under {extra_energy} work", "", render_markdown(extra_table, extra_energy)]
     md += ["## Figures", ""]
     md += [f"![{cap}]({p.name})\n\n*{cap}*\n" for cap, p in rep.figures]
+    if rep.animations:
+        md += ["## Animations", "", _renderer_note(renderers, diagram_speed), ""]
+        md += [f"- [{cap}]({p.name})" for cap, p in rep.animations] + [""]
     md += ["## Sweep configuration", "", "```", *config, "```", "", "## Missing or damaged", ""]
     md += [f"- {p}" for p in rep.problems] or ["- nothing"]
     (out_dir / "report.md").write_text("\n".join(md) + "\n")
@@ -125,13 +154,19 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
     imgs = "".join(f"<figure><img src='data:image/png;base64,{base64.b64encode(p.read_bytes()).decode()}' "
                    f"alt='{html.escape(cap, quote=True)}'><figcaption>{html.escape(cap)}</figcaption></figure>"
                    for cap, p in rep.figures)
+    anims = "".join(f"<figure class='anim'><img src='data:image/gif;base64,{base64.b64encode(p.read_bytes()).decode()}' "
+                    f"alt='{html.escape(cap, quote=True)}'><figcaption>{html.escape(cap)}</figcaption></figure>"
+                    for cap, p in rep.animations)
+    if anims:
+        anims = f"<h2>Animations</h2><p>{html.escape(_renderer_note(renderers, diagram_speed))}</p>{anims}"
     problems = "".join(f"<li>{html.escape(p)}</li>" for p in rep.problems) or "<li>nothing</li>"
     page = f"""<!doctype html><html><head><meta charset='utf-8'><title>gait_sweep report: {html.escape(sweep.root.name)}</title>
 <style>body{{font-family:sans-serif;max-width:1200px;margin:2em auto}} table.cot{{border-collapse:collapse}}
 table.cot td,table.cot th{{border:1px solid #999;padding:3px 8px;text-align:center}} img{{max-width:100%}}
-figure{{margin:1.5em 0}} pre{{background:#f4f4f4;padding:8px;overflow:auto}}</style></head><body>
+figure{{margin:1.5em 0}} figure.anim{{display:inline-block;margin:0.5em}}
+pre{{background:#f4f4f4;padding:8px;overflow:auto}}</style></head><body>
 <h1>gait_sweep report: {html.escape(sweep.root.name)}</h1><p>{html.escape(settings)}</p>
-{render_html(table, energy_name)}<h2>Figures</h2>{imgs}
+{render_html(table, energy_name)}<h2>Figures</h2>{imgs}{anims}
 <h2>Sweep configuration</h2><pre>{html.escape(chr(10).join(config))}</pre>
 <h2>Missing or damaged</h2><ul>{problems}</ul></body></html>"""
     (out_dir / "report.html").write_text(page)
@@ -139,5 +174,6 @@ figure{{margin:1.5em 0}} pre{{background:#f4f4f4;padding:8px;overflow:auto}}</st
     (out_dir / "report.json").write_text(json.dumps({
         "sweep": str(sweep.root), "energy": energy_name, "success": success, "source": source,
         "files": {k: p.name for k, p in rep.files.items()}, "figures": [[c, p.name] for c, p in rep.figures],
+        "animations": [[c, p.name] for c, p in rep.animations], "animation_renderers": renderers,
         "problems": rep.problems}, indent=2))
     return rep

@@ -263,6 +263,17 @@ def logged_episodes(contents: McapContents, env: int) -> list[tuple[dict, list[d
     return episodes
 
 
+def episode_at(contents: McapContents, vx: float) -> tuple[int, dict, list[dict]] | None:
+    """The first logged env whose first episode ran at forward command `vx`: (env, its Episode
+    message, its steps), or None."""
+    for name in contents.metadata.get("gait_sweep.envs", {}):
+        env = int(name[3:])
+        found = logged_episodes(contents, env)
+        if found and abs(float(found[0][0]["command"][0]) - vx) < 1e-9:
+            return env, *found[0]
+    return None
+
+
 KILLED_SUFFIX = ".killed"  # a .part being finalised (finalize_part); picked up again if that is killed too
 
 

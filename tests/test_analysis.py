@@ -179,3 +179,52 @@ def test_torque_and_pd_runs_get_tables_of_their_own(sweep, tmp_path):
     md = (mixed / "report" / "report.md").read_text()
     assert "| soft | torque actions | Trot |" in md and "| soft | PD-target actions | Trot |" in md
     assert (mixed / "report" / "training_soft_torque.png").is_file()
+
+
+def _expected_frames(mcap: Path, speed: float = 1.0) -> int:
+    from analysis.animation import CLIP_S, FRAME_STEPS
+    from gait_sweep.mcap_log import episode_at, read_mcap
+
+    _, _, steps = episode_at(read_mcap(mcap), speed)
+    shown = [s for s in steps if s["time"] >= steps[-1]["time"] - CLIP_S]
+    return len(shown[::FRAME_STEPS])
+
+
+def test_report_animates_each_jobs_episode_and_says_which_renderer(sweep):
+    from PIL import Image
+
+    rep = sweep / "report"
+    info = json.loads((rep / "report.json").read_text())
+    assert len(info["animations"]) == len(GAITS) and sum(info["animation_renderers"].values()) == len(GAITS)
+    page, md = (rep / "report.html").read_text(), (rep / "report.md").read_text()
+    assert page.count("data:image/gif;base64,") == len(GAITS) and "rendered from its eval.mcap" in page
+    for gait in GAITS:
+        gif = rep / f"anim_soft_pd_{gait}_s0.gif"
+        job = next(p for p in sweep.iterdir() if f"gait={gait}" in p.name)
+        with Image.open(gif) as im:
+            assert im.n_frames == _expected_frames(job / "eval.mcap") and im.size == (320, 240)
+        assert f"]({gif.name})" in md and gif.stat().st_size < 400_000
+
+
+@pytest.mark.parametrize("renderer", ["matplotlib", "mujoco"])
+def test_both_renderers_write_the_expected_frames(sweep, tmp_path, renderer):
+    from PIL import Image
+
+    from analysis.animation import animate_all
+
+    job = next(p for p in sweep.iterdir() if "gait=trot" in p.name)
+    out = tmp_path / "a.gif"
+    a = animate_all([(job / "eval.mcap", out)], 1.0, renderer)[out]
+    if renderer == "mujoco" and a.renderer != "mujoco":
+        pytest.skip("no OpenGL backend for MuJoCo here (MUJOCO_GL=egl failed): the matplotlib fallback drew it")
+    assert a.renderer == renderer and a.frames == _expected_frames(job / "eval.mcap")
+    with Image.open(out) as im:
+        assert im.n_frames == a.frames
+        assert np.std(np.asarray(im.convert("RGB"))) > 5  # not a blank canvas
+
+
+def test_an_animation_of_a_speed_never_logged_is_left_out(sweep, tmp_path):
+    from analysis.animation import animate_all
+
+    job = next(p for p in sweep.iterdir() if "gait=trot" in p.name)
+    assert animate_all([(job / "eval.mcap", tmp_path / "x.gif")], 0.5, "matplotlib") == {}

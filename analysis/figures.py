@@ -58,6 +58,15 @@ def _label(job: Job, jobs: list[Job]) -> str:
     return label
 
 
+def suptitle(fig, text: str, fontsize: float = 12.0) -> None:
+    """A figure title wrapped to the figure's width: a one-panel figure is narrower than a long title,
+    which matplotlib would centre and cut off at both edges."""
+    import textwrap
+
+    chars = int(fig.get_figwidth() * 72 / (0.6 * fontsize))  # an average glyph is ~0.6 em wide
+    fig.suptitle("\n".join(textwrap.wrap(text, max(20, chars))), fontsize=fontsize)
+
+
 def training_curves(sweep: Sweep, setting: Setting, path: Path) -> Path | None:
     jobs = gait_order([j for j in sweep.jobs if j.setting == setting])
     data = [(j, scalars(j.dir)) for j in jobs]
@@ -81,8 +90,8 @@ def training_curves(sweep: Sweep, setting: Setting, path: Path) -> Path | None:
     axes[1, 1].set_ylabel("loss")
     axes[0, 0].legend(fontsize=8)
     mode = setting.mode
-    fig.suptitle(f"PPO training, {setting.caption} "
-                 f"({'Figure 3' if mode == 'soft' else 'Figure 4' if mode == 'hard' else 'cf. Figures 3-4'})")
+    suptitle(fig, f"PPO training, {setting.caption} "
+                  f"({'Figure 3' if mode == 'soft' else 'Figure 4' if mode == 'hard' else 'cf. Figures 3-4'})")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -135,7 +144,7 @@ def cot_vs_speed(df: pd.DataFrame, path: Path, energy: str) -> Path | None:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     axes[0, 0].set_ylabel(f"CoT ({energy} energy), dimensionless")
-    fig.suptitle("Cost of Transport against speed (filled: episode ran 10 s; hollow: aborted, CoT up to the abort)")
+    suptitle(fig, "Cost of Transport against speed (filled: a successful episode; hollow: aborted, CoT up to the abort)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

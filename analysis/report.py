@@ -56,15 +56,15 @@ def _animations(sweep: Sweep, out_dir: Path, speed: float) -> tuple[list[tuple[s
         if a is not None:
             renderers[a.renderer] = renderers.get(a.renderer, 0) + 1
             out.append((f"{GAIT_LABELS.get(job.gait, job.gait)} ({job.setting.caption}, seed {job.seed}) at "
-                        f"{speed:g} m/s, the episode's last {a.seconds:.2g} s", gif))
+                        f"{speed:g} m/s, the episode's last {a.seconds:.1f} s", gif))
     return out, renderers
 
 
 def _renderer_note(renderers: dict[str, int], speed: float) -> str:
-    used = ", ".join(f"{name} for {n}" for name, n in renderers.items())
-    return (f"Each job's evaluation episode at {speed:g} m/s, rendered from its eval.mcap ({used}; mujoco: "
-            "MuJoCo's offscreen renderer on the logged poses, matplotlib: a side view of the logged link frames, "
-            "when no OpenGL backend works).")
+    return (f"Each job's evaluation episode at {speed:g} m/s, rendered from its eval.mcap alone: "
+            f"{renderers.get('mujoco', 0)} by MuJoCo's offscreen renderer on the logged poses, "
+            f"{renderers.get('matplotlib', 0)} by the fallback, a matplotlib side view of the logged link frames "
+            "(used where no OpenGL backend works). The bar at the bottom is the time through the clip.")
 
 
 def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | None = None,
@@ -163,7 +163,7 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
     page = f"""<!doctype html><html><head><meta charset='utf-8'><title>gait_sweep report: {html.escape(sweep.root.name)}</title>
 <style>body{{font-family:sans-serif;max-width:1200px;margin:2em auto}} table.cot{{border-collapse:collapse}}
 table.cot td,table.cot th{{border:1px solid #999;padding:3px 8px;text-align:center}} img{{max-width:100%}}
-figure{{margin:1.5em 0}} figure.anim{{display:inline-block;margin:0.5em}}
+figure{{margin:1.5em 0}} figure.anim{{display:inline-block;width:320px;margin:0.5em;vertical-align:top}}
 pre{{background:#f4f4f4;padding:8px;overflow:auto}}</style></head><body>
 <h1>gait_sweep report: {html.escape(sweep.root.name)}</h1><p>{html.escape(settings)}</p>
 {render_html(table, energy_name)}<h2>Figures</h2>{imgs}{anims}

@@ -228,3 +228,22 @@ def test_an_animation_of_a_speed_never_logged_is_left_out(sweep, tmp_path):
 
     job = next(p for p in sweep.iterdir() if "gait=trot" in p.name)
     assert animate_all([(job / "eval.mcap", tmp_path / "x.gif")], 0.5, "matplotlib") == {}
+
+
+def test_figure_titles_fit_their_canvas_with_a_single_panel(sweep, tmp_path, monkeypatch):
+    """The CoT figure of a one-setting sweep is one panel wide: its title must stay inside the canvas
+    (in a browser it was cut off at the left)."""
+    from analysis import figures
+    from analysis.results import episodes
+
+    drawn = []
+    real_close = figures.plt.close
+    monkeypatch.setattr(figures.plt, "close", lambda fig: (drawn.append(fig), real_close(fig)))
+    df = episodes(load_sweep(sweep))
+    assert figures.cot_vs_speed(df.assign(cot=df["cot"].fillna(1.0)), tmp_path / "c.png", "signed") is not None
+    fig = drawn[-1]
+    fig.canvas.draw()
+    titles = [t for t in fig.texts if t.get_text().startswith("Cost of Transport")]
+    assert len(titles) == 1
+    box = titles[0].get_window_extent()
+    assert box.x0 >= 0 and box.x1 <= fig.bbox.width, (box, fig.bbox)

@@ -206,7 +206,8 @@ def gait_diagram(job: Job, path: Path, command_vx: float = 1.0, window_s: float 
     if has_ref:
         handles.insert(0, plt.Rectangle((0, 0), 1, 1, fc=REFERENCE))
         names.insert(0, "reference (desired contact set)")
-    ax.legend(handles, names, loc="upper right", fontsize=8, ncol=2, bbox_to_anchor=(1, 1.18))
+    # below the time axis: a legend in the title row collides with a long title
+    ax.legend(handles, names, loc="upper center", fontsize=8, ncol=2, bbox_to_anchor=(0.5, -0.2), frameon=False)
     match = np.mean(np.all(contact == desired, axis=1)) if has_ref else None
     title = f"{GAIT_LABELS.get(job.gait, job.gait)}, {job.setting.caption}, {command_vx:g} m/s"
     if match is not None:

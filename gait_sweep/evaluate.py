@@ -1,33 +1,32 @@
 """Evaluation protocol (Section 5): run a checkpoint for 10 s at each eval command.
 
-`python -m gait_sweep.evaluate RUN_DIR [--checkpoint PATH] [--duration S]` re-reads the run's own
-config (RUN_DIR/.hydra/config.yaml). Without --checkpoint it evaluates the run's chosen checkpoint
-(RUN_DIR/selection.json, see gait_sweep.select) or, if none was chosen, the last one. Per command it
+`python -m gait_sweep.evaluate RUN_DIR [--checkpoint PATH] [--duration S] [eval overrides]` (its
+command line: gait_sweep.evalrun) re-reads the run's own config (RUN_DIR/.hydra/config.yaml). Without
+--checkpoint it evaluates the run's chosen checkpoint (RUN_DIR/selection.json, see gait_sweep.select)
+or, if none was chosen, the last one. Per command it
 reports the mean forward speed, the mean horizontal tracking error, whether (and when, and why) the
 run was aborted under the final-evaluation abort set (`eval.aborts`, footnote 3), and with a gait the
 fraction of time the measured contact set equals the desired one, the footfall order it produced and a
-contact diagram. Results go to RUN_DIR/eval.json and eval.mcap; another checkpoint or duration writes
-RUN_DIR/eval_model_N.json, eval_3s.json or eval_model_N_3s.json (and .mcap) beside them, never over them.
+contact diagram. Results go to RUN_DIR/eval.json and eval.mcap; another checkpoint, duration or eval
+setting writes RUN_DIR/eval_model_N.json, eval_3s.json, eval_speed_sweep.json ... (and .mcap) beside
+them, never over them.
 """
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
-import sys
 from pathlib import Path
 
 import numpy as np
 import torch
 
-from gait_sweep.config import LEGS, Config, ConfigError, config_json
+from gait_sweep.config import LEGS, Config, config_json
 from gait_sweep.energy import ENERGY_DEFINITIONS, cost_of_transport
 from gait_sweep.mcap_log import McapLog
-from gait_sweep.outcome import CommandResult, EpisodeResult, EvalResult, OutcomeError, command_label
+from gait_sweep.outcome import CommandResult, EpisodeResult, EvalResult, command_label
 from gait_sweep.records import StepRecord
-from gait_sweep.rundir import EVAL_JSON, EVAL_MCAP, chosen_checkpoint, load_run_config, write_eval
 from gait_sweep.steplog import StepLogger
-from gait_sweep.train import CheckpointError, make_runner
+from gait_sweep.train import make_runner
 
 DIAGRAM_S = 1.0  # seconds of contact history printed per command
 
@@ -99,7 +98,7 @@ def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None 
     under the final-evaluation abort set; with mcap_path, every step of every env goes to that file."""
     ev = cfg.eval
     duration = duration_s if duration_s is not None else ev.duration_s
-    commands = np.asarray(ev.commands, dtype=float)
+    commands = np.asarray(ev.grid, dtype=float)
     per = ev.num_envs
     # episodes must outlast the evaluation so that only aborts end them
     env_cfg = dataclasses.replace(cfg.env, episode_length_s=duration + 1.0)
@@ -230,39 +229,7 @@ def print_report(result: EvalResult) -> None:
         print(f"per-step log: {result.mcap} ({result.mcap_messages or 0} messages)")
 
 
-def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(prog="python -m gait_sweep.evaluate", description=__doc__.splitlines()[0])
-    ap.add_argument("run_dir", type=Path)
-    ap.add_argument("--checkpoint", type=Path, default=None,
-                    help="default: the run's chosen checkpoint (selection.json), else its last")
-    ap.add_argument("--duration", type=float, default=None, help="seconds per command (default: eval config)")
-    ap.add_argument("--no-mcap", action="store_true", help="skip the per-step MCAP log")
-    args = ap.parse_args(argv)
-    try:
-        cfg = load_run_config(args.run_dir)
-        checkpoint = args.checkpoint or chosen_checkpoint(args.run_dir)
-    except (ConfigError, FileNotFoundError, OutcomeError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        sys.exit(2)
-    if not Path(checkpoint).is_file():
-        print(f"error: {checkpoint}: no such checkpoint", file=sys.stderr)
-        sys.exit(2)
-    # eval.json/.mcap are the run's official evaluation: its chosen checkpoint at the configured
-    # duration; any other checkpoint or duration gets files of its own beside them
-    custom = [checkpoint.stem] if args.checkpoint is not None else []
-    if args.duration is not None and args.duration != cfg.eval.duration_s:
-        custom.append(f"{args.duration:g}s")
-    stem = "_".join(["eval", *custom])
-    json_name, mcap_name = (EVAL_JSON, EVAL_MCAP) if not custom else (f"{stem}.json", f"{stem}.mcap")
-    mcap_path = args.run_dir / mcap_name if cfg.eval.mcap and not args.no_mcap else None
-    try:
-        results = evaluate_checkpoint(cfg, checkpoint, args.duration, mcap_path=mcap_path)
-    except CheckpointError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        sys.exit(2)
-    write_eval(args.run_dir / json_name, results)
-    print_report(results)
+if __name__ == "__main__":  # the command line lives in gait_sweep.evalrun (runs, sweeps, eval overrides)
+    from gait_sweep.evalrun import main
 
-
-if __name__ == "__main__":
     main()

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
-from typing import List
+from typing import List, Optional
 
 from gait_sweep.config.checks import ConfigError, at_least_one, non_negative, one_of, positive, unit_interval
 from gait_sweep.config.reward import ConstraintsConfig
@@ -84,6 +85,9 @@ class SelectConfig:
 @dataclass
 class EvalConfig:
     commands: List[List[float]] = field(default_factory=lambda: [[3.0, 0.0, 0.0], [2.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    # a speed grid (conf/eval/speed_sweep.yaml): forward commands {v, 0, 0} for these v (m/s), in place of
+    # `commands`; None: evaluate `commands`
+    speeds: Optional[List[float]] = None
     duration_s: float = 10.0
     num_envs: int = 1  # per command: episodes per command, each from its own randomised start
     seed: int = 0  # seeds the start perturbations of the evaluation envs
@@ -100,7 +104,20 @@ class EvalConfig:
                 raise ConfigError(f"eval.commands[{i}]: a triple (vx, vy, yaw rate), got {list(c)}")
         if not self.commands:
             raise ConfigError("eval.commands: at least one command")
+        if self.speeds is not None:
+            if not self.speeds:
+                raise ConfigError("eval.speeds: an empty speed grid (give at least one speed, or null for eval.commands)")
+            for i, v in enumerate(self.speeds):
+                if not math.isfinite(v) or v <= 0:
+                    raise ConfigError(f"eval.speeds[{i}]: a forward speed must be a finite number > 0 m/s, got {v}")
         positive("eval", self, "duration_s")
         non_negative("eval", self, "min_distance_m")
         at_least_one("eval", self, "num_envs")
         one_of("eval", self, "energy", ENERGY_DEFINITIONS)
+
+    @property
+    def grid(self) -> list[list[float]]:
+        """The commands evaluated: each of `speeds` as {v, 0, 0} when a speed grid is given, else `commands`."""
+        if self.speeds is not None:
+            return [[float(v), 0.0, 0.0] for v in self.speeds]
+        return [list(c) for c in self.commands]

@@ -1,0 +1,117 @@
+"""`python -m gait_sweep.evaluate`: evaluate finished runs again, without retraining.
+
+    python -m gait_sweep.evaluate RUN_DIR [--checkpoint PATH] [--duration S] [--no-mcap] [eval overrides]
+    python -m gait_sweep.evaluate SWEEP_DIR eval=speed_sweep       # every finished job of a sweep
+
+Eval overrides: `eval=<preset>` (a file of conf/eval/, e.g. speed_sweep) and `eval.<field>=<value>`;
+they replace the run's own eval settings (the rest of its config is its own, .hydra/config.yaml).
+The run's official evaluation is RUN_DIR/eval.json and eval.mcap (its chosen checkpoint, its eval
+settings); anything else writes files of its own beside them, named after what differs:
+eval_model_N.json, eval_3s.json, eval_speed_sweep.json, eval_speed_sweep_num_envs=1.json (and .mcap).
+On a sweep, a job whose file exists is skipped, so the command resumes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import re
+import sys
+import time
+from pathlib import Path
+
+from omegaconf import OmegaConf
+from omegaconf.errors import OmegaConfBaseException
+
+from gait_sweep.config import Config, ConfigError, EvalConfig, compose_config
+from gait_sweep.evaluate import evaluate_checkpoint, print_report
+from gait_sweep.outcome import OutcomeError
+from gait_sweep.rundir import CONFIG, DONE, EVAL_JSON, EVAL_MCAP, chosen_checkpoint, load_run_config, write_eval
+from gait_sweep.train import CheckpointError
+
+
+def apply_eval_overrides(cfg: Config, overrides: list[str]) -> Config:
+    """The run's config with its eval settings from `eval=<preset>` (composed as Hydra would, errors
+    naming the file or override) and `eval.<field>=<value>` on top (of the preset, or of the run's own)."""
+    for item in overrides:
+        key = item.split("=", 1)[0]
+        if "=" not in item or not (key == "eval" or key.startswith("eval.")):
+            raise ConfigError(f"command-line override {item}: evaluation takes eval=<preset> and eval.<field>=<value> "
+                              "only (the rest of the config is the run's own)")
+    preset = [o for o in overrides if o.split("=", 1)[0] == "eval"]
+    dotted = [o for o in overrides if o.startswith("eval.")]
+    if preset:
+        return dataclasses.replace(cfg, eval=compose_config(preset + dotted).eval)
+    if not dotted:
+        return cfg
+    try:
+        merged = OmegaConf.merge(OmegaConf.structured(cfg.eval), OmegaConf.from_dotlist([o[5:] for o in dotted]))
+        ev = OmegaConf.to_object(merged)
+    except (ConfigError, OmegaConfBaseException) as exc:
+        raise ConfigError(f"command-line override {' '.join(dotted)}: {str(exc).splitlines()[0]}") from None
+    assert isinstance(ev, EvalConfig)
+    return dataclasses.replace(cfg, eval=ev)
+
+
+def output_stem(checkpoint: Path | None, duration: float | None, cfg: Config, overrides: list[str]) -> str:
+    """"eval" for the official evaluation, else eval_<what differs> (module docstring)."""
+    parts = [checkpoint.stem] if checkpoint is not None else []
+    if duration is not None and duration != cfg.eval.duration_s:
+        parts.append(f"{duration:g}s")
+    for o in overrides:
+        key, _, value = o.partition("=")
+        parts.append(value if key == "eval" else f"{key[5:]}={value}")
+    return "_".join(["eval", *(re.sub(r"[^A-Za-z0-9_.=,-]+", "", p) for p in parts)])
+
+
+def evaluate_run(run_dir: Path, overrides: list[str], checkpoint: Path | None = None, duration: float | None = None,
+                 mcap: bool = True) -> Path:
+    """Evaluate one finished run; returns the result file written."""
+    cfg = load_run_config(run_dir)
+    cfg = apply_eval_overrides(cfg, overrides)
+    ckpt = checkpoint or chosen_checkpoint(run_dir)
+    if not Path(ckpt).is_file():
+        raise FileNotFoundError(f"{ckpt}: no such checkpoint")
+    stem = output_stem(checkpoint, duration, cfg, overrides)
+    json_name, mcap_name = (EVAL_JSON, EVAL_MCAP) if stem == "eval" else (f"{stem}.json", f"{stem}.mcap")
+    mcap_path = run_dir / mcap_name if cfg.eval.mcap and mcap else None
+    result = evaluate_checkpoint(cfg, ckpt, duration, mcap_path=mcap_path)
+    write_eval(run_dir / json_name, result)
+    print_report(result)
+    return run_dir / json_name
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(prog="python -m gait_sweep.evaluate", description=__doc__.splitlines()[0])
+    ap.add_argument("run_dir", type=Path, help="a run directory, or a sweep directory (every finished job)")
+    ap.add_argument("overrides", nargs="*", help="eval=<preset> and eval.<field>=<value>, e.g. eval=speed_sweep")
+    ap.add_argument("--checkpoint", type=Path, default=None,
+                    help="default: the run's chosen checkpoint (selection.json), else its last")
+    ap.add_argument("--duration", type=float, default=None, help="seconds per command (default: eval config)")
+    ap.add_argument("--no-mcap", action="store_true", help="skip the per-step MCAP log")
+    args = ap.parse_args(argv)
+    root = args.run_dir
+    single = (root / CONFIG).is_file()
+    runs = [root] if single else sorted(p.parent.parent for p in root.glob(f"*/{CONFIG}"))
+    if not runs:
+        print(f"error: {root}: not a gait_sweep run or sweep directory (no {CONFIG})", file=sys.stderr)
+        sys.exit(2)
+    t0, done = time.time(), 0
+    for k, run in enumerate(runs, start=1):
+        try:
+            cfg = apply_eval_overrides(load_run_config(run), args.overrides)
+            stem = output_stem(args.checkpoint, args.duration, cfg, args.overrides)
+            if not single:
+                if not (run / DONE).is_file():
+                    print(f"[{k}/{len(runs)}] {run.name}: not finished (no {DONE}): skipped", flush=True)
+                    continue
+                if stem != "eval" and (run / f"{stem}.json").is_file():
+                    print(f"[{k}/{len(runs)}] {run.name}: {stem}.json exists: skipped", flush=True)
+                    continue
+            written = evaluate_run(run, args.overrides, args.checkpoint, args.duration, not args.no_mcap)
+        except (ConfigError, FileNotFoundError, OutcomeError, CheckpointError) as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            sys.exit(2)
+        done += 1
+        print(f"[{k}/{len(runs)}] {run.name}: {written.name} ({(time.time() - t0) / done:.0f} s per run so far)",
+              flush=True)

@@ -9,7 +9,7 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from analysis import animation, figures, targets
+from analysis import animation, figures, speedcurve, targets
 from analysis.results import episodes
 from analysis.sweep import GAIT_LABELS, GAITS, Sweep, load_sweep, setting_order
 from analysis.tables import (
@@ -20,6 +20,7 @@ from analysis.tables import (
     render_markdown,
     write_tables,
 )
+from gait_sweep.energy import ENERGY_DEFINITIONS
 
 
 @dataclass
@@ -58,6 +59,60 @@ def _animations(sweep: Sweep, out_dir: Path, speed: float) -> tuple[list[tuple[s
             out.append((f"{GAIT_LABELS.get(job.gait, job.gait)} ({job.setting.caption}, seed {job.seed}) at "
                         f"{speed:g} m/s, the episode's last {a.seconds:.1f} s", gif))
     return out, renderers
+
+
+SPEED_SWEEP = "eval_speed_sweep"  # what `python -m gait_sweep.evaluate SWEEP eval=speed_sweep` writes
+
+
+def _speed_sweep(root: Path, rep: Report, energy: str, success: str, source: str) -> list[str]:
+    """The speed-sweep section (analysis.speedcurve) when the sweep's jobs have one: its Markdown lines;
+    the figure and CSV files go into `rep`."""
+    from collections import Counter
+
+    # the preset's own files, else the commonest customised one (eval_speed_sweep_num_envs=1, ...)
+    stems = Counter(f.stem for pattern in (f"{SPEED_SWEEP}*.json", f"*/{SPEED_SWEEP}*.json") for f in root.glob(pattern))
+    if not stems:
+        return []
+    stem = SPEED_SWEEP if SPEED_SWEEP in stems else stems.most_common(1)[0][0]
+    sweep = load_sweep(root, stem)
+    have = [j for j in sweep.jobs if (j.eval if source == "eval" else j.mcap) is not None]
+    if not have:
+        return []
+    order = [energy] + [e for e in ENERGY_DEFINITIONS if e != energy]
+    by_energy = {e: speedcurve.curves(episodes(sweep, energy=e, success=success, source=source)) for e in order}
+    curve = by_energy[energy]
+    curve.to_csv(rep.out_dir / "speed_curves.csv", index=False)
+    rep.files["speed_curves"] = rep.out_dir / "speed_curves.csv"
+    best, cross = speedcurve.cheapest(curve)
+    p = speedcurve.figure(curve, cross, rep.out_dir / "cot_speed_sweep.png", energy, GAIT_LABELS)
+    if p:
+        rep.figures.append((f"CoT ({energy}) against commanded and achieved speed, speed sweep of {len(have)} jobs", p))
+    return ["## CoT against speed (speed sweep)", "",
+            f"From {stem}.json of {len(have)} of {len(sweep.jobs)} jobs (`python -m gait_sweep.evaluate "
+            f"SWEEP_DIR eval=speed_sweep`); CoT over each speed's successful episodes, all seeds pooled; points "
+            f"with a gait match below {speedcurve.LOW_MATCH:g} are not that gait and are left out of minima and "
+            "crossovers.", "", *speedcurve.markdown(by_energy, GAIT_LABELS)]
+
+
+def _md_tables_html(lines: list[str]) -> str:
+    """Markdown headings, tables and paragraphs (as the report writes them) as HTML."""
+    out, rows = [], []
+    for line in lines + [""]:
+        if line.startswith("|"):
+            if not set(line) <= set("|-: "):
+                rows.append([html.escape(c.strip()) for c in line.strip("|").split("|")])
+            continue
+        if rows:
+            head, *body = rows
+            out.append("<table class='cot'><tr>" + "".join(f"<th>{c}</th>" for c in head) + "</tr>" +
+                       "".join("<tr>" + "".join(f"<td>{c}</td>" for c in r) + "</tr>" for r in body) + "</table>")
+            rows = []
+        if line.startswith("#"):
+            level = min(len(line) - len(line.lstrip("#")), 4)
+            out.append(f"<h{level}>{html.escape(line.lstrip('#').strip())}</h{level}>")
+        elif line.strip():
+            out.append(f"<p>{html.escape(line)}</p>")
+    return "".join(out)
 
 
 def _renderer_note(renderers: dict[str, int], speed: float) -> str:
@@ -113,6 +168,7 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
         elif note:
             rep.problems.append(f"{job.name}: gait diagram not drawn: {note}")
 
+    speed_md = _speed_sweep(Path(sweep_dir), rep, energy_name, success, source)
     rep.animations, renderers = _animations(sweep, out_dir, diagram_speed)
 
     for job in sweep.jobs:
@@ -141,6 +197,7 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
           render_gait_match_markdown(by_seed), targets.render_markdown(checks)]
     if extra_table is not None:
         md += [f"## The same cells under {extra_energy} work", "", render_markdown(extra_table, extra_energy)]
+    md += speed_md
     md += ["## Figures", ""]
     md += [f"![{cap}]({p.name})\n\n*{cap}*\n" for cap, p in rep.figures]
     if rep.animations:
@@ -166,7 +223,7 @@ table.cot td,table.cot th{{border:1px solid #999;padding:3px 8px;text-align:cent
 figure{{margin:1.5em 0}} figure.anim{{display:inline-block;width:320px;margin:0.5em;vertical-align:top}}
 pre{{background:#f4f4f4;padding:8px;overflow:auto}}</style></head><body>
 <h1>gait_sweep report: {html.escape(sweep.root.name)}</h1><p>{html.escape(settings)}</p>
-{render_html(table, energy_name)}<h2>Figures</h2>{imgs}{anims}
+{render_html(table, energy_name)}{_md_tables_html(speed_md)}<h2>Figures</h2>{imgs}{anims}
 <h2>Sweep configuration</h2><pre>{html.escape(chr(10).join(config))}</pre>
 <h2>Missing or damaged</h2><ul>{problems}</ul></body></html>"""
     (out_dir / "report.html").write_text(page)

@@ -50,7 +50,7 @@ def _rows_from_eval(job: Job, energy: str) -> list[dict]:
                 "aborted": r.aborted, "abort_reason": r.abort_reason, "abort_time_s": r.abort_time_s,
                 "time_s": r.time_s, "mean_forward_speed": r.mean_forward_speed, "distance_m": r.distance_m,
                 "energy_j": r.energy_j[energy], "cot": r.cot[energy], "gait_match": r.gait_match,
-                "source": "eval.json", "flag": "",
+                "source": f"{job.evaluation}.json", "flag": "",
             })
     return rows
 

@@ -75,8 +75,9 @@ class Job:
     dir: Path
     overrides: dict[str, str]  # the job's command-line overrides, key -> value
     config: dict  # the resolved .hydra/config.yaml
-    eval: EvalResult | None = None  # eval.json, if readable
+    eval: EvalResult | None = None  # eval.json (or <evaluation>.json), if readable
     problem: str = ""  # why eval is None, or what is wrong with the job's files
+    evaluation: str = "eval"  # which evaluation: eval (the official one), eval_speed_sweep, ...
 
     @property
     def name(self) -> str:
@@ -109,7 +110,7 @@ class Job:
 
     @property
     def mcap(self) -> Path | None:
-        for name in (rundir.EVAL_MCAP, rundir.EVAL_MCAP + ".part"):
+        for name in (f"{self.evaluation}.mcap", f"{self.evaluation}.mcap.part"):
             if (self.dir / name).is_file():
                 return self.dir / name
         return None
@@ -164,17 +165,19 @@ def _overrides_dict(items: list[str]) -> dict[str, str]:
     return out
 
 
-def _load_job(d: Path) -> Job:
+def _load_job(d: Path, evaluation: str = "eval") -> Job:
     config = _read_yaml(d / rundir.CONFIG) or {}
     ov_path = d / rundir.OVERRIDES
     overrides = _overrides_dict(_read_yaml(ov_path) if ov_path.is_file() else [])
-    job = Job(dir=d, overrides=overrides, config=config)
-    ev = d / rundir.EVAL_JSON
+    job = Job(dir=d, overrides=overrides, config=config, evaluation=evaluation)
+    ev = d / f"{evaluation}.json"
     if ev.is_file():
         try:
             job.eval = rundir.read_eval(ev)
         except (OSError, OutcomeError) as exc:
-            job.problem = f"eval.json unreadable ({exc})"
+            job.problem = f"{ev.name} unreadable ({exc})"
+    elif evaluation != "eval":
+        job.problem = f"no {ev.name} (python -m gait_sweep.evaluate {d.parent} eval=... makes it)"
     else:
         failed = d / rundir.FAILED
         if failed.is_file():
@@ -198,18 +201,20 @@ def expected_jobs(multirun_yaml: dict) -> tuple[list[dict[str, str]], list[str]]
     return combos, task
 
 
-def load_sweep(root: Path) -> Sweep:
+def load_sweep(root: Path, evaluation: str = "eval") -> Sweep:
+    """A sweep (or single run) directory's jobs with their `evaluation` (eval.json by default, or e.g.
+    eval_speed_sweep.json) and the jobs its multirun.yaml asked for that are absent."""
     root = Path(root)
     if not root.is_dir():
         raise SweepError(f"{root}: no such directory")
     if (root / ".hydra" / "config.yaml").is_file():  # a single run
-        return Sweep(root=root, jobs=[_load_job(root)])
+        return Sweep(root=root, jobs=[_load_job(root, evaluation)])
     job_dirs = sorted(p.parent.parent for p in root.glob("*/.hydra/config.yaml"))
     mr = root / "multirun.yaml"
     if not job_dirs and not mr.is_file():
         raise SweepError(f"{root}: not a gait_sweep sweep or run directory (no multirun.yaml, and no "
                          f"job directory with .hydra/config.yaml)")
-    jobs = [_load_job(d) for d in job_dirs]
+    jobs = [_load_job(d, evaluation) for d in job_dirs]
     sweep = Sweep(root=root, jobs=jobs)
     if mr.is_file():
         combos, sweep.task_overrides = expected_jobs(_read_yaml(mr))

@@ -247,3 +247,44 @@ def test_figure_titles_fit_their_canvas_with_a_single_panel(sweep, tmp_path, mon
     assert len(titles) == 1
     box = titles[0].get_window_extent()
     assert box.x0 >= 0 and box.x1 <= fig.bbox.width, (box, fig.bbox)
+
+
+def test_a_speed_sweep_of_a_finished_sweep_reanalyses_from_mcap_and_reports(sweep, tmp_path):
+    """`python -m gait_sweep.evaluate SWEEP eval=speed_sweep ...` on the finished sweep: result files of
+    their own beside eval.json, equal when recomputed from their MCAP logs, and the report's section."""
+    from analysis.results import episodes
+    from analysis.speedcurve import curves
+
+    root = tmp_path / "grid"
+    shutil.copytree(sweep, root)
+    official = {p: p.read_bytes() for p in root.glob("*/eval.json")}
+    args = [sys.executable, "-m", "gait_sweep.evaluate", str(root), "eval=speed_sweep", "eval.speeds=[0.5,1.0]",
+            "eval.num_envs=2", "eval.duration_s=0.5"]
+    r = subprocess.run(args, cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    stem = "eval_speed_sweep_speeds=0.5,1.0_num_envs=2_duration_s=0.5"
+    assert sorted(p.parent.name for p in root.glob(f"*/{stem}.json")) == sorted(p.parent.name for p in official)
+    assert {p: p.read_bytes() for p in root.glob("*/eval.json")} == official  # never over the official files
+    result = json.loads(next(root.glob(f"*/{stem}.json")).read_text())
+    assert [c["command"] for c in result["commands"]] == [[0.5, 0.0, 0.0], [1.0, 0.0, 0.0]]
+    assert all(c["episodes"] == 2 for c in result["commands"])
+    again = subprocess.run(args, cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert again.returncode == 0 and again.stdout.count(f"{stem}.json exists: skipped") == len(official)
+
+    runs = load_sweep(root, stem)
+    for energy in ("signed", "positive", "absolute"):
+        logged = episodes(runs, energy=energy, source="mcap").sort_values(["job", "vx_cmd", "episode"])
+        saved = episodes(runs, energy=energy, source="eval").sort_values(["job", "vx_cmd", "episode"])
+        assert len(logged) == len(saved) == 2 * 2 * len(GAITS)
+        np.testing.assert_allclose(logged["energy_j"], saved["energy_j"], rtol=1e-6, atol=1e-9)
+        np.testing.assert_allclose(logged["cot"].astype(float), saved["cot"].astype(float), rtol=1e-6)
+        assert list(logged["aborted"]) == list(saved["aborted"])
+    curve = curves(episodes(runs))
+    assert len(curve) == 2 * len(GAITS) and set(curve["vx_cmd"]) == {0.5, 1.0}
+
+    rep = build_report(root)
+    md = (rep.out_dir / "report.md").read_text()
+    assert "## CoT against speed (speed sweep)" in md and f"From {stem}.json of 2 of 2 jobs" in md
+    assert "### Minimum-CoT speed per gait" in md and "### Crossovers" in md
+    assert (rep.out_dir / "speed_curves.csv").is_file()
+    assert any(p.name == "cot_speed_sweep.png" for _, p in rep.figures)

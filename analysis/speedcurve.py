@@ -1,0 +1,212 @@
+"""CoT against speed for every gait, from a speed sweep (eval=speed_sweep): where each gait is cheapest,
+which gait is cheapest at each speed, and the speeds where that changes (Hoyt and Taylor's question,
+Nature 1981, asked of the robot).
+
+- `curves(df)`: per setting, gait and commanded speed, CoT over the successful episodes (all seeds
+  pooled: mean, standard deviation, standard error), success fraction, achieved speed and gait match; a
+  point whose gait match is below LOW_MATCH is marked: it is not that gait;
+- `minima(curve)`: each gait's minimum-CoT speed, with the speeds whose CoT is within one standard
+  error of the minimum as its uncertainty;
+- `crossings(v, d, se)`: where a difference curve d(v) = CoT_a - CoT_b changes sign beyond its noise
+  (points within z standard errors of 0 decide nothing), interpolated, with the bracketing interval;
+- `cheapest(curve)`: the cheapest gait at each speed (ties within one standard error said so) and the
+  crossovers between the gaits that take turns.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+LOW_MATCH = 0.7  # below this gait match a point is not the gait it is labelled (issue 10's floor)
+KEYS = ["mode", "action", "gait"]
+CURVE_COLUMNS = KEYS + ["vx_cmd", "episodes", "seeds", "success", "n_cot", "cot_mean", "cot_sd", "cot_se", "speed_mean",
+                        "speed_sd", "gait_match", "low_match"]
+MINIMA_COLUMNS = KEYS + ["min_cot_speed", "min_cot", "min_cot_se", "speed_lo", "speed_hi", "speeds"]
+BEST_COLUMNS = ["mode", "action", "vx_cmd", "cheapest", "cot", "next", "margin", "tie"]
+
+
+def curves(df: pd.DataFrame) -> pd.DataFrame:
+    """One row per (mode, action, gait, vx_cmd) of an episodes table (analysis.results.episodes)."""
+    rows = []
+    for (mode, action, gait, vx), g in df.groupby(KEYS + ["vx_cmd"], sort=True):
+        ok = g[g["success"] & g["cot"].notna()]
+        cot = ok["cot"].to_numpy(float)
+        match = g["gait_match"].mean() if gait != "none" else np.nan
+        rows.append({
+            "mode": mode, "action": action, "gait": gait, "vx_cmd": float(vx), "episodes": len(g),
+            "seeds": g["seed"].nunique(), "success": float(g["success"].mean()), "n_cot": len(cot),
+            "cot_mean": float(cot.mean()) if len(cot) else np.nan,
+            "cot_sd": float(cot.std(ddof=1)) if len(cot) > 1 else np.nan,
+            "cot_se": float(cot.std(ddof=1) / np.sqrt(len(cot))) if len(cot) > 1 else np.nan,
+            "speed_mean": float(ok["mean_forward_speed"].mean()) if len(ok) else np.nan,
+            "speed_sd": float(ok["mean_forward_speed"].std(ddof=1)) if len(ok) > 1 else np.nan,
+            "gait_match": float(match), "low_match": bool(gait != "none" and match < LOW_MATCH),
+        })
+    return pd.DataFrame(rows, columns=CURVE_COLUMNS)
+
+
+def usable(curve: pd.DataFrame) -> pd.DataFrame:
+    """The points that count: a defined CoT, and the gait it is labelled (not a low match)."""
+    return curve[curve["cot_mean"].notna() & ~curve["low_match"]]
+
+
+def minima(curve: pd.DataFrame) -> pd.DataFrame:
+    rows = []
+    for key, g in usable(curve).groupby(KEYS, sort=True):
+        best = g.loc[g["cot_mean"].idxmin()]
+        se = 0.0 if np.isnan(best["cot_se"]) else float(best["cot_se"])
+        near = g[g["cot_mean"] <= best["cot_mean"] + se]
+        rows.append({**dict(zip(KEYS, key)), "min_cot_speed": float(best["vx_cmd"]), "min_cot": float(best["cot_mean"]),
+                     "min_cot_se": best["cot_se"], "speed_lo": float(near["vx_cmd"].min()),
+                     "speed_hi": float(near["vx_cmd"].max()), "speeds": len(g)})
+    return pd.DataFrame(rows, columns=MINIMA_COLUMNS)
+
+
+@dataclass(frozen=True)
+class Crossing:
+    speed: float  # where the interpolated difference is zero
+    lo: float  # the decided points that bracket it: the crossing lies in [lo, hi]
+    hi: float
+    sign_before: int  # +1: a was dearer below the crossing, -1: a was cheaper
+
+
+def crossings(v: np.ndarray, d: np.ndarray, se: np.ndarray | None = None, z: float = 1.0) -> list[Crossing]:
+    """Sign changes of d(v) beyond noise. A point decides a sign only when |d| > z * se (se NaN or
+    None: no noise known, any non-zero d decides); between two decided points of opposite sign the
+    crossing is the first zero of d's linear interpolation over the points between them."""
+    v, d = np.asarray(v, float), np.asarray(d, float)
+    se = np.zeros_like(d) if se is None else np.nan_to_num(np.asarray(se, float), nan=0.0)
+    keep = ~np.isnan(d)
+    v, d, se = v[keep], d[keep], se[keep]
+    order = np.argsort(v)
+    v, d, se = v[order], d[order], se[order]
+    sign = np.where(d > z * se, 1, np.where(d < -z * se, -1, 0))
+    decided = np.flatnonzero(sign != 0)
+    out = []
+    for i, j in zip(decided[:-1], decided[1:]):
+        if sign[i] == sign[j]:
+            continue
+        for k in range(i, j):  # the first zero of the piecewise-linear d between them
+            if d[k] == 0.0:
+                at = v[k]
+                break
+            if np.sign(d[k]) != np.sign(d[k + 1]):
+                at = v[k] + (v[k + 1] - v[k]) * d[k] / (d[k] - d[k + 1])
+                break
+        else:
+            at = v[j]
+        out.append(Crossing(speed=float(at), lo=float(v[i]), hi=float(v[j]), sign_before=int(sign[i])))
+    return out
+
+
+def cheapest(curve: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(per setting and speed: the cheapest gait and its margin over the next, "tie" when the margin is
+    within their combined standard error; the crossovers between gaits cheapest at neighbouring speeds)."""
+    pts = usable(curve)
+    best_rows, cross_rows = [], []
+    for (mode, action), s in pts.groupby(["mode", "action"], sort=True):
+        winners = []
+        for vx, g in s.groupby("vx_cmd", sort=True):
+            g = g.sort_values("cot_mean")
+            first = g.iloc[0]
+            row = {"mode": mode, "action": action, "vx_cmd": float(vx), "cheapest": first["gait"],
+                   "cot": float(first["cot_mean"]), "next": "", "margin": np.nan, "tie": False}
+            if len(g) > 1:
+                second = g.iloc[1]
+                margin = float(second["cot_mean"] - first["cot_mean"])
+                noise = float(np.nansum([first["cot_se"] ** 2, second["cot_se"] ** 2]) ** 0.5)
+                row.update(next=second["gait"], margin=margin, tie=bool(margin <= noise))
+            best_rows.append(row)
+            winners.append(row["cheapest"])
+        pairs = {tuple(sorted((a, b))) for a, b in zip(winners[:-1], winners[1:]) if a != b}
+        for a, b in sorted(pairs):
+            ga = s[s["gait"] == a].set_index("vx_cmd")
+            gb = s[s["gait"] == b].set_index("vx_cmd")
+            common = ga.index.intersection(gb.index)
+            d = (ga.loc[common, "cot_mean"] - gb.loc[common, "cot_mean"]).to_numpy()
+            se = np.hypot(np.nan_to_num(ga.loc[common, "cot_se"].to_numpy()), np.nan_to_num(gb.loc[common, "cot_se"].to_numpy()))
+            for c in crossings(common.to_numpy(), d, se):
+                below, above = (b, a) if c.sign_before > 0 else (a, b)
+                cross_rows.append({"mode": mode, "action": action, "cheaper_below": below, "cheaper_above": above,
+                                   "speed": c.speed, "speed_lo": c.lo, "speed_hi": c.hi})
+    cols = ["mode", "action", "cheaper_below", "cheaper_above", "speed", "speed_lo", "speed_hi"]
+    return pd.DataFrame(best_rows, columns=BEST_COLUMNS), pd.DataFrame(cross_rows, columns=cols)
+
+
+def figure(curve: pd.DataFrame, cross: pd.DataFrame, path, energy: str, labels: dict[str, str]):
+    """Per setting, CoT against commanded speed (left) and achieved speed (right), mean and standard
+    deviation over the successful episodes of all seeds; hollow: gait match below LOW_MATCH (not that
+    gait); a star at each gait's minimum; dashed lines at the crossovers. Returns the path or None."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from analysis.figures import suptitle
+
+    settings = sorted({(m, a) for m, a in zip(curve["mode"], curve["action"])})
+    if curve.empty or curve["cot_mean"].notna().sum() == 0:
+        return None
+    fig, axes = plt.subplots(len(settings), 2, figsize=(12, 4.2 * len(settings)), squeeze=False, sharey="row")
+    mins = minima(curve)
+    for row, (mode, action) in zip(axes, settings):
+        s = curve[(curve["mode"] == mode) & (curve["action"] == action)]
+        for gait, g in s.groupby("gait", sort=True):
+            g = g.sort_values("vx_cmd")
+            for ax, x, xerr in ((row[0], g["vx_cmd"], None), (row[1], g["speed_mean"], g["speed_sd"])):
+                line = ax.errorbar(x, g["cot_mean"], yerr=g["cot_sd"], xerr=xerr, lw=1.2, capsize=2,
+                                   label=labels.get(gait, gait))
+                colour = line.lines[0].get_color()
+                low = g["low_match"].to_numpy()
+                ax.scatter(x[~low], g["cot_mean"][~low], color=colour, s=25, zorder=3)
+                ax.scatter(x[low], g["cot_mean"][low], facecolors="white", edgecolors=colour, s=40, zorder=3)
+            m = mins[(mins["mode"] == mode) & (mins["action"] == action) & (mins["gait"] == gait)]
+            if not m.empty:
+                row[0].scatter(m["min_cot_speed"], m["min_cot"], marker="*", s=160, color=colour, edgecolors="k", zorder=4)
+        c = cross[(cross["mode"] == mode) & (cross["action"] == action)] if not cross.empty else cross
+        for r in c.itertuples():
+            row[0].axvline(r.speed, color="0.4", ls="--", lw=1)
+            row[0].axvspan(r.speed_lo, r.speed_hi, color="0.85", alpha=0.4, lw=0)
+        for ax, xl in ((row[0], "commanded forward speed (m/s)"), (row[1], "achieved forward speed (m/s)")):
+            ax.set_xlabel(xl)
+            ax.grid(alpha=0.3)
+            ax.set_title(f"{mode} constraints, {action} actions", fontsize=10)
+        row[0].set_ylabel(f"CoT ({energy} energy)")
+        row[0].legend(fontsize=8)
+    suptitle(fig, "CoT against speed, all seeds (mean and sd of successful episodes; hollow: gait match "
+                  f"below {LOW_MATCH:g}, not that gait; star: minimum; dashed: crossover, grey: its interval)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def markdown(curve_by_energy: dict[str, pd.DataFrame], labels: dict[str, str]) -> list[str]:
+    """The tables of minimum-CoT speeds and crossovers under each energy definition, and the cheapest
+    gait at each speed under the first."""
+    out = ["| energy | setting | gait | minimum-CoT speed (m/s) | within 1 SE | CoT there |", "|---|---|---|---|---|---|"]
+    cross_lines = ["| energy | setting | cheaper below | cheaper above | crossover (m/s) | interval |",
+                   "|---|---|---|---|---|---|"]
+    for energy, curve in curve_by_energy.items():
+        for r in minima(curve).itertuples():
+            out.append(f"| {energy} | {r.mode}, {r.action} | {labels.get(r.gait, r.gait)} | {r.min_cot_speed:g} | "
+                       f"{r.speed_lo:g}-{r.speed_hi:g} | {r.min_cot:.3f} |")
+        for r in cheapest(curve)[1].itertuples():
+            cross_lines.append(f"| {energy} | {r.mode}, {r.action} | {labels.get(r.cheaper_below, r.cheaper_below)} | "
+                               f"{labels.get(r.cheaper_above, r.cheaper_above)} | {r.speed:.2f} | "
+                               f"{r.speed_lo:g}-{r.speed_hi:g} |")
+    if len(cross_lines) == 2:
+        cross_lines.append("| | | no crossover: one gait is cheapest at every speed, or the curves are within noise | | | |")
+    first = next(iter(curve_by_energy))
+    best = cheapest(curve_by_energy[first])[0]
+    speeds = ["| setting | speed (m/s) | cheapest | CoT | next | margin |", "|---|---|---|---|---|---|"]
+    for r in best.itertuples():
+        nxt = labels.get(r.next, r.next) if r.next else "-"
+        margin = f"{r.margin:.3f}{' (tie)' if r.tie else ''}" if r.next else "-"
+        speeds.append(f"| {r.mode}, {r.action} | {r.vx_cmd:g} | {labels.get(r.cheapest, r.cheapest)} | {r.cot:.3f} | "
+                      f"{nxt} | {margin} |")
+    return (["### Minimum-CoT speed per gait", "", *out, "", "### Crossovers", "", *cross_lines, "",
+             f"### Cheapest gait at each speed ({first} energy)", "", *speeds, ""])

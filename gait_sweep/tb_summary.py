@@ -1,6 +1,7 @@
 """A finished run in TensorBoard: its composed config as text, and its settings as hparams beside the
 evaluation's final metrics, so the HParams tab compares the jobs of a grid (each job directory is
-one session; point TensorBoard at the sweep directory).
+one session; point TensorBoard at the sweep directory). Runs made before this was written get it with
+`python -m gait_sweep.tb_summary RUN_OR_SWEEP_DIR`.
 
 Metrics, per evaluation command (`vx<v>` is its forward speed): `eval/vx<v>/speed_error` (m/s),
 `eval/vx<v>/success` (fraction of episodes that ran the full duration), `eval/vx<v>/gait_match` (with
@@ -76,3 +77,24 @@ def write_run_summary(run_dir: Path, cfg: Config, result: EvalResult, step: int)
             writer.add_scalar(name, value, step)
     finally:
         writer.close()
+
+
+def main(argv: list[str] | None = None) -> None:
+    """`python -m gait_sweep.tb_summary RUN_OR_SWEEP_DIR`: add the summary to finished runs made before
+    runs wrote it (from their eval.json; a run that has one is left alone)."""
+    import sys
+
+    from gait_sweep.rundir import CONFIG, EVAL_JSON, load_run_config, read_eval
+
+    root = Path(argv[0] if argv else sys.argv[1])
+    runs = [root] if (root / CONFIG).is_file() else sorted(p.parent.parent for p in root.glob(f"*/{CONFIG}"))
+    for run in runs:
+        if not (run / EVAL_JSON).is_file() or list(run.glob("events.out.tfevents.*.summary")):
+            continue
+        cfg = load_run_config(run)
+        write_run_summary(run, cfg, read_eval(run / EVAL_JSON), step=cfg.train.max_iterations - 1)
+        print(f"{run}: summary written")
+
+
+if __name__ == "__main__":
+    main()

@@ -115,6 +115,16 @@ def test_two_job_multirun_trains_selects_and_evaluates_each(tmp_path):
         assert {f"eval/vx{vx:g}/speed_error", f"eval/vx{vx:g}/gait_match", "eval/success"} <= set(metrics)
         assert metrics[f"eval/vx{vx:g}/speed_error"] == pytest.approx(results["commands"][0]["mean_tracking_error"])
         assert "gait:" in text and "name: hard" in text
+    # runs made before the summary existed get it from their eval.json; a run with one is left alone
+    from gait_sweep import tb_summary
+
+    first = sweep / jobs[0]
+    (summary,) = first.glob("events.out.tfevents.*.summary")
+    summary.unlink()
+    tb_summary.main([str(sweep)])
+    assert len(list(first.glob("events.out.tfevents.*.summary"))) == 1
+    assert len(list((sweep / jobs[1]).glob("events.out.tfevents.*.summary"))) == 1
+    assert _hparams(first)[0]["gait.name"] == "pace"
 
 
 def _hparams(run_dir):

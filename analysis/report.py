@@ -84,14 +84,29 @@ def _speed_sweep(root: Path, rep: Report, energy: str, success: str, source: str
     curve.to_csv(rep.out_dir / "speed_curves.csv", index=False)
     rep.files["speed_curves"] = rep.out_dir / "speed_curves.csv"
     best, cross = speedcurve.cheapest(curve)
-    p = speedcurve.figure(curve, cross, rep.out_dir / "cot_speed_sweep.png", energy, GAIT_LABELS)
+    hip = _hip_height(have[0])
+    p = speedcurve.figure(curve, cross, rep.out_dir / "cot_speed_sweep.png", energy, GAIT_LABELS, hip)
     if p:
         rep.figures.append((f"CoT ({energy}) against commanded and achieved speed, speed sweep of {len(have)} jobs", p))
     return ["## CoT against speed (speed sweep)", "",
             f"From {stem}.json of {len(have)} of {len(sweep.jobs)} jobs (`python -m gait_sweep.evaluate "
             f"SWEEP_DIR eval=speed_sweep`); CoT over each speed's successful episodes, all seeds pooled; points "
             f"with a gait match below {speedcurve.LOW_MATCH:g} are not that gait and are left out of minima and "
-            "crossovers.", "", *speedcurve.markdown(by_energy, GAIT_LABELS)]
+            "crossovers." + (f" Froude number v^2/(g h) with h = {hip:.2f} m, the hip height in the stance." if hip else ""),
+            "", *speedcurve.markdown(by_energy, GAIT_LABELS, hip)]
+
+
+def _hip_height(job) -> float | None:
+    """The hip height of a job's robot in its stance (for Froude numbers); None if its config is unreadable."""
+    from gait_sweep.config import ConfigError
+    from gait_sweep.robot import hip_height
+    from gait_sweep.rundir import load_run_config
+
+    try:
+        cfg = load_run_config(job.dir)
+    except (ConfigError, OSError):
+        return None
+    return hip_height(cfg.robot, cfg.env)
 
 
 def _md_tables_html(lines: list[str]) -> str:

@@ -21,6 +21,7 @@ import numpy as np
 import pandas as pd
 
 LOW_MATCH = 0.7  # below this gait match a point is not the gait it is labelled (issue 10's floor)
+G = 9.81  # m/s^2, for the Froude number
 KEYS = ["mode", "action", "gait"]
 CURVE_COLUMNS = KEYS + ["vx_cmd", "episodes", "seeds", "success", "n_cot", "cot_mean", "cot_sd", "cot_se", "speed_mean",
                         "speed_sd", "gait_match", "low_match"]
@@ -136,7 +137,14 @@ def cheapest(curve: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     return pd.DataFrame(best_rows, columns=BEST_COLUMNS), pd.DataFrame(cross_rows, columns=cols)
 
 
-def figure(curve: pd.DataFrame, cross: pd.DataFrame, path, energy: str, labels: dict[str, str]):
+def froude(speed, hip_height_m: float):
+    """v^2 / (g h): the dimensionless speed of Alexander and Jayes (1983); quadrupeds change gait at
+    similar Froude numbers whatever their size (walk to trot near 0.5)."""
+    return np.asarray(speed, float) ** 2 / (G * hip_height_m)
+
+
+def figure(curve: pd.DataFrame, cross: pd.DataFrame, path, energy: str, labels: dict[str, str],
+           hip_height_m: float | None = None):
     """Per setting, CoT against commanded speed (left) and achieved speed (right), mean and standard
     deviation over the successful episodes of all seeds; hollow: gait match below LOW_MATCH (not that
     gait); a star at each gait's minimum; dashed lines at the crossovers. Returns the path or None."""
@@ -176,6 +184,10 @@ def figure(curve: pd.DataFrame, cross: pd.DataFrame, path, energy: str, labels: 
             ax.set_title(f"{mode} constraints, {action} actions", fontsize=10)
         row[0].set_ylabel(f"CoT ({energy} energy)")
         row[0].legend(fontsize=8)
+        if hip_height_m:
+            top = row[0].secondary_xaxis("top", functions=(lambda v: froude(np.abs(v), hip_height_m),
+                                                            lambda f: np.sqrt(np.abs(f) * G * hip_height_m)))
+            top.set_xlabel(f"Froude number v^2/(g h), h = {hip_height_m:.2f} m (hip height)", fontsize=8)
     suptitle(fig, "CoT against speed, all seeds (mean and sd of successful episodes; hollow: gait match "
                   f"below {LOW_MATCH:g}, not that gait; star: minimum; dashed: crossover, grey: its interval)")
     fig.tight_layout()
@@ -184,20 +196,24 @@ def figure(curve: pd.DataFrame, cross: pd.DataFrame, path, energy: str, labels: 
     return path
 
 
-def markdown(curve_by_energy: dict[str, pd.DataFrame], labels: dict[str, str]) -> list[str]:
-    """The tables of minimum-CoT speeds and crossovers under each energy definition, and the cheapest
-    gait at each speed under the first."""
-    out = ["| energy | setting | gait | minimum-CoT speed (m/s) | within 1 SE | CoT there |", "|---|---|---|---|---|---|"]
-    cross_lines = ["| energy | setting | cheaper below | cheaper above | crossover (m/s) | interval |",
-                   "|---|---|---|---|---|---|"]
+def markdown(curve_by_energy: dict[str, pd.DataFrame], labels: dict[str, str],
+             hip_height_m: float | None = None) -> list[str]:
+    """The tables of minimum-CoT speeds and crossovers under each energy definition (with Froude numbers
+    when the hip height is known), and the cheapest gait at each speed under the first."""
+    fr = (lambda v: f" | {float(froude(v, hip_height_m)):.2f}") if hip_height_m else (lambda v: "")
+    fr_head, fr_rule = (" | Froude", "|---") if hip_height_m else ("", "")
+    out = [f"| energy | setting | gait | minimum-CoT speed (m/s) | within 1 SE | CoT there{fr_head} |",
+           f"|---|---|---|---|---|---{fr_rule}|"]
+    cross_lines = [f"| energy | setting | cheaper below | cheaper above | crossover (m/s) | interval{fr_head} |",
+                   f"|---|---|---|---|---|---{fr_rule}|"]
     for energy, curve in curve_by_energy.items():
         for r in minima(curve).itertuples():
             out.append(f"| {energy} | {r.mode}, {r.action} | {labels.get(r.gait, r.gait)} | {r.min_cot_speed:g} | "
-                       f"{r.speed_lo:g}-{r.speed_hi:g} | {r.min_cot:.3f} |")
+                       f"{r.speed_lo:g}-{r.speed_hi:g} | {r.min_cot:.3f}{fr(r.min_cot_speed)} |")
         for r in cheapest(curve)[1].itertuples():
             cross_lines.append(f"| {energy} | {r.mode}, {r.action} | {labels.get(r.cheaper_below, r.cheaper_below)} | "
                                f"{labels.get(r.cheaper_above, r.cheaper_above)} | {r.speed:.2f} | "
-                               f"{r.speed_lo:g}-{r.speed_hi:g} |")
+                               f"{r.speed_lo:g}-{r.speed_hi:g}{fr(r.speed)} |")
     if len(cross_lines) == 2:
         cross_lines.append("| | | no crossover: one gait is cheapest at every speed, or the curves are within noise | | | |")
     first = next(iter(curve_by_energy))

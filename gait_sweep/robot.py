@@ -248,3 +248,15 @@ def stance_torques(robot: RobotConfig, env: EnvConfig, settle_s: float = 2.0) ->
     for _ in range(int(round(settle_s / m.opt.timestep))):
         mujoco.mj_step(m, d)
     return d.actuator_force.copy()
+
+
+def hip_height(robot: RobotConfig, env: EnvConfig) -> float:
+    """Height of the hip flexion (HFE) axes above the floor in the nominal stance, averaged over the
+    legs: the h of the Froude number v^2 / (g h) that compares gaits across animal sizes."""
+    from gait_sweep.config import ControlConfig
+
+    m = build_model(robot, ControlConfig(mode="pd"), env)
+    d = mujoco.MjData(m)
+    d.qpos[:] = stance_qpos(robot)
+    mujoco.mj_kinematics(m, d)
+    return float(np.mean([d.xpos[m.body(f"{leg}_THIGH").id][2] for leg in LEGS]))

@@ -286,5 +286,6 @@ def test_a_speed_sweep_of_a_finished_sweep_reanalyses_from_mcap_and_reports(swee
     md = (rep.out_dir / "report.md").read_text()
     assert "## CoT against speed (speed sweep)" in md and f"From {stem}.json of 2 of 2 jobs" in md
     assert "### Minimum-CoT speed per gait" in md and "### Crossovers" in md
+    assert "Froude number v^2/(g h) with h = 0.56 m" in md and "| CoT there | Froude |" in md
     assert (rep.out_dir / "speed_curves.csv").is_file()
     assert any(p.name == "cot_speed_sweep.png" for _, p in rep.figures)

@@ -97,3 +97,13 @@ def test_the_speed_sweep_preset_is_the_issue_grid(compose):
     assert ev.speeds == [0.25 * k for k in range(1, 13)] and ev.num_envs == 3 and ev.duration_s == 10.0
     assert ev.grid[0] == [0.25, 0.0, 0.0] and ev.aborts.aborts == ["wrong_contact", "height", "yaw_60"]
     assert compose([]).eval.speeds is None and compose([]).eval.grid == compose([]).eval.commands
+
+
+def test_froude_number_and_the_robots_hip_height(compose):
+    from analysis.speedcurve import froude
+    from gait_sweep.robot import hip_height
+
+    assert float(froude(2.0, 0.5)) == pytest.approx(4.0 / (9.81 * 0.5))
+    cfg = compose([])
+    h = hip_height(cfg.robot, cfg.env)
+    assert 0.4 < h < cfg.robot.standing_pose.base_height + 0.05  # the HFE axes sit near the base, above the feet

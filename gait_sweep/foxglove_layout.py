@@ -39,7 +39,9 @@ def build_layout(env: int = 0) -> dict:
             "cameraState": {"distance": 3.0, "perspective": True, "phi": 65, "thetaOffset": 45,
                             "target": [0, 0, 0], "targetOffset": [0, 0, 0], "targetOrientation": [0, 0, 0, 1],
                             "fovy": 45, "near": 0.01, "far": 200},
-            "scene": {}, "transforms": {"labelSize": 0.0, "axisScale": 0.0}, "layers": {}, "publish": {},
+            # 13 link frames per env: no frame labels, small axes, so the robot's shapes are what one sees
+            "scene": {"transforms": {"showLabel": False, "axisScale": 0.3}}, "transforms": {}, "layers": {},
+            "publish": {},
             "topics": {t: {"visible": True} for t in ("/floor", f"/env{env}/robot", f"/env{env}/arrows")},
             "foxglovePanelTitle": f"env{env}: robot, ground reaction (orange), command (green) and velocity (blue)",
         },

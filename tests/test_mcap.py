@@ -201,3 +201,27 @@ def test_a_failed_block_leaves_a_finished_part_file(tmp_path):
     assert not path.exists()
     log = read_mcap(path.with_name(path.name + PART_SUFFIX))
     assert log.complete and log.topic("/env0/step") == [{"step": 1}]
+
+
+@pytest.mark.parametrize("name", ["eval.mcap", "train.mcap"])
+def test_every_foxglove_message_of_a_run_validates_and_hangs_off_a_published_frame(evaluated, name):
+    import jsonschema
+
+    from gait_sweep.scene import published_schema
+
+    run, _, _ = evaluated
+    log = read_mcap(run / name)
+    tf = log.topic("/tf")
+    frames = {m["child_frame_id"] for m in tf} | {m["parent_frame_id"] for m in tf}
+    checked = 0
+    for topic, schema_name in log.schemas.items():
+        if not schema_name.startswith("foxglove."):
+            continue
+        schema = published_schema(schema_name)
+        check = jsonschema.validators.validator_for(schema)(schema)
+        for msg in log.topic(topic):
+            check.validate(msg)
+            checked += 1
+            for e in msg.get("entities", []):
+                assert e["frame_id"] in frames, (topic, e["id"])
+    assert checked > len(tf)  # the transforms and the scene updates

@@ -83,7 +83,7 @@ def _speed_sweep(root: Path, rep: Report, energy: str, success: str, source: str
     curve = by_energy[energy]
     curve.to_csv(rep.out_dir / "speed_curves.csv", index=False)
     rep.files["speed_curves"] = rep.out_dir / "speed_curves.csv"
-    best, cross = speedcurve.cheapest(curve)
+    _, cross = speedcurve.cheapest(curve)
     hip = _hip_height(have[0])
     p = speedcurve.figure(curve, cross, rep.out_dir / "cot_speed_sweep.png", energy, GAIT_LABELS, hip)
     if p:

@@ -207,9 +207,9 @@ def load_sweep(root: Path, evaluation: str = "eval") -> Sweep:
     root = Path(root)
     if not root.is_dir():
         raise SweepError(f"{root}: no such directory")
-    if (root / ".hydra" / "config.yaml").is_file():  # a single run
+    if (root / rundir.CONFIG).is_file():  # a single run
         return Sweep(root=root, jobs=[_load_job(root, evaluation)])
-    job_dirs = sorted(p.parent.parent for p in root.glob("*/.hydra/config.yaml"))
+    job_dirs = rundir.run_dirs(root)
     mr = root / "multirun.yaml"
     if not job_dirs and not mr.is_file():
         raise SweepError(f"{root}: not a gait_sweep sweep or run directory (no multirun.yaml, and no "

@@ -28,10 +28,10 @@ def run(dcfg: DictConfig) -> None:
     run_dir = Path(hc.runtime.output_dir)
     from gait_sweep import progress, resources
 
-    if hc.mode == RunMode.MULTIRUN and "JoblibLauncher" in str(hc.launcher.get("_target_", "")):
-        resources.die_with_parent()  # a joblib worker: it must not outlive a killed sweep
-    cfg = resources.with_threads(cfg, resources.concurrent_jobs(hc.launcher, hc.mode == RunMode.MULTIRUN))
     multirun = hc.mode == RunMode.MULTIRUN
+    if multirun and "JoblibLauncher" in str(hc.launcher.get("_target_", "")):
+        resources.die_with_parent()  # a joblib worker: it must not outlive a killed sweep
+    cfg = resources.with_threads(cfg, resources.concurrent_jobs(hc.launcher, multirun))
     status, t0 = "failed", time.time()
     try:
         status = _run_claimed(cfg, dcfg, hc, run_dir, multirun)

@@ -26,7 +26,7 @@ from omegaconf.errors import OmegaConfBaseException
 from gait_sweep.config import Config, ConfigError, EvalConfig, compose_config
 from gait_sweep.evaluate import evaluate_checkpoint, print_report
 from gait_sweep.outcome import OutcomeError
-from gait_sweep.rundir import CONFIG, DONE, EVAL_JSON, EVAL_MCAP, chosen_checkpoint, load_run_config, write_eval
+from gait_sweep.rundir import CONFIG, DONE, EVAL_JSON, EVAL_MCAP, chosen_checkpoint, load_run_config, run_dirs, write_eval
 from gait_sweep.train import CheckpointError
 
 
@@ -64,15 +64,13 @@ def output_stem(checkpoint: Path | None, duration: float | None, cfg: Config, ov
     return "_".join(["eval", *(re.sub(r"[^A-Za-z0-9_.=,-]+", "", p) for p in parts)])
 
 
-def evaluate_run(run_dir: Path, overrides: list[str], checkpoint: Path | None = None, duration: float | None = None,
-                 mcap: bool = True) -> Path:
-    """Evaluate one finished run; returns the result file written."""
-    cfg = load_run_config(run_dir)
-    cfg = apply_eval_overrides(cfg, overrides)
+def evaluate_run(run_dir: Path, cfg: Config, stem: str, checkpoint: Path | None = None,
+                 duration: float | None = None, mcap: bool = True) -> Path:
+    """Evaluate one finished run under `cfg` (its config with the eval overrides applied) into
+    RUN_DIR/<stem>.json (and .mcap); returns the result file written."""
     ckpt = checkpoint or chosen_checkpoint(run_dir)
     if not Path(ckpt).is_file():
         raise FileNotFoundError(f"{ckpt}: no such checkpoint")
-    stem = output_stem(checkpoint, duration, cfg, overrides)
     json_name, mcap_name = (EVAL_JSON, EVAL_MCAP) if stem == "eval" else (f"{stem}.json", f"{stem}.mcap")
     mcap_path = run_dir / mcap_name if cfg.eval.mcap and mcap else None
     result = evaluate_checkpoint(cfg, ckpt, duration, mcap_path=mcap_path)
@@ -92,7 +90,7 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     root = args.run_dir
     single = (root / CONFIG).is_file()
-    runs = [root] if single else sorted(p.parent.parent for p in root.glob(f"*/{CONFIG}"))
+    runs = run_dirs(root)
     if not runs:
         print(f"error: {root}: not a gait_sweep run or sweep directory (no {CONFIG})", file=sys.stderr)
         sys.exit(2)
@@ -108,7 +106,7 @@ def main(argv: list[str] | None = None) -> None:
                 if stem != "eval" and (run / f"{stem}.json").is_file():
                     print(f"[{k}/{len(runs)}] {run.name}: {stem}.json exists: skipped", flush=True)
                     continue
-            written = evaluate_run(run, args.overrides, args.checkpoint, args.duration, not args.no_mcap)
+            written = evaluate_run(run, cfg, stem, args.checkpoint, args.duration, not args.no_mcap)
         except (ConfigError, FileNotFoundError, OutcomeError, CheckpointError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             sys.exit(2)

@@ -50,6 +50,14 @@ def read_json(path: Path) -> dict:
         raise OutcomeError(f"{path}: not valid JSON ({exc})") from None
 
 
+def run_dirs(root: Path) -> list[Path]:
+    """The run directories under `root`: root itself if it is a run, else its job directories (a sweep)."""
+    root = Path(root)
+    if (root / CONFIG).is_file():
+        return [root]
+    return sorted(p.parent.parent for p in root.glob(f"*/{CONFIG}"))
+
+
 def load_run_config(run_dir: Path) -> Config:
     """The config a run was made with (its .hydra/config.yaml), checked like a fresh one."""
     path = Path(run_dir) / CONFIG

@@ -23,6 +23,11 @@ from gait_sweep.scene import arrow_entities, floor_entity, robot_entities, scene
 NS = 1_000_000_000
 
 
+def _stamp(ns: int) -> dict:
+    """A log time in ns as a Foxglove timestamp."""
+    return {"sec": ns // NS, "nsec": ns % NS}
+
+
 def _quat_xyzw(q_wxyz: np.ndarray) -> dict:
     return {"x": float(q_wxyz[1]), "y": float(q_wxyz[2]), "z": float(q_wxyz[3]), "w": float(q_wxyz[0])}
 
@@ -46,15 +51,11 @@ class StepLogger:
         self._physics_dt = float(m.opt.timestep)
         env.step_hooks.append(self.on_step)
         env.reset_hooks.append(self.on_reset)
-        self.log.write("/floor", "foxglove.SceneUpdate", scene_update([floor_entity(self._stamp())]), self._now_ns())
+        self.log.write("/floor", "foxglove.SceneUpdate", scene_update([floor_entity(_stamp(self._now_ns()))]), self._now_ns())
         self.on_reset(self.ids)  # the episode in progress starts now, as far as this log knows
 
     def _now_ns(self) -> int:
         return int(round(self.global_step * self.env.dt * NS))
-
-    def _stamp(self) -> dict:
-        now = self._now_ns()
-        return {"sec": now // NS, "nsec": now % NS}
 
     def on_reset(self, ids: np.ndarray) -> None:
         t0 = time.perf_counter()
@@ -70,7 +71,7 @@ class StepLogger:
             }, self._now_ns())
             self.episodes[i] += 1
             self.log.write(f"/env{i}/robot", "foxglove.SceneUpdate",
-                           scene_update(robot_entities(env.model, f"env{i}", self._stamp())), self._now_ns())
+                           scene_update(robot_entities(env.model, f"env{i}", _stamp(self._now_ns()))), self._now_ns())
         self.seconds += time.perf_counter() - t0
 
     def on_step(self, rec: StepRecord) -> None:
@@ -98,7 +99,7 @@ class StepLogger:
             }
             self.log.write(f"/env{int(i)}/step", "gait_sweep.Step", msg, now)
             self._write_transforms(int(i), qpos, now)
-            arrows = arrow_entities(f"env{int(i)}", {"sec": now // NS, "nsec": now % NS}, rec.foot_position[i],
+            arrows = arrow_entities(f"env{int(i)}", _stamp(now), rec.foot_position[i],
                                     rec.foot_force[i], s.contact[i], rec.command[i], s.base_lin_vel[i])
             self.log.write(f"/env{int(i)}/arrows", "foxglove.SceneUpdate", scene_update(arrows), now)
         self.seconds += time.perf_counter() - t0
@@ -107,7 +108,7 @@ class StepLogger:
         d = self._data
         d.qpos[:] = qpos
         mujoco.mj_kinematics(self.env.model, d)
-        stamp = {"sec": now // NS, "nsec": now % NS}
+        stamp = _stamp(now)
         for b, name in self._bodies:
             p, q = d.xpos[b], d.xquat[b]
             self.log.write("/tf", "foxglove.FrameTransform", {

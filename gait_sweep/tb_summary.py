@@ -84,11 +84,10 @@ def main(argv: list[str] | None = None) -> None:
     runs wrote it (from their eval.json; a run that has one is left alone)."""
     import sys
 
-    from gait_sweep.rundir import CONFIG, EVAL_JSON, load_run_config, read_eval
+    from gait_sweep.rundir import EVAL_JSON, load_run_config, read_eval, run_dirs
 
     root = Path(argv[0] if argv else sys.argv[1])
-    runs = [root] if (root / CONFIG).is_file() else sorted(p.parent.parent for p in root.glob(f"*/{CONFIG}"))
-    for run in runs:
+    for run in run_dirs(root):
         if not (run / EVAL_JSON).is_file() or list(run.glob("events.out.tfevents.*.summary")):
             continue
         cfg = load_run_config(run)

@@ -8,6 +8,7 @@ are skipped (done.json), interrupted ones resume; `--only` runs a subset, `--tab
     python -m analysis.study runs/study --only baseline,heading
     python -m analysis.study runs/torque --suite torque  # torque output's levers (docs/torque.md)
     python -m analysis.study runs/study --table          # tabulate what has run (Markdown)
+    python -m analysis.study runs/torque --suite torque --table --figure docs/torque_curves.png
 
 Suites:
   gait    gait=pace, soft, PD targets, train=study (conf/experiment/study.yaml): the critic's scale,
@@ -206,6 +207,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--suite", default="gait", choices=list(SUITES), help="which study (default: gait)")
     ap.add_argument("--only", default="", help="comma-separated row names (default: all)")
     ap.add_argument("--table", action="store_true", help="only tabulate the rows found under ROOT")
+    ap.add_argument("--figure", type=Path, default=None,
+                    help="also draw the rows' training curves (every seed) into this PNG")
     ap.add_argument("overrides", nargs="*", help="extra Hydra overrides for every row (after the row's own)")
     args = ap.parse_intermixed_args(argv)
     suite = SUITES[args.suite]
@@ -223,6 +226,12 @@ def main(argv: list[str] | None = None) -> None:
             if rc != 0:
                 print(f"row {row.name}: exit status {rc} (see {args.root / row.name}.log)", file=sys.stderr)
     print(summary(args.root, rows) + "\n\n" + table(args.root, rows))
+    if args.figure is not None:
+        from analysis.studycurves import curves_figure
+
+        drawn = curves_figure(args.root, [r.name for r in rows], args.figure,
+                              f"{args.suite} study ({suite.experiment}): training curves, every seed")
+        print(f"\nfigure: {drawn}" if drawn else "\nfigure: nothing logged yet", file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -180,6 +180,32 @@ def test_torque_and_pd_runs_get_tables_of_their_own(sweep, tmp_path):
     assert "| soft | torque actions | Trot |" in md and "| soft | PD-target actions | Trot |" in md
     assert (mixed / "report" / "training_soft_torque.png").is_file()
 
+    # the action-space comparison pairs the two trots, one row per action space, with each job's CoTs
+    from analysis.action_space import collect, summary_table
+
+    cells = collect([mixed], gaits={"trot"})
+    assert {c.action for c in cells} == {"pd", "torque"} and all(c.seed == 0 for c in cells)
+    torque_eval = json.loads((run / "eval.json").read_text())
+    at_1 = next(c for c in cells if c.action == "torque" and c.vx == 1.0)
+    ref = next(c for c in torque_eval["commands"] if c["command"][0] == 1.0)
+    assert at_1.speed == ref["mean_forward_speed"] and at_1.cot == ref["cot"] and at_1.ran_full == (
+        ref["success"] == ref["episodes"])
+    md = summary_table(cells)
+    assert md.count("| Trot | torque actions |") == 3 and md.count("| Trot | PD-target actions |") == 3
+
+
+def test_action_space_comparison_refuses_an_unknown_gait_and_an_empty_match(sweep, capsys):
+    from analysis.action_space import main as compare
+
+    with pytest.raises(SystemExit) as exc:
+        compare([str(sweep), "--gaits", "trot,moonwalk"])
+    assert exc.value.code == 2 and "unknown gaits ['moonwalk']" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        compare([str(sweep), "--constraints", "hard"])
+    assert exc.value.code == 2 and "no evaluated job matches" in capsys.readouterr().err
+    compare([str(sweep), "--gaits", "pace"])
+    assert "| Pace | PD-target actions |" in capsys.readouterr().out
+
 
 def _expected_frames(mcap: Path, speed: float = 1.0) -> int:
     from analysis.animation import CLIP_S, FRAME_STEPS

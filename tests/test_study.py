@@ -29,6 +29,15 @@ def test_a_row_runs_both_seeds_and_tabulates(tmp_path, capsys):
     assert md.count("| heading |") == 2 and summary(tmp_path, [row]).count("| heading |") == 1
     assert "| heading |" in capsys.readouterr().out
 
+    from matplotlib.image import imread
+
+    from analysis.studycurves import curves_figure
+
+    png = curves_figure(tmp_path, ["heading", "not_run"], tmp_path / "curves.png", "tiny")
+    height, width = imread(png).shape[:2]
+    assert 2 < width / height < 3  # two panels (episode length, velocity error): a PD row logs no schedule
+    assert curves_figure(tmp_path, ["not_run"], tmp_path / "none.png", "tiny") is None
+
 
 def test_unknown_row_is_refused_before_anything_runs(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:

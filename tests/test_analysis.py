@@ -164,7 +164,8 @@ def test_torque_and_pd_runs_get_tables_of_their_own(sweep, tmp_path):
     shutil.copytree(sweep, mixed, ignore=shutil.ignore_patterns("report*"))
     run = mixed / "torque_trot"  # a real torque-output job beside the PD ones
     r = subprocess.run([sys.executable, "-m", "gait_sweep", "gait=trot", "control=torque", "train=smoke",
-                        "eval.duration_s=0.5", "eval.select.duration_s=0.2", "eval.min_distance_m=0.001",
+                        "control.prior.end_iteration=1", "eval.duration_s=0.5", "eval.select.duration_s=0.2",
+                        "eval.min_distance_m=0.001",
                         f"hydra.run.dir={run}"], cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     build_report(mixed)

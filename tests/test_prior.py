@@ -34,11 +34,22 @@ def test_beta_schedule_start_middle_and_exactly_zero_after_the_end():
      "control.prior.half_life_iterations: must be > 0"),
     (["control=torque", "control.prior.kp=-1.0"], "control/torque.yaml", "control.prior.kp: must be >= 0"),
     (["control=pd", "control.prior.kp=80.0"], "control/pd.yaml", "control.prior: a PD prior is for torque"),
+    (["control=torque", "train=smoke"], "control/torque.yaml",  # the default prior outlasts a smoke run
+     "control.prior.end_iteration: 300 must be below train.max_iterations (2)"),
 ])
 def test_prior_settings_are_checked_and_name_the_file(compose, overrides, file, message):
     with pytest.raises(ConfigError) as err:
         compose(overrides)
     assert named_source(overrides, file, message) in str(err.value) and message in str(err.value)
+
+
+def test_the_torque_default_fades_the_pd_gains_out_before_the_default_budget_ends(compose):
+    cfg = compose(["control=torque"])
+    pd = compose(["control=pd"]).control
+    prior = cfg.control.prior
+    assert prior.enabled and (prior.kp, prior.kd) == (pd.kp, pd.kd)
+    assert prior.beta(0) == 1.0 and prior.beta(prior.end_iteration - 1) > 0.0
+    assert prior.end_iteration < cfg.train.max_iterations and prior.beta(cfg.train.max_iterations - 1) == 0.0
 
 
 def _substep_torques(env: GaitEnv, action: float = 0.0) -> tuple[np.ndarray, np.ndarray]:

@@ -4,10 +4,12 @@ action_scale: 20.0     # N m per unit action
 action_clip: 4.0       # |a| <= 4, so |tau| <= 80 N m
 feedforward: none      # stance: add the stance-holding torques to the output (docs/results.md)
 # Fading PD prior (DecAP): tau += beta(it) [kp (q_stance - q) - kd qdot] during training only; beta is
-# exactly 0 from end_iteration on (must be below train.max_iterations). kp = kd = 0: off.
+# exactly 0 from end_iteration on (must be below train.max_iterations), so the last 350 of the default
+# 650 iterations, checkpoint selection and evaluation are pure torque. Without it the torque policy
+# never stands; with it a trot runs 10 s at 1 m/s after 8.6M samples (docs/torque.md). kp = kd = 0: off.
 prior:
-  kp: 0.0
-  kd: 0.0
+  kp: 80.0             # the gains of control=pd
+  kd: 2.0
   schedule: exponential
   half_life_iterations: 50.0
   end_iteration: 300

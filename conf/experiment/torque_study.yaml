@@ -16,11 +16,21 @@ defaults:
 torch_threads: 1
 env:
   nthread: 1
+# control=torque as it was when the study was set up (2026-12-14): no prior, no limit curriculum, no
+# feed-forward, 20 N m per unit action; pinned so the rows keep their meaning if the defaults change
 control:
+  action_scale: 20.0
+  action_clip: 4.0
+  feedforward: none
   prior:
+    kp: 0.0
+    kd: 0.0
     schedule: exponential
     half_life_iterations: 50.0
     end_iteration: 250
+  torque_limit:
+    start_fraction: 1.0
+    end_iteration: 100
 analysis_report: false
 
 hydra:

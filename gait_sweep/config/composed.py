@@ -55,7 +55,9 @@ class Config:
         prior = self.control.prior
         if prior.enabled and prior.end_iteration >= self.train.max_iterations:
             raise ConfigError(f"control.prior.end_iteration: {prior.end_iteration} must be below "
-                              f"train.max_iterations ({self.train.max_iterations}), so training ends pure torque")
+                              f"train.max_iterations ({self.train.max_iterations}), so training ends pure torque "
+                              f"(a shorter run: lower control.prior.end_iteration, or switch the prior off with "
+                              f"control.prior.kp=0 control.prior.kd=0)")
         limit = self.control.torque_limit
         if limit.enabled and limit.end_iteration >= self.train.max_iterations:
             raise ConfigError(f"control.torque_limit.end_iteration: {limit.end_iteration} must be below "

@@ -8,8 +8,9 @@ positive work, the absolute work), so the gap between our CoTs and the paper's c
     python -m analysis.action_space runs/laptop runs/torque/prior runs/torque/prior_none \\
         --gaits none,trot --seeds 0,1
 
-Jobs are grouped by (gait, action space, training budget): a group mixing budgets would compare
-different amounts of learning, so each budget gets its own rows.
+Jobs are grouped by (sweep directory, gait, action space, training budget): a group mixing budgets
+would compare different amounts of learning, and two study rows (two sweep directories) differ in
+more than the action space, so each gets its own rows.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from gait_sweep.energy import ENERGY_DEFINITIONS
 class Cell:
     """One job's evaluation at one command."""
 
+    source: str  # the sweep (or run) directory it was found under, as given
     gait: str
     action: str  # control.mode
     samples: int  # training budget: envs x steps per env x iterations
@@ -40,8 +42,8 @@ class Cell:
     cot: dict[str, float | None]  # per energy definition
 
     @property
-    def group(self) -> tuple[str, str, int]:
-        return self.gait, self.action, self.samples
+    def group(self) -> tuple[str, str, str, int]:
+        return self.source, self.gait, self.action, self.samples
 
 
 def _samples(job: Job) -> int:
@@ -49,14 +51,14 @@ def _samples(job: Job) -> int:
     return int(t.get("num_envs", 0)) * int(t.get("num_steps_per_env", 0)) * int(t.get("max_iterations", 0))
 
 
-def job_cells(job: Job) -> list[Cell]:
+def job_cells(job: Job, source: str) -> list[Cell]:
     if job.eval is None:
         return []
     out = []
     for c in job.eval.commands:
         abort = "" if c.ran_full else f"{c.abort_reasons[0] if c.abort_reasons else 'abort'} at " \
                                       f"{min(c.abort_times_s) if c.abort_times_s else 0.0:.2f} s"
-        out.append(Cell(gait=job.gait, action=job.action, samples=_samples(job), seed=job.seed, vx=c.vx,
+        out.append(Cell(source=source, gait=job.gait, action=job.action, samples=_samples(job), seed=job.seed, vx=c.vx,
                         ran_full=c.ran_full, abort=abort, speed=c.mean_forward_speed, cot=dict(c.cot)))
     return out
 
@@ -69,7 +71,7 @@ def collect(roots: list[Path], gaits: set[str] | None = None, constraints: str =
         for job in load_sweep(root).jobs:
             if job.mode != constraints or (gaits and job.gait not in gaits) or (seeds and job.seed not in seeds):
                 continue
-            cells.extend(job_cells(job))
+            cells.extend(job_cells(job, str(root)))
     return cells
 
 
@@ -77,7 +79,8 @@ def _order(cells: list[Cell]) -> list[Cell]:
     rank = {g: i for i, (g, _) in enumerate(GAITS)}
     actions = list(ACTIONS)
     return sorted(cells, key=lambda c: (rank.get(c.gait, 99), c.samples,
-                                        actions.index(c.action) if c.action in actions else 9, c.seed, c.vx))
+                                        actions.index(c.action) if c.action in actions else 9, c.source,
+                                        c.seed, c.vx))
 
 
 def _cot(value: float | None) -> str:
@@ -85,11 +88,11 @@ def _cot(value: float | None) -> str:
 
 
 def per_seed_table(cells: list[Cell]) -> str:
-    lines = ["| gait | actions | samples | seed | command (m/s) | outcome | speed (m/s) | CoT " +
-             " / ".join(ENERGY_DEFINITIONS) + " |", "|---|---|---|---|---|---|---|---|"]
+    lines = ["| gait | actions | runs | samples | seed | command (m/s) | outcome | speed (m/s) | CoT " +
+             " / ".join(ENERGY_DEFINITIONS) + " |", "|---|---|---|---|---|---|---|---|---|"]
     for c in _order(cells):
         cot = " / ".join(_cot(c.cot.get(d)) for d in ENERGY_DEFINITIONS) if c.ran_full else "-"
-        lines.append(f"| {GAIT_LABELS.get(c.gait, c.gait)} | {ACTIONS.get(c.action, c.action)} | "
+        lines.append(f"| {GAIT_LABELS.get(c.gait, c.gait)} | {ACTIONS.get(c.action, c.action)} | {c.source} | "
                      f"{c.samples / 1e6:.1f}M | {c.seed} | {c.vx:g} | {'ran' if c.ran_full else c.abort} | "
                      f"{c.speed:.2f} | {cot} |")
     return "\n".join(lines)
@@ -104,18 +107,19 @@ def _mean_std(values: list[float]) -> str:
 def summary_table(cells: list[Cell]) -> str:
     """Per gait, action space, budget and command: the seeds' mean +- std CoT over the cells that ran
     the full duration (k/n of them), per energy definition."""
-    lines = ["| gait | actions | samples | command (m/s) | ran (k/n) | speed (m/s) | " +
+    lines = ["| gait | actions | runs | samples | command (m/s) | ran (k/n) | speed (m/s) | " +
              " | ".join(f"CoT {d}" for d in ENERGY_DEFINITIONS) + " |",
-             "|---|---|---|---|---|---|" + "---|" * len(ENERGY_DEFINITIONS)]
+             "|---|---|---|---|---|---|---|" + "---|" * len(ENERGY_DEFINITIONS)]
     keys = []
     for c in _order(cells):
         if (c.group, c.vx) not in keys:
             keys.append((c.group, c.vx))
-    for (gait, action, samples), vx in keys:
-        group = [c for c in cells if c.group == (gait, action, samples) and c.vx == vx]
+    for (source, gait, action, samples), vx in keys:
+        group = [c for c in cells if c.group == (source, gait, action, samples) and c.vx == vx]
         ran = [c for c in group if c.ran_full]
         cots = [_mean_std([c.cot[d] for c in ran if c.cot.get(d) is not None]) for d in ENERGY_DEFINITIONS]
-        lines.append(f"| {GAIT_LABELS.get(gait, gait)} | {ACTIONS.get(action, action)} | {samples / 1e6:.1f}M | "
+        lines.append(f"| {GAIT_LABELS.get(gait, gait)} | {ACTIONS.get(action, action)} | {source} | "
+                     f"{samples / 1e6:.1f}M | "
                      f"{vx:g} | {len(ran)}/{len(group)} | {_mean_std([c.speed for c in ran])} | "
                      + " | ".join(cots) + " |")
     return "\n".join(lines)

@@ -38,6 +38,7 @@ from analysis.sweep import Job, load_sweep
 from gait_sweep import rundir
 
 TAIL = 10  # iterations averaged at the end of a training curve
+WALK_S = 5.0  # "learned to stay up": the mean training episode first lasts this long (s)
 
 
 @dataclass(frozen=True)
@@ -110,6 +111,16 @@ def _tail(series, n: int = TAIL) -> float | None:
     return float(np.mean(series.values[-n:])) if series is not None and len(series) else None
 
 
+def _first_reaching(job: Job, s: dict, seconds: float) -> int | None:
+    lengths = s.get("Train/mean_episode_length")
+    if lengths is None:
+        return None
+    env = job.config.get("env", {})
+    policy_dt = float(env.get("timestep", 0.01)) * int(env.get("decimation", 2))
+    hit = lengths[lengths * policy_dt >= seconds]
+    return int(hit.index[0]) if len(hit) else None
+
+
 def _wall_minutes(job: Job) -> float | None:
     try:
         start = json.loads((job.dir / rundir.RUN_RECORD).read_text())["started"]
@@ -130,6 +141,7 @@ class SeedResult:
     value_loss: float | None
     ends_height: float | None  # share of the training episodes ending on the height abort (eq. 17)
     ends_yaw: float | None  # ... on the yaw abort (eq. 18)
+    walk_it: int | None  # first iteration whose mean training episode lasted WALK_S (None: never)
     match_1: float | None  # evaluation: gait match at 1 m/s
     ran_10s: int  # evaluation commands that ran their full duration
     commands: int
@@ -152,7 +164,7 @@ def seed_results(root: Path, row: Row) -> list[SeedResult]:
             row=row.name, seed=job.seed, ep_len=_tail(s.get("Train/mean_episode_length")),
             vel_err=_tail(s.get("Metrics/lin_vel_error")), train_match=_tail(s.get("Metrics/gait_match")),
             value_loss=_tail(s.get("Loss/value")), ends_height=_tail(s.get("Episode_Termination/height")),
-            ends_yaw=_tail(s.get("Episode_Termination/yaw_60")),
+            ends_yaw=_tail(s.get("Episode_Termination/yaw_60")), walk_it=_first_reaching(job, s, WALK_S),
             match_1=ev.at(1.0).gait_match if ev and ev.at(1.0) else None,
             ran_10s=ev.commands_run_full if ev else 0, commands=len(ev.commands) if ev else 0,
             speeds={c.vx: c.mean_forward_speed for c in ev.commands} if ev else {},
@@ -189,14 +201,15 @@ def summary(root: Path, rows) -> str:
 
 def table(root: Path, rows) -> str:
     lines = ["| row | seed | train ep len | train vel err (m/s) | train gait match | value loss | "
-             "train ends: height / yaw | chosen | eval match @1 m/s | ran 10 s | vx @1 / @2 / @3 m/s | job min |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             f"train ends: height / yaw | ep >= {WALK_S:g} s at it | chosen | eval match @1 m/s | ran 10 s | "
+             "vx @1 / @2 / @3 m/s | job min |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
         for r in seed_results(root, row):
             speeds = " / ".join(_f(r.speeds.get(v)) for v in (1.0, 2.0, 3.0))
             lines.append(f"| {row.name} | {r.seed} | {_f(r.ep_len, '.0f')} | {_f(r.vel_err, '.3f')} | "
                          f"{_f(r.train_match)} | {_f(r.value_loss, '.0f')} | {_f(r.ends_height)} / {_f(r.ends_yaw)} | "
-                         f"{r.chosen} | {_f(r.match_1)} | "
+                         f"{r.walk_it if r.walk_it is not None else 'never'} | {r.chosen} | {_f(r.match_1)} | "
                          f"{r.ran_10s}/{r.commands} | {speeds} | {_f(r.minutes, '.1f')} |")
     return "\n".join(lines)
 

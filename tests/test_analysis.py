@@ -192,7 +192,9 @@ def test_torque_and_pd_runs_get_tables_of_their_own(sweep, tmp_path):
     assert at_1.speed == ref["mean_forward_speed"] and at_1.cot == ref["cot"] and at_1.ran_full == (
         ref["success"] == ref["episodes"])
     md = summary_table(cells)
-    assert md.count("| Trot | torque actions |") == 3 and md.count("| Trot | PD-target actions |") == 3
+    assert md.count(f"| Trot | torque actions | {mixed} |") == 3 and md.count("| Trot | PD-target actions |") == 3
+    twice = summary_table(collect([mixed, run], gaits={"trot"}))  # the same torque job under two roots
+    assert twice.count(f"| Trot | torque actions | {run} |") == 3 and twice.count("| Trot | torque actions |") == 6
 
 
 def test_action_space_comparison_refuses_an_unknown_gait_and_an_empty_match(sweep, capsys):
@@ -205,7 +207,7 @@ def test_action_space_comparison_refuses_an_unknown_gait_and_an_empty_match(swee
         compare([str(sweep), "--constraints", "hard"])
     assert exc.value.code == 2 and "no evaluated job matches" in capsys.readouterr().err
     compare([str(sweep), "--gaits", "pace"])
-    assert "| Pace | PD-target actions |" in capsys.readouterr().out
+    assert f"| Pace | PD-target actions | {sweep} |" in capsys.readouterr().out
 
 
 def _expected_frames(mcap: Path, speed: float = 1.0) -> int:

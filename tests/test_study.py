@@ -60,3 +60,19 @@ def test_unknown_torque_row_names_the_suite(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         main([str(tmp_path), "--suite", "torque", "--only", "heading"])
     assert exc.value.code == 2 and "unknown torque study rows ['heading']" in capsys.readouterr().err
+
+
+def test_first_iteration_a_training_episode_lasts_the_walk_threshold_in_seconds():
+    import pandas as pd
+
+    from analysis.study import WALK_S, _first_reaching
+    from analysis.sweep import Job
+
+    steps = pd.Series([10.0, 200.0, 260.0, 240.0, 600.0], index=[0, 1, 2, 3, 4])  # mean steps per episode
+    at_50hz = Job(dir=None, overrides={}, config={"env": {"timestep": 0.01, "decimation": 2}})
+    at_100hz = Job(dir=None, overrides={}, config={"env": {"timestep": 0.01, "decimation": 1}})
+    assert WALK_S == 5.0
+    assert _first_reaching(at_50hz, {"Train/mean_episode_length": steps}, WALK_S) == 2  # 260 x 0.02 s
+    assert _first_reaching(at_100hz, {"Train/mean_episode_length": steps}, WALK_S) == 4  # 600 x 0.01 s
+    assert _first_reaching(at_50hz, {"Train/mean_episode_length": steps}, 20.0) is None
+    assert _first_reaching(at_50hz, {}, WALK_S) is None

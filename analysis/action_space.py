@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from analysis.sweep import ACTIONS, GAIT_LABELS, GAITS, Job, SweepError, load_sweep
+from analysis.tables import PAPER_COMMANDS, PAPER_COT
 from gait_sweep.energy import ENERGY_DEFINITIONS
 
 
@@ -31,6 +32,7 @@ class Cell:
     """One job's evaluation at one command."""
 
     source: str  # the sweep (or run) directory it was found under, as given
+    mode: str  # constraints: soft, hard
     gait: str
     action: str  # control.mode
     samples: int  # training budget: envs x steps per env x iterations
@@ -58,8 +60,9 @@ def job_cells(job: Job, source: str) -> list[Cell]:
     for c in job.eval.commands:
         abort = "" if c.ran_full else f"{c.abort_reasons[0] if c.abort_reasons else 'abort'} at " \
                                       f"{min(c.abort_times_s) if c.abort_times_s else 0.0:.2f} s"
-        out.append(Cell(source=source, gait=job.gait, action=job.action, samples=_samples(job), seed=job.seed, vx=c.vx,
-                        ran_full=c.ran_full, abort=abort, speed=c.mean_forward_speed, cot=dict(c.cot)))
+        out.append(Cell(source=source, mode=job.mode, gait=job.gait, action=job.action, samples=_samples(job),
+                        seed=job.seed, vx=c.vx, ran_full=c.ran_full, abort=abort, speed=c.mean_forward_speed,
+                        cot=dict(c.cot)))
     return out
 
 
@@ -104,12 +107,19 @@ def _mean_std(values: list[float]) -> str:
     return f"{np.mean(values):.2f} +- {np.std(values):.2f}" if len(values) > 1 else f"{values[0]:.2f}"
 
 
+def paper_cot(mode: str, gait: str, vx: float) -> float | None:
+    """The paper's Table 2 (soft) or 3 (hard) CoT for this gait at forward command vx, if it has one."""
+    row = PAPER_COT.get(mode, {}).get(gait)
+    index = next((i for i, c in enumerate(PAPER_COMMANDS) if abs(c[0] - vx) < 1e-9), None)
+    return row[index] if row is not None and index is not None else None
+
+
 def summary_table(cells: list[Cell]) -> str:
     """Per gait, action space, budget and command: the seeds' mean +- std CoT over the cells that ran
-    the full duration (k/n of them), per energy definition."""
+    the full duration (k/n of them), per energy definition, beside the paper's (signed) value."""
     lines = ["| gait | actions | runs | samples | command (m/s) | ran (k/n) | speed (m/s) | " +
-             " | ".join(f"CoT {d}" for d in ENERGY_DEFINITIONS) + " |",
-             "|---|---|---|---|---|---|---|" + "---|" * len(ENERGY_DEFINITIONS)]
+             " | ".join(f"CoT {d}" for d in ENERGY_DEFINITIONS) + " | paper |",
+             "|---|---|---|---|---|---|---|" + "---|" * (len(ENERGY_DEFINITIONS) + 1)]
     keys = []
     for c in _order(cells):
         if (c.group, c.vx) not in keys:
@@ -118,10 +128,11 @@ def summary_table(cells: list[Cell]) -> str:
         group = [c for c in cells if c.group == (source, gait, action, samples) and c.vx == vx]
         ran = [c for c in group if c.ran_full]
         cots = [_mean_std([c.cot[d] for c in ran if c.cot.get(d) is not None]) for d in ENERGY_DEFINITIONS]
+        paper = paper_cot(group[0].mode, gait, vx)
         lines.append(f"| {GAIT_LABELS.get(gait, gait)} | {ACTIONS.get(action, action)} | {source} | "
                      f"{samples / 1e6:.1f}M | "
                      f"{vx:g} | {len(ran)}/{len(group)} | {_mean_std([c.speed for c in ran])} | "
-                     + " | ".join(cots) + " |")
+                     + " | ".join(cots) + f" | {paper if paper is not None else '-'} |")
     return "\n".join(lines)
 
 

@@ -182,7 +182,7 @@ def test_torque_and_pd_runs_get_tables_of_their_own(sweep, tmp_path):
     assert (mixed / "report" / "training_soft_torque.png").is_file()
 
     # the action-space comparison pairs the two trots, one row per action space, with each job's CoTs
-    from analysis.action_space import collect, summary_table
+    from analysis.action_space import collect, paper_cot, summary_table
 
     cells = collect([mixed], gaits={"trot"})
     assert {c.action for c in cells} == {"pd", "torque"} and all(c.seed == 0 for c in cells)
@@ -192,6 +192,9 @@ def test_torque_and_pd_runs_get_tables_of_their_own(sweep, tmp_path):
     assert at_1.speed == ref["mean_forward_speed"] and at_1.cot == ref["cot"] and at_1.ran_full == (
         ref["success"] == ref["episodes"])
     md = summary_table(cells)
+    assert paper_cot("soft", "trot", 1.0) == 1.41 and paper_cot("hard", "none", 3.0) == 1.46  # Tables 2, 3
+    assert paper_cot("soft", "trot", 0.5) is None and paper_cot("soft", "bound", 1.0) is None
+    assert md.count(" | 1.41 |") == 2  # both trots at 1 m/s, beside Table 2's value
     assert md.count(f"| Trot | torque actions | {mixed} |") == 3 and md.count("| Trot | PD-target actions |") == 3
     twice = summary_table(collect([mixed, run], gaits={"trot"}))  # the same torque job under two roots
     assert twice.count(f"| Trot | torque actions | {run} |") == 3 and twice.count("| Trot | torque actions |") == 6

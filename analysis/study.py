@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -121,14 +122,35 @@ def _first_reaching(job: Job, s: dict, seconds: float) -> int | None:
     return int(hit.index[0]) if len(hit) else None
 
 
-def _wall_minutes(job: Job) -> float | None:
+# TensorBoard names each writer's file events.out.tfevents.<unix time>.<host>.<pid>.<n>[.suffix]
+_EVENTS = re.compile(r"events\.out\.tfevents\.(\d+)\.(.+)\.(\d+)\.(\d+)(\.[a-z]+)?$")
+
+
+def sittings(run_dir: Path) -> list[tuple[float, float]]:
+    """(start, end) unix times of each process that trained the run: one per sitting, more than one
+    when the job was interrupted and resumed (each start writes its own event files)."""
+    spans: dict[tuple[str, str], list[float]] = {}
+    for f in run_dir.glob("events.out.tfevents.*"):
+        m = _EVENTS.match(f.name)
+        if m:
+            span = spans.setdefault((m.group(2), m.group(3)), [float("inf"), 0.0])
+            span[0] = min(span[0], float(m.group(1)))
+            span[1] = max(span[1], f.stat().st_mtime)
+    return sorted((a, b) for a, b in spans.values())
+
+
+def _wall_minutes(job: Job) -> tuple[float | None, int]:
+    """A job's wall time in minutes (a resumed job's: the sum of its sittings) and its sittings."""
+    spans = sittings(job.dir)
+    if len(spans) > 1:
+        return sum(b - a for a, b in spans) / 60, len(spans)
     try:
         start = json.loads((job.dir / rundir.RUN_RECORD).read_text())["started"]
         end = json.loads((job.dir / rundir.DONE).read_text())["finished"]
     except (OSError, KeyError, json.JSONDecodeError):
-        return None
+        return None, len(spans)
     fmt = "%Y-%m-%dT%H:%M:%S"
-    return (datetime.strptime(end, fmt) - datetime.strptime(start, fmt)).total_seconds() / 60
+    return (datetime.strptime(end, fmt) - datetime.strptime(start, fmt)).total_seconds() / 60, 1
 
 
 @dataclass
@@ -148,6 +170,7 @@ class SeedResult:
     speeds: dict[float, float]  # commanded vx -> mean forward speed
     chosen: str
     minutes: float | None
+    sittings: int  # 1, or how many times the job was started (interrupted and resumed)
 
 
 def seed_results(root: Path, row: Row) -> list[SeedResult]:
@@ -160,6 +183,7 @@ def seed_results(root: Path, row: Row) -> list[SeedResult]:
     for job in load_sweep(d).jobs:
         s = scalars(job.dir)
         ev = job.eval
+        minutes, n_sittings = _wall_minutes(job)
         out.append(SeedResult(
             row=row.name, seed=job.seed, ep_len=_tail(s.get("Train/mean_episode_length")),
             vel_err=_tail(s.get("Metrics/lin_vel_error")), train_match=_tail(s.get("Metrics/gait_match")),
@@ -168,7 +192,7 @@ def seed_results(root: Path, row: Row) -> list[SeedResult]:
             match_1=ev.at(1.0).gait_match if ev and ev.at(1.0) else None,
             ran_10s=ev.commands_run_full if ev else 0, commands=len(ev.commands) if ev else 0,
             speeds={c.vx: c.mean_forward_speed for c in ev.commands} if ev else {},
-            chosen=Path(ev.checkpoint).stem if ev else "-", minutes=_wall_minutes(job),
+            chosen=Path(ev.checkpoint).stem if ev else "-", minutes=minutes, sittings=n_sittings,
         ))
     return sorted(out, key=lambda r: r.seed)
 
@@ -210,7 +234,8 @@ def table(root: Path, rows) -> str:
             lines.append(f"| {row.name} | {r.seed} | {_f(r.ep_len, '.0f')} | {_f(r.vel_err, '.3f')} | "
                          f"{_f(r.train_match)} | {_f(r.value_loss, '.0f')} | {_f(r.ends_height)} / {_f(r.ends_yaw)} | "
                          f"{r.walk_it if r.walk_it is not None else 'never'} | {r.chosen} | {_f(r.match_1)} | "
-                         f"{r.ran_10s}/{r.commands} | {speeds} | {_f(r.minutes, '.1f')} |")
+                         f"{r.ran_10s}/{r.commands} | {speeds} | {_f(r.minutes, '.1f')}"
+                         f"{f' ({r.sittings} sittings)' if r.sittings > 1 else ''} |")
     return "\n".join(lines)
 
 

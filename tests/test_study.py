@@ -76,3 +76,21 @@ def test_first_iteration_a_training_episode_lasts_the_walk_threshold_in_seconds(
     assert _first_reaching(at_100hz, {"Train/mean_episode_length": steps}, WALK_S) == 4  # 600 x 0.01 s
     assert _first_reaching(at_50hz, {"Train/mean_episode_length": steps}, 20.0) is None
     assert _first_reaching(at_50hz, {}, WALK_S) is None
+
+
+def test_a_resumed_runs_sittings_are_told_apart_by_the_event_files_writer(tmp_path):
+    import os
+
+    from analysis.study import sittings
+
+    def events(name: str, mtime: float) -> None:
+        f = tmp_path / name
+        f.write_bytes(b"")
+        os.utime(f, (mtime, mtime))
+
+    events("events.out.tfevents.1000.vm.host.21443.0", 1010.0)  # first start, killed 10 s in
+    events("events.out.tfevents.5000.vm.host.22936.0", 5001.0)  # the resumed process: two writers
+    events("events.out.tfevents.5002.vm.host.22936.1", 5900.0)
+    events("events.out.tfevents.5950.vm.host.22936.2.summary", 5960.0)
+    events("notes.txt", 9999.0)
+    assert sittings(tmp_path) == [(1000.0, 1010.0), (5000.0, 5960.0)]

@@ -116,9 +116,7 @@ def _first_reaching(job: Job, s: dict, seconds: float) -> int | None:
     lengths = s.get("Train/mean_episode_length")
     if lengths is None:
         return None
-    env = job.config.get("env", {})
-    policy_dt = float(env.get("timestep", 0.01)) * int(env.get("decimation", 2))
-    hit = lengths[lengths * policy_dt >= seconds]
+    hit = lengths[lengths * job.policy_dt >= seconds]
     return int(hit.index[0]) if len(hit) else None
 
 

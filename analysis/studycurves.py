@@ -22,11 +22,6 @@ PANELS = (("Train/mean_episode_length", "mean training episode length", "s", "po
           ("Control/torque_limit", "torque limit", "N m", None))
 
 
-def _policy_dt(config: dict) -> float:
-    env = config.get("env", {})
-    return float(env.get("timestep", 0.01)) * int(env.get("decimation", 2))
-
-
 def curves_figure(root: Path, row_names: list[str], path: Path, title: str) -> Path | None:
     """Draw every seed of the named rows under root (root/<row>/<job>); None if nothing was logged."""
     series = []  # (row index, row, seed, scalars, policy dt)
@@ -37,7 +32,7 @@ def curves_figure(root: Path, row_names: list[str], path: Path, title: str) -> P
         for job in sorted(load_sweep(d).jobs, key=lambda j: j.seed):
             s = scalars(job.dir)
             if s:
-                series.append((i, name, job.seed, s, _policy_dt(job.config)))
+                series.append((i, name, job.seed, s, job.policy_dt))
     if not series:
         return None
     panels = [p for p in PANELS if any(p[0] in s for _, _, _, s, _ in series)]

@@ -16,6 +16,7 @@ import yaml
 
 from gait_sweep import rundir
 from gait_sweep.config import discover_gaits
+from gait_sweep.config.environment import EnvConfig
 from gait_sweep.mcap_log import McapContents, read_mcap
 from gait_sweep.outcome import EvalResult, OutcomeError
 from gait_sweep.sweepcheck import sweep_overrides
@@ -98,6 +99,12 @@ class Job:
     @property
     def action(self) -> str:
         return self.config.get("control", {}).get("mode", "?")
+
+    @property
+    def policy_dt(self) -> float:
+        """Seconds per policy step: physics timestep x decimation (the schema's defaults if absent)."""
+        env = self.config.get("env", {})
+        return float(env.get("timestep", EnvConfig.timestep)) * int(env.get("decimation", EnvConfig.decimation))
 
     @property
     def setting(self) -> Setting:

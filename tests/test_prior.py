@@ -106,7 +106,9 @@ def test_training_with_the_prior_logs_beta_and_evaluation_runs_pure_torque(compo
 
 
 # ----------------------------------------------------------------------- torque-limit curriculum
-LIMIT = ["control=torque", "control.torque_limit.start_fraction=0.3", "control.torque_limit.end_iteration=2"]
+# the limit alone (the default prior off): prior rows add PRIOR[1:]
+LIMIT = ["control=torque", "control.torque_limit.start_fraction=0.3", "control.torque_limit.end_iteration=2",
+         "control.prior.kp=0.0", "control.prior.kd=0.0"]
 
 
 def test_torque_limit_grows_linearly_to_the_peak_and_stays_there():

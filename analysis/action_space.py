@@ -120,12 +120,10 @@ def summary_table(cells: list[Cell]) -> str:
     lines = ["| gait | actions | runs | samples | command (m/s) | ran (k/n) | speed (m/s) | " +
              " | ".join(f"CoT {d}" for d in ENERGY_DEFINITIONS) + " | paper |",
              "|---|---|---|---|---|---|---|" + "---|" * (len(ENERGY_DEFINITIONS) + 1)]
-    keys = []
+    groups: dict[tuple, list[Cell]] = {}
     for c in _order(cells):
-        if (c.group, c.vx) not in keys:
-            keys.append((c.group, c.vx))
-    for (source, gait, action, samples), vx in keys:
-        group = [c for c in cells if c.group == (source, gait, action, samples) and c.vx == vx]
+        groups.setdefault((c.group, c.vx), []).append(c)
+    for ((source, gait, action, samples), vx), group in groups.items():
         ran = [c for c in group if c.ran_full]
         cots = [_mean_std([c.cot[d] for c in ran if c.cot.get(d) is not None]) for d in ENERGY_DEFINITIONS]
         paper = paper_cot(group[0].mode, gait, vx)

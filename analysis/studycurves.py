@@ -15,11 +15,11 @@ from analysis.figures import scalars, suptitle  # noqa: E402
 from analysis.sweep import load_sweep  # noqa: E402
 
 SEED_STYLES = ("-", "--", ":", "-.")
-# (tag, panel title, y label, factor): factor "policy_dt" turns steps into seconds per job
-PANELS = (("Train/mean_episode_length", "mean training episode length", "s", "policy_dt"),
-          ("Metrics/lin_vel_error", "velocity error (training commands)", "m/s", None),
-          ("Control/prior_weight", "PD prior weight beta", "beta", None),
-          ("Control/torque_limit", "torque limit", "N m", None))
+# (tag, panel title, y label, in policy steps: drawn in seconds, each job at its own policy rate)
+PANELS = (("Train/mean_episode_length", "mean training episode length", "s", True),
+          ("Metrics/lin_vel_error", "velocity error (training commands)", "m/s", False),
+          ("Control/prior_weight", "PD prior weight beta", "beta", False),
+          ("Control/torque_limit", "torque limit", "N m", False))
 
 
 def curves_figure(root: Path, row_names: list[str], path: Path, title: str) -> Path | None:
@@ -38,11 +38,11 @@ def curves_figure(root: Path, row_names: list[str], path: Path, title: str) -> P
     panels = [p for p in PANELS if any(p[0] in s for _, _, _, s, _ in series)]
     fig, axes = plt.subplots(1, len(panels), figsize=(4.6 * len(panels), 4.2), squeeze=False)
     colours = plt.get_cmap("tab10")
-    for ax, (tag, panel_title, ylabel, factor) in zip(axes[0], panels):
+    for ax, (tag, panel_title, ylabel, in_steps) in zip(axes[0], panels):
         for i, name, seed, s, dt in series:
             if tag not in s:
                 continue
-            k = dt if factor == "policy_dt" else 1.0
+            k = dt if in_steps else 1.0
             ax.plot(s[tag].index, s[tag].values * k, color=colours(i % 10),
                     ls=SEED_STYLES[seed % len(SEED_STYLES)], lw=1.1, label=f"{name} s{seed}")
         ax.set_title(panel_title, fontsize=10)

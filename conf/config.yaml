@@ -4,8 +4,8 @@ defaults:
   - gait_sweep_schema
   - robot: anymal_c
   - env: flat
+  - reward: tuned   # before control: control=torque overrides it (conf/control/torque.yaml)
   - control: pd
-  - reward: tuned
   - constraints: soft
   - gait: none
   - ppo: paper

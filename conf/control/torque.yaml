@@ -1,4 +1,10 @@
 # The paper: the policy outputs the 12 joint torques, scaled, clipped at the 80 N m peak.
+defaults:
+  # torque output trains with a sharper tracking kernel (conf/reward/tuned_torque.yaml); Hydra only
+  # lets a group override a group listed before it in conf/config.yaml, hence reward's place there
+  - override /reward@_global_.reward: tuned_torque
+  - _self_
+
 mode: torque
 action_scale: 20.0     # N m per unit action
 action_clip: 4.0       # |a| <= 4, so |tau| <= 80 N m

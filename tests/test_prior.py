@@ -3,6 +3,8 @@ torque checkpoint is evaluated as pure torque."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 import torch
@@ -50,6 +52,19 @@ def test_the_torque_default_fades_the_pd_gains_out_before_the_default_budget_end
     assert prior.enabled and (prior.kp, prior.kd) == (pd.kp, pd.kd)
     assert prior.beta(0) == 1.0 and prior.beta(prior.end_iteration - 1) > 0.0
     assert prior.end_iteration < cfg.train.max_iterations and prior.beta(cfg.train.max_iterations - 1) == 0.0
+
+
+def test_torque_output_trains_with_the_sharper_tracking_kernel_unless_a_reward_is_named(compose):
+    """control=torque picks reward=tuned_torque: reward=tuned with only c_v2 sharper; a reward named on
+    the command line wins, and the torque study's base keeps reward=tuned so its rows keep their meaning."""
+    torque, pd = compose(["control=torque"]).reward, compose([]).reward
+    assert torque.name == "tuned_torque" and pd.name == "tuned"
+    assert torque.constants.c_v2 == -8.0 and pd.constants.c_v2 == -5.0
+    assert torque.weights == pd.weights
+    assert dataclasses.replace(torque.constants, c_v2=pd.constants.c_v2) == pd.constants
+    assert compose(["control=torque", "reward=tuned"]).reward == pd
+    assert compose(["control=torque", "reward=paper"]).reward.name == "paper"
+    assert compose(["+experiment=torque_study"]).reward.name == "tuned"
 
 
 def _substep_torques(env: GaitEnv, action: float = 0.0) -> tuple[np.ndarray, np.ndarray]:

@@ -112,6 +112,11 @@ def _tail(series, n: int = TAIL) -> float | None:
     return float(np.mean(series.values[-n:])) if series is not None and len(series) else None
 
 
+def _seconds(steps: float | None, job: Job) -> float | None:
+    """Policy steps as seconds: rows at another policy rate (env.decimation) compare in time."""
+    return steps * job.policy_dt if steps is not None else None
+
+
 def _first_reaching(job: Job, s: dict, seconds: float) -> int | None:
     lengths = s.get("Train/mean_episode_length")
     if lengths is None:
@@ -155,7 +160,7 @@ def _wall_minutes(job: Job) -> tuple[float | None, int]:
 class SeedResult:
     row: str
     seed: int
-    ep_len: float | None
+    ep_len_s: float | None  # mean training episode length (s) over the last TAIL iterations
     vel_err: float | None
     train_match: float | None
     value_loss: float | None
@@ -183,7 +188,7 @@ def seed_results(root: Path, row: Row) -> list[SeedResult]:
         ev = job.eval
         minutes, n_sittings = _wall_minutes(job)
         out.append(SeedResult(
-            row=row.name, seed=job.seed, ep_len=_tail(s.get("Train/mean_episode_length")),
+            row=row.name, seed=job.seed, ep_len_s=_seconds(_tail(s.get("Train/mean_episode_length")), job),
             vel_err=_tail(s.get("Metrics/lin_vel_error")), train_match=_tail(s.get("Metrics/gait_match")),
             value_loss=_tail(s.get("Loss/value")), ends_height=_tail(s.get("Episode_Termination/height")),
             ends_yaw=_tail(s.get("Episode_Termination/yaw_60")), walk_it=_first_reaching(job, s, WALK_S),
@@ -206,7 +211,7 @@ def _mean(values) -> float | None:
 
 def summary(root: Path, rows) -> str:
     """One line per row: seed means of the training curve's end, and each seed's evaluation."""
-    lines = ["| row | lever | seeds | train ep len | train vel err (m/s) | train gait match | train ends on yaw | "
+    lines = ["| row | lever | seeds | train ep len (s) | train vel err (m/s) | train gait match | train ends on yaw | "
              "eval match @1 m/s (per seed) | commands run 10 s |",
              "|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
@@ -215,21 +220,21 @@ def summary(root: Path, rows) -> str:
             continue
         per_seed = ", ".join(_f(r.match_1) for r in res)
         ran = f"{sum(r.ran_10s for r in res)}/{sum(r.commands for r in res)}"
-        lines.append(f"| {row.name} | {row.lever} | {len(res)} | {_f(_mean(r.ep_len for r in res), '.0f')} | "
+        lines.append(f"| {row.name} | {row.lever} | {len(res)} | {_f(_mean(r.ep_len_s for r in res), '.1f')} | "
                      f"{_f(_mean(r.vel_err for r in res), '.3f')} | {_f(_mean(r.train_match for r in res))} | "
                      f"{_f(_mean(r.ends_yaw for r in res))} | {per_seed} | {ran} |")
     return "\n".join(lines)
 
 
 def table(root: Path, rows) -> str:
-    lines = ["| row | seed | train ep len | train vel err (m/s) | train gait match | value loss | "
+    lines = ["| row | seed | train ep len (s) | train vel err (m/s) | train gait match | value loss | "
              f"train ends: height / yaw | ep >= {WALK_S:g} s at it | chosen | eval match @1 m/s | ran 10 s | "
              "vx @1 / @2 / @3 m/s | job min |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
         for r in seed_results(root, row):
             speeds = " / ".join(_f(r.speeds.get(v)) for v in (1.0, 2.0, 3.0))
-            lines.append(f"| {row.name} | {r.seed} | {_f(r.ep_len, '.0f')} | {_f(r.vel_err, '.3f')} | "
+            lines.append(f"| {row.name} | {r.seed} | {_f(r.ep_len_s, '.1f')} | {_f(r.vel_err, '.3f')} | "
                          f"{_f(r.train_match)} | {_f(r.value_loss, '.0f')} | {_f(r.ends_height)} / {_f(r.ends_yaw)} | "
                          f"{r.walk_it if r.walk_it is not None else 'never'} | {r.chosen} | {_f(r.match_1)} | "
                          f"{r.ran_10s}/{r.commands} | {speeds} | {_f(r.minutes, '.1f')}"

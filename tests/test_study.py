@@ -62,10 +62,10 @@ def test_unknown_torque_row_names_the_suite(tmp_path, capsys):
     assert exc.value.code == 2 and "unknown torque study rows ['heading']" in capsys.readouterr().err
 
 
-def test_first_iteration_a_training_episode_lasts_the_walk_threshold_in_seconds():
+def test_walk_threshold_and_episode_lengths_are_in_seconds_at_any_policy_rate():
     import pandas as pd
 
-    from analysis.study import WALK_S, _first_reaching
+    from analysis.study import WALK_S, _first_reaching, _seconds
     from analysis.sweep import Job
 
     steps = pd.Series([10.0, 200.0, 260.0, 240.0, 600.0], index=[0, 1, 2, 3, 4])  # mean steps per episode
@@ -76,6 +76,8 @@ def test_first_iteration_a_training_episode_lasts_the_walk_threshold_in_seconds(
     assert _first_reaching(at_100hz, {"Train/mean_episode_length": steps}, WALK_S) == 4  # 600 x 0.01 s
     assert _first_reaching(at_50hz, {"Train/mean_episode_length": steps}, 20.0) is None
     assert _first_reaching(at_50hz, {}, WALK_S) is None
+    assert _seconds(500.0, at_50hz) == pytest.approx(10.0) and _seconds(500.0, at_100hz) == pytest.approx(5.0)
+    assert _seconds(None, at_50hz) is None
 
 
 def test_a_resumed_runs_sittings_are_told_apart_by_the_event_files_writer(tmp_path):

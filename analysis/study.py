@@ -270,7 +270,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.figure is not None:
         from analysis.studycurves import curves_figure
 
-        drawn = curves_figure(args.root, [r.name for r in rows], args.figure,
+        drawn = curves_figure([args.root / r.name for r in rows], args.figure,
                               f"{args.suite} study ({suite.experiment}): training curves, every seed")
         print(f"\nfigure: {drawn}" if drawn else "\nfigure: nothing logged yet", file=sys.stderr)
 

@@ -33,10 +33,18 @@ def test_a_row_runs_both_seeds_and_tabulates(tmp_path, capsys):
 
     from analysis.studycurves import curves_figure
 
-    png = curves_figure(tmp_path, ["heading", "not_run"], tmp_path / "curves.png", "tiny")
+    png = curves_figure([tmp_path / "heading", tmp_path / "not_run"], tmp_path / "curves.png", "tiny")
     height, width = imread(png).shape[:2]
     assert 2 < width / height < 3  # two panels (episode length, velocity error): a PD row logs no schedule
-    assert curves_figure(tmp_path, ["not_run"], tmp_path / "none.png", "tiny") is None
+    assert curves_figure([tmp_path / "not_run"], tmp_path / "none.png", "tiny") is None
+
+    from analysis.studycurves import main as curves_main
+
+    curves_main([str(tmp_path / "heading"), "--out", str(tmp_path / "cli.png")])
+    assert imread(tmp_path / "cli.png").shape == imread(png).shape
+    with pytest.raises(SystemExit) as exc:
+        curves_main([str(tmp_path / "not_run"), "--out", str(tmp_path / "x.png")])
+    assert exc.value.code == 2 and "not a directory" in capsys.readouterr().err and not (tmp_path / "x.png").exists()
 
 
 def test_unknown_row_is_refused_before_anything_runs(tmp_path, capsys):

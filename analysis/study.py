@@ -112,8 +112,9 @@ def _tail(series, n: int = TAIL) -> float | None:
     return float(np.mean(series.values[-n:])) if series is not None and len(series) else None
 
 
-def _seconds(steps: float | None, job: Job) -> float | None:
-    """Policy steps as seconds: rows at another policy rate (env.decimation) compare in time."""
+def _seconds(steps, job: Job):
+    """Policy steps (a number or a series) as seconds: rows at another policy rate (env.decimation)
+    compare in time."""
     return steps * job.policy_dt if steps is not None else None
 
 
@@ -121,7 +122,7 @@ def _first_reaching(job: Job, s: dict, seconds: float) -> int | None:
     lengths = s.get("Train/mean_episode_length")
     if lengths is None:
         return None
-    hit = lengths[lengths * job.policy_dt >= seconds]
+    hit = lengths[_seconds(lengths, job) >= seconds]
     return int(hit.index[0]) if len(hit) else None
 
 

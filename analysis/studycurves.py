@@ -30,7 +30,7 @@ def curves_figure(sweeps: list[Path], path: Path, title: str) -> Path | None:
     """Draw every job of the given sweep directories (a study row, or any `-m` sweep): one colour per
     sweep, and per gait where a sweep holds several; None if nothing was logged."""
     series = []  # (group index, label, seed, scalars, policy dt)
-    groups: dict[tuple[str, str], int] = {}
+    groups: dict[tuple[Path, str], int] = {}  # (sweep, label) -> colour index
     for d in sweeps:
         if not d.is_dir():
             continue
@@ -40,7 +40,7 @@ def curves_figure(sweeps: list[Path], path: Path, title: str) -> Path | None:
             s = scalars(job.dir)
             if s:
                 label = f"{d.name} {job.gait}" if several_gaits else d.name
-                i = groups.setdefault((str(d), job.gait if several_gaits else ""), len(groups))
+                i = groups.setdefault((d, label), len(groups))
                 series.append((i, label, job.seed, s, job.policy_dt))
     if not series:
         return None

@@ -3,15 +3,19 @@
 1. raw: mujoco.rollout alone on our model (same N, threads, decimation), constant controls;
 2. env: GaitEnv.step (physics + rewards + aborts + resets + observations), random actions;
    printed as the ratio env / raw;
-3. train: OnPolicyRunner iterations end to end, env-steps/s with the collect / learn split;
+3. train: OnPolicyRunner iterations end to end, as a real training runs them, env-steps/s with the
+   collect / learn split, then the same iterations' states and controls replayed through mujoco.rollout
+   alone: printed as the ratio training / raw (and collect / raw);
 4. train + MCAP: the same with `log_envs` envs writing every step to an MCAP file (train.log_envs),
    printed as a ratio against plain training, and the logger's own share of the time;
+--learn-variants: training under each way of computing the PPO update (torch.compile, bfloat16), as a
+   ratio against the plain fp32 update; --profile: where one iteration's time goes (gait_sweep.profiling);
 5. side by side (--side-by-side K): K trainings at once, first with every job at --threads (what each job
    took before thread counts followed the CPU share), then with each job at its share (CPUs / K), as a
    ratio of the two; this is the case of one more busy process on the machine.
 
     python -m gait_sweep.bench [--num-envs 1024] [--threads 2] [--steps 20] [--rounds 7] [--iterations 3]
-                               [--log-envs 1] [--side-by-side 0] [overrides...]
+                               [--log-envs 1] [--side-by-side 0] [--learn-variants] [--profile] [overrides...]
 """
 
 from __future__ import annotations
@@ -69,10 +73,15 @@ def bench_raw(env: GaitEnv, record: list[tuple[np.ndarray, np.ndarray]]) -> floa
     return n * len(record) / elapsed
 
 
-def bench_train(cfg: Config, iterations: int, log_envs: int = 0, warmed: Callable[[], None] | None = None) -> dict:
-    """Training iterations end to end; with log_envs, that many envs write every step to an MCAP file
-    (as `train.log_envs` does in a real run) and the logger's own time is measured too. `warmed` is
-    called after the warm-up iteration (side-by-side jobs wait there for each other)."""
+def bench_train(cfg: Config, iterations: int, log_envs: int = 0, warmed: Callable[[], None] | None = None,
+                replay: bool = False) -> dict:
+    """Training iterations end to end, as `gait_sweep.train` runs them (episode lengths randomised at the
+    start, the same runner and logger), after one warm-up iteration; the figure is the one the training
+    line prints, env-steps over collect + learn. With log_envs, that many envs write every step to an
+    MCAP file (as `train.log_envs` does in a real run) and the logger's own time is measured too.
+    `warmed` is called after the warm-up iteration (side-by-side jobs wait there for each other). With
+    replay, the start state and controls of every measured step are kept and then replayed through
+    mujoco.rollout alone ("raw_steps_per_s"): the same physics work the training did."""
     import contextlib
     import io
     import tempfile
@@ -81,25 +90,45 @@ def bench_train(cfg: Config, iterations: int, log_envs: int = 0, warmed: Callabl
     from gait_sweep.steplog import StepLogger
     from gait_sweep.train import make_runner
 
+    record: list[tuple[np.ndarray, np.ndarray]] = []
     with tempfile.TemporaryDirectory() as tmp:
         with contextlib.redirect_stdout(io.StringIO()):
             runner, env = make_runner(cfg, Path(tmp))
             log = McapLog(Path(tmp) / "train.mcap") if log_envs else None
             steplog = StepLogger(env, log, np.arange(log_envs)) if log_envs else None
-            runner.learn(1)  # warm-up: allocations, first normaliser update
+            runner.learn(1, init_at_random_ep_len=True)  # warm-up: allocations, first normaliser update
             if warmed is not None:
                 warmed()
+            if replay:
+                _keep_physics_inputs(env, record)
             logger = runner.logger
             before = (logger.collect_s, logger.learn_s, steplog.seconds if steplog else 0.0)
             runner.learn(iterations)
             if log is not None:
                 log.close()
+        raw = bench_raw(env, record) if replay else None
         env.close()
     steps = cfg.train.num_envs * cfg.train.num_steps_per_env * iterations
     collect, learn = logger.collect_s - before[0], logger.learn_s - before[1]
     logging = (steplog.seconds - before[2]) if steplog else 0.0
-    return {"steps_per_s": steps / (collect + learn), "collect_s": collect / iterations,
-            "learn_s": learn / iterations, "logging_s": logging / iterations}
+    out = {"steps_per_s": steps / (collect + learn), "collect_s": collect / iterations,
+           "learn_s": learn / iterations, "logging_s": logging / iterations}
+    if raw is not None:
+        out["raw_steps_per_s"] = raw
+    return out
+
+
+def _keep_physics_inputs(env: GaitEnv, record: list) -> None:
+    """Keep each step's start state and held control (for bench_raw); costs one state copy a step."""
+    step = env.step
+
+    def kept(actions):
+        start = env.state.copy()
+        out = step(actions)
+        record.append((start, env.last_record.ctrl.copy()))
+        return out
+
+    env.step = kept
 
 
 def _side_job(cfg: Config, iterations: int, barrier, results) -> None:
@@ -138,6 +167,31 @@ def print_side_by_side(cfg: Config, jobs: int, threads: int, iterations: int) ->
           f"(learn {old['learn_s'] / new['learn_s']:.2f}x, collect {old['collect_s'] / new['collect_s']:.2f}x)")
 
 
+# how the PPO update may be computed (gait_sweep.config.PPOConfig); each changes the rounding, so a
+# recipe change to measure on learning quality before it becomes a default
+LEARN_VARIANTS = {
+    "torch.compile": ["ppo.compile_mode=default"],
+    "bfloat16": ["ppo.mixed_precision=true"],
+    "bfloat16 + torch.compile": ["ppo.mixed_precision=true", "ppo.compile_mode=default"],
+}
+
+
+def print_learn_variants(overrides: list[str], iterations: int) -> None:
+    """Training under each LEARN_VARIANTS setting, the plain setting measured before and after them
+    (the ratio's baseline is the mean of both, so a drift in the machine's speed hits both sides)."""
+    cfg = compose_config(overrides)
+    base = [bench_train(cfg, iterations)]
+    rows = {name: bench_train(compose_config(overrides + extra), iterations) for name, extra in LEARN_VARIANTS.items()}
+    base.append(bench_train(cfg, iterations))
+    b_learn = float(np.mean([r["learn_s"] for r in base]))
+    b_rate = float(np.mean([r["steps_per_s"] for r in base]))
+    print(f"learn variants ({iterations} iterations each; torch.compile's first-call compile is in the warm-up):")
+    print(f"  {'fp32 eager (the default)':26s} learn {b_learn:.3f} s/iteration, training {b_rate:8.0f} env-steps/s")
+    for name, r in rows.items():
+        print(f"  {name:26s} learn {r['learn_s']:.3f} s/iteration ({b_learn / r['learn_s']:.2f}x), training "
+              f"{r['steps_per_s']:8.0f} env-steps/s ({r['steps_per_s'] / b_rate:.2f}x)")
+
+
 def print_env_raw(cfg: Config, num_envs: int, threads: int, steps: int, rounds: int) -> None:
     """Measurements 1 and 2, and their ratio."""
     env = GaitEnv(cfg, num_envs)
@@ -173,20 +227,29 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--log-envs", type=int, default=1, help="envs logged to MCAP in the logging comparison (0: skip)")
     ap.add_argument("--side-by-side", type=int, default=0, metavar="K",
                     help="also run K trainings at once, at --threads each and at their CPU share (0: skip)")
+    ap.add_argument("--learn-variants", action="store_true",
+                    help="also train under each LEARN_VARIANTS setting, as a ratio against the plain one")
+    ap.add_argument("--profile", action="store_true", help="also print where one iteration's time goes")
     ap.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. control=torque")
     args = ap.parse_args(argv)
-    cfg = compose_config(args.overrides + [f"train.num_envs={args.num_envs}", f"env.nthread={args.threads}",
-                                           f"torch_threads={args.threads}"])
+    overrides = args.overrides + [f"train.num_envs={args.num_envs}", f"env.nthread={args.threads}",
+                                  f"torch_threads={args.threads}"]
+    cfg = compose_config(overrides)
     torch.set_num_threads(args.threads)
     if args.rounds > 0:
         print_env_raw(cfg, args.num_envs, args.threads, args.steps, args.rounds)
     if args.iterations > 0:
-        tr = bench_train(cfg, args.iterations)
+        tr = bench_train(cfg, args.iterations, replay=True)
         per_it = tr["collect_s"] + tr["learn_s"]
         print(f"training end to end: {tr['steps_per_s']:10.0f} env-steps/s; per iteration of "
               f"{cfg.train.num_steps_per_env} x {args.num_envs} steps: collect {tr['collect_s']:.2f} s "
               f"({100 * tr['collect_s'] / per_it:.0f}%), learn {tr['learn_s']:.2f} s "
               f"({100 * tr['learn_s'] / per_it:.0f}%)")
+        print(f"raw, training's own: {tr['raw_steps_per_s']:10.0f} env-steps/s (mujoco.rollout replaying the "
+              f"states and controls of the measured iterations)")
+        collect_rate = cfg.train.num_envs * cfg.train.num_steps_per_env / tr["collect_s"]
+        print(f"training / raw     : {tr['steps_per_s'] / tr['raw_steps_per_s']:10.3f}  (the same physics work;"
+              f" collect alone / raw {collect_rate / tr['raw_steps_per_s']:.3f})")
         if args.log_envs > 0:
             # alternate plain and logged runs so that load drift hits both alike
             plain, logged = [tr], []
@@ -199,6 +262,12 @@ def main(argv: list[str] | None = None) -> None:
             print(f"training + MCAP log: {q:10.0f} env-steps/s with {args.log_envs} env logged, "
                   f"{p:.0f} without (medians of 3 alternated runs): ratio {q / p:.3f}; the logger's own "
                   f"time is {100 * share:.1f}% of each iteration")
+    if args.learn_variants:
+        print_learn_variants(overrides, args.iterations or 3)
+    if args.profile:
+        from gait_sweep.profiling import print_profile, profile_iteration
+
+        print_profile(profile_iteration(cfg, max(args.iterations, 1)))
     if args.side_by_side > 0:
         print_side_by_side(cfg, args.side_by_side, args.threads, max(args.iterations, 1))
 

@@ -44,7 +44,7 @@ from gait_sweep.config import Config
 from gait_sweep.constraints import AbortState, evaluate_aborts
 from gait_sweep.energy import ENERGY_DEFINITIONS, actuator_energies
 from gait_sweep.gaits import GaitTracker
-from gait_sweep.geometry import quat_rotate_inverse, quat_to_rpy, yaw_sin_cos
+from gait_sweep.geometry import quat_rotate_inverse, quat_to_rpy, squared_norm, yaw_sin_cos
 from gait_sweep.records import PhysicsRecord, StepRecord
 from gait_sweep.resources import cpu_share
 from gait_sweep.rewards import RewardTable, Signals, lin_vel_best
@@ -99,6 +99,7 @@ class GaitEnv(VecEnv):
         self._state_out = np.zeros((n, dec, nstate))
         self._sensor_out = np.zeros((n, dec, m.nsensordata))
         self._control = np.zeros((n, dec, m.nu))
+        self._dq = np.zeros((n, dec, 12))  # joint displacement per physics sub-step (eq. 23)
         self.sensors = np.zeros((n, m.nsensordata))
         # skip_checks=True wants the model list and chunk size spelled out (rollout's own defaults)
         self._models = [m] * n
@@ -109,6 +110,7 @@ class GaitEnv(VecEnv):
         self.foot_radius = cfg.robot.foot.radius
         self.actuation = Actuation(m, cfg)  # actions -> torques, and the training-time schedules
         self.command = np.zeros((n, 3))
+        self._down = np.tile([0.0, 0.0, -1.0], (n, 1))  # gravity's direction, world frame
         self.actions = np.zeros((n, 12))
         self.joint_torque = np.zeros((n, 12))
         self.prev_joint_vel = np.zeros((n, 12))
@@ -210,7 +212,9 @@ class GaitEnv(VecEnv):
             self.state[blown] = self.template
         # eq. 23 per sub-step: sensor row k holds the torque applied from state k-1 to state k
         q = self._state_out[:, :, self.joint_qpos_slice]
-        dq = np.diff(q, axis=1, prepend=self.state[:, None, self.joint_qpos_slice])
+        dq = self._dq
+        np.subtract(q[:, 0], self.state[:, self.joint_qpos_slice], out=dq[:, 0])
+        np.subtract(q[:, 1:], q[:, :-1], out=dq[:, 1:])
         self.energy += actuator_energies(self._sensor_out[:, :, self.layout.joint_torque], dq).sum(axis=1)
         self.state[:] = self._state_out[:, -1]
         self.sensors = self._sensor_out[:, -1]
@@ -331,7 +335,7 @@ class GaitEnv(VecEnv):
 
     def _log(self, done: np.ndarray, aborts: dict[str, np.ndarray], s: Signals) -> dict:
         log: dict[str, float] = {
-            "Metrics/lin_vel_error": float(np.mean(np.linalg.norm((s.base_lin_vel - s.lin_vel_cmd)[:, :2], axis=1))),
+            "Metrics/lin_vel_error": float(np.mean(np.sqrt(squared_norm((s.base_lin_vel - s.lin_vel_cmd)[:, :2])))),
             "Metrics/forward_speed": float(np.mean(s.base_lin_vel[:, 0])),
         }
         if self.gait.enabled:
@@ -362,23 +366,26 @@ class GaitEnv(VecEnv):
     def _compute_obs(self) -> TensorDict:
         quat = self.qpos[:, 3:7]
         n = self.num_envs
-        gravity = quat_rotate_inverse(quat, np.tile([0.0, 0.0, -1.0], (n, 1)))
-        obs = np.concatenate(
-            [
-                quat_rotate_inverse(quat, self.qvel[:, :3]),
-                self.qvel[:, 3:6],
-                gravity,
-                self.qpos[:, 7:] - self.stance_joints,
-                self.qvel[:, 6:],
-                self.contact.astype(float),
-                self.command,
-                self.actions,
-                self.heading(),
-                self.gait_reference(),
-            ],
-            axis=1,
+        parts = (
+            quat_rotate_inverse(quat, self.qvel[:, :3]),
+            self.qvel[:, 3:6],
+            quat_rotate_inverse(quat, self._down),  # projected gravity
+            self.qpos[:, 7:] - self.stance_joints,
+            self.qvel[:, 6:],
+            self.contact,
+            self.command,
+            self.actions,
+            self.heading(),
+            self.gait_reference(),
         )
-        policy = torch.from_numpy(obs.astype(np.float32)).to(self.device)
+        # each part is cast straight into a fresh float32 row block (a new array each step: the policy
+        # and rsl-rl's storage may still hold the last one)
+        obs = np.empty((n, sum(p.shape[1] for p in parts)), dtype=np.float32)
+        at = 0
+        for p in parts:
+            obs[:, at:at + p.shape[1]] = p
+            at += p.shape[1]
+        policy = torch.from_numpy(obs).to(self.device)
         return TensorDict({"policy": policy}, batch_size=[n], device=self.device)
 
     def get_observations(self) -> TensorDict:

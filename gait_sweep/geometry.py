@@ -35,3 +35,12 @@ def quat_to_rpy(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
     yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
     return roll, pitch, yaw
+
+
+def squared_norm(v: np.ndarray) -> np.ndarray:
+    """|v|^2 over a short last axis (a foot's 2 or 3 velocity components), summed in index order:
+    np.sum over so short an axis costs more in setup than in arithmetic."""
+    out = v[..., 0] * v[..., 0]
+    for i in range(1, v.shape[-1]):
+        out += v[..., i] * v[..., i]
+    return out

@@ -26,7 +26,8 @@ from gait_sweep.rundir import DONE, FAILED, HYDRA_DIR, RUN_RECORD, write_text
 # Fields added after runs existed, each with the test that it is switched off: off, a run computes
 # what it computed before the field existed, so the field is hashed as absent and old run directories
 # stay resumable; switched on, it is hashed and the run is another config.
-ADDED_FIELDS = {"control.torque_limit": lambda v: v["start_fraction"] >= 1.0, "eval.speeds": lambda v: v is None}
+ADDED_FIELDS = {"control.torque_limit": lambda v: v["start_fraction"] >= 1.0, "eval.speeds": lambda v: v is None,
+                "ppo.mixed_precision": lambda v: v is False, "ppo.compile_mode": lambda v: v is None}
 
 
 def not_hashed() -> tuple[str, ...]:

@@ -20,6 +20,8 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
+from gait_sweep.geometry import squared_norm
+
 if TYPE_CHECKING:  # the config's reward schema is built from TERMS, so no import of it at run time
     from gait_sweep.config import RewardConfig, RewardConstants
 
@@ -64,7 +66,7 @@ LK_MAX = float(logistic_kernel(np.zeros(1))[0])  # eq. 3 at zero error, -0.25: t
 def _lin_vel_kernel(s: Signals, k: RewardConstants) -> np.ndarray:
     """LK(|c_v2 (v - v_des)|) of eq. 5, in [-0.25, 0)."""
     scale = k.c_v2 * s.dt if k.v_scale_dt else k.c_v2
-    err = np.linalg.norm(s.base_lin_vel - s.lin_vel_cmd, axis=-1)
+    err = np.sqrt(squared_norm(s.base_lin_vel - s.lin_vel_cmd))
     return logistic_kernel(np.abs(scale * err))
 
 
@@ -80,7 +82,7 @@ def lin_vel_best(cfg: RewardConfig, dt: float) -> float:
 
 def ang_vel_tracking(s: Signals, k: RewardConstants) -> np.ndarray:
     """Eq. 6: r_bw = c_w LK(|w - w_des|), w = [wx, wy, wz]."""
-    err = np.linalg.norm(s.base_ang_vel - s.ang_vel_cmd, axis=-1)
+    err = np.sqrt(squared_norm(s.base_ang_vel - s.ang_vel_cmd))
     return k.c_w * logistic_kernel(err)
 
 
@@ -100,15 +102,15 @@ def foot_clearance(s: Signals, k: RewardConstants) -> np.ndarray:
     high") suggests. p is the foot's height, p_des `foot_clearance_height`."""
     dz2 = (k.foot_clearance_height - s.foot_height) ** 2
     if k.foot_clearance_form == "printed":
-        per_foot = dz2 - np.sum(s.foot_vel**2, axis=-1)
+        per_foot = dz2 - squared_norm(s.foot_vel)
     else:
-        per_foot = dz2 * np.linalg.norm(s.foot_vel[..., :2], axis=-1)
+        per_foot = dz2 * np.sqrt(squared_norm(s.foot_vel[..., :2]))
     return k.c_fcc * np.sum(per_foot * ~s.contact, axis=-1)
 
 
 def foot_slip(s: Signals, k: RewardConstants) -> np.ndarray:
     """Eq. 10 over stance feet: c_vf sum v_f^2."""
-    return k.c_vf * np.sum(np.sum(s.foot_vel**2, axis=-1) * s.contact, axis=-1)
+    return k.c_vf * np.sum(squared_norm(s.foot_vel) * s.contact, axis=-1)
 
 
 def smoothness(s: Signals, k: RewardConstants) -> np.ndarray:

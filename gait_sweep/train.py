@@ -56,7 +56,9 @@ def runner_config(cfg: Config) -> dict:
             "use_clipped_value_loss": p.use_clipped_value_loss,
             "schedule": p.schedule,
             "desired_kl": p.desired_kl,
+            "use_mixed_precision": p.mixed_precision,
         },
+        "torch_compile_mode": p.compile_mode,
         "logger": "tensorboard",
         "check_for_nan": True,
     })

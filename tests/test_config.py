@@ -148,6 +148,7 @@ def test_cli_rejects_robot_file_with_missing_field(tmp_path):
     ("reward.constants.gait_gate=speed", "reward/tuned.yaml", "reward.constants.gait_gate:"),
     ("ppo.min_std=1.5", "ppo/paper.yaml", "ppo.min_std: must be below ppo.init_noise_std"),
     ("ppo.min_std=-0.1", "ppo/paper.yaml", "ppo.min_std: must be >= 0"),
+    ("ppo.compile_mode=reduce-overhead", "ppo/paper.yaml", "ppo.compile_mode: one of"),
 ])
 def test_out_of_range_values_name_file_and_field(compose, override, file, message):
     with pytest.raises(ConfigError) as err:

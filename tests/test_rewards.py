@@ -194,3 +194,15 @@ def dataclasses_fields(obj) -> list[str]:
     import dataclasses
 
     return [f.name for f in dataclasses.fields(obj)]
+
+
+def test_squared_norm_is_bitwise_numpys_sum_and_norm():
+    """The short-axis |v|^2 the reward terms use gives numpy's own results to the last bit, so
+    swapping it in changed no reward (np.sum and np.linalg.norm add a short axis in index order too)."""
+    from gait_sweep.geometry import squared_norm
+
+    rng = np.random.default_rng(0)
+    for shape in ((1024, 3), (1024, 4, 3), (1024, 4, 2), (7, 2)):
+        v = rng.normal(size=shape) * 10.0 ** rng.integers(-3, 3, size=shape)
+        assert np.array_equal(squared_norm(v), np.sum(v**2, axis=-1))
+        assert np.array_equal(np.sqrt(squared_norm(v)), np.linalg.norm(v, axis=-1))

@@ -184,3 +184,26 @@ def test_action_std_floor_reaches_the_distribution(compose):
     actor(env.get_observations(), stochastic_output=True)
     assert float(actor.distribution.std.detach().min()) == pytest.approx(0.3)
     env.close()
+
+
+def test_update_precision_and_compile_reach_rsl_rl(compose):
+    """ppo.mixed_precision and ppo.compile_mode are rsl-rl's own switches (the algorithm's
+    use_mixed_precision, the runner's torch_compile_mode); a bfloat16 update trains and changes the
+    weights differently from the fp32 one (so it is a recipe change, hashed as such)."""
+    from gait_sweep.job import config_hash
+    from gait_sweep.train import runner_config
+
+    plain = compose(["train=smoke"])
+    bf16 = compose(["train=smoke", "ppo.mixed_precision=true"])
+    assert runner_config(plain)["algorithm"]["use_mixed_precision"] is False
+    assert runner_config(plain)["torch_compile_mode"] is None
+    assert runner_config(compose(["ppo.compile_mode=default"]))["torch_compile_mode"] == "default"
+    assert config_hash(bf16) != config_hash(plain)
+    weights = []
+    for cfg in (plain, bf16):
+        runner, env = make_runner(cfg, run_dir=None)
+        assert runner.alg.use_mixed_precision is cfg.ppo.mixed_precision
+        runner.learn(1)
+        weights.append(torch.cat([p.detach().flatten() for p in runner.alg.actor.parameters()]))
+        env.close()
+    assert not torch.equal(weights[0], weights[1])

@@ -16,3 +16,5 @@ actor_hidden_dims: [256, 128, 64]
 critic_hidden_dims: [256, 128, 64]
 activation: elu
 obs_normalization: true
+mixed_precision: false  # bfloat16 matrix products in the update (docs/results.md measures it)
+compile_mode: null      # torch.compile of actor and critic: default | max-autotune-no-cudagraphs

@@ -10,6 +10,8 @@ from gait_sweep.config.checks import ConfigError, at_least_one, non_negative, on
 from gait_sweep.config.reward import ConstraintsConfig
 from gait_sweep.energy import ENERGY_DEFINITIONS, MIN_DISTANCE_M
 
+COMPILE_MODES = ("default", "max-autotune-no-cudagraphs")  # torch.compile's modes without CUDA graphs
+
 
 @dataclass
 class PPOConfig:
@@ -33,6 +35,11 @@ class PPOConfig:
     critic_hidden_dims: List[int] = field(default_factory=lambda: [256, 128, 64])
     activation: str = "elu"
     obs_normalization: bool = True
+    # How the PPO update is computed, not what it optimises; each still changes the rounding, so a run
+    # with one switched on is another config (hashed) and a recipe change to measure (docs/results.md):
+    mixed_precision: bool = False  # rsl-rl's use_mixed_precision: the update's matrix products in bfloat16
+    compile_mode: Optional[str] = None  # rsl-rl's torch_compile_mode for actor and critic: default |
+    #                                     max-autotune-no-cudagraphs; None: eager
 
     def __post_init__(self) -> None:
         positive("ppo", self, "learning_rate", "clip_param", "init_noise_std", "desired_kl", "max_grad_norm")
@@ -42,6 +49,8 @@ class PPOConfig:
             raise ConfigError(f"ppo.min_std: must be below ppo.init_noise_std ({self.init_noise_std}), got {self.min_std}")
         unit_interval("ppo", self, "gamma", "lam")
         one_of("ppo", self, "schedule", ("adaptive", "fixed"))
+        if self.compile_mode is not None:
+            one_of("ppo", self, "compile_mode", COMPILE_MODES)
         for name in ("actor_hidden_dims", "critic_hidden_dims"):
             dims = getattr(self, name)
             if not dims or any(d < 1 for d in dims):

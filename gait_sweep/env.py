@@ -120,7 +120,8 @@ class GaitEnv(VecEnv):
         self.episode_sums = {name: np.zeros(n) for name in self.rewards.names}
         # eq. 23 since the episode began, accumulated at physics rate; columns ENERGY_DEFINITIONS
         self.energy = np.zeros((n, len(ENERGY_DEFINITIONS)))
-        self.gait = GaitTracker(cfg.gait, n, self.dt)
+        # a gait set's per-episode draw has its own stream, so single-gait runs keep theirs unchanged
+        self.gait = GaitTracker(cfg.gait, n, self.dt, rng=np.random.default_rng([seed, 1]))
         self.gait_reference_dim = self.gait.observation_dim
         self.gait_match = np.zeros(n, dtype=bool)
         self.fixed_command: np.ndarray | None = None  # (N, 3): evaluation pins each env's command
@@ -340,6 +341,8 @@ class GaitEnv(VecEnv):
         }
         if self.gait.enabled:
             log["Metrics/gait_match"] = float(np.mean(self.gait_match))
+        if self.cfg.gait.is_set:
+            log.update(self._log_per_gait(done, s))
         log["Metrics/physics_blowups_total"] = float(self.blowups_total)
         log.update(self.actuation.log())
         if self.cfg.env.command.curriculum.enabled:
@@ -349,6 +352,24 @@ class GaitEnv(VecEnv):
                 log[f"Episode_Reward/{name}"] = float(np.mean(sums[done]))
             for name, hit in aborts.items():
                 log[f"Episode_Termination/{name}"] = float(np.mean(hit[done]))
+        return log
+
+    def _log_per_gait(self, done: np.ndarray, s: Signals) -> dict[str, float]:
+        """A gait set's metrics per member, so that a gait that lags shows: gait match and velocity error
+        over the envs on it this step, and the length of its episodes that ended this step."""
+        member = self.gait.member
+        err = np.sqrt(squared_norm((s.base_lin_vel - s.lin_vel_cmd)[:, :2]))
+        ep_s = self.episode_length_buf.cpu().numpy() * self.dt
+        log = {}
+        for g, name in enumerate(self.gait.names):
+            on = member == g
+            if not on.any():
+                continue
+            if self.gait.lengths[g] > 0:
+                log[f"Gait/{name}/gait_match"] = float(np.mean(self.gait_match[on]))
+            log[f"Gait/{name}/lin_vel_error"] = float(np.mean(err[on]))
+            if (on & done).any():
+                log[f"Gait/{name}/episode_length_s"] = float(np.mean(ep_s[on & done]))
         return log
 
     # ------------------------------------------------------------------------------ observations

@@ -36,13 +36,33 @@ def contact_masks(sequence: list[list[str]]) -> np.ndarray:
 
 
 class GaitTracker:
-    """Per-env position in the reference sequence (both modes); see the module docstring."""
+    """Per-env position in the reference sequence (both modes); see the module docstring.
 
-    def __init__(self, gait: GaitConfig, num_envs: int, dt: float):
+    A gait set (gait.gaits, one policy for several gaits) gives every env its own member: the members'
+    sequences are padded into one (G, K_max, 4) table and each env indexes its row, so envs on
+    different gaits advance independently in the same array operations. An env on `none` (an empty
+    sequence) never matches, never pays r_gg and sees a zero gait slot. `draw(ids)` picks new members
+    at episode starts (by gait.weights); `pin(member)` fixes each env's member (evaluation).
+    """
+
+    def __init__(self, gait: GaitConfig, num_envs: int, dt: float, rng: np.random.Generator | None = None):
         self.cfg = gait
-        self.states = contact_masks(gait.sequence)
-        self.num_states = len(self.states)
+        self.members = list(gait.members) if gait.is_set else [gait]
+        self.names = [m.name for m in self.members]
+        lengths = [len(m.sequence) for m in self.members]
+        self.table = np.zeros((len(self.members), max(max(lengths), 1), len(LEGS)), dtype=bool)
+        for g, m in enumerate(self.members):
+            self.table[g, :lengths[g]] = contact_masks(m.sequence)
+        self.lengths = np.asarray(lengths, dtype=np.int64)
+        self.max_skip = np.asarray([m.max_skip for m in self.members], dtype=np.int64)
+        self.max_state_s = np.asarray([m.max_state_s for m in self.members])
+        self.period_s = np.asarray([m.period_s for m in self.members])
+        self.mode = next((m.mode for m in self.members if m.sequence), gait.mode)
+        self.weights = np.asarray(gait.draw_weights) if gait.is_set else np.ones(1)
+        self.rng = rng or np.random.default_rng(0)
         self.dt = dt
+        self.member = np.zeros(num_envs, dtype=np.int64)  # each env's gait (index into members)
+        self.pinned: np.ndarray | None = None
         self.index = np.zeros(num_envs, dtype=np.int64)  # current (desired) state
         self.time_in_state = np.zeros(num_envs)  # s since the tracker entered the current state (free)
         self.steps = np.zeros(num_envs, dtype=np.int64)  # policy steps since reset (clocked phase)
@@ -50,65 +70,86 @@ class GaitTracker:
 
     @property
     def enabled(self) -> bool:
-        return self.num_states > 0
+        """Some env has a reference gait (a set always keeps its gait slot)."""
+        return bool(self.lengths.max() > 0) or self.cfg.is_set
 
     @property
     def observation_dim(self) -> int:
         if not self.enabled:
             return 0
-        return 8 + (1 if self.cfg.mode == "free" else 2)
+        return 8 + (1 if self.mode == "free" else 2)
+
+    def pin(self, member: np.ndarray) -> None:
+        """Fix each env's gait (N,) member indices, now and across resets (evaluation)."""
+        self.pinned = np.asarray(member, dtype=np.int64).copy()
+        self.member[:] = self.pinned
 
     def reset(self, ids: np.ndarray) -> None:
         for buf in (self.index, self.time_in_state, self.steps, self.advances):
             buf[ids] = 0
+        if self.pinned is not None:
+            self.member[ids] = self.pinned[ids]
+        elif len(self.members) > 1:  # a set draws each new episode's gait; a single gait draws nothing
+            self.member[ids] = self.rng.choice(len(self.members), size=np.size(ids), p=self.weights)
+
+    def _length(self) -> np.ndarray:
+        return self.lengths[self.member]
 
     def phase(self) -> np.ndarray:
         """Clocked mode's stride phase in [0, 1)."""
-        return np.mod(self.steps * self.dt / self.cfg.period_s + 1e-9, 1.0)  # 1e-9: k dt / period is inexact
+        # 1e-9: k dt / period is inexact
+        return np.mod(self.steps * self.dt / self.period_s[self.member] + 1e-9, 1.0)
 
     def desired(self) -> np.ndarray:
-        """(N, 4) bool: each env's desired contact set."""
-        return self.states[self.index]
+        """(N, 4) bool: each env's desired contact set (none for an env without a reference)."""
+        return self.table[self.member, self.index]
 
     def update(self, contact: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Advance on the measured contact set (N, 4) bool (after one policy step).
 
-        Returns (match, live), both (N,) bool: measured set = desired set, and r_gg may pay (a gait
-        is set and, free mode, the tracker has not been parked beyond max_state_s).
+        Returns (match, live), both (N,) bool: measured set = desired set, and r_gg may pay (the env
+        has a gait and, free mode, its tracker has not been parked beyond max_state_s).
         """
         n = contact.shape[0]
         if not self.enabled:
             no = np.zeros(n, dtype=bool)
             return no, no
         self.steps += 1
-        if self.cfg.mode == "clocked":
-            new_index = np.floor(self.phase() * self.num_states).astype(np.int64) % self.num_states
+        length = self._length()
+        has = length > 0
+        k = np.maximum(length, 1)  # an env without a reference stays in its (empty) state 0
+        if self.mode == "clocked":
+            new_index = np.floor(self.phase() * length).astype(np.int64) % k
             self.advances += new_index != self.index
             self.index = new_index
-            match = np.all(contact == self.desired(), axis=1)
-            return match, np.ones(n, dtype=bool)
+            match = has & np.all(contact == self.desired(), axis=1)
+            return match, has.copy()
         advanced = np.zeros(n, dtype=bool)
-        for j in range(1, 2 + self.cfg.max_skip):  # a handful of candidates, each vectorised over envs
-            candidate = (self.index + j) % self.num_states
-            hit = ~advanced & np.all(contact == self.states[candidate], axis=1)
+        skip = self.max_skip[self.member]
+        for j in range(1, 2 + int(self.max_skip.max())):  # a handful of candidates, each vectorised over envs
+            candidate = (self.index + j) % k
+            hit = ~advanced & has & (j <= 1 + skip) & np.all(contact == self.table[self.member, candidate], axis=1)
             self.index[hit] = candidate[hit]
             advanced |= hit
         self.advances += advanced
         self.time_in_state = np.where(advanced, 0.0, self.time_in_state + self.dt)
-        match = np.all(contact == self.desired(), axis=1)
-        live = self.time_in_state <= self.cfg.max_state_s + 1e-9  # sums of dt are inexact
+        match = has & np.all(contact == self.desired(), axis=1)
+        live = has & (self.time_in_state <= self.max_state_s[self.member] + 1e-9)  # sums of dt are inexact
         return match, live
 
     def observation(self) -> np.ndarray:
-        """(N, observation_dim) float: the gait-reference slot of the policy observation."""
+        """(N, observation_dim) float: the gait-reference slot of the policy observation (zero for an
+        env without a reference)."""
         n = self.index.shape[0]
         if not self.enabled:
             return np.zeros((n, 0))
-        now = self.states[self.index]
-        nxt = self.states[(self.index + 1) % self.num_states]
-        if self.cfg.mode == "clocked":
+        length = self._length()
+        now = self.desired()
+        nxt = self.table[self.member, (self.index + 1) % np.maximum(length, 1)]
+        if self.mode == "clocked":
             angle = 2.0 * np.pi * self.phase()
             extra = np.stack([np.sin(angle), np.cos(angle)], axis=1)
         else:
-            extra = np.minimum(self.time_in_state / self.cfg.max_state_s, 1.0)[:, None]
+            extra = np.minimum(self.time_in_state / self.max_state_s[self.member], 1.0)[:, None]
+        extra = np.where((length > 0)[:, None], extra, 0.0)
         return np.concatenate([now, nxt, extra], axis=1).astype(float)

@@ -27,7 +27,8 @@ from gait_sweep.rundir import DONE, FAILED, HYDRA_DIR, RUN_RECORD, write_text
 # what it computed before the field existed, so the field is hashed as absent and old run directories
 # stay resumable; switched on, it is hashed and the run is another config.
 ADDED_FIELDS = {"control.torque_limit": lambda v: v["start_fraction"] >= 1.0, "eval.speeds": lambda v: v is None,
-                "ppo.mixed_precision": lambda v: v is False, "ppo.compile_mode": lambda v: v is None}
+                "ppo.mixed_precision": lambda v: v is False, "ppo.compile_mode": lambda v: v is None,
+                "gait.gaits": lambda v: not v, "gait.weights": lambda v: not v, "gait.members": lambda v: not v}
 
 
 def not_hashed() -> tuple[str, ...]:

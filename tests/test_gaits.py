@@ -12,7 +12,8 @@ from gait_sweep.config import CONF_DIR, ConfigError, GaitConfig, discover_gaits,
 from gait_sweep.gaits import GaitTracker, contact_masks
 from gait_sweep.rewards import gait_generation
 
-GAITS = sorted(p.stem for p in (CONF_DIR / "gait").glob("*.yaml"))
+SETS = ("all",)  # gait files that name other gaits (one policy for several)
+GAITS = sorted(p.stem for p in (CONF_DIR / "gait").glob("*.yaml") if p.stem not in SETS)
 DT = 0.02
 
 CORE = 54  # observation values before the gait slot: 52 + the heading (conf/env/flat.yaml)
@@ -22,11 +23,12 @@ def mask(*legs: str) -> list[bool]:
     return [leg in legs for leg in ("LF", "RF", "LH", "RH")]
 
 
-@pytest.mark.parametrize("name", GAITS)
+@pytest.mark.parametrize("name", GAITS + list(SETS))
 def test_every_gait_file_loads(name):
     gait = load_gait(CONF_DIR / "gait" / f"{name}.yaml")
     assert gait.name == name
-    assert (len(gait.sequence) == 0) == (name == "none")
+    assert gait.is_set == (name in SETS)
+    assert (len(gait.sequence) == 0) == (name == "none" or gait.is_set)
 
 
 def test_gaits_are_discovered_from_the_gait_group_in_table_order(tmp_path):
@@ -186,4 +188,104 @@ def test_env_in_clocked_mode_observes_the_phase(compose):
     for _ in range(5):  # a quarter of the 0.4 s stride
         obs = env.step(torch.zeros(2, 12))[0]["policy"].numpy()
     np.testing.assert_allclose(obs[:, phase], [[1.0, 0.0]] * 2, atol=1e-5)
+    env.close()
+
+
+def gait_set(*names: str, **over) -> GaitConfig:
+    members = [load_gait(CONF_DIR / "gait" / f"{n}.yaml") for n in names]
+    return GaitConfig(name="set", gaits=list(names), members=members, **over)
+
+
+def test_set_tracker_advances_each_env_on_its_own_gait():
+    """Two envs on different gaits, fed the same contact sets, advance independently: the trot env on
+    the other diagonal, the pace env on the other lateral pair."""
+    t = GaitTracker(gait_set("trot", "pace"), 2, DT)
+    t.pin(np.array([0, 1]))
+    t.reset(np.arange(2))
+    diag_a, diag_b = mask("LF", "RH"), mask("RF", "LH")
+    lat_a, lat_b = mask("LF", "LH"), mask("RF", "RH")
+    steps = [(diag_a, lat_a), (diag_b, lat_a), (diag_b, lat_b), (diag_a, lat_b)]
+    index, match = [], []
+    for trot_set, pace_set in steps:
+        m, live = t.update(np.array([trot_set, pace_set]))
+        index.append(t.index.tolist())
+        match.append(m.tolist())
+        assert live.all()
+    assert index == [[0, 0], [1, 0], [1, 1], [0, 1]]
+    assert match == [[True, True], [True, True], [True, True], [True, True]]
+    obs = t.observation()
+    assert obs[0, :4].tolist() == diag_a and obs[1, :4].tolist() == lat_b  # each env's own desired set
+    assert obs[0, 4:8].tolist() == diag_b and obs[1, 4:8].tolist() == lat_a  # and its own next one
+
+
+def test_set_tracker_none_env_never_pays_and_sees_a_zero_slot():
+    t = GaitTracker(gait_set("rotary_gallop", "none"), 2, DT)
+    t.pin(np.array([0, 1]))
+    t.reset(np.arange(2))
+    assert t.enabled and t.observation_dim == 9
+    matched = []
+    for contact in ([mask("RH"), mask()], [mask("LH"), mask()], [mask(), mask()], [mask("LF"), mask()]):
+        m, live = t.update(np.array(contact))
+        matched.append(bool(m[0]))
+        assert not m[1] and live[0] and not live[1]  # the none env: no match, no r_gg, whatever it does
+        assert not t.desired()[1].any()
+    assert matched == [True, True, False, True] and t.index.tolist() == [2, 0]
+    assert np.all(t.observation()[1] == 0.0)
+
+
+def test_set_draw_follows_the_weights_and_a_single_gait_draws_nothing():
+    t = GaitTracker(gait_set("trot", "pace", "none", weights=[1.0, 3.0, 0.0]), 4000, DT,
+                    rng=np.random.default_rng(1))
+    t.reset(np.arange(4000))
+    share = np.bincount(t.member, minlength=3) / 4000
+    assert share[2] == 0.0 and abs(share[0] - 0.25) < 0.03 and abs(share[1] - 0.75) < 0.03
+    rng = np.random.default_rng(5)
+    single = GaitTracker(load_gait(CONF_DIR / "gait" / "trot.yaml"), 8, DT, rng=rng)
+    single.reset(np.arange(8))
+    assert rng.bit_generator.state == np.random.default_rng(5).bit_generator.state  # no number drawn
+    assert single.observation_dim == 9 and not single.cfg.is_set
+
+
+def test_set_tracker_pins_across_resets():
+    t = GaitTracker(gait_set("trot", "pace", "canter"), 3, DT)
+    t.pin(np.array([2, 0, 1]))
+    t.reset(np.arange(3))
+    t.reset(np.array([1]))
+    assert t.member.tolist() == [2, 0, 1]
+
+
+@pytest.mark.parametrize("over, message", [
+    (["gait=all", "gait.weights=[1,2]"], "gait.weights: one weight per entry"),
+    (["gait=all", "gait.gaits=[trot,trot]"], "gait.gaits: a gait is listed twice"),
+    (["gait=all", "gait.gaits=[trot,nope]"], "gait.gaits[1]: no gait file nope.yaml"),
+    (["gait=all", "gait.gaits=[trot,all]"], "gait.gaits[1]:"),
+    (["gait=all", "gait.weights=[0,0,0,0,0,0]"], "gait.weights: non-negative, not all zero"),
+])
+def test_bad_gait_sets_name_the_field(compose, over, message):
+    with pytest.raises(ConfigError) as err:
+        compose(over)
+    assert message in str(err.value)
+
+
+def test_env_over_a_gait_set_pays_r_gg_per_env_and_logs_per_gait(compose):
+    """In the env, every env follows its own drawn gait: r_gg only where the env has a reference, the
+    gait slot zero for `none` envs, and a metric per gait for TensorBoard."""
+    import torch
+
+    from gait_sweep.env import GaitEnv
+
+    env = GaitEnv(compose(["gait=all", "reward.constants.gait_gate=none"]), num_envs=64, seed=0)
+    assert env.obs_dim == CORE + 9
+    assert set(env.gait.member.tolist()) == set(range(6))  # 64 draws over 6 gaits hit every one
+    none = env.gait.names.index("none")
+    logged = {}
+    for _ in range(30):
+        obs, _, _, extras = env.step(torch.zeros(64, 12))
+        rec = env.last_record
+        on_none = env.gait.member == none
+        assert np.all(obs["policy"][torch.as_tensor(on_none), CORE:].numpy() == 0.0)
+        assert np.all(rec.rewards["gait"][on_none] == 0.0)  # measured before resets: same members
+        logged.update(extras["log"])
+    assert "Gait/trot/gait_match" in logged and "Gait/none/lin_vel_error" in logged
+    assert "Gait/none/gait_match" not in logged
     env.close()

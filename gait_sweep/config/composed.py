@@ -115,8 +115,43 @@ def _to_object(build, where, prefix: str = ""):
         raise ConfigError(f"{where(full_key)}: field '{full_key}': {msg}") from None
 
 
+def _gait_dirs() -> list[Path]:
+    """The gait group's directories on the config search path (a user's --config-dir first), or the
+    package's own conf/gait outside a Hydra app."""
+    dirs = []
+    try:
+        for source in HydraConfig.get().runtime.config_sources:
+            if source.schema == "file" and (Path(source.path) / "gait").is_dir():
+                dirs.append(Path(source.path) / "gait")
+    except ValueError:
+        pass
+    return dirs or [CONF_DIR / "gait"]
+
+
+def fill_gait_members(cfg: DictConfig) -> None:
+    """A gait set's members (gait.gaits) loaded from their group files into gait.members, so that the
+    run's record holds what it trained on; a set whose members are already there (a run's record) is
+    left as it is. Errors name the set's entry and the member's file and field."""
+    gait = cfg.get("gait")
+    if gait is None or not gait.get("gaits") or gait.get("members"):
+        return
+    members = []
+    for i, name in enumerate(gait.gaits):
+        path = next((d / f"{name}.yaml" for d in _gait_dirs() if (d / f"{name}.yaml").is_file()), None)
+        if path is None:
+            raise ConfigError(f"{_source('gait.gaits')}: gait.gaits[{i}]: no gait file {name}.yaml in "
+                              f"{', '.join(str(d) for d in _gait_dirs())}")
+        member = load_gait(path)
+        if member.gaits:
+            raise ConfigError(f"{_source('gait.gaits')}: gait.gaits[{i}]: {path} is itself a gait set")
+        members.append(OmegaConf.structured(member))
+    with open_dict(cfg):
+        cfg.gait.members = members
+
+
 def validate(cfg: DictConfig) -> Config:
     """Build typed objects from a composed config; a bad field raises ConfigError naming file and field."""
+    fill_gait_members(cfg)
     obj = _to_object(lambda: OmegaConf.to_object(cfg), _source)
     assert isinstance(obj, Config)
     return obj
@@ -155,9 +190,9 @@ def config_json(cfg: Config) -> str:
 
 
 def discover_gaits(conf_dir: Path = CONF_DIR) -> list[GaitConfig]:
-    """Every gait of the gait group (conf/gait/*.yaml), checked, in the paper's table order: by name,
+    """Every single gait of the gait group (conf/gait/*.yaml; sets left out), checked, in the paper's table order: by name,
     the run without a reference (`none`) last. A new gait is one new YAML file."""
-    gaits = [load_gait(p) for p in sorted(Path(conf_dir, "gait").glob("*.yaml"))]
+    gaits = [g for g in (load_gait(p) for p in sorted(Path(conf_dir, "gait").glob("*.yaml"))) if not g.is_set]
     return sorted(gaits, key=lambda g: (g.name == "none", g.name))
 
 

@@ -28,13 +28,31 @@ class GaitConfig:
     period_s: float = 0.5  # clocked: stride period
     max_skip: int = 0  # free: states the tracker may jump over in one policy step
     max_state_s: float = 0.5  # free: r_gg stops paying after this long in one state (no parking)
+    # One policy for several gaits: the names of gait group files (conf/gait/<name>.yaml, or a user's
+    # --config-dir) that training draws from, per env at every episode start; `none` is the row
+    # without a reference (gait slot zero, no r_gg). [] = this file's own sequence.
+    gaits: List[str] = field(default_factory=list)
+    weights: List[float] = field(default_factory=list)  # the draw's weight per entry of gaits; [] = equal
+    # the entries of gaits as loaded when the run was composed (filled then, kept in the run's record so
+    # that re-evaluating it needs no conf files); not set by hand
+    members: List[Any] = field(default_factory=list)
 
     @property
     def display_name(self) -> str:
         return self.label or self.name.replace("_", " ").capitalize()
 
+    @property
+    def is_set(self) -> bool:
+        """Several gaits trained as one policy (even a set of one keeps the set's observation slot)."""
+        return bool(self.gaits)
+
     def __post_init__(self) -> None:
         one_of("gait", self, "mode", ("free", "clocked"))
+        if self.gaits:
+            self._check_set()
+            return
+        if self.members:
+            raise ConfigError("gait.members: filled from gait.gaits when a run is composed; gait.gaits is empty")
         if self.name != "none" and not self.sequence:
             raise ConfigError("gait.sequence: empty; a gait needs at least two contact sets (use gait=none for no reference)")
         if len(self.sequence) == 1:
@@ -56,3 +74,30 @@ class GaitConfig:
         positive("gait", self, "period_s", "max_state_s")
         if not 0 <= self.max_skip <= max(0, k - 2):
             raise ConfigError(f"gait.max_skip: must be in [0, {max(0, k - 2)}] for {k} states, got {self.max_skip}")
+
+    def _check_set(self) -> None:
+        if self.sequence:
+            raise ConfigError("gait.sequence: a gait set (gait.gaits) takes its sequences from its members; leave it empty")
+        if len(set(self.gaits)) != len(self.gaits):
+            raise ConfigError(f"gait.gaits: a gait is listed twice in {list(self.gaits)}")
+        if self.weights and len(self.weights) != len(self.gaits):
+            raise ConfigError(f"gait.weights: one weight per entry of gait.gaits ({len(self.gaits)}), got {len(self.weights)}")
+        if any(not w >= 0 for w in self.weights) or (self.weights and sum(self.weights) <= 0):
+            raise ConfigError(f"gait.weights: non-negative, not all zero, got {list(self.weights)}")
+        members = [m if isinstance(m, GaitConfig) else GaitConfig(**m) for m in self.members]
+        for i, m in enumerate(members):
+            if m.gaits:
+                raise ConfigError(f"gait.gaits[{i}]: {m.name!r} is itself a gait set; a set's members are single gaits")
+        modes = {m.mode for m in members if m.sequence}
+        if len(modes) > 1:
+            raise ConfigError(f"gait.gaits: members tracked in different modes {sorted(modes)}; one policy reads "
+                              "one kind of gait slot")
+        if modes and modes != {self.mode}:
+            raise ConfigError(f"gait.mode: {self.mode!r}, but the set's members are tracked {modes.pop()!r}")
+        self.members = members
+
+    @property
+    def draw_weights(self) -> List[float]:
+        """Each member's probability at an episode start."""
+        w = list(self.weights) or [1.0] * len(self.gaits)
+        return [x / sum(w) for x in w]

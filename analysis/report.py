@@ -199,7 +199,7 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
         rep.problems.append(f"{','.join(f'{k}={v}' for k, v in sorted(m.overrides.items()))}: missing ({m.reason})")
     for flag in sorted({f for f in df["flag"] if f}):
         rep.problems.append(flag)
-    asked = {j.gait for j in sweep.jobs} | {m.gait for m in sweep.missing}
+    asked = {g for j in sweep.jobs for g in j.gaits} | {m.gait for m in sweep.missing}
     absent = [label for gait, label in GAITS if gait not in asked]
     if absent:
         rep.problems.append("not in this sweep (rows of the paper's Tables 2-3): " + ", ".join(absent))

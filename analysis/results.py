@@ -50,7 +50,7 @@ def _rows_from_eval(job: Job, energy: str) -> list[dict]:
                 "aborted": r.aborted, "abort_reason": r.abort_reason, "abort_time_s": r.abort_time_s,
                 "time_s": r.time_s, "mean_forward_speed": r.mean_forward_speed, "distance_m": r.distance_m,
                 "energy_j": r.energy_j[energy], "cot": r.cot[energy], "gait_match": r.gait_match,
-                "source": f"{job.evaluation}.json", "flag": "",
+                "source": f"{job.evaluation}.json", "flag": "", "gait": c.gait or job.gait,
             })
     return rows
 
@@ -63,7 +63,7 @@ def _rows_from_mcap(job: Job, energy: str) -> list[dict]:
     min_d = ev.min_distance_m if ev else job.config.get("eval", {}).get("min_distance_m", EvalConfig.min_distance_m)
     duration = ev.duration_s if ev else job.config.get("eval", {}).get("duration_s", EvalConfig.duration_s)
     labels = log.metadata.get("gait_sweep.envs", {})
-    per_command: dict[str, int] = {}
+    per_command: dict[tuple[str, str], int] = {}
     rows = []
     for env_name in sorted(labels, key=lambda s: int(s[3:])):
         env = int(env_name[3:])
@@ -77,9 +77,11 @@ def _rows_from_mcap(job: Job, energy: str) -> list[dict]:
         if not steps:
             continue
         cmd = start["command"]
+        # a gait set's env label starts with its member gait ("trot 1,0,0 #0", gait_sweep.evaluate)
+        gait = labels[env_name].split(" ", 1)[0] if job.is_gait_set else job.gait
         label = command_label(cmd)
-        k = per_command.get(label, 0)
-        per_command[label] = k + 1
+        k = per_command.get((gait, label), 0)
+        per_command[(gait, label)] = k + 1
         tau = np.concatenate([s["substeps"]["joint_torque"] for s in steps])
         q = np.concatenate([s["substeps"]["joint_position"] for s in steps])
         e = logged_energy(start["start_joint_position"], tau, q, energy)
@@ -100,7 +102,7 @@ def _rows_from_mcap(job: Job, energy: str) -> list[dict]:
             "mean_forward_speed": float(np.mean([s["base"]["lin_vel"][0] for s in steps])),
             "distance_m": d, "energy_j": e, "cot": cost_of_transport(e, start["mass"], d, min_distance=min_d),
             "gait_match": float(np.mean([s["gait_match"] for s in steps])),
-            "source": job.mcap.name, "flag": row_flag,
+            "source": job.mcap.name, "flag": row_flag, "gait": gait,
         })
     return rows
 
@@ -127,7 +129,7 @@ def episodes(sweep: Sweep, energy: str | None = None, success: str = "no_abort",
         else:
             continue
         for r in job_rows:
-            r.update(mode=job.mode, action=job.action, gait=job.gait, seed=job.seed, job=job.name)
+            r.update(mode=job.mode, action=job.action, seed=job.seed, job=job.name)
             r["success"] = bool(is_success(r))
             rows.append(r)
     return pd.DataFrame(rows, columns=COLUMNS)

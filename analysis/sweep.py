@@ -28,8 +28,11 @@ GAIT_LABELS = dict(GAITS)
 MODES = {"soft": "Table 2 (soft constraints)", "hard": "Table 3 (hard constraints)"}
 
 
-# The policy's action space (control.mode): tables of different action spaces never mix
-ACTIONS = {"pd": "PD-target actions", "torque": "torque actions"}
+# The policy's action space (control.mode), and whether one policy ran every gait (a gait set,
+# gait.gaits): tables of different action spaces, or of per-gait and one-for-all policies, never mix
+ONE_POLICY = "one policy for all gaits"
+ACTIONS = {"pd": "PD-target actions", "torque": "torque actions",
+           "pd_set": f"PD-target actions, {ONE_POLICY}", "torque_set": f"torque actions, {ONE_POLICY}"}
 
 
 def mode_order(modes) -> list[str]:
@@ -98,7 +101,19 @@ class Job:
 
     @property
     def action(self) -> str:
-        return self.config.get("control", {}).get("mode", "?")
+        """control.mode, with `_set` for a gait set's policy (ACTIONS)."""
+        mode = self.config.get("control", {}).get("mode", "?")
+        return f"{mode}_set" if self.is_gait_set else mode
+
+    @property
+    def gaits(self) -> list[str]:
+        """The gaits this job's policy ran: a gait set's members, else its one gait."""
+        members = self.config.get("gait", {}).get("members") or []
+        return [m.get("name", "?") for m in members] if self.is_gait_set else [self.gait]
+
+    @property
+    def is_gait_set(self) -> bool:
+        return bool(self.config.get("gait", {}).get("gaits"))
 
     @property
     def policy_dt(self) -> float:

@@ -46,9 +46,10 @@ def cells(sweep: Sweep, df: pd.DataFrame) -> pd.DataFrame:
         mode, action = setting.mode, setting.action
         in_setting = df[(df["mode"] == mode) & (df["action"] == action)]
         set_jobs = [j for j in sweep.jobs if j.setting == setting]
-        gaits = [g for g, _ in GAITS] + sorted({j.gait for j in set_jobs} - {g for g, _ in GAITS})
+        ran = {g for j in set_jobs for g in j.gaits}
+        gaits = [g for g, _ in GAITS] + sorted(ran - {g for g, _ in GAITS})
         for gait in gaits:
-            jobs = [j for j in set_jobs if j.gait == gait]
+            jobs = [j for j in set_jobs if gait in j.gaits]
             missing = [m for m in sweep.missing if m.setting == setting and m.gait == gait]
             asked = bool(jobs or missing)
             for ci, cmd in enumerate(commands):

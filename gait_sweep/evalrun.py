@@ -5,9 +5,13 @@
 
 Eval overrides: `eval=<preset>` (a file of conf/eval/, e.g. speed_sweep) and `eval.<field>=<value>`;
 they replace the run's own eval settings (the rest of its config is its own, .hydra/config.yaml).
+`gait=<name>` evaluates the policy on another contact sequence, one it may never have trained on
+(conf/gait/<name>.yaml, or DIR/gait/<name>.yaml with --config-dir DIR): a gait set's policy is run on
+that gait alone, a single-gait policy with that gait in place of its own.
 The run's official evaluation is RUN_DIR/eval.json and eval.mcap (its chosen checkpoint, its eval
 settings); anything else writes files of its own beside them, named after what differs:
-eval_model_N.json, eval_3s.json, eval_speed_sweep.json, eval_speed_sweep_num_envs=1.json (and .mcap).
+eval_model_N.json, eval_3s.json, eval_speed_sweep.json, eval_speed_sweep_num_envs=1.json, eval_gait_bound.json
+(and .mcap).
 On a sweep, a job whose file exists is skipped, so the command resumes.
 """
 
@@ -23,21 +27,41 @@ from pathlib import Path
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from gait_sweep.config import Config, ConfigError, EvalConfig, compose_config
+from gait_sweep.config import CONF_DIR, Config, ConfigError, EvalConfig, compose_config, load_gait
 from gait_sweep.evaluate import evaluate_checkpoint, print_report
 from gait_sweep.outcome import OutcomeError
 from gait_sweep.rundir import CONFIG, DONE, EVAL_JSON, EVAL_MCAP, chosen_checkpoint, load_run_config, run_dirs, write_eval
 from gait_sweep.train import CheckpointError
 
 
-def apply_eval_overrides(cfg: Config, overrides: list[str]) -> Config:
+def apply_gait_override(cfg: Config, name: str, config_dir: Path | None = None) -> Config:
+    """The run's config evaluated on gait `name` (module docstring); errors name the file and field."""
+    dirs = ([config_dir / "gait"] if config_dir is not None else []) + [CONF_DIR / "gait"]
+    path = next((d / f"{name}.yaml" for d in dirs if (d / f"{name}.yaml").is_file()), None)
+    if path is None:
+        raise ConfigError(f"command-line override gait={name}: no gait file {name}.yaml in "
+                          f"{', '.join(str(d) for d in dirs)}")
+    gait = load_gait(path)
+    if gait.is_set:
+        raise ConfigError(f"command-line override gait={name}: {path} is a gait set; evaluate one gait at a time")
+    if cfg.gait.is_set:
+        gait = dataclasses.replace(cfg.gait, gaits=[gait.name], weights=[], members=[gait])
+    return dataclasses.replace(cfg, gait=gait)
+
+
+def apply_eval_overrides(cfg: Config, overrides: list[str], config_dir: Path | None = None) -> Config:
     """The run's config with its eval settings from `eval=<preset>` (composed as Hydra would, errors
-    naming the file or override) and `eval.<field>=<value>` on top (of the preset, or of the run's own)."""
+    naming the file or override) and `eval.<field>=<value>` on top (of the preset, or of the run's own);
+    `gait=<name>` swaps the gait (apply_gait_override)."""
     for item in overrides:
         key = item.split("=", 1)[0]
-        if "=" not in item or not (key == "eval" or key.startswith("eval.")):
-            raise ConfigError(f"command-line override {item}: evaluation takes eval=<preset> and eval.<field>=<value> "
-                              "only (the rest of the config is the run's own)")
+        if "=" not in item or not (key in ("eval", "gait") or key.startswith("eval.")):
+            raise ConfigError(f"command-line override {item}: evaluation takes eval=<preset>, eval.<field>=<value> "
+                              "and gait=<name> only (the rest of the config is the run's own)")
+    for item in overrides:
+        if item.split("=", 1)[0] == "gait":
+            cfg = apply_gait_override(cfg, item.split("=", 1)[1], config_dir)
+    overrides = [o for o in overrides if o.split("=", 1)[0] != "gait"]
     preset = [o for o in overrides if o.split("=", 1)[0] == "eval"]
     dotted = [o for o in overrides if o.startswith("eval.")]
     if preset:
@@ -60,7 +84,7 @@ def output_stem(checkpoint: Path | None, duration: float | None, cfg: Config, ov
         parts.append(f"{duration:g}s")
     for o in overrides:
         key, _, value = o.partition("=")
-        parts.append(value if key == "eval" else f"{key[5:]}={value}")
+        parts.append(value if key == "eval" else f"gait_{value}" if key == "gait" else f"{key[5:]}={value}")
     return "_".join(["eval", *(re.sub(r"[^A-Za-z0-9_.=,-]+", "", p) for p in parts)])
 
 
@@ -87,6 +111,7 @@ def main(argv: list[str] | None = None) -> None:
                     help="default: the run's chosen checkpoint (selection.json), else its last")
     ap.add_argument("--duration", type=float, default=None, help="seconds per command (default: eval config)")
     ap.add_argument("--no-mcap", action="store_true", help="skip the per-step MCAP log")
+    ap.add_argument("--config-dir", type=Path, default=None, help="where gait=<name> looks first (DIR/gait/<name>.yaml)")
     args = ap.parse_args(argv)
     root = args.run_dir
     single = (root / CONFIG).is_file()
@@ -97,7 +122,7 @@ def main(argv: list[str] | None = None) -> None:
     t0, done = time.time(), 0
     for k, run in enumerate(runs, start=1):
         try:
-            cfg = apply_eval_overrides(load_run_config(run), args.overrides)
+            cfg = apply_eval_overrides(load_run_config(run), args.overrides, args.config_dir)
             stem = output_stem(args.checkpoint, args.duration, cfg, args.overrides)
             if not single:
                 if not (run / DONE).is_file():

@@ -98,7 +98,11 @@ def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None 
     under the final-evaluation abort set; with mcap_path, every step of every env goes to that file."""
     ev = cfg.eval
     duration = duration_s if duration_s is not None else ev.duration_s
-    commands = np.asarray(ev.grid, dtype=float)
+    # a gait set's policy is evaluated on every member: the command grid once per member, gait-major
+    members = [m.name for m in cfg.gait.members] if cfg.gait.is_set else [None]
+    grid = np.asarray(ev.grid, dtype=float)
+    commands = np.tile(grid, (len(members), 1))
+    gait_of = [members[c // len(grid)] for c in range(len(commands))]
     per = ev.num_envs
     # episodes must outlast the evaluation so that only aborts end them
     env_cfg = dataclasses.replace(cfg.env, episode_length_s=duration + 1.0)
@@ -107,13 +111,16 @@ def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None 
     runner.load(str(checkpoint), load_cfg={"actor": True}, strict=True)
     policy = runner.get_inference_policy()
     env.set_commands(np.repeat(commands, per, axis=0))
+    if cfg.gait.is_set:
+        env.gait.pin(np.repeat(np.arange(len(commands)) // len(grid), per))
     env.reset()
 
     n, steps = env.num_envs, int(round(duration / env.dt))
     mass = float(np.sum(env.model.body_mass))
     log = logger = None
     if mcap_path is not None:
-        labels = [f"{command_label(commands[i // per])} #{i % per}" for i in range(n)]
+        labels = [(f"{gait_of[i // per]} " if cfg.gait.is_set else "") + f"{command_label(commands[i // per])} #{i % per}"
+                  for i in range(n)]
         log = McapLog(mcap_path, metadata=_mcap_metadata(cfg, checkpoint, duration, labels))
         logger = StepLogger(env, log, np.arange(n), labels, one_episode=True)
     stats = _EpisodeStats(env, steps)
@@ -128,7 +135,7 @@ def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None 
     finally:
         if log is not None:
             log.close(complete=stats.t > 0)
-    gait_on = env.gait.enabled
+    tracked = env.gait.lengths > 0  # per member: it has a reference gait (so a gait match)
     env.close()
 
     diagram_steps = int(round(DIAGRAM_S / env.dt))
@@ -156,7 +163,8 @@ def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None 
             footfall_order=footfall_order(history),
             contact_diagram=contact_diagram(history[-diagram_steps:]),
             runs=runs,
-            gait_match=float(np.mean([r.gait_match for r in runs])) if gait_on else None,
+            gait_match=float(np.mean([r.gait_match for r in runs])) if tracked[c // len(grid)] else None,
+            gait=gait_of[c],
         ))
     return EvalResult(
         checkpoint=str(checkpoint), duration_s=duration, aborts=list(ev.aborts.aborts), gait=cfg.gait.name,
@@ -208,7 +216,7 @@ def print_report(result: EvalResult) -> None:
     cot_heads = " ".join(f"{'CoT ' + k[:3]:>8}" for k in result.energy_definitions)
     print(f"{'command':>14} {'mean vx':>8} {'trk err':>8} {cot_heads} {'gait':>6} {'stride':>7}  success")
     for r in result.commands:
-        ab = f"{r.success}/{r.episodes}"
+        ab = f"{r.success}/{r.episodes}" + (f" [{r.gait}]" if r.gait is not None else "")
         if r.abort_times_s:
             ab += f", abort at {min(r.abort_times_s):.2f} s ({r.abort_reasons[0]})"
         match = f"{r.gait_match:6.3f}" if r.gait_match is not None else f"{'-':>6}"
@@ -217,11 +225,11 @@ def print_report(result: EvalResult) -> None:
               f"{cots} {match} {r.stride_frequency_hz:5.2f}Hz  {ab}")
     print(f"CoT = E / (m g d), eq. 21-23, energy as {', '.join(result.energy_definitions)} work "
           f"(gait_sweep.energy); n/d: travelled < {result.min_distance_m:g} m, not defined")
-    if result.gait != "none":
+    if result.gait_sequence:
         print("reference: " + " > ".join("+".join(s) or "-" for s in result.gait_sequence))
     for r in result.commands:
         duty = " ".join(f"{leg} {d:.2f}" for leg, d in zip(LEGS, r.duty_factor))
-        print(f"{command_label(r.command)}: duty factor {duty}; footfall order (last sets): "
+        print(f"{(r.gait + ' ') if r.gait else ''}{command_label(r.command)}: duty factor {duty}; footfall order (last sets): "
               f"{' > '.join(r.footfall_order)}")
         for row in r.contact_diagram:
             print(f"    {row}")

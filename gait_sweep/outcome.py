@@ -58,6 +58,7 @@ class CommandResult:
     contact_diagram: list[str]  # the first episode's last second, one text row per leg
     runs: list[EpisodeResult]
     gait_match: float | None = None  # runs with a reference gait only
+    gait: str | None = None  # a gait set's member these episodes followed; None: the run's own gait
 
     @property
     def vx(self) -> float:
@@ -87,9 +88,16 @@ class EvalResult:
     mcap_messages: int | None = None
     mcap_logging_s: float | None = None
 
-    def at(self, vx: float) -> CommandResult | None:
-        """The result at forward command vx (the first such command), if evaluated."""
-        return next((c for c in self.commands if abs(c.vx - vx) < 1e-9), None)
+    def at(self, vx: float, gait: str | None = None) -> CommandResult | None:
+        """The result at forward command vx (the first such command; of that member of a gait set), if
+        evaluated."""
+        return next((c for c in self.commands if abs(c.vx - vx) < 1e-9 and (gait is None or c.gait == gait)), None)
+
+    @property
+    def gaits(self) -> list[str]:
+        """The gaits evaluated: a gait set's members in their order, else the run's own gait."""
+        named = list(dict.fromkeys(c.gait for c in self.commands if c.gait is not None))
+        return named or [self.gait]
 
     @property
     def commands_run_full(self) -> int:

@@ -50,12 +50,13 @@ class Clip:
     frame_s: float  # seconds of episode per frame
 
 
-def read_clip(mcap: Path | McapContents, speed: float = 1.0, clip_s: float = CLIP_S) -> Clip:
-    """The clip of a log (a path, or one already read): the last `clip_s` of its episode at `speed`."""
+def read_clip(mcap: Path | McapContents, speed: float = 1.0, clip_s: float = CLIP_S, gait: str | None = None) -> Clip:
+    """The clip of a log (a path, or one already read): the last `clip_s` of its episode at `speed`
+    (in a gait set's log, of the env on member `gait`)."""
     log = mcap if isinstance(mcap, McapContents) else read_mcap(mcap)
-    found = episode_at(log, speed)
+    found = episode_at(log, speed, gait)
     if found is None:
-        raise ValueError(f"{log.path}: no logged episode at {speed:g} m/s")
+        raise ValueError(f"{log.path}: no logged episode at {speed:g} m/s" + (f" on {gait}" if gait else ""))
     env, start, steps = found
     times = [t for t, _ in log.messages[f"/env{env}/step"]][: len(steps)]
     keep = [k for k in range(len(steps)) if steps[k]["time"] >= steps[-1]["time"] - clip_s][::FRAME_STEPS]
@@ -167,16 +168,17 @@ class Animation:
     seconds: float  # of the episode shown
 
 
-def animate_all(items: list[tuple[Path | McapContents, Path]], speed: float = 1.0,
-                renderer: str = "mujoco") -> dict[Path, Animation]:
-    """Write an animation per (log, out.gif); returns out -> what was written. "mujoco" runs
-    in one child process with an OpenGL backend; whatever it did not write (no GL, any failure) is drawn
-    by matplotlib here. A log without an episode at `speed` is left out of the result."""
+def animate_all(items: list[tuple], speed: float = 1.0, renderer: str = "mujoco") -> dict[Path, Animation]:
+    """Write an animation per (log, out.gif) or (log, out.gif, gait set member); returns out -> what was
+    written. "mujoco" runs in one child process with an OpenGL backend; whatever it did not write (no GL,
+    any failure) is drawn by matplotlib here. A log without an episode at `speed` is left out."""
     done: dict[Path, Animation] = {}
+    items = [(it[0], it[1], it[2] if len(it) > 2 else None) for it in items]
     if renderer == "mujoco" and items:
-        paths = [(log.path if isinstance(log, McapContents) else Path(log), out) for log, out in items]
+        triples = [(log.path if isinstance(log, McapContents) else Path(log), out, gait or NO_GAIT)
+                   for log, out, gait in items]
         env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL") or "egl"}
-        args = [str(x) for pair in paths for x in pair]
+        args = [str(x) for triple in triples for x in triple]
         try:
             r = subprocess.run([sys.executable, "-m", "analysis.animation", "--child", "--speed", str(speed), *args],
                                env=env, capture_output=True, text=True, timeout=60 + 30 * len(items))
@@ -187,10 +189,10 @@ def animate_all(items: list[tuple[Path | McapContents, Path]], speed: float = 1.
                     done[out] = Animation(out, "mujoco", int(rec["frames"]), float(rec["seconds"]))
         except subprocess.TimeoutExpired:
             pass
-    for log, out in items:
+    for log, out, gait in items:
         if Path(out) not in done:
             try:
-                clip = read_clip(log, speed)
+                clip = read_clip(log, speed, gait=gait)
             except ValueError:
                 continue
             write_gif(render_matplotlib(clip), Path(out), clip.frame_s)
@@ -198,11 +200,15 @@ def animate_all(items: list[tuple[Path | McapContents, Path]], speed: float = 1.
     return done
 
 
-def _child(pairs: list[str], speed: float) -> None:
-    """In a process whose MuJoCo has an OpenGL backend: render each (mcap, out) pair, one JSON line each."""
-    for mcap, out in zip(pairs[::2], pairs[1::2]):
+NO_GAIT = "-"  # the child's placeholder for "the log's one gait"
+
+
+def _child(triples: list[str], speed: float) -> None:
+    """In a process whose MuJoCo has an OpenGL backend: render each (mcap, out, gait) triple, one JSON
+    line each."""
+    for mcap, out, gait in zip(triples[::3], triples[1::3], triples[2::3]):
         try:
-            clip = read_clip(Path(mcap), speed)
+            clip = read_clip(Path(mcap), speed, gait=None if gait == NO_GAIT else gait)
             write_gif(render_mujoco(clip), Path(out), clip.frame_s)
         except Exception as exc:  # noqa: BLE001 - the parent draws this one with matplotlib
             print(f"{mcap}: {type(exc).__name__}: {exc}", file=sys.stderr)

@@ -158,14 +158,17 @@ def _bars(ax, y: float, on: np.ndarray, t: np.ndarray, dt: float, colour: str, h
         ax.broken_barh(spans, (y, h), facecolors=colour, edgecolors="none")
 
 
-def gait_diagram(job: Job, path: Path, command_vx: float = 1.0, window_s: float = 1.5) -> tuple[Path | None, str]:
-    """Figure 2 for one job. Returns (path or None, a note on what was drawn or why not)."""
+def gait_diagram(job: Job, path: Path, command_vx: float = 1.0, window_s: float = 1.5,
+                 gait: str | None = None) -> tuple[Path | None, str]:
+    """Figure 2 for one job (for a gait set's job, of its member `gait`). Returns (path or None, a note
+    on what was drawn or why not)."""
     if job.mcap is None:
         return None, "no eval.mcap"
     log = job.log
-    found = episode_at(log, command_vx)
+    found = episode_at(log, command_vx, gait if job.is_gait_set else None)
+    gait = gait or job.gait
     if found is None:
-        return None, f"no env at {command_vx:g} m/s in {job.mcap.name}"
+        return None, f"no env at {command_vx:g} m/s{f' on {gait}' if job.is_gait_set else ''} in {job.mcap.name}"
     _, start, steps = found
     if not steps:
         return None, f"{job.mcap.name}: no steps logged"
@@ -176,7 +179,7 @@ def gait_diagram(job: Job, path: Path, command_vx: float = 1.0, window_s: float 
     # show the last window of the run (past the start transient)
     keep = t >= max(0.0, t[-1] + dt - window_s)
     t, contact, desired = t[keep], contact[keep], desired[keep]
-    has_ref = job.gait != "none"
+    has_ref = gait != "none"
     fig, ax = plt.subplots(figsize=(9, 3.6))
     h = 0.35
     for row, leg in enumerate(reversed(LEG_ROWS)):
@@ -209,7 +212,7 @@ def gait_diagram(job: Job, path: Path, command_vx: float = 1.0, window_s: float 
     # below the time axis: a legend in the title row collides with a long title
     ax.legend(handles, names, loc="upper center", fontsize=8, ncol=2, bbox_to_anchor=(0.5, -0.2), frameon=False)
     match = np.mean(np.all(contact == desired, axis=1)) if has_ref else None
-    title = f"{GAIT_LABELS.get(job.gait, job.gait)}, {job.setting.caption}, {command_vx:g} m/s"
+    title = f"{GAIT_LABELS.get(gait, gait)}, {job.setting.caption}, {command_vx:g} m/s"
     if match is not None:
         title += f": measured = desired {100 * match:.0f}% of steps shown"
     ax.set_title(title, loc="left", fontsize=10)

@@ -48,15 +48,16 @@ def _sweep_config(sweep: Sweep) -> list[str]:
 def _animations(sweep: Sweep, out_dir: Path, speed: float) -> tuple[list[tuple[str, Path]], dict[str, int]]:
     """Each job's evaluation episode at `speed`, animated from its eval.mcap (analysis.animation);
     the captions and files, and how many each renderer drew."""
-    jobs = [j for j in figures.gait_order(sweep.jobs) if j.mcap is not None]
-    items = [(j.log, out_dir / f"anim_{j.setting.slug}_{j.gait}_s{j.seed}.gif") for j in jobs]
+    jobs = [(j, g) for j in figures.gait_order(sweep.jobs) if j.mcap is not None for g in j.gaits]
+    items = [(j.log, out_dir / f"anim_{j.setting.slug}_{g}_s{j.seed}.gif", g if j.is_gait_set else None)
+             for j, g in jobs]
     done = animation.animate_all(items, speed)
     out, renderers = [], {}
-    for job, (_, gif) in zip(jobs, items):
+    for (job, gait), (_, gif, _) in zip(jobs, items):
         a = done.get(gif)
         if a is not None:
             renderers[a.renderer] = renderers.get(a.renderer, 0) + 1
-            out.append((f"{GAIT_LABELS.get(job.gait, job.gait)} ({job.setting.caption}, seed {job.seed}) at "
+            out.append((f"{GAIT_LABELS.get(gait, gait)} ({job.setting.caption}, seed {job.seed}) at "
                         f"{speed:g} m/s, the episode's last {a.seconds:.1f} s", gif))
     return out, renderers
 
@@ -174,14 +175,15 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
     if p:
         rep.figures.append(("Mean episode reward during training", p))
     for job in figures.gait_order(sweep.jobs):
-        p, note = figures.gait_diagram(job, out_dir / f"gait_{job.setting.slug}_{job.gait}_s{job.seed}.png",
-                                       diagram_speed)
-        if p:
-            cap = (f"Figure 2: {GAIT_LABELS.get(job.gait, job.gait)} ({job.setting.caption}, seed {job.seed}) "
-                   f"at {diagram_speed:g} m/s")
-            rep.figures.append((cap + (f" [{note}]" if note else ""), p))
-        elif note:
-            rep.problems.append(f"{job.name}: gait diagram not drawn: {note}")
+        for gait in job.gaits:  # a gait set's job: one diagram per member
+            p, note = figures.gait_diagram(job, out_dir / f"gait_{job.setting.slug}_{gait}_s{job.seed}.png",
+                                           diagram_speed, gait=gait)
+            if p:
+                cap = (f"Figure 2: {GAIT_LABELS.get(gait, gait)} ({job.setting.caption}, seed {job.seed}) "
+                       f"at {diagram_speed:g} m/s")
+                rep.figures.append((cap + (f" [{note}]" if note else ""), p))
+            elif note:
+                rep.problems.append(f"{job.name}: gait diagram not drawn: {note}")
 
     speed_md = _speed_sweep(Path(sweep_dir), rep, energy_name, success, source)
     rep.animations, renderers = _animations(sweep, out_dir, diagram_speed)

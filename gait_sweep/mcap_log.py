@@ -263,10 +263,13 @@ def logged_episodes(contents: McapContents, env: int) -> list[tuple[dict, list[d
     return episodes
 
 
-def episode_at(contents: McapContents, vx: float) -> tuple[int, dict, list[dict]] | None:
-    """The first logged env whose first episode ran at forward command `vx`: (env, its Episode
-    message, its steps), or None."""
-    for name in contents.metadata.get("gait_sweep.envs", {}):
+def episode_at(contents: McapContents, vx: float, gait: str | None = None) -> tuple[int, dict, list[dict]] | None:
+    """The first logged env whose first episode ran at forward command `vx` (and, in a gait set's log,
+    followed member `gait`: its env label starts with the gait's name): (env, its Episode message, its
+    steps), or None."""
+    for name, label in contents.metadata.get("gait_sweep.envs", {}).items():
+        if gait is not None and not label.startswith(f"{gait} "):
+            continue
         env = int(name[3:])
         found = logged_episodes(contents, env)
         if found and abs(float(found[0][0]["command"][0]) - vx) < 1e-9:

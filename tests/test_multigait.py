@@ -61,3 +61,7 @@ def test_gait_set_trains_evaluates_every_member_and_a_held_out_gait(tmp_path):
     assert r4.returncode == 0, r4.stderr[-3000:]
     tables = (tmp_path / "sweep" / "report" / "tables.md").read_text()
     assert "one policy for all gaits" in tables and "| Rotary gallop |" in tables and "| all |" not in tables
+    report = tmp_path / "sweep" / "report"
+    for gait in MEMBERS:  # Figure 2 and the animation, one per member, from the one job's eval.mcap
+        assert (report / f"gait_soft_pd_set_{gait}_s0.png").is_file(), gait
+        assert (report / f"anim_soft_pd_set_{gait}_s0.gif").is_file(), gait

@@ -67,8 +67,10 @@ def _run_claimed(cfg, dcfg: DictConfig, hc, run_dir: Path, multirun: bool) -> st
             job.mark_done(run_dir, cfg)
             return "finished"
     except (ConfigError, RunDirBusy) as exc:
-        print(f"config error: {exc}" if isinstance(exc, ConfigError) else f"error: {exc}", file=sys.stderr)
-        sys.exit(2)
+        print(f"config error: {exc}" if isinstance(exc, ConfigError) else f"error: {exc}", file=sys.stderr, flush=True)
+        if not multirun:
+            sys.exit(2)
+        return "refused"  # nothing of the directory was written; the sweep's other jobs go on
     except OSError as exc:  # the directory cannot be claimed or marked (read-only, disk full): nothing trained
         print(f"error: {run_dir}: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)
         if not multirun:
@@ -95,7 +97,13 @@ def _train_select_evaluate(cfg, run_dir: Path) -> None:
 
 
 def main() -> None:
+    from gait_sweep.progress import sweep_verdict, this_sitting
+
     run()
+    code, line = sweep_verdict(this_sitting())  # a multirun's jobs each returned; say if any did not run
+    if code:
+        print(line, file=sys.stderr, flush=True)
+        sys.exit(code)
 
 
 if __name__ == "__main__":

@@ -16,8 +16,10 @@ from pathlib import Path
 
 SWEEP_JOBS_ENV = "GAIT_SWEEP_SWEEP_JOBS"
 SWEEP_START_ENV = "GAIT_SWEEP_SWEEP_START"
+SWEEP_DIR_ENV = "GAIT_SWEEP_SWEEP_DIR"
 PROGRESS_FILE = "progress.jsonl"
-STATUSES = ("finished", "skipped", "failed")
+# refused: the job never started (its directory held by another process, or by another config's run)
+STATUSES = ("finished", "skipped", "failed", "refused")
 
 
 @dataclass(frozen=True)
@@ -29,9 +31,34 @@ class JobEnd:
     ended: float
 
 
-def announce_sweep(jobs: int) -> None:
+def announce_sweep(jobs: int, sweep_dir: Path | None = None) -> None:
     os.environ[SWEEP_JOBS_ENV] = str(jobs)
     os.environ[SWEEP_START_ENV] = repr(time.time())
+    if sweep_dir is not None:
+        os.environ[SWEEP_DIR_ENV] = str(sweep_dir)
+
+
+def this_sitting() -> list[JobEnd]:
+    """The job ends recorded by the sweep this process announced (none outside a multirun)."""
+    sweep_dir, start = os.environ.get(SWEEP_DIR_ENV), os.environ.get(SWEEP_START_ENV)
+    if not sweep_dir or not start:
+        return []
+    try:
+        lines = (Path(sweep_dir) / PROGRESS_FILE).read_text().splitlines()
+        ends = [JobEnd(**json.loads(line)) for line in lines if line.strip()]
+    except (OSError, ValueError, TypeError):
+        return []
+    return [e for e in ends if e.sweep_start == float(start)]
+
+
+def sweep_verdict(ends: list[JobEnd]) -> tuple[int, str]:
+    """The sweep's exit status and closing line: non-zero when a job failed or was refused."""
+    failed = [e.job for e in ends if e.status == "failed"]
+    refused = [e.job for e in ends if e.status == "refused"]
+    if not failed and not refused:
+        return 0, ""
+    parts = [f"{len(x)} {name} ({', '.join(x)})" for name, x in (("failed", failed), ("refused", refused)) if x]
+    return 1, f"sweep ended with {' and '.join(parts)}; the other jobs ran, and the same command resumes"
 
 
 def progress_line(ends: list[JobEnd], total: int | None, now: float) -> str:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import itertools
 import sys
+from pathlib import Path
 from typing import Any
 
 from hydra.core.override_parser.overrides_parser import OverridesParser
@@ -57,4 +58,4 @@ class ValidateSweep(Callback):
                 sys.exit(2)
         # the jobs inherit this: submitit's local ones, which start together, take their share of the
         # CPUs, and every job's progress line counts against it
-        announce_sweep(len(jobs))
+        announce_sweep(len(jobs), Path(hydra_cfg.sweep.dir))

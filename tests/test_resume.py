@@ -107,7 +107,8 @@ def test_a_failing_job_is_recorded_and_the_sweep_goes_on(tmp_path):
     r = subprocess.run([sys.executable, "-m", "gait_sweep", "-m", "gait=trot,pace", "train=smoke",
                         "device=cuda", f"hydra.sweep.dir={root}"],
                        cwd=tmp_path, capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0, r.stderr[-3000:]
+    assert r.returncode == 1, r.stderr[-3000:]  # the sweep went on, and says at its end that jobs failed
+    assert "sweep ended with 2 failed" in r.stderr
     for gait in ("trot", "pace"):
         job = _job(root, gait)
         assert (job / "failed.txt").is_file() and not (job / "done.json").is_file()
@@ -152,3 +153,26 @@ def test_config_hash_ignores_run_settings_and_switched_off_added_fields(compose)
     assert torque != base
     assert config_hash(compose(["control=torque", "control.torque_limit.start_fraction=0.5"])) != torque
     assert config_hash(compose(["seed=1"])) != base
+
+
+def test_a_refused_job_never_stops_the_sweep(tmp_path):
+    """A job whose directory another process holds is refused and recorded; the jobs after it run, the
+    report is built from what finished, and the sweep exits 1 naming the refused job."""
+    from gait_sweep.rundir import RunLock
+
+    root = tmp_path / "sweep"
+    job = "eval.duration_s=0.3,seed={},train=smoke".format  # a job's directory: its overrides
+    busy = root / job(1)
+    busy.mkdir(parents=True)
+    with RunLock(busy):
+        r = subprocess.run([sys.executable, "-m", "gait_sweep", "-m", "seed=0,1,2", "train=smoke",
+                            "eval.duration_s=0.3", f"hydra.sweep.dir={root}"],
+                           cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 1, r.stdout[-3000:]
+    assert "in use by pid" in r.stderr and f"sweep ended with 1 refused ({job(1)})" in r.stderr
+    assert (root / job(0) / "done.json").is_file() and (root / job(2) / "done.json").is_file()
+    assert sorted(p.name for p in busy.iterdir()) == ["lock"]  # nothing of the held directory written
+    ends = [json.loads(line) for line in (root / "progress.jsonl").read_text().splitlines()]
+    assert sorted((e["job"], e["status"]) for e in ends) == [(job(0), "finished"), (job(1), "refused"),
+                                                             (job(2), "finished")]
+    assert (root / "report" / "report.json").is_file()

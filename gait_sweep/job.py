@@ -85,17 +85,58 @@ def claim(run_dir: Path, cfg: Config) -> bool:
     h = config_hash(cfg)
     record = run_dir / RUN_RECORD
     if record.is_file():
-        old = json.loads(record.read_text())
+        old = _record(record)
+        if old is None:
+            raise ConfigError(f"{record}: not a valid run record (a JSON object with a config_hash); the directory's "
+                              "run cannot be matched to a config: delete run.json to start it afresh, or use another "
+                              "hydra.run.dir / hydra.sweep.dir")
         if old.get("config_hash") != h:
             raise ConfigError(f"{run_dir}: holds a run of another config (hash {old.get('config_hash')}, this "
                               f"one {h}); use another hydra.run.dir / hydra.sweep.dir, or delete that directory")
-        if (run_dir / DONE).is_file():
+        why_not = incomplete(run_dir, cfg, h)
+        if why_not is None:
             return False
+        if (run_dir / DONE).is_file():
+            print(f"{run_dir}: {why_not}: the job runs again (training resumes from its last checkpoint)", flush=True)
+            (run_dir / DONE).unlink()
     else:
         write_text(record, json.dumps({"config_hash": h, "code_version": code_version(),
                                    "started": time.strftime("%Y-%m-%dT%H:%M:%S")}, indent=2))
     (run_dir / FAILED).unlink(missing_ok=True)  # a new attempt
     return True
+
+
+def _record(path: Path) -> dict | None:
+    """A run.json or done.json as a dict with a config_hash; None if it is not one (truncated, edited)."""
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) and isinstance(data.get("config_hash"), str) else None
+
+
+def incomplete(run_dir: Path, cfg: Config, h: str | None = None) -> str | None:
+    """Why the job in run_dir is not complete for cfg, or None if it is: done.json read and of this
+    config, and (when the job evaluates) an eval.json that reads as an evaluation."""
+    from gait_sweep.outcome import OutcomeError
+    from gait_sweep.rundir import EVAL_JSON, read_eval
+
+    done = run_dir / DONE
+    if not done.is_file():
+        return "no done.json"
+    rec = _record(done)
+    if rec is None:
+        return f"{done} is not a valid record"
+    if rec["config_hash"] != (h or config_hash(cfg)):
+        return f"{done} names another config (hash {rec['config_hash']})"
+    if cfg.evaluate_after_training:
+        try:
+            read_eval(run_dir / EVAL_JSON)
+        except FileNotFoundError:
+            return f"done.json, but no {EVAL_JSON}"
+        except (OutcomeError, OSError) as exc:
+            return f"{EVAL_JSON} unreadable ({exc})"
+    return None
 
 
 def mark_done(run_dir: Path, cfg: Config, summary: dict | None = None) -> None:

@@ -4,6 +4,7 @@ anything is trained or the run directory is touched."""
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 import time
@@ -268,3 +269,36 @@ def test_a_read_only_run_directory_is_refused_in_one_line(tmp_path, small_fs):
     r = _run(tmp_path, out, "train=smoke")
     assert r.returncode == 1
     assert r.stderr.strip() == f"error: {out}: Read-only file system: {out}/lock", r.stderr[-2000:]
+
+
+def test_run_records_are_read_before_they_are_trusted(tmp_path):
+    """A malformed run.json is refused naming it; a truncated done.json, or a done.json whose eval.json
+    is gone, no longer skips the job: it runs again (training already complete) and evaluates."""
+    out = tmp_path / "run"
+    cmd = [sys.executable, "-m", "gait_sweep", "train=smoke", "eval.duration_s=0.3", f"hydra.run.dir={out}"]
+    run = lambda: subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=300)  # noqa: E731
+    assert run().returncode == 0 and (out / "eval.json").is_file()
+
+    done = out / "done.json"
+    done.write_text(done.read_text()[:20])  # truncated
+    r = run()
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "is not a valid record: the job runs again" in r.stdout and "training already complete" in r.stdout
+    assert json.loads(done.read_text())["config_hash"]
+
+    (out / "eval.json").unlink()
+    r = run()
+    assert r.returncode == 0 and "done.json, but no eval.json: the job runs again" in r.stdout
+    assert (out / "eval.json").is_file()
+    assert "already complete (done.json, same config): skipped" in run().stdout  # whole again: skipped
+
+    (out / "run.json").write_text('{"config_hash": ')
+    r = run()
+    assert r.returncode == 2 and f"{out / 'run.json'}: not a valid run record" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_a_gait_name_that_is_no_file_name_is_refused(compose):
+    with pytest.raises(ConfigError) as err:
+        compose(["gait=trot", "gait.name=a/b"])
+    assert "gait.name: letters, digits, '_' and '-' only, got 'a/b'" in str(err.value)

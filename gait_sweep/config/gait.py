@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import Any, List
 
@@ -47,6 +48,9 @@ class GaitConfig:
         return bool(self.gaits)
 
     def __post_init__(self) -> None:
+        if not re.fullmatch(r"[A-Za-z0-9_-]+", self.name):
+            # the name goes into file names (figures, animations, evaluation records)
+            raise ConfigError(f"gait.name: letters, digits, '_' and '-' only, got {self.name!r}")
         one_of("gait", self, "mode", ("free", "clocked"))
         if self.gaits:
             self._check_set()

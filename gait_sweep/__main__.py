@@ -19,13 +19,14 @@ register_schemas()
 
 @hydra.main(config_path=str(CONF_DIR), config_name="config", version_base="1.3")
 def run(dcfg: DictConfig) -> None:
+    hc = HydraConfig.get()
+    run_dir = Path(hc.runtime.output_dir)
     try:
         cfg = validate(dcfg)
     except ConfigError as exc:
         print(f"config error: {exc}", file=sys.stderr)
+        _drop_if_empty(run_dir)
         sys.exit(2)
-    hc = HydraConfig.get()
-    run_dir = Path(hc.runtime.output_dir)
     from gait_sweep import progress, resources
 
     multirun = hc.mode == RunMode.MULTIRUN
@@ -48,6 +49,7 @@ def _run_claimed(cfg, dcfg: DictConfig, hc, run_dir: Path, multirun: bool) -> st
 
     try:
         resources.check_memory(cfg)
+        resources.check_device(cfg)
         with RunLock(run_dir):
             if not job.claim(run_dir, cfg):
                 print(f"{run_dir}: already complete (done.json, same config): skipped", flush=True)
@@ -68,6 +70,7 @@ def _run_claimed(cfg, dcfg: DictConfig, hc, run_dir: Path, multirun: bool) -> st
             return "finished"
     except (ConfigError, RunDirBusy) as exc:
         print(f"config error: {exc}" if isinstance(exc, ConfigError) else f"error: {exc}", file=sys.stderr, flush=True)
+        _drop_if_empty(run_dir)
         if not multirun:
             sys.exit(2)
         return "refused"  # nothing of the directory was written; the sweep's other jobs go on
@@ -76,6 +79,14 @@ def _run_claimed(cfg, dcfg: DictConfig, hc, run_dir: Path, multirun: bool) -> st
         if not multirun:
             sys.exit(1)
         return "failed"
+
+
+def _drop_if_empty(run_dir: Path) -> None:
+    """A refused run leaves no trace: Hydra made its directory before the config was checked."""
+    try:
+        run_dir.rmdir()  # only an empty directory goes
+    except OSError:
+        pass
 
 
 def _train_select_evaluate(cfg, run_dir: Path) -> None:

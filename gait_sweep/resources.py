@@ -101,3 +101,17 @@ def check_memory(cfg: Config) -> None:
     if have is not None and need > have:
         raise ConfigError(f"train.num_envs: {cfg.train.num_envs} envs x {cfg.train.num_steps_per_env} steps need about "
                           f"{need / 2**30:.1f} GiB, and {have / 2**30:.1f} GiB are available; lower train.num_envs")
+
+
+def check_device(cfg: Config) -> None:
+    """Refuse, before the run directory is claimed, a network device this machine does not have."""
+    import torch
+
+    if cfg.device == "cpu":
+        return
+    if not torch.cuda.is_available():
+        raise ConfigError(f"device: {cfg.device!r}, but this machine's torch sees no CUDA device "
+                          f"(torch {torch.__version__}); use device=cpu")
+    index = int(cfg.device.split(":")[1]) if ":" in cfg.device else 0
+    if index >= torch.cuda.device_count():
+        raise ConfigError(f"device: {cfg.device!r}, but this machine has {torch.cuda.device_count()} CUDA device(s)")

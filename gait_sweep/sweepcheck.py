@@ -43,6 +43,7 @@ class ValidateSweep(Callback):
         from omegaconf import open_dict
 
         from gait_sweep.config import ConfigError, validate
+        from gait_sweep.resources import check_device
 
         hydra_cfg = config.hydra
         jobs = sweep_overrides(list(hydra_cfg.overrides.task), dict(hydra_cfg.sweeper.get("params") or {}))
@@ -51,7 +52,7 @@ class ValidateSweep(Callback):
                 cfg = compose(config_name=hydra_cfg.job.config_name, overrides=overrides)
                 with open_dict(cfg):
                     cfg.pop("hydra", None)
-                validate(cfg)
+                check_device(validate(cfg))
             except ConfigError as exc:
                 print(f"config error in sweep job {' '.join(overrides)}: {exc}\n(no job of the sweep was started)",
                       file=sys.stderr, flush=True)

@@ -100,12 +100,14 @@ def test_changed_config_for_the_same_directory_is_refused(tmp_path):
     assert r.returncode == 0 and "already complete" in r.stdout
 
 
-@pytest.mark.skipif(torch.cuda.is_available(), reason="needs a machine where device=cuda fails")
 def test_a_failing_job_is_recorded_and_the_sweep_goes_on(tmp_path):
     root = tmp_path / "sweep"
-    # device=cuda on a machine without CUDA: each job raises when it builds its networks
+    # a truncated checkpoint in each job's directory: training resumes from it and refuses it
+    for gait in ("trot", "pace"):
+        (root / f"gait={gait},train=smoke").mkdir(parents=True)
+        (root / f"gait={gait},train=smoke" / "model_0.pt").write_bytes(b"PK\x03\x04 truncated")
     r = subprocess.run([sys.executable, "-m", "gait_sweep", "-m", "gait=trot,pace", "train=smoke",
-                        "device=cuda", f"hydra.sweep.dir={root}"],
+                        f"hydra.sweep.dir={root}"],
                        cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert r.returncode == 1, r.stderr[-3000:]  # the sweep went on, and says at its end that jobs failed
     assert "sweep ended with 2 failed" in r.stderr
@@ -176,3 +178,16 @@ def test_a_refused_job_never_stops_the_sweep(tmp_path):
     assert sorted((e["job"], e["status"]) for e in ends) == [(job(0), "finished"), (job(1), "refused"),
                                                              (job(2), "finished")]
     assert (root / "report" / "report.json").is_file()
+
+
+@pytest.mark.skipif(torch.cuda.is_available(), reason="needs a machine without CUDA")
+def test_a_device_this_machine_lacks_is_refused_before_any_directory(tmp_path):
+    root = tmp_path / "sweep"
+    r = subprocess.run([sys.executable, "-m", "gait_sweep", "-m", "seed=0,1", "train=smoke", "device=cuda",
+                        f"hydra.sweep.dir={root}"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2 and "device: 'cuda', but this machine's torch sees no CUDA device" in r.stderr
+    assert "Traceback" not in r.stderr and not [p for p in root.glob("*") if p.is_dir()]
+    single = tmp_path / "single"
+    r = subprocess.run([sys.executable, "-m", "gait_sweep", "train=smoke", "device=gpu", f"hydra.run.dir={single}"],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2 and "device: cpu, cuda or cuda:N, got 'gpu'" in r.stderr and not single.exists()

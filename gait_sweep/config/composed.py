@@ -4,6 +4,7 @@ raises ConfigError naming its group file and field."""
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -47,6 +48,8 @@ class Config:
             finite_tree(group, getattr(self, group))
         if self.torch_threads < 0:
             raise ConfigError(f"torch_threads: must be >= 0 (0: this job's share of the CPUs), got {self.torch_threads}")
+        if not re.fullmatch(r"cpu|cuda(:\d+)?", self.device):
+            raise ConfigError(f"device: cpu, cuda or cuda:N, got {self.device!r}")
         if not 0 <= self.seed < 2**32:
             raise ConfigError(f"seed: must be in [0, 2^32) (numpy's seed range), got {self.seed}")
         if self.env.command.curriculum.enabled and self.reward.weights.lin_vel <= 0:

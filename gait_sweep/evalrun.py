@@ -30,7 +30,18 @@ from omegaconf.errors import OmegaConfBaseException
 from gait_sweep.config import CONF_DIR, Config, ConfigError, EvalConfig, compose_config, load_gait
 from gait_sweep.evaluate import evaluate_checkpoint, print_report
 from gait_sweep.outcome import OutcomeError
-from gait_sweep.rundir import CONFIG, DONE, EVAL_JSON, EVAL_MCAP, chosen_checkpoint, load_run_config, run_dirs, write_eval
+from gait_sweep.rundir import (
+    CONFIG,
+    DONE,
+    EVAL_JSON,
+    EVAL_MCAP,
+    RunDirBusy,
+    RunLock,
+    chosen_checkpoint,
+    load_run_config,
+    run_dirs,
+    write_eval,
+)
 from gait_sweep.train import CheckpointError
 
 
@@ -97,8 +108,11 @@ def evaluate_run(run_dir: Path, cfg: Config, stem: str, checkpoint: Path | None 
         raise FileNotFoundError(f"{ckpt}: no such checkpoint")
     json_name, mcap_name = (EVAL_JSON, EVAL_MCAP) if stem == "eval" else (f"{stem}.json", f"{stem}.mcap")
     mcap_path = run_dir / mcap_name if cfg.eval.mcap and mcap else None
-    result = evaluate_checkpoint(cfg, ckpt, duration, mcap_path=mcap_path)
-    write_eval(run_dir / json_name, result)
+    # one process at a time in a run directory: a second evaluation, or one beside the job's own
+    # evaluation stage, would write the same .part files
+    with RunLock(run_dir):
+        result = evaluate_checkpoint(cfg, ckpt, duration, mcap_path=mcap_path)
+        write_eval(run_dir / json_name, result)
     print_report(result)
     return run_dir / json_name
 
@@ -132,6 +146,11 @@ def main(argv: list[str] | None = None) -> None:
                     print(f"[{k}/{len(runs)}] {run.name}: {stem}.json exists: skipped", flush=True)
                     continue
             written = evaluate_run(run, cfg, stem, args.checkpoint, args.duration, not args.no_mcap)
+        except RunDirBusy as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            if single:
+                sys.exit(2)
+            continue  # a sweep's busy job (still training, or evaluated elsewhere): the others go on
         except (ConfigError, FileNotFoundError, OutcomeError, CheckpointError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             sys.exit(2)

@@ -17,7 +17,7 @@ from pathlib import Path
 from gait_sweep.config import Config, ConfigError
 from gait_sweep.evaluate import evaluate_checkpoint
 from gait_sweep.outcome import EvalResult, ScoredCheckpoint, ScoredCommand, Selection
-from gait_sweep.rundir import checkpoints, load_run_config, write_selection
+from gait_sweep.rundir import RunDirBusy, RunLock, checkpoints, load_run_config, write_selection
 from gait_sweep.train import CheckpointError
 
 SCORE_DOC = ("mean over eval commands of survived fraction x max(0, 1 - |v_x - v_cmd| / max(|v_cmd|, 0.5)) "
@@ -88,10 +88,11 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     try:
         cfg = load_run_config(args.run_dir)
-    except (ConfigError, FileNotFoundError) as exc:
+        with RunLock(args.run_dir):  # not beside the run's own job, nor another re-scoring
+            print_selection(select_checkpoint(cfg, args.run_dir))
+    except (ConfigError, FileNotFoundError, RunDirBusy) as exc:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
-    print_selection(select_checkpoint(cfg, args.run_dir))
 
 
 if __name__ == "__main__":

@@ -302,3 +302,18 @@ def test_a_gait_name_that_is_no_file_name_is_refused(compose):
     with pytest.raises(ConfigError) as err:
         compose(["gait=trot", "gait.name=a/b"])
     assert "gait.name: letters, digits, '_' and '-' only, got 'a/b'" in str(err.value)
+
+
+def test_re_evaluation_and_re_scoring_take_the_run_directory_lock(tmp_path):
+    """A second process in a run directory (its job, or another evaluation) is refused by name, and
+    writes nothing; with the lock free the same command runs."""
+    out = tmp_path / "run"
+    assert _run(tmp_path, out, "train=smoke").returncode == 0
+    with RunLock(out):
+        for cmd in (["gait_sweep.evaluate", str(out), "--duration", "0.2"], ["gait_sweep.select", str(out)]):
+            r = subprocess.run([sys.executable, "-m", *cmd], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+            assert r.returncode == 2 and "in use by pid" in r.stderr and "Traceback" not in r.stderr, r.stderr
+    assert not list(out.glob("eval*.json")) and not list(out.glob("*.part"))
+    r = subprocess.run([sys.executable, "-m", "gait_sweep.evaluate", str(out), "--duration", "0.2", "--no-mcap"],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and (out / "eval_0.2s.json").is_file(), r.stderr[-2000:]

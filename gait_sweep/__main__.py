@@ -3,6 +3,8 @@ evaluate it, all in one run directory (a multirun job's directory is named after
 
 from __future__ import annotations
 
+import os
+import signal
 import sys
 import time
 from pathlib import Path
@@ -33,12 +35,52 @@ def run(dcfg: DictConfig) -> None:
     if multirun and "JoblibLauncher" in str(hc.launcher.get("_target_", "")):
         resources.die_with_parent()  # a joblib worker: it must not outlive a killed sweep
     cfg = resources.with_threads(cfg, resources.concurrent_jobs(hc.launcher, multirun))
-    status, t0 = "failed", time.time()
+    _raise_on_sigterm()
+    status, t0, interrupted = "failed", time.time(), None
     try:
         status = _run_claimed(cfg, dcfg, hc, run_dir, multirun)
+    except (KeyboardInterrupt, Interrupted) as exc:
+        status, interrupted = "interrupted", exc
+        print(_interrupted_line(exc, run_dir, cfg), file=sys.stderr, flush=True)
     finally:
         if multirun:  # job k of n, and an ETA from the sweep's jobs so far
             print(progress.job_ended(Path(hc.sweep.dir), run_dir.name, status, time.time() - t0), flush=True)
+    if interrupted is not None:  # the lock went with the job's exit; the same command resumes
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(128 + (interrupted.signum if isinstance(interrupted, Interrupted) else signal.SIGINT))
+
+
+class Interrupted(BaseException):
+    """SIGTERM (what a scheduler sends before it pre-empts or cancels a job), raised in the main thread
+    so that training's cleanup runs as for Ctrl-C."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _raise_on_sigterm() -> None:
+    """SIGTERM ends the job like Ctrl-C, unless a launcher (submitit) installed its own handler."""
+    def handler(signum, frame):
+        raise Interrupted(signum)
+
+    try:
+        if signal.getsignal(signal.SIGTERM) in (signal.SIG_DFL, None):
+            signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread: leave the default
+        pass
+
+
+def _interrupted_line(exc: BaseException, run_dir: Path, cfg) -> str:
+    from gait_sweep.rundir import checkpoints
+
+    name = "SIGTERM" if isinstance(exc, Interrupted) else "Ctrl-C"
+    found = checkpoints(run_dir) if run_dir.is_dir() else []
+    at = (f"last checkpoint {found[-1].name} of {cfg.train.max_iterations} iterations" if found
+          else "before its first checkpoint")
+    return (f"interrupted ({name}): {run_dir}, {at}; the same command resumes it "
+            f"({' '.join(['python -m gait_sweep', *sys.argv[1:]])})")
 
 
 def _run_claimed(cfg, dcfg: DictConfig, hc, run_dir: Path, multirun: bool) -> str:

@@ -5,6 +5,7 @@ anything is trained or the run directory is touched."""
 from __future__ import annotations
 
 import json
+import signal
 import subprocess
 import sys
 import time
@@ -317,3 +318,31 @@ def test_re_evaluation_and_re_scoring_take_the_run_directory_lock(tmp_path):
     r = subprocess.run([sys.executable, "-m", "gait_sweep.evaluate", str(out), "--duration", "0.2", "--no-mcap"],
                        cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0 and (out / "eval_0.2s.json").is_file(), r.stderr[-2000:]
+
+
+@pytest.mark.parametrize("sig, code, name", [(signal.SIGTERM, 143, "SIGTERM"), (signal.SIGINT, 130, "Ctrl-C")])
+def test_a_signal_ends_a_job_in_one_line_and_the_same_command_resumes(tmp_path, sig, code, name):
+    root = tmp_path / "sweep"
+    cmd = [sys.executable, "-m", "gait_sweep", "-m", "seed=0", "train=smoke", "train.max_iterations=400",
+           "train.save_interval=5", "evaluate_after_training=false", f"hydra.sweep.dir={root}"]
+    p = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    job = root / "seed=0,train.max_iterations=400,train.save_interval=5,train=smoke"
+    deadline = time.time() + 120
+    while not list(job.glob("model_5.pt")) and time.time() < deadline and p.poll() is None:
+        time.sleep(0.2)
+    p.send_signal(sig)
+    out, err = p.communicate(timeout=60)
+    assert p.returncode == code, err[-2000:]
+    assert f"interrupted ({name})" in err and "last checkpoint model_" in err and "the same command resumes" in err
+    assert "Traceback" not in err
+    ends = [json.loads(line) for line in (root / "progress.jsonl").read_text().splitlines()]
+    assert ends[-1]["status"] == "interrupted"
+    with RunLock(job):  # the lock went with the process
+        pass
+    again = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    first = ""
+    while "resuming from" not in first and again.poll() is None:
+        first += again.stdout.readline()
+    again.send_signal(signal.SIGTERM)
+    again.communicate(timeout=60)
+    assert "resuming from model_" in first

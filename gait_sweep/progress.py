@@ -18,8 +18,10 @@ SWEEP_JOBS_ENV = "GAIT_SWEEP_SWEEP_JOBS"
 SWEEP_START_ENV = "GAIT_SWEEP_SWEEP_START"
 SWEEP_DIR_ENV = "GAIT_SWEEP_SWEEP_DIR"
 PROGRESS_FILE = "progress.jsonl"
-# refused: the job never started (its directory held by another process, or by another config's run)
-STATUSES = ("finished", "skipped", "failed", "refused")
+# refused: the job never started (its directory held by another process, or by another config's run);
+# interrupted: Ctrl-C or SIGTERM ended it (it resumes); both are named in the line only when they occur
+STATUSES = ("finished", "skipped", "failed", "refused", "interrupted")
+ALWAYS_SHOWN = ("finished", "skipped", "failed")
 
 
 @dataclass(frozen=True)
@@ -65,7 +67,7 @@ def progress_line(ends: list[JobEnd], total: int | None, now: float) -> str:
     counts = {s: sum(e.status == s for e in ends) for s in STATUSES}
     done = len(ends)
     head = f"sweep: job {done} of {total} done" if total else f"sweep: job {done} done"
-    line = f"{head} ({', '.join(f'{counts[s]} {s}' for s in STATUSES)})"
+    line = f"{head} ({', '.join(f'{counts[s]} {s}' for s in STATUSES if s in ALWAYS_SHOWN or counts[s])})"
     trained = counts["finished"] + counts["failed"]
     if total and done < total and trained:
         eta = (now - ends[0].sweep_start) / trained * (total - done)

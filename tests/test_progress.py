@@ -24,3 +24,13 @@ def test_jobs_of_an_earlier_run_of_the_sweep_are_not_counted(tmp_path, monkeypat
     monkeypatch.setenv("GAIT_SWEEP_SWEEP_START", "9.0")  # the same sweep command again
     assert job_ended(tmp_path, "a", "skipped", 0.1).startswith("sweep: job 1 of 2 done (0 finished, 1 skipped")
     assert len((tmp_path / "progress.jsonl").read_text().splitlines()) == 2
+
+
+def test_refused_and_interrupted_jobs_are_named_when_they_occur_and_fail_the_sweep():
+    from gait_sweep.progress import sweep_verdict
+
+    ends = [_end("finished", 1600.0), _end("refused", 1601.0), _end("interrupted", 1700.0)]
+    assert "1 refused, 1 interrupted" in progress_line(ends, 4, now=1700.0)
+    code, line = sweep_verdict([_end("finished", 1.0), _end("refused", 2.0)])
+    assert code == 1 and "1 refused" in line
+    assert sweep_verdict([_end("finished", 1.0), _end("skipped", 2.0)]) == (0, "")

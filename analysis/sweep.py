@@ -112,6 +112,18 @@ class Job:
         return [m.get("name", "?") for m in members] if self.is_gait_set else [self.gait]
 
     @property
+    def gait_labels(self) -> dict[str, str]:
+        """Each gait's label as this job's config gives it (gait.label, a user's --config-dir file, a
+        set's members); a gait without one gets its file's label, else its name, as GaitConfig does."""
+        g = self.config.get("gait", {})
+        entries = (g.get("members") or []) if self.is_gait_set else [g]
+        out = {}
+        for e in entries:
+            name = e.get("name", "?")
+            out[name] = e.get("label") or GAIT_LABELS.get(name) or name.replace("_", " ").capitalize()
+        return out
+
+    @property
     def is_gait_set(self) -> bool:
         return bool(self.config.get("gait", {}).get("gaits"))
 

@@ -47,6 +47,7 @@ def cells(sweep: Sweep, df: pd.DataFrame) -> pd.DataFrame:
         in_setting = df[(df["mode"] == mode) & (df["action"] == action)]
         set_jobs = [j for j in sweep.jobs if j.setting == setting]
         ran = {g for j in set_jobs for g in j.gaits}
+        labels = {**dict(GAITS), **{g: lab for j in set_jobs for g, lab in j.gait_labels.items()}}
         gaits = [g for g, _ in GAITS] + sorted(ran - {g for g, _ in GAITS})
         for gait in gaits:
             jobs = [j for j in set_jobs if gait in j.gaits]
@@ -56,7 +57,7 @@ def cells(sweep: Sweep, df: pd.DataFrame) -> pd.DataFrame:
                 sel = in_setting[(in_setting["gait"] == gait) & (in_setting["command"] == cmd)]
                 paper = PAPER_COT.get(mode, {}).get(gait, (None,) * 3)[ci] if ci < 3 else None
                 row = {"table": setting.title, "mode": mode, "action": action, "gait": gait,
-                       "gait_label": dict(GAITS).get(gait, gait), "command": cmd, "paper_cot": paper,
+                       "gait_label": labels.get(gait, gait), "command": cmd, "paper_cot": paper,
                        "n": len(sel), "successes": int(sel["success"].sum())}
                 notes = [f"{j.name}: {j.problem}" for j in jobs if j.problem]
                 notes += [f"{_ov(m.overrides)}: {m.reason}" for m in missing]
@@ -137,12 +138,21 @@ def render_markdown(cells_df: pd.DataFrame, energy: str) -> str:
     return "\n".join(out)
 
 
+LATEX_SPECIALS = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_",
+                  "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}"}
+
+
+def latex_escape(text: str) -> str:
+    """Text as LaTeX prints it literally (a gait's label, a table's caption)."""
+    return "".join(LATEX_SPECIALS.get(ch, ch) for ch in str(text))
+
+
 def render_latex(cells_df: pd.DataFrame, energy: str) -> str:
     """A tabular per table; needs \\usepackage[table]{xcolor} for the cell colours."""
     colour = {"success": "green!25", "abort": "orange!40", "partial": "yellow!40", "missing": "gray!25"}
     out = ["% requires \\usepackage[table]{xcolor}"]
     for table, commands, rows, _ in _layout(cells_df):
-        out.append(f"% {table}: CoT ({energy} energy); paper value in parentheses")
+        out.append(f"% {latex_escape(table)}: CoT ({energy} energy); paper value in parentheses")
         out.append("\\begin{tabular}{l" + "c" * len(commands) + "}")
         out.append("\\hline")
         out.append("Command & " + " & ".join(f"$\\{c[:-1]}\\}}$" for c in commands) + " \\\\")
@@ -153,11 +163,11 @@ def render_latex(cells_df: pd.DataFrame, energy: str) -> str:
                 if r is None:
                     parts.append("")
                     continue
-                txt = _cell_text(r).replace("±", "$\\pm$")
+                txt = latex_escape(_cell_text(r)).replace("±", "$\\pm$")
                 if _num(r["paper_cot"]):
                     txt += f" ({r['paper_cot']:.2f})"
                 parts.append(f"\\cellcolor{{{colour[r['status']]}}}{txt}")
-            out.append(f"{gait_label} & " + " & ".join(parts) + " \\\\")
+            out.append(f"{latex_escape(gait_label)} & " + " & ".join(parts) + " \\\\")
         out.append("\\hline")
         out.append("\\end{tabular}")
         out.append("")

@@ -321,3 +321,21 @@ def test_a_speed_sweep_of_a_finished_sweep_reanalyses_from_mcap_and_reports(swee
     assert "Froude number v^2/(g h) with h = 0.56 m" in md and "| CoT there | Froude |" in md
     assert (rep.out_dir / "speed_curves.csv").is_file()
     assert any(p.name == "cot_speed_sweep.png" for _, p in rep.figures)
+
+
+def test_a_jobs_own_gait_label_reaches_every_table_and_latex_is_escaped(sweep, tmp_path):
+    """gait.label (an override, or a user's --config-dir file) names the row; LaTeX's specials in it
+    are escaped so tables.tex compiles."""
+    import yaml
+
+    labelled = tmp_path / "labelled"
+    shutil.copytree(sweep, labelled, ignore=shutil.ignore_patterns("report*"))
+    job = next(p for p in labelled.iterdir() if "gait=trot" in p.name)
+    record = job / ".hydra" / "config.yaml"
+    cfg = yaml.safe_load(record.read_text())
+    cfg["gait"]["label"] = "Trot 50% & #1_b"
+    record.write_text(yaml.safe_dump(cfg))
+    build_report(labelled)
+    assert "| Trot 50% & #1_b |" in (labelled / "report" / "tables.md").read_text()
+    tex = (labelled / "report" / "tables.tex").read_text()
+    assert "Trot 50\\% \\& \\#1\\_b &" in tex and "Trot 50% &" not in tex

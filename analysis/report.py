@@ -191,6 +191,7 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
     for job in sweep.jobs:
         if job.problem:
             rep.problems.append(f"{job.name}: {job.problem}")
+        rep.problems += [f"{job.name}: {note}" for note in job.damaged_events]
         if job.mcap is not None:
             log = job.log
             if not log.complete:

@@ -112,6 +112,18 @@ class Job:
         return [m.get("name", "?") for m in members] if self.is_gait_set else [self.gait]
 
     @property
+    def damaged_events(self) -> list[str]:
+        """The job's TensorBoard event files that end inside a record (a kill or a full disk mid-write):
+        TensorBoard's reader stops there without a word, so the training curve loses what follows."""
+        notes = []
+        for path in sorted(self.dir.glob("events.out.tfevents.*")):
+            at = tfrecord_damage(path)
+            if at is not None:
+                notes.append(f"{path.name} breaks off at byte {at} of {path.stat().st_size}: the training curve "
+                             "ends there")
+        return notes
+
+    @property
     def gait_labels(self) -> dict[str, str]:
         """Each gait's label as this job's config gives it (gait.label, a user's --config-dir file, a
         set's members); a gait without one gets its file's label, else its name, as GaitConfig does."""
@@ -182,6 +194,23 @@ class Sweep:
     @property
     def failed(self) -> list[Job]:
         return [j for j in self.jobs if j.eval is None]
+
+
+def tfrecord_damage(path: Path) -> int | None:
+    """Where a TFRecord file (TensorBoard's event file) stops being whole records, or None if it is
+    whole: each record is an 8-byte length, a 4-byte CRC of it, the data and a 4-byte CRC of the data."""
+    import struct
+
+    data = Path(path).read_bytes()
+    at = 0
+    while at < len(data):
+        if at + 12 > len(data):
+            return at
+        (length,) = struct.unpack_from("<Q", data, at)
+        if at + 12 + length + 4 > len(data):
+            return at
+        at += 12 + length + 4
+    return None
 
 
 def _read_yaml(path: Path):

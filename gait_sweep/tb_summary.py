@@ -82,12 +82,19 @@ def write_run_summary(run_dir: Path, cfg: Config, result: EvalResult, step: int)
 def main(argv: list[str] | None = None) -> None:
     """`python -m gait_sweep.tb_summary RUN_OR_SWEEP_DIR`: add the summary to finished runs made before
     runs wrote it (from their eval.json; a run that has one is left alone)."""
+    import argparse
     import sys
 
-    from gait_sweep.rundir import EVAL_JSON, load_run_config, read_eval, run_dirs
+    from gait_sweep.rundir import CONFIG, EVAL_JSON, load_run_config, read_eval, run_dirs
 
-    root = Path(argv[0] if argv else sys.argv[1])
-    for run in run_dirs(root):
+    ap = argparse.ArgumentParser(prog="python -m gait_sweep.tb_summary", description=main.__doc__.splitlines()[0])
+    ap.add_argument("root", type=Path, help="a run directory or a sweep directory")
+    root = ap.parse_args(argv).root
+    runs = run_dirs(root)
+    if not runs:
+        print(f"error: {root}: not a gait_sweep run or sweep directory (no {CONFIG})", file=sys.stderr)
+        sys.exit(2)
+    for run in runs:
         if not (run / EVAL_JSON).is_file() or list(run.glob("events.out.tfevents.*.summary")):
             continue
         cfg = load_run_config(run)

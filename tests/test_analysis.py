@@ -339,3 +339,18 @@ def test_a_jobs_own_gait_label_reaches_every_table_and_latex_is_escaped(sweep, t
     assert "| Trot 50% & #1_b |" in (labelled / "report" / "tables.md").read_text()
     tex = (labelled / "report" / "tables.tex").read_text()
     assert "Trot 50\\% \\& \\#1\\_b &" in tex and "Trot 50% &" not in tex
+
+
+def test_a_truncated_event_file_is_named_in_the_report(sweep, tmp_path):
+    damaged = tmp_path / "damaged"
+    shutil.copytree(sweep, damaged, ignore=shutil.ignore_patterns("report*"))
+    job = next(p for p in damaged.iterdir() if "gait=trot" in p.name)
+    events = next(p for p in job.glob("events.out.tfevents.*") if not p.name.endswith(".summary"))
+    from analysis.sweep import tfrecord_damage
+
+    assert tfrecord_damage(events) is None  # a whole file reads to its end
+    events.write_bytes(events.read_bytes()[:-7])
+    assert tfrecord_damage(events) is not None
+    build_report(damaged)
+    rep = json.loads((damaged / "report" / "report.json").read_text())
+    assert any(events.name in p and "breaks off at byte" in p for p in rep["problems"])

@@ -346,3 +346,11 @@ def test_a_signal_ends_a_job_in_one_line_and_the_same_command_resumes(tmp_path, 
     again.send_signal(signal.SIGTERM)
     again.communicate(timeout=60)
     assert "resuming from model_" in first
+
+
+def test_tb_summary_names_a_missing_argument_or_directory(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "gait_sweep.tb_summary"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "the following arguments are required: root" in r.stderr
+    r = subprocess.run([sys.executable, "-m", "gait_sweep.tb_summary", str(tmp_path / "nowhere")],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "not a gait_sweep run or sweep directory" in r.stderr

@@ -149,9 +149,19 @@ def _train_select_evaluate(cfg, run_dir: Path) -> None:
         write_run_summary(run_dir, cfg, result, step=cfg.train.max_iterations - 1)
 
 
+def _refuse_file_as_directory(argv: list[str]) -> None:
+    """hydra.run.dir / hydra.sweep.dir naming an existing file: one line, before Hydra's own traceback."""
+    for item in argv:
+        key, _, value = item.partition("=")
+        if key.lstrip("+") in ("hydra.run.dir", "hydra.sweep.dir") and value and Path(value).is_file():
+            print(f"error: {key}={value}: a file, not a directory; name a directory for the run", file=sys.stderr)
+            sys.exit(2)
+
+
 def main() -> None:
     from gait_sweep.progress import sweep_verdict, this_sitting
 
+    _refuse_file_as_directory(sys.argv[1:])
     run()
     code, line = sweep_verdict(this_sitting())  # a multirun's jobs each returned; say if any did not run
     if code:

@@ -354,3 +354,12 @@ def test_tb_summary_names_a_missing_argument_or_directory(tmp_path):
     r = subprocess.run([sys.executable, "-m", "gait_sweep.tb_summary", str(tmp_path / "nowhere")],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "not a gait_sweep run or sweep directory" in r.stderr
+
+
+def test_a_run_directory_that_is_a_file_is_refused_in_one_line(tmp_path):
+    f = tmp_path / "notes.txt"
+    f.write_text("mine")
+    r = subprocess.run([sys.executable, "-m", "gait_sweep", "train=smoke", f"hydra.run.dir={f}"], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "a file, not a directory" in r.stderr and "Traceback" not in r.stderr
+    assert f.read_text() == "mine"

@@ -196,6 +196,23 @@ class Sweep:
         return [j for j in self.jobs if j.eval is None]
 
 
+def _lock_holder(run_dir: Path) -> str | None:
+    """Who holds a run directory's lock (a job still training: "pid N since ..."), or None; reads the
+    lock file only where it exists, so the analysis writes nothing."""
+    import fcntl
+
+    path = Path(run_dir) / rundir.LOCK
+    if not path.is_file():
+        return None
+    with open(path) as f:
+        try:
+            fcntl.flock(f, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return f.read().strip() or "another process"
+        fcntl.flock(f, fcntl.LOCK_UN)
+    return None
+
+
 def tfrecord_damage(path: Path) -> int | None:
     """Where a TFRecord file (TensorBoard's event file) stops being whole records, or None if it is
     whole: each record is an 8-byte length, a 4-byte CRC of it, the data and a 4-byte CRC of the data."""
@@ -246,8 +263,10 @@ def _load_job(d: Path, evaluation: str = "eval") -> Job:
         if failed.is_file():
             job.problem = "failed: " + failed.read_text().strip().splitlines()[-1]
         else:
-            ckpts = sorted(d.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
-            job.problem = ("no eval.json: the job did not finish" +
+            ckpts = rundir.checkpoints(d)
+            holder = _lock_holder(d)
+            state = f"is running ({holder} holds its lock)" if holder else "did not finish"
+            job.problem = (f"no eval.json: the job {state}" +
                            (f" (last checkpoint {ckpts[-1].name})" if ckpts else " (no checkpoint)"))
     return job
 

@@ -354,3 +354,16 @@ def test_a_truncated_event_file_is_named_in_the_report(sweep, tmp_path):
     build_report(damaged)
     rep = json.loads((damaged / "report" / "report.json").read_text())
     assert any(events.name in p and "breaks off at byte" in p for p in rep["problems"])
+
+
+def test_a_job_still_running_is_named_as_running_not_unfinished(sweep, tmp_path):
+    from gait_sweep.rundir import RunLock
+
+    live = tmp_path / "live"
+    shutil.copytree(sweep, live, ignore=shutil.ignore_patterns("report*"))
+    job = next(p for p in live.iterdir() if "gait=trot" in p.name)
+    (job / "eval.json").unlink()
+    with RunLock(job):
+        problem = next(j for j in load_sweep(live).jobs if j.dir == job).problem
+    assert "the job is running (pid" in problem and "holds its lock" in problem
+    assert "the job did not finish" in next(j for j in load_sweep(live).jobs if j.dir == job).problem

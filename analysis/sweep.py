@@ -250,6 +250,7 @@ def _load_job(d: Path, evaluation: str = "eval") -> Job:
     ov_path = d / rundir.OVERRIDES
     overrides = _overrides_dict(_read_yaml(ov_path) if ov_path.is_file() else [])
     job = Job(dir=d, overrides=overrides, config=config, evaluation=evaluation)
+    mismatch = _record_mismatch(d)
     ev = d / f"{evaluation}.json"
     if ev.is_file():
         try:
@@ -268,7 +269,34 @@ def _load_job(d: Path, evaluation: str = "eval") -> Job:
             state = f"is running ({holder} holds its lock)" if holder else "did not finish"
             job.problem = (f"no eval.json: the job {state}" +
                            (f" (last checkpoint {ckpts[-1].name})" if ckpts else " (no checkpoint)"))
+    if mismatch:
+        job.problem = f"{job.problem}; {mismatch}" if job.problem else mismatch
     return job
+
+
+def _record_mismatch(d: Path) -> str:
+    """What is wrong between a run's record of its config (.hydra/config.yaml) and its claim (run.json's
+    config hash), or "": a directory whose files disagree holds results of an unknown config."""
+    import json
+
+    from gait_sweep.config import ConfigError
+    from gait_sweep.job import config_hash
+
+    record = d / rundir.RUN_RECORD
+    if not record.is_file():
+        return ""
+    try:
+        claimed = json.loads(record.read_text()).get("config_hash")
+    except (OSError, ValueError, AttributeError):
+        return f"{rundir.RUN_RECORD} unreadable: which config made these results is unknown"
+    try:
+        h = config_hash(rundir.load_run_config(d))
+    except (ConfigError, OSError, ValueError) as exc:
+        return f"{rundir.CONFIG} does not load as a config ({str(exc).splitlines()[0]})"
+    if claimed != h:
+        return (f"{rundir.RUN_RECORD} claims config hash {claimed}, but {rundir.CONFIG} hashes to {h}: these results "
+                "may be of another config")
+    return ""
 
 
 def expected_jobs(multirun_yaml: dict) -> tuple[list[dict[str, str]], list[str]]:

@@ -367,3 +367,14 @@ def test_a_job_still_running_is_named_as_running_not_unfinished(sweep, tmp_path)
         problem = next(j for j in load_sweep(live).jobs if j.dir == job).problem
     assert "the job is running (pid" in problem and "holds its lock" in problem
     assert "the job did not finish" in next(j for j in load_sweep(live).jobs if j.dir == job).problem
+
+
+def test_a_directory_whose_record_and_claim_disagree_is_named(sweep, tmp_path):
+    edited = tmp_path / "edited"
+    shutil.copytree(sweep, edited, ignore=shutil.ignore_patterns("report*"))
+    job = next(p for p in edited.iterdir() if "gait=trot" in p.name)
+    assert next(j for j in load_sweep(edited).jobs if j.dir == job).problem == ""
+    record = json.loads((job / "run.json").read_text())
+    (job / "run.json").write_text(json.dumps({**record, "config_hash": "0123456789abcdef"}))
+    problem = next(j for j in load_sweep(edited).jobs if j.dir == job).problem
+    assert "run.json claims config hash 0123456789abcdef" in problem and "may be of another config" in problem

@@ -83,7 +83,7 @@ def targets(per_gait: pd.DataFrame, one: pd.DataFrame) -> list[Verdict]:
     for r in soft1(one).sort_values(["gait", "seed"]).itertuples():
         need = min(ref.get(r.gait, MATCH_FLOOR) - MATCH_MARGIN, MATCH_FLOOR)
         if not r.gait_match >= need:
-            short.append(f"{r.gait} s{int(r.seed)} {r.gait_match:.2f} < {need:.2f}")
+            short.append(f"{r.gait} s{int(r.seed)} {r.gait_match:.3f} < {need:.3f}")
     out.append(Verdict("gait match at 1 m/s, soft, every seed",
                        f"within {MATCH_MARGIN} of the per-gait row's mean, or >= {MATCH_FLOOR}",
                        "; ".join(short) or "all rows", not short and not soft1(one).empty))

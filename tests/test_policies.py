@@ -29,7 +29,7 @@ def test_targets_pass_within_the_margin_or_above_the_floor_and_fail_otherwise():
     assert v["gait match at 1 m/s"].met  # trot within 0.05 of 0.9; pace above 0.8
     bad = pd.DataFrame([_ep("soft", "trot", 0, 1.0, 0.84), _ep("soft", "pace", 0, 1.0, 0.6, speed=1.2)])
     v = {x.name.split(",")[0]: x for x in P.targets(per_gait, bad)}
-    assert not v["gait match at 1 m/s"].met and "pace s0 0.60 < 0.65" in v["gait match at 1 m/s"].measured
+    assert not v["gait match at 1 m/s"].met and "pace s0 0.600 < 0.650" in v["gait match at 1 m/s"].measured
     speed = v["speed at 1 and 2 m/s (cells that ran)"]
     assert not speed.met and "1.20 m/s" in speed.measured
     fewer = pd.DataFrame([_ep("soft", "trot", 0, 1.0, 0.9), _ep("soft", "trot", 1, 1.0, 0.9, success=False)])

@@ -28,6 +28,7 @@ from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from gait_sweep.config import CONF_DIR, Config, ConfigError, EvalConfig, compose_config, load_gait
+from gait_sweep.config.composed import find_gait_file
 from gait_sweep.evaluate import evaluate_checkpoint, print_report
 from gait_sweep.outcome import OutcomeError
 from gait_sweep.rundir import (
@@ -48,10 +49,10 @@ from gait_sweep.train import CheckpointError
 def apply_gait_override(cfg: Config, name: str, config_dir: Path | None = None) -> Config:
     """The run's config evaluated on gait `name` (module docstring); errors name the file and field."""
     dirs = ([config_dir / "gait"] if config_dir is not None else []) + [CONF_DIR / "gait"]
-    path = next((d / f"{name}.yaml" for d in dirs if (d / f"{name}.yaml").is_file()), None)
-    if path is None:
-        raise ConfigError(f"command-line override gait={name}: no gait file {name}.yaml in "
-                          f"{', '.join(str(d) for d in dirs)}")
+    try:
+        path = find_gait_file(name, dirs)
+    except ConfigError as exc:
+        raise ConfigError(f"command-line override gait={name}: {exc}") from None
     gait = load_gait(path)
     if gait.is_set:
         raise ConfigError(f"command-line override gait={name}: {path} is a gait set; evaluate one gait at a time")

@@ -131,6 +131,14 @@ def _gait_dirs() -> list[Path]:
     return dirs or [CONF_DIR / "gait"]
 
 
+def find_gait_file(name: str, dirs: list[Path]) -> Path:
+    """The first DIR/<name>.yaml of the gait directories given; ConfigError naming them if none."""
+    path = next((d / f"{name}.yaml" for d in dirs if (d / f"{name}.yaml").is_file()), None)
+    if path is None:
+        raise ConfigError(f"no gait file {name}.yaml in {', '.join(str(d) for d in dirs)}")
+    return path
+
+
 def fill_gait_members(cfg: DictConfig) -> None:
     """A gait set's members (gait.gaits) loaded from their group files into gait.members, so that the
     run's record holds what it trained on; a set whose members are already there (a run's record) is
@@ -140,10 +148,10 @@ def fill_gait_members(cfg: DictConfig) -> None:
         return
     members = []
     for i, name in enumerate(gait.gaits):
-        path = next((d / f"{name}.yaml" for d in _gait_dirs() if (d / f"{name}.yaml").is_file()), None)
-        if path is None:
-            raise ConfigError(f"{_source('gait.gaits')}: gait.gaits[{i}]: no gait file {name}.yaml in "
-                              f"{', '.join(str(d) for d in _gait_dirs())}")
+        try:
+            path = find_gait_file(name, _gait_dirs())
+        except ConfigError as exc:
+            raise ConfigError(f"{_source('gait.gaits')}: gait.gaits[{i}]: {exc}") from None
         member = load_gait(path)
         if member.gaits:
             raise ConfigError(f"{_source('gait.gaits')}: gait.gaits[{i}]: {path} is itself a gait set")

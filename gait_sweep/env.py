@@ -356,8 +356,10 @@ class GaitEnv(VecEnv):
 
     def _log_per_gait(self, done: np.ndarray, s: Signals) -> dict[str, float]:
         """A gait set's metrics per member, so that a gait that lags shows: gait match and velocity error
-        over the envs on it this step, and the length of its episodes that ended this step."""
+        over the envs on it this step, the length of its episodes that ended this step, and (adaptive
+        draw) its probability at the next episode start."""
         member = self.gait.member
+        share = self.gait.draw_probabilities() if self.gait.adaptive.enabled else None
         err = np.sqrt(squared_norm((s.base_lin_vel - s.lin_vel_cmd)[:, :2]))
         ep_s = self.episode_length_buf.cpu().numpy() * self.dt
         log = {}
@@ -370,6 +372,8 @@ class GaitEnv(VecEnv):
             log[f"Gait/{name}/lin_vel_error"] = float(np.mean(err[on]))
             if (on & done).any():
                 log[f"Gait/{name}/episode_length_s"] = float(np.mean(ep_s[on & done]))
+            if share is not None:
+                log[f"Gait/{name}/draw_share"] = float(share[g])
         return log
 
     # ------------------------------------------------------------------------------ observations

@@ -41,8 +41,9 @@ class GaitTracker:
     A gait set (gait.gaits, one policy for several gaits) gives every env its own member: the members'
     sequences are padded into one (G, K_max, 4) table and each env indexes its row, so envs on
     different gaits advance independently in the same array operations. An env on `none` (an empty
-    sequence) never matches, never pays r_gg and sees a zero gait slot. `draw(ids)` picks new members
-    at episode starts (by gait.weights); `pin(member)` fixes each env's member (evaluation).
+    sequence) never matches, never pays r_gg and sees a zero gait slot. `reset(ids)` draws new members
+    at episode starts (by gait.weights, times each member's shortfall under gait.adaptive);
+    `pin(member)` fixes each env's member (evaluation).
     """
 
     def __init__(self, gait: GaitConfig, num_envs: int, dt: float, rng: np.random.Generator | None = None):
@@ -59,6 +60,9 @@ class GaitTracker:
         self.period_s = np.asarray([m.period_s for m in self.members])
         self.mode = next((m.mode for m in self.members if m.sequence), gait.mode)
         self.weights = np.asarray(gait.draw_weights) if gait.is_set else np.ones(1)
+        self.adaptive = gait.adaptive
+        # each member's running gait match over training steps (NaN until an env has run it)
+        self.running_match = np.full(len(self.members), np.nan)
         self.rng = rng or np.random.default_rng(0)
         self.dt = dt
         self.member = np.zeros(num_envs, dtype=np.int64)  # each env's gait (index into members)
@@ -90,7 +94,32 @@ class GaitTracker:
         if self.pinned is not None:
             self.member[ids] = self.pinned[ids]
         elif len(self.members) > 1:  # a set draws each new episode's gait; a single gait draws nothing
-            self.member[ids] = self.rng.choice(len(self.members), size=np.size(ids), p=self.weights)
+            self.member[ids] = self.rng.choice(len(self.members), size=np.size(ids), p=self.draw_probabilities())
+
+    def draw_probabilities(self) -> np.ndarray:
+        """(G,) each member's probability at an episode start: gait.weights, times each member's
+        shortfall clip(1 - match / goal, floor, 1) under an adaptive draw (gait.adaptive)."""
+        if not self.adaptive.enabled:
+            return self.weights
+        ref = self.lengths > 0
+        factor = np.clip(1.0 - self.running_match / self.adaptive.goal, self.adaptive.floor, 1.0)
+        factor = np.where(np.isnan(factor), 1.0, factor)  # a member not yet run counts as untrained
+        if ref.any():
+            factor = np.where(ref, factor, factor[ref].mean())  # none: no match to measure
+        w = self.weights * factor
+        return w / w.sum()
+
+    def _follow(self, match: np.ndarray) -> None:
+        """Fold this step's match, per member, into the running match that the adaptive draw reads."""
+        if not self.adaptive.enabled or self.pinned is not None:  # evaluation's pinned draw learns nothing
+            return
+        g = len(self.members)
+        on = np.bincount(self.member, minlength=g)
+        hits = np.bincount(self.member, weights=match, minlength=g)
+        seen = on > 0
+        mean = hits[seen] / on[seen]
+        old = self.running_match[seen]
+        self.running_match[seen] = np.where(np.isnan(old), mean, old + self.adaptive.rate * (mean - old))
 
     def _length(self) -> np.ndarray:
         return self.lengths[self.member]
@@ -123,6 +152,7 @@ class GaitTracker:
             self.advances += new_index != self.index
             self.index = new_index
             match = has & np.all(contact == self.desired(), axis=1)
+            self._follow(match)
             return match, has.copy()
         advanced = np.zeros(n, dtype=bool)
         skip = self.max_skip[self.member]
@@ -135,7 +165,9 @@ class GaitTracker:
         self.time_in_state = np.where(advanced, 0.0, self.time_in_state + self.dt)
         match = has & np.all(contact == self.desired(), axis=1)
         live = has & (self.time_in_state <= self.max_state_s[self.member] + 1e-9)  # sums of dt are inexact
+        self._follow(match)
         return match, live
+
 
     def observation(self) -> np.ndarray:
         """(N, observation_dim) float: the gait-reference slot of the policy observation (zero for an

@@ -17,6 +17,7 @@ import subprocess
 import time
 import traceback
 from pathlib import Path
+from typing import Any
 
 from omegaconf import OmegaConf
 
@@ -28,7 +29,8 @@ from gait_sweep.rundir import DONE, FAILED, HYDRA_DIR, RUN_RECORD, write_text
 # stay resumable; switched on, it is hashed and the run is another config.
 ADDED_FIELDS = {"control.torque_limit": lambda v: v["start_fraction"] >= 1.0, "eval.speeds": lambda v: v is None,
                 "ppo.mixed_precision": lambda v: v is False, "ppo.compile_mode": lambda v: v is None,
-                "gait.gaits": lambda v: not v, "gait.weights": lambda v: not v, "gait.members": lambda v: not v}
+                "gait.gaits": lambda v: not v, "gait.weights": lambda v: not v, "gait.members": lambda v: not v,
+                "gait.adaptive": lambda v: v["goal"] == 0.0, "gait.members.*.adaptive": lambda v: v["goal"] == 0.0}
 
 
 def not_hashed() -> tuple[str, ...]:
@@ -39,22 +41,32 @@ def not_hashed() -> tuple[str, ...]:
     return tuple(k for k in keys if k != "experiment")
 
 
-def _pop(data: dict, key: str):
+def _pop(data: dict, key: str) -> list[tuple[dict, Any]]:
+    """Remove a dotted key from the config's JSON wherever it is (`*` = every element of a list);
+    returns (parent dict, value) for each place it was."""
     *parents, leaf = key.split(".")
-    node = data
-    for p in parents:
-        node = node.get(p, {})
-    return node.pop(leaf, None)
+    nodes = [data]
+    for part in parents:
+        if part == "*":
+            nodes = [item for node in nodes if isinstance(node, list) for item in node]
+        else:
+            nodes = [node[part] for node in nodes if isinstance(node, dict) and part in node]
+    return [(node, node.pop(leaf)) for node in nodes if isinstance(node, dict) and leaf in node]
 
 
 def config_hash(cfg: Config) -> str:
     data = json.loads(config_json(cfg))
     for key in not_hashed():
         _pop(data, key)
-    for key, is_off in ADDED_FIELDS.items():
-        value = _pop(data, key)
-        if value is not None and not is_off(value):
-            data[key] = value
+    # deepest first, so that a field inside another added field is settled before its container moves
+    for key in sorted(ADDED_FIELDS, key=lambda k: -k.count(".")):
+        for parent, value in _pop(data, key):
+            if ADDED_FIELDS[key](value):
+                continue
+            if "*" in key:  # a field inside a list's elements stays in its element
+                parent[key.rsplit(".", 1)[-1]] = value
+            else:  # hashed under its dotted key at the top, as it always was
+                data[key] = value
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
 
 

@@ -254,8 +254,42 @@ def test_set_tracker_pins_across_resets():
     assert t.member.tolist() == [2, 0, 1]
 
 
+def test_adaptive_draw_favours_the_gait_that_lags():
+    """With goal 0.8 and floor 0.1: a member matching every step falls to the floor, one that never
+    matches keeps its whole weight, `none` takes their mean; the next draws follow."""
+    n = 3000
+    t = GaitTracker(gait_set("trot", "pace", "none", adaptive={"goal": 0.8, "floor": 0.1, "rate": 1.0}), n, DT,
+                    rng=np.random.default_rng(3))
+    t.reset(np.arange(n))
+    assert np.allclose(t.draw_probabilities(), 1 / 3)  # nothing run yet: every member counts as untrained
+    t.member[:] = np.repeat([0, 1, 2], n // 3)
+    t.update(np.array([mask("LF", "RH")] * n))  # a trot beat: the trot envs match, pace and none do not
+    np.testing.assert_allclose(t.running_match[:2], [1.0, 0.0])
+    expected = np.array([0.1, 1.0, 0.55]) / 1.65
+    np.testing.assert_allclose(t.draw_probabilities(), expected)
+    t.reset(np.arange(n))
+    assert np.abs(np.bincount(t.member, minlength=3) / n - expected).max() < 0.03
+
+
+def test_adaptive_draw_averages_over_steps_and_learns_nothing_when_pinned():
+    t = GaitTracker(gait_set("trot", "pace", adaptive={"goal": 0.5, "rate": 0.5}), 2, DT)
+    t.reset(np.arange(2))
+    t.member[:] = [0, 1]
+    for contact in ([mask("LF", "RH"), mask("LF", "LH")], [mask(), mask()]):  # match, then a flight
+        t.update(np.array(contact))
+    np.testing.assert_allclose(t.running_match, [0.5, 0.5])  # 1, then 1 + 0.5 (0 - 1)
+    np.testing.assert_allclose(t.draw_probabilities(), [0.5, 0.5])  # both at the goal: the floor each
+    pinned = GaitTracker(gait_set("trot", "pace", adaptive={"goal": 0.5}), 2, DT)
+    pinned.pin(np.array([0, 1]))
+    pinned.update(np.array([mask("LF", "RH"), mask("LF", "LH")]))
+    assert np.isnan(pinned.running_match).all()
+
+
 @pytest.mark.parametrize("over, message", [
     (["gait=all", "gait.weights=[1,2]"], "gait.weights: one weight per entry"),
+    (["gait=trot", "gait.adaptive.goal=0.8"], "gait.adaptive.goal: an adaptive draw is for a gait set"),
+    (["gait=all", "gait.adaptive.goal=1.5"], "gait.adaptive.goal: must be in [0, 1]"),
+    (["gait=all", "gait.adaptive.goal=0.8", "gait.adaptive.floor=0"], "gait.adaptive.floor: must be in (0, 1]"),
     (["gait=all", "gait.gaits=[trot,trot]"], "gait.gaits: a gait is listed twice"),
     (["gait=all", "gait.gaits=[trot,nope]"], "gait.gaits[1]: no gait file nope.yaml"),
     (["gait=all", "gait.gaits=[trot,all]"], "gait.gaits[1]:"),
@@ -287,5 +321,18 @@ def test_env_over_a_gait_set_pays_r_gg_per_env_and_logs_per_gait(compose):
         assert np.all(rec.rewards["gait"][on_none] == 0.0)  # measured before resets: same members
         logged.update(extras["log"])
     assert "Gait/trot/gait_match" in logged and "Gait/none/lin_vel_error" in logged
-    assert "Gait/none/gait_match" not in logged
+    assert "Gait/none/gait_match" not in logged and "Gait/trot/draw_share" not in logged  # fixed draw
+    env.close()
+
+
+def test_env_with_an_adaptive_draw_logs_each_gaits_share(compose):
+    import torch
+
+    from gait_sweep.env import GaitEnv
+
+    env = GaitEnv(compose(["gait=all", "gait.adaptive.goal=0.8"]), num_envs=32, seed=0)
+    for _ in range(3):
+        log = env.step(torch.zeros(32, 12))[3]["log"]
+    shares = [log[f"Gait/{name}/draw_share"] for name in env.gait.names]
+    assert abs(sum(shares) - 1.0) < 1e-9 and not np.isnan(env.gait.running_match[:-1]).any()
     env.close()

@@ -157,6 +157,25 @@ def test_config_hash_ignores_run_settings_and_switched_off_added_fields(compose)
     assert config_hash(compose(["seed=1"])) != base
 
 
+def test_a_gait_set_hashes_as_before_its_adaptive_draw_existed(compose, monkeypatch):
+    """gait.adaptive (on the set and on each member's record) switched off hashes as absent, so the
+    set's runs from before the field keep their hash; switched on, it is another config."""
+    import json
+
+    import gait_sweep.job as job
+
+    cfg = compose(["gait=all"])
+    now = job.config_hash(cfg)
+    assert job.config_hash(compose(["gait=all", "gait.adaptive.floor=0.3"])) == now  # off: floor unused
+    assert job.config_hash(compose(["gait=all", "gait.adaptive.goal=0.8"])) != now
+    before = json.loads(job.config_json(cfg))
+    del before["gait"]["adaptive"]
+    for member in before["gait"]["members"]:
+        del member["adaptive"]
+    monkeypatch.setattr(job, "config_json", lambda _: json.dumps(before))
+    assert job.config_hash(cfg) == now
+
+
 def test_a_refused_job_never_stops_the_sweep(tmp_path):
     """A job whose directory another process holds is refused and recorded; the jobs after it run, the
     report is built from what finished, and the sweep exits 1 naming the refused job."""

@@ -6,8 +6,30 @@ import re
 from dataclasses import dataclass, field
 from typing import Any, List
 
-from gait_sweep.config.checks import ConfigError, one_of, positive
+from gait_sweep.config.checks import ConfigError, one_of, positive, unit_interval
 from gait_sweep.config.robot import LEGS
+
+
+@dataclass
+class AdaptiveDrawConfig:
+    """A gait set's draw that follows the training (a curriculum over gaits): each member's weight is
+    its gait.weights entry times its shortfall, clip(1 - match / goal, floor, 1), where match is the
+    member's running gait match over training steps (an exponential average at `rate` per policy step).
+    A gait that lags is drawn more; one at its goal keeps `floor` of its weight, so it is not forgotten.
+    `none` (no match to measure) takes the mean shortfall of the others. goal = 0 switches it off: the
+    draw is gait.weights alone."""
+
+    goal: float = 0.0  # the gait match at which a member's weight has fallen to `floor`; 0 = off
+    floor: float = 0.1  # the smallest factor on a member's weight
+    rate: float = 0.002  # per policy step: a time constant of 500 steps (about 20 iterations of 24)
+
+    @property
+    def enabled(self) -> bool:
+        return self.goal > 0.0
+
+    def __post_init__(self) -> None:
+        unit_interval("gait.adaptive", self, "goal", closed_low=True)
+        unit_interval("gait.adaptive", self, "floor", "rate")
 
 
 @dataclass
@@ -37,6 +59,7 @@ class GaitConfig:
     # the entries of gaits as loaded when the run was composed (filled then, kept in the run's record so
     # that re-evaluating it needs no conf files); not set by hand
     members: List[Any] = field(default_factory=list)
+    adaptive: AdaptiveDrawConfig = field(default_factory=AdaptiveDrawConfig)  # a set's curriculum over gaits
 
     @property
     def display_name(self) -> str:
@@ -52,6 +75,10 @@ class GaitConfig:
             # the name goes into file names (figures, animations, evaluation records)
             raise ConfigError(f"gait.name: letters, digits, '_' and '-' only, got {self.name!r}")
         one_of("gait", self, "mode", ("free", "clocked"))
+        if isinstance(self.adaptive, dict):
+            self.adaptive = AdaptiveDrawConfig(**self.adaptive)
+        if self.adaptive.enabled and not self.gaits:
+            raise ConfigError("gait.adaptive.goal: an adaptive draw is for a gait set (gait.gaits); this gait is one sequence")
         if self.gaits:
             self._check_set()
             return

@@ -15,6 +15,8 @@ from analysis.sweep import GAIT_LABELS, GAITS, Sweep, load_sweep, setting_order
 from analysis.tables import (
     cells,
     gait_match_by_seed,
+    named_gaits,
+    render_named_gaits_markdown,
     render_gait_match_markdown,
     render_html,
     render_markdown,
@@ -33,7 +35,7 @@ class Report:
 
 
 def _sweep_config(sweep: Sweep) -> list[str]:
-    lines = [f"sweep directory: {sweep.root}"]
+    lines = [f"sweep directory: {shown_path(sweep.root)}"]
     if sweep.task_overrides:
         lines.append("command-line overrides: " + " ".join(sweep.task_overrides))
     for job in sweep.jobs:
@@ -97,6 +99,16 @@ def _speed_sweep(root: Path, rep: Report, energy: str, success: str, source: str
             "", *speedcurve.markdown(by_energy, GAIT_LABELS, hip)]
 
 
+def shown_path(path: Path) -> str:
+    """A path as a report names it: relative to the working directory when inside it, else as given,
+    so that a committed report never carries the absolute path of the machine that built it."""
+    p = Path(path)
+    try:
+        return str(p.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
 def _hip_height(job) -> float | None:
     """The hip height of a job's robot in its stance (for Froude numbers); None if its config is unreadable."""
     from gait_sweep.config import ConfigError
@@ -157,6 +169,9 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
     by_seed = gait_match_by_seed(df)
     by_seed.to_csv(out_dir / "gait_match_by_seed.csv", index=False)
     rep.files["gait_match_by_seed"] = out_dir / "gait_match_by_seed.csv"
+    named = named_gaits(df)
+    named.to_csv(out_dir / "named_gaits.csv", index=False)
+    rep.files["named_gaits"] = out_dir / "named_gaits.csv"
     # positive mechanical work beside the paper's signed estimate (braking credited back): the measure
     # the literature reports for real robots (e.g. Lee et al. 2020)
     extra_energy = "positive" if energy_name != "positive" else None
@@ -211,11 +226,13 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
         "eval.json" if source == "eval" else "eval.mcap, recomputed")
     config = _sweep_config(sweep)
     checks = targets.check_all(df)
-    md = [f"# gait_sweep report: {sweep.root.name}", "", settings, "", render_markdown(table, energy_name),
-          render_gait_match_markdown(by_seed), targets.render_markdown(checks)]
+    # everything below the main tables, in both formats
+    sections = [render_gait_match_markdown(by_seed), render_named_gaits_markdown(named), targets.render_markdown(checks)]
     if extra_table is not None:
-        md += [f"## The same cells under {extra_energy} work", "", render_markdown(extra_table, extra_energy)]
-    md += speed_md
+        sections += [f"## The same cells under {extra_energy} work", "", render_markdown(extra_table, extra_energy)]
+    sections += speed_md
+    md = [f"# gait_sweep report: {sweep.root.name}", "", f"sweep: {shown_path(sweep.root)}", "", settings, "",
+          render_markdown(table, energy_name), *sections]
     md += ["## Figures", ""]
     md += [f"![{cap}]({p.name})\n\n*{cap}*\n" for cap, p in rep.figures]
     if rep.animations:
@@ -241,13 +258,14 @@ table.cot td,table.cot th{{border:1px solid #999;padding:3px 8px;text-align:cent
 figure{{margin:1.5em 0}} figure.anim{{display:inline-block;width:320px;margin:0.5em;vertical-align:top}}
 pre{{background:#f4f4f4;padding:8px;overflow:auto}}</style></head><body>
 <h1>gait_sweep report: {html.escape(sweep.root.name)}</h1><p>{html.escape(settings)}</p>
-{render_html(table, energy_name)}{_md_tables_html(speed_md)}<h2>Figures</h2>{imgs}{anims}
+<p>sweep: {html.escape(shown_path(sweep.root))}</p>
+{render_html(table, energy_name)}{_md_tables_html(chr(10).join(sections).split(chr(10)))}<h2>Figures</h2>{imgs}{anims}
 <h2>Sweep configuration</h2><pre>{html.escape(chr(10).join(config))}</pre>
 <h2>Missing or damaged</h2><ul>{problems}</ul></body></html>"""
     (out_dir / "report.html").write_text(page)
     rep.files["report.html"] = out_dir / "report.html"
     (out_dir / "report.json").write_text(json.dumps({
-        "sweep": str(sweep.root), "energy": energy_name, "success": success, "source": source,
+        "sweep": shown_path(sweep.root), "energy": energy_name, "success": success, "source": source,
         "files": {k: p.name for k, p in rep.files.items()}, "figures": [[c, p.name] for c, p in rep.figures],
         "animations": [[c, p.name] for c, p in rep.animations], "animation_renderers": renderers,
         "problems": rep.problems}, indent=2))

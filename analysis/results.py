@@ -19,12 +19,13 @@ import pandas as pd
 from analysis.sweep import Job, Sweep
 from gait_sweep.config import EvalConfig
 from gait_sweep.energy import ENERGY_DEFINITIONS, cost_of_transport, logged_energy
+from gait_sweep.footfall import classify
 from gait_sweep.mcap_log import logged_episodes
 from gait_sweep.outcome import command_label
 
 COLUMNS = ["mode", "action", "gait", "seed", "job", "command", "vx_cmd", "episode", "success", "aborted", "abort_reason",
            "abort_time_s", "time_s", "mean_forward_speed", "distance_m", "energy_j", "cot", "gait_match",
-           "source", "flag"]
+           "runs_gait", "source", "flag"]
 
 
 def parse_success(rule: str):
@@ -50,7 +51,7 @@ def _rows_from_eval(job: Job, energy: str) -> list[dict]:
                 "aborted": r.aborted, "abort_reason": r.abort_reason, "abort_time_s": r.abort_time_s,
                 "time_s": r.time_s, "mean_forward_speed": r.mean_forward_speed, "distance_m": r.distance_m,
                 "energy_j": r.energy_j[energy], "cot": r.cot[energy], "gait_match": r.gait_match,
-                "source": f"{job.evaluation}.json", "flag": "", "gait": c.gait or job.gait,
+                "runs_gait": r.runs_gait, "source": f"{job.evaluation}.json", "flag": "", "gait": c.gait or job.gait,
             })
     return rows
 
@@ -102,6 +103,7 @@ def _rows_from_mcap(job: Job, energy: str) -> list[dict]:
             "mean_forward_speed": float(np.mean([s["base"]["lin_vel"][0] for s in steps])),
             "distance_m": d, "energy_j": e, "cot": cost_of_transport(e, start["mass"], d, min_distance=min_d),
             "gait_match": float(np.mean([s["gait_match"] for s in steps])),
+            "runs_gait": classify(np.array([s["feet"]["contact"] for s in steps], dtype=bool), start["policy_dt"]).gait,
             "source": job.mcap.name, "flag": row_flag, "gait": gait,
         })
     return rows

@@ -223,14 +223,16 @@ def gait_match_by_seed(df: pd.DataFrame) -> pd.DataFrame:
     return out.reset_index()
 
 
-def render_gait_match_markdown(by_seed: pd.DataFrame) -> str:
-    """One row per (mode, action space, gait), one column per command: each seed's match and outcome."""
+def _per_seed_markdown(by_seed: pd.DataFrame, head: list[str], seed_text, paper=None) -> str:
+    """One row per (mode, action space, gait row), one column per command, each cell the seeds' texts
+    (seed_text(row) for each seed's row); with `paper(mode, gait)`, a last column for the paper."""
     if by_seed.empty:
         return ""
     commands = [c for c in (command_label(p) for p in PAPER_COMMANDS) if c in set(by_seed["command"])]
     commands += sorted(set(by_seed["command"]) - set(commands))
-    out = ["### Gait match per seed (fraction of policy steps in the desired contact set; k/n ran 10 s)\n",
-           "| constraints | actions | gait | " + " | ".join(commands) + " |", "|---|---|---|" + "---|" * len(commands)]
+    extra = [" paper |"] if paper else [""]
+    out = head + ["| constraints | actions | gait | " + " | ".join(commands) + " |" + extra[0],
+                  "|---|---|---|" + "---|" * (len(commands) + (1 if paper else 0))]
     settings = setting_order({Setting(m, a) for m, a in zip(by_seed["mode"], by_seed["action"])})
     for setting in settings:
         in_setting = by_seed[(by_seed["mode"] == setting.mode) & (by_seed["action"] == setting.action)]
@@ -238,11 +240,48 @@ def render_gait_match_markdown(by_seed: pd.DataFrame) -> str:
             sel = in_setting[in_setting["gait"] == gait]
             if sel.empty:
                 continue
-            texts = []
-            for c in commands:
-                rows = sel[sel["command"] == c].sort_values("seed")
-                texts.append(", ".join(f"s{int(r.seed)} {r.gait_match:.2f} ({int(r.successes)}/{int(r.n)})"
-                                       for r in rows.itertuples()))
+            texts = [", ".join(seed_text(r) for r in sel[sel["command"] == c].sort_values("seed").itertuples())
+                     for c in commands]
+            last = f" {paper(setting.mode, gait)} |" if paper else ""
             out.append(f"| {setting.mode} | {ACTIONS.get(setting.action, setting.action)} | "
-                       f"{dict(GAITS).get(gait, gait)} | " + " | ".join(texts) + " |")
+                       f"{dict(GAITS).get(gait, gait)} | " + " | ".join(texts) + " |" + last)
     return "\n".join(out) + "\n"
+
+
+def render_gait_match_markdown(by_seed: pd.DataFrame) -> str:
+    """One row per (mode, action space, gait), one column per command: each seed's match and outcome."""
+    return _per_seed_markdown(
+        by_seed, ["### Gait match per seed (fraction of policy steps in the desired contact set; k/n ran 10 s)\n"],
+        lambda r: f"s{int(r.seed)} {r.gait_match:.2f} ({int(r.successes)}/{int(r.n)})")
+
+
+# Section 5 of the paper: without a gait reference its policy "defaults to a trot gait in the case of soft
+# constraints or a canter gait in the case of hard constraints"
+PAPER_NONE_GAIT = {"soft": "trot", "hard": "canter"}
+
+
+def named_gaits(df: pd.DataFrame) -> pd.DataFrame:
+    """Per (mode, action space, gait row, command, seed): the gait that the episodes' footfalls name most
+    often (gait_sweep.footfall, Hildebrand's scheme), in how many of the episodes, and of how many."""
+    keys = ["mode", "action", "gait", "command", "seed"]
+    named = df[df["runs_gait"].notna()]
+    if named.empty:
+        return pd.DataFrame(columns=keys + ["runs_gait", "k", "n"])
+    rows = []
+    for key, sel in named.groupby(keys, sort=False):
+        counts = sel["runs_gait"].value_counts()
+        top = sorted(counts.index, key=lambda g: (-counts[g], g))[0]
+        rows.append(dict(zip(keys, key), runs_gait=top, k=int(counts[top]), n=len(sel)))
+    return pd.DataFrame(rows)
+
+
+def render_named_gaits_markdown(named: pd.DataFrame) -> str:
+    """One row per (mode, action space, gait row), one column per command: each seed's named gait, and
+    the paper's (a row's own gait; for the row without a reference, what the paper says it settled into)."""
+    def paper(mode: str, gait: str) -> str:
+        return PAPER_NONE_GAIT.get(mode, "") if gait == "none" else dict(GAITS).get(gait, gait).lower()
+
+    return _per_seed_markdown(
+        named, ["### The gait each policy runs (its footfalls named by Hildebrand's scheme; k/n episodes)\n",
+                "The paper's policies without a gait reference settle into a trot (soft) or a canter (hard).\n"],
+        lambda r: f"s{int(r.seed)} {r.runs_gait.replace('_', ' ')} {r.k}/{r.n}", paper)

@@ -22,6 +22,7 @@ import torch
 
 from gait_sweep.config import LEGS, Config, config_json
 from gait_sweep.energy import ENERGY_DEFINITIONS, cost_of_transport
+from gait_sweep.footfall import classify
 from gait_sweep.mcap_log import McapLog
 from gait_sweep.outcome import CommandResult, EpisodeResult, EvalResult, command_label
 from gait_sweep.records import StepRecord
@@ -194,6 +195,7 @@ def _episode_result(stats: _EpisodeStats, i: int, dt: float, mass: float, min_di
         duty_factor=(stats.stance_steps[i] / lived).tolist(),
         # touchdowns per second, averaged over the legs: one touchdown per leg per stride
         stride_frequency_hz=float(stats.touchdowns[i].mean() / (lived * dt)),
+        footfall=classify(stats.contacts[: int(stats.alive_steps[i]), i], dt).as_dict(),
     )
 
 
@@ -229,8 +231,9 @@ def print_report(result: EvalResult) -> None:
         print("reference: " + " > ".join("+".join(s) or "-" for s in result.gait_sequence))
     for r in result.commands:
         duty = " ".join(f"{leg} {d:.2f}" for leg, d in zip(LEGS, r.duty_factor))
+        named = ", ".join(f"{n} {k}/{r.episodes}" for n, k in r.named_gaits().items())
         print(f"{(r.gait + ' ') if r.gait else ''}{command_label(r.command)}: duty factor {duty}; footfall order (last sets): "
-              f"{' > '.join(r.footfall_order)}")
+              f"{' > '.join(r.footfall_order)}; its footfalls name: {named}")
         for row in r.contact_diagram:
             print(f"    {row}")
     if result.mcap:

@@ -34,6 +34,13 @@ class EpisodeResult:
     cot: dict[str, float | None]  # per definition; None: travelled less than min_distance_m
     duty_factor: list[float]  # per leg LF RF LH RH: fraction of steps in stance
     stride_frequency_hz: float  # touchdowns per second, averaged over the legs
+    # the gait its footfalls name (Hildebrand's scheme, gait_sweep.footfall.Footfall as a dict: gait,
+    # duty_factor, stride_s, phase, regularity); None in files written before it was measured
+    footfall: dict[str, Any] | None = None
+
+    @property
+    def runs_gait(self) -> str | None:
+        return self.footfall["gait"] if self.footfall else None
 
 
 @dataclass(frozen=True)
@@ -63,6 +70,11 @@ class CommandResult:
     @property
     def vx(self) -> float:
         return float(self.command[0])
+
+    def named_gaits(self) -> dict[str, int]:
+        """How many of the episodes' footfalls name each gait (gait_sweep.footfall), most first."""
+        names = [r.runs_gait for r in self.runs if r.runs_gait is not None]
+        return {n: names.count(n) for n in sorted(set(names), key=lambda n: (-names.count(n), n))}
 
     @property
     def ran_full(self) -> bool:

@@ -59,6 +59,25 @@ def test_multirun_end_builds_the_report_and_every_file_parses(sweep):
         assert img.shape[0] > 200 and img.shape[1] > 400
 
 
+def test_the_report_holds_every_section_in_both_formats_and_no_absolute_path(sweep):
+    """report.html holds the sections report.md holds; the sweep is named relative to where the report
+    was built (the sweep's parent here); every episode's footfalls are named."""
+    from gait_sweep.footfall import GAIT_NAMES
+
+    rep = sweep / "report"
+    md, page = (rep / "report.md").read_text(), (rep / "report.html").read_text()
+    for heading in ("Gait match per seed", "The gait each policy runs", "Quality targets"):
+        assert heading in md and heading in page, heading
+    info = json.loads((rep / "report.json").read_text())
+    assert info["sweep"] == sweep.name and f"sweep directory: {sweep.name}" in md
+    assert str(sweep.parent) not in md + page + (rep / "report.json").read_text()
+    named = pd.read_csv(rep / "named_gaits.csv")
+    assert set(named["runs_gait"]) <= set(GAIT_NAMES) and len(named) == len(GAITS) * 3  # gait x command, 1 seed
+    for gait in GAITS:
+        for c in _eval(sweep, gait)["commands"]:
+            assert all(r["footfall"]["gait"] in GAIT_NAMES for r in c["runs"])
+
+
 def test_table_values_equal_the_eval_outputs(sweep):
     cells = pd.read_csv(sweep / "report" / "tables.csv")
     for gait in GAITS:

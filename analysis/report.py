@@ -6,6 +6,7 @@ from __future__ import annotations
 import base64
 import html
 import json
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -23,6 +24,7 @@ from analysis.tables import (
     write_tables,
 )
 from gait_sweep.energy import ENERGY_DEFINITIONS
+from gait_sweep.progress import sittings
 
 
 @dataclass
@@ -36,8 +38,12 @@ class Report:
 
 def _sweep_config(sweep: Sweep) -> list[str]:
     lines = [f"sweep directory: {shown_path(sweep.root)}"]
-    if sweep.task_overrides:
-        lines.append("command-line overrides: " + " ".join(sweep.task_overrides))
+    recorded = sittings(sweep.root)
+    for k, sitting in enumerate(recorded, start=1):
+        when = time.strftime("%Y-%m-%d %H:%M", time.localtime(sitting.get("start", 0)))
+        lines.append(f"sitting {k} ({when}, {sitting.get('jobs', '?')} jobs): " + (" ".join(sitting["overrides"]) or "(none)"))
+    if sweep.task_overrides and not recorded:  # a sweep from before sittings were recorded: its last one
+        lines.append("command-line overrides (the last sitting's): " + " ".join(sweep.task_overrides))
     for job in sweep.jobs:
         c = job.config
         tr, rw = c.get("train", {}), c.get("reward", {})

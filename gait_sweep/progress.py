@@ -18,6 +18,7 @@ SWEEP_JOBS_ENV = "GAIT_SWEEP_SWEEP_JOBS"
 SWEEP_START_ENV = "GAIT_SWEEP_SWEEP_START"
 SWEEP_DIR_ENV = "GAIT_SWEEP_SWEEP_DIR"
 PROGRESS_FILE = "progress.jsonl"
+SITTINGS_FILE = "sittings.jsonl"  # one line per sitting of the sweep: its start and its command line
 # refused: the job never started (its directory held by another process, or by another config's run);
 # interrupted: Ctrl-C or SIGTERM ended it (it resumes); both are named in the line only when they occur
 STATUSES = ("finished", "skipped", "failed", "refused", "interrupted")
@@ -33,11 +34,40 @@ class JobEnd:
     ended: float
 
 
-def announce_sweep(jobs: int, sweep_dir: Path | None = None) -> None:
+def announce_sweep(jobs: int, sweep_dir: Path | None = None, overrides: list[str] | None = None) -> None:
+    """Tell this sitting's jobs (by environment) how many they are and when the sweep started, and
+    record the sitting's command-line overrides in SWEEP_DIR/sittings.jsonl: a sweep resumed with
+    other overrides (a longer budget, another seed list) keeps the record of each."""
+    start = time.time()
     os.environ[SWEEP_JOBS_ENV] = str(jobs)
-    os.environ[SWEEP_START_ENV] = repr(time.time())
-    if sweep_dir is not None:
-        os.environ[SWEEP_DIR_ENV] = str(sweep_dir)
+    os.environ[SWEEP_START_ENV] = repr(start)
+    if sweep_dir is None:
+        return
+    os.environ[SWEEP_DIR_ENV] = str(sweep_dir)
+    try:
+        Path(sweep_dir).mkdir(parents=True, exist_ok=True)
+        with open(Path(sweep_dir) / SITTINGS_FILE, "a") as f:
+            f.write(json.dumps({"start": start, "jobs": jobs, "overrides": list(overrides or [])}) + "\n")
+    except OSError:
+        pass  # a record only: the sweep runs without it
+
+
+def sittings(sweep_dir: Path) -> list[dict]:
+    """The sweep's sittings as recorded (start, jobs, overrides), oldest first; unreadable lines skipped."""
+    path = Path(sweep_dir) / SITTINGS_FILE
+    out = []
+    try:
+        lines = path.read_text().splitlines()
+    except OSError:
+        return out
+    for line in lines:
+        try:
+            entry = json.loads(line)
+        except ValueError:
+            continue
+        if isinstance(entry, dict) and isinstance(entry.get("overrides"), list):
+            out.append(entry)
+    return out
 
 
 def this_sitting() -> list[JobEnd]:

@@ -59,4 +59,4 @@ class ValidateSweep(Callback):
                 sys.exit(2)
         # the jobs inherit this: submitit's local ones, which start together, take their share of the
         # CPUs, and every job's progress line counts against it
-        announce_sweep(len(jobs), Path(hydra_cfg.sweep.dir))
+        announce_sweep(len(jobs), Path(hydra_cfg.sweep.dir), [str(t) for t in hydra_cfg.overrides.task])

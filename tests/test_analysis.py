@@ -397,3 +397,16 @@ def test_a_directory_whose_record_and_claim_disagree_is_named(sweep, tmp_path):
     (job / "run.json").write_text(json.dumps({**record, "config_hash": "0123456789abcdef"}))
     problem = next(j for j in load_sweep(edited).jobs if j.dir == job).problem
     assert "run.json claims config hash 0123456789abcdef" in problem and "may be of another config" in problem
+
+
+def test_the_report_names_every_sittings_overrides(tmp_path):
+    """A sweep resumed with another seed list: the report's configuration lists both command lines."""
+    root = tmp_path / "resumed"
+    common = ["train=smoke", "eval.duration_s=0.3", "eval.select.duration_s=0.2", f"hydra.sweep.dir={root}"]
+    for seeds in ("0", "0,1"):
+        r = subprocess.run([sys.executable, "-m", "gait_sweep", "-m", f"seed={seeds}", *common], cwd=tmp_path,
+                           capture_output=True, text=True, timeout=600)
+        assert r.returncode == 0, r.stderr[-3000:]
+    config = (root / "report" / "report.md").read_text().split("## Sweep configuration", 1)[1]
+    assert "sitting 1 (" in config and "1 jobs): seed=0 train=smoke" in config
+    assert "sitting 2 (" in config and "2 jobs): seed=0,1 train=smoke" in config

@@ -156,6 +156,25 @@ def _renderer_note(renderers: dict[str, int], speed: float) -> str:
             "(used where no OpenGL backend works). The bar at the bottom is the time through the clip.")
 
 
+def tables_from_episodes(csv: Path, out_dir: Path | None = None, energy: str = "signed") -> dict[str, Path]:
+    """Tables 2-3 (every format) and the per-seed tables rebuilt from a report's episodes.csv alone, for
+    a sweep whose run directories are not at hand; `energy` names the definition the CSV was made with."""
+    import pandas as pd
+
+    df = pd.read_csv(csv)
+    missing = {"mode", "action", "gait", "seed", "command", "vx_cmd", "success", "aborted", "cot", "gait_match"} - set(df)
+    if missing:
+        raise ValueError(f"{csv}: not a report's episodes.csv (no column {', '.join(sorted(missing))})")
+    if "runs_gait" not in df:
+        df["runs_gait"] = None  # written before footfalls were named
+    out_dir = Path(out_dir) if out_dir is not None else Path(csv).parent
+    files = write_tables(cells(None, df), out_dir, energy)
+    for name, table in (("gait_match_by_seed", gait_match_by_seed(df)), ("named_gaits", named_gaits(df))):
+        table.to_csv(out_dir / f"{name}.csv", index=False)
+        files[name] = out_dir / f"{name}.csv"
+    return files
+
+
 def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | None = None,
                  success: str = "no_abort", source: str = "eval", diagram_speed: float = 1.0) -> Report:
     sweep = load_sweep(sweep_dir)

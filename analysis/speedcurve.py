@@ -20,7 +20,9 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-LOW_MATCH = 0.7  # below this gait match a point is not the gait it is labelled (issue 10's floor)
+from analysis.targets import MATCH_FLOOR
+
+LOW_MATCH = MATCH_FLOOR  # below this gait match a point is not the gait it is labelled
 G = 9.81  # m/s^2, for the Froude number
 KEYS = ["mode", "action", "gait"]
 CURVE_COLUMNS = KEYS + ["vx_cmd", "episodes", "seeds", "success", "n_cot", "cot_mean", "cot_sd", "cot_se", "speed_mean",

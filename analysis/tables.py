@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.sweep import ACTIONS, GAITS, Setting, Sweep, setting_order
+from analysis.targets import MATCH_FLOOR
 from gait_sweep.outcome import command_label
 
 PAPER_COMMANDS = [(3.0, 0.0, 0.0), (2.0, 0.0, 0.0), (1.0, 0.0, 0.0)]
@@ -27,7 +28,8 @@ PAPER_COT = {
              "rotary_gallop": (1.48, 1.50, 1.65), "trot": (1.50, 1.49, 1.60), "none": (1.46, 1.47, 1.60)},
 }
 CELL_COLUMNS = ["table", "mode", "action", "gait", "gait_label", "command", "n", "successes", "cot_mean", "cot_std",
-                "status", "paper_cot", "diff", "note"]
+                "n_cot", "falls", "fall_times", "gait_match", "runs_gait", "not_gait", "status", "paper_cot", "diff",
+                "note"]
 STATUS_COLOUR = {"success": "#c6efce", "abort": "#f8cbad", "partial": "#ffeb9c", "missing": "#d9d9d9"}
 
 
@@ -37,22 +39,27 @@ def _commands(df: pd.DataFrame) -> list[str]:
     return paper + list(dict.fromkeys(others["command"]))
 
 
-def cells(sweep: Sweep, df: pd.DataFrame) -> pd.DataFrame:
-    """One row per (mode, action space, gait, command) for every setting in the sweep (CELL_COLUMNS)."""
-    settings = setting_order({j.setting for j in sweep.jobs} | {m.setting for m in sweep.missing})
+def cells(sweep: Sweep | None, df: pd.DataFrame) -> pd.DataFrame:
+    """One row per (mode, action space, gait, command) for every setting in the sweep (CELL_COLUMNS).
+    Without a sweep (a report's episodes.csv alone), the settings and gaits are the episodes' own."""
+    if sweep is None:
+        sweep = Sweep(root=Path("."), jobs=[])
+        settings = setting_order({Setting(m, a) for m, a in zip(df["mode"], df["action"])})
+    else:
+        settings = setting_order({j.setting for j in sweep.jobs} | {m.setting for m in sweep.missing})
     commands = _commands(df)
     rows = []
     for setting in settings:
         mode, action = setting.mode, setting.action
         in_setting = df[(df["mode"] == mode) & (df["action"] == action)]
         set_jobs = [j for j in sweep.jobs if j.setting == setting]
-        ran = {g for j in set_jobs for g in j.gaits}
+        ran = {g for j in set_jobs for g in j.gaits} or set(in_setting["gait"])
         labels = {**dict(GAITS), **{g: lab for j in set_jobs for g, lab in j.gait_labels.items()}}
         gaits = [g for g, _ in GAITS] + sorted(ran - {g for g, _ in GAITS})
         for gait in gaits:
             jobs = [j for j in set_jobs if gait in j.gaits]
             missing = [m for m in sweep.missing if m.setting == setting and m.gait == gait]
-            asked = bool(jobs or missing)
+            asked = bool(jobs or missing) or gait in set(in_setting["gait"])
             for ci, cmd in enumerate(commands):
                 sel = in_setting[(in_setting["gait"] == gait) & (in_setting["command"] == cmd)]
                 paper = PAPER_COT.get(mode, {}).get(gait, (None,) * 3)[ci] if ci < 3 else None
@@ -61,27 +68,42 @@ def cells(sweep: Sweep, df: pd.DataFrame) -> pd.DataFrame:
                        "n": len(sel), "successes": int(sel["success"].sum())}
                 notes = [f"{j.name}: {j.problem}" for j in jobs if j.problem]
                 notes += [f"{_ov(m.overrides)}: {m.reason}" for m in missing]
-                notes += sorted({f for f in sel["flag"] if f})
+                notes += sorted({f for f in sel["flag"] if isinstance(f, str) and f})
                 if len(sel) == 0:
                     if not asked:
                         continue  # not in this sweep at all: no row
-                    row.update(cot_mean=None, cot_std=None, status="missing", diff=None)
+                    row.update(cot_mean=None, cot_std=None, n_cot=0, falls=0, fall_times="", gait_match=None,
+                               runs_gait=None, not_gait=False, status="missing", diff=None)
                 else:
-                    cot = sel["cot"].dropna().astype(float)
-                    mean = float(cot.mean()) if len(cot) else None
-                    row.update(cot_mean=mean, cot_std=float(cot.std(ddof=1)) if len(cot) > 1 else None,
-                               diff=(mean - paper) if (mean is not None and paper is not None) else None)
+                    row.update(_measured(sel, gait))
+                    row["diff"] = (row["cot_mean"] - paper) if (row["cot_mean"] is not None and paper is not None) else None
                     k, n = row["successes"], row["n"]
                     row["status"] = "success" if k == n else "abort" if k == 0 else "partial"
-                    aborts = sel[sel["aborted"]]
-                    if len(aborts):
-                        notes.append("aborts: " + ", ".join(f"{r} at {t:.2f} s" for r, t in
-                                                            zip(aborts["abort_reason"], aborts["abort_time_s"])))
-                    if len(cot) < len(sel):
-                        notes.append(f"CoT not defined for {len(sel) - len(cot)} of {len(sel)} (travelled < threshold)")
+                    undefined = int(sel["success"].sum()) - row["n_cot"]
+                    if undefined:
+                        notes.append(f"CoT not defined for {undefined} of the {k} successful episodes (travelled < threshold)")
                 row["note"] = "; ".join(notes)
                 rows.append(row)
     return pd.DataFrame(rows, columns=CELL_COLUMNS)
+
+
+def _measured(sel: pd.DataFrame, gait: str) -> dict:
+    """A cell's numbers from its episodes. CoT averages the successful episodes only (the runs of the
+    full duration): a fall's CoT is the energy of a start divided by a short distance, and averaged in
+    it would make a cell of falls look like a gait. The falls are counted and timed beside it. A row
+    with a reference whose mean match is below the floor (analysis.targets.MATCH_FLOOR) is marked as
+    not performing its gait, with the gait its footfalls name."""
+    ok = sel[sel["success"]]
+    cot = ok["cot"].dropna().astype(float)
+    falls = sel[sel["aborted"]]
+    match = sel["gait_match"].dropna()
+    match = float(match.mean()) if gait != "none" and len(match) else None
+    named = sel["runs_gait"].dropna() if "runs_gait" in sel else pd.Series([], dtype=object)
+    runs = named.value_counts().sort_index().idxmax() if len(named) else None
+    return {"cot_mean": float(cot.mean()) if len(cot) else None, "cot_std": float(cot.std(ddof=1)) if len(cot) > 1 else None,
+            "n_cot": len(cot), "falls": len(falls),
+            "fall_times": ", ".join(f"{t:.2f}" for t in sorted(falls["abort_time_s"].dropna())),
+            "gait_match": match, "runs_gait": runs, "not_gait": bool(match is not None and match < MATCH_FLOOR)}
 
 
 def _ov(ov: dict) -> str:
@@ -89,13 +111,19 @@ def _ov(ov: dict) -> str:
 
 
 def _cell_text(r) -> str:
+    """'0.73 ± 0.05 (partial 1/3; falls at 0.42, 1.73 s) [not pace: match 0.13, runs canter]'."""
     if r["status"] == "missing":
         return "missing"
-    if r["cot_mean"] is None or (isinstance(r["cot_mean"], float) and np.isnan(r["cot_mean"])):
+    if not _num(r["cot_mean"]):
         cot = "n/d"
     else:
         cot = f"{r['cot_mean']:.2f}" + (f" ± {r['cot_std']:.2f}" if _num(r["cot_std"]) else "")
-    return f"{cot} ({r['status']} {r['successes']}/{r['n']})"
+    falls = f"; falls at {r['fall_times']} s" if r["falls"] and r["fall_times"] else ""
+    text = f"{cot} ({r['status']} {r['successes']}/{r['n']}{falls})"
+    if r["not_gait"]:
+        runs = f", runs {str(r['runs_gait']).replace('_', ' ')}" if isinstance(r["runs_gait"], str) else ""
+        text += f" [not {r['gait_label'].lower()}: match {r['gait_match']:.3f}{runs}]"
+    return text
 
 
 def _num(x) -> bool:
@@ -106,6 +134,36 @@ def _paper_text(r) -> str:
     if not _num(r["paper_cot"]):
         return "-"
     return f"{r['paper_cot']:.2f}" + (f" ({r['diff']:+.2f})" if _num(r["diff"]) else "")
+
+
+def _direction(values: list[float]) -> str:
+    steps = np.diff(values)
+    if np.all(steps == 0):
+        return "is flat"
+    if np.all(steps >= 0):
+        return "rises"
+    if np.all(steps <= 0):
+        return "falls"
+    return "is not monotonic"
+
+
+def speed_trends(table_cells: pd.DataFrame) -> str:
+    """How each row's CoT moves from 1 to 2 to 3 m/s, ours (cells of full runs only) beside the paper's."""
+    up = [command_label(c) for c in reversed(PAPER_COMMANDS)]
+    lines = []
+    for gait_label, g in table_cells.groupby("gait_label", sort=False):
+        by_cmd = {r["command"]: r for _, r in g.iterrows()}
+        if not all(c in by_cmd for c in up):
+            continue
+        ours = [by_cmd[c]["cot_mean"] for c in up]
+        paper = [by_cmd[c]["paper_cot"] for c in up]
+        gaps = [f"{PAPER_COMMANDS[::-1][i][0]:g} m/s" for i, v in enumerate(ours) if not _num(v)]
+        text = (f"ours not comparable (no 10 s run at {', '.join(gaps)})" if gaps else
+                f"ours {_direction(ours)} ({' -> '.join(f'{v:.2f}' for v in ours)})")
+        if all(_num(p) for p in paper):
+            text += f", the paper's {_direction(paper)} ({' -> '.join(f'{p:.2f}' for p in paper)})"
+        lines.append(f"{gait_label}: {text}")
+    return "; ".join(lines)
 
 
 def _layout(cells_df: pd.DataFrame):
@@ -123,7 +181,8 @@ def _layout(cells_df: pd.DataFrame):
 def render_markdown(cells_df: pd.DataFrame, energy: str) -> str:
     out = []
     for table, commands, rows, t in _layout(cells_df):
-        out.append(f"### {table}: CoT ({energy} energy), ours (status k/n) | paper (ours - paper)\n")
+        out.append(f"### {table}: CoT ({energy} energy) over the runs of the full duration, ours (status k/n "
+                   "ran; the falls' times) | paper (ours - paper)\n")
         out.append("| gait | " + " | ".join(f"{c} ours | {c} paper" for c in commands) + " |")
         out.append("|---|" + "---|---|" * len(commands))
         for gait_label, cells_of_row in rows:
@@ -131,6 +190,9 @@ def render_markdown(cells_df: pd.DataFrame, energy: str) -> str:
             for r in cells_of_row:
                 cells_txt += [_cell_text(r), _paper_text(r)] if r is not None else ["", ""]
             out.append(f"| {gait_label} | " + " | ".join(cells_txt) + " |")
+        trends = speed_trends(t)
+        if trends:
+            out.append(f"\nCoT from 1 to 2 to 3 m/s: {trends}.")
         notes = [f"- {r['gait_label']} {r['command']}: {r['note']}" for _, r in t.iterrows() if r["note"]]
         if notes:
             out.append("\nNotes:\n" + "\n".join(notes))
@@ -152,7 +214,8 @@ def render_latex(cells_df: pd.DataFrame, energy: str) -> str:
     colour = {"success": "green!25", "abort": "orange!40", "partial": "yellow!40", "missing": "gray!25"}
     out = ["% requires \\usepackage[table]{xcolor}"]
     for table, commands, rows, _ in _layout(cells_df):
-        out.append(f"% {latex_escape(table)}: CoT ({energy} energy); paper value in parentheses")
+        out.append(f"% {latex_escape(table)}: CoT ({energy} energy) over the runs of the full duration; paper value "
+                   "in parentheses")
         out.append("\\begin{tabular}{l" + "c" * len(commands) + "}")
         out.append("\\hline")
         out.append("Command & " + " & ".join(f"$\\{c[:-1]}\\}}$" for c in commands) + " \\\\")
@@ -177,7 +240,8 @@ def render_latex(cells_df: pd.DataFrame, energy: str) -> str:
 def render_html(cells_df: pd.DataFrame, energy: str) -> str:
     out = []
     for table, commands, rows, t in _layout(cells_df):
-        out.append(f"<h3>{html.escape(table)}: CoT ({html.escape(energy)} energy)</h3>")
+        out.append(f"<h3>{html.escape(table)}: CoT ({html.escape(energy)} energy) over the runs of the full "
+                   "duration; falls counted and timed beside it</h3>")
         out.append("<table class='cot'><tr><th>Command</th>" +
                    "".join(f"<th>{html.escape(c)}</th><th>paper</th>" for c in commands) + "</tr>")
         for gait_label, cells_of_row in rows:
@@ -191,6 +255,9 @@ def render_html(cells_df: pd.DataFrame, energy: str) -> str:
                            f"{html.escape(_cell_text(r))}</td><td>{html.escape(_paper_text(r))}</td>")
             out.append(f"<tr><th>{html.escape(gait_label)}</th>{''.join(tds)}</tr>")
         out.append("</table>")
+        trends = speed_trends(t)
+        if trends:
+            out.append(f"<p>CoT from 1 to 2 to 3 m/s: {html.escape(trends)}.</p>")
         notes = [(r["gait_label"], r["command"], r["note"]) for _, r in t.iterrows() if r["note"]]
         if notes:
             out.append("<ul class='notes'>" + "".join(

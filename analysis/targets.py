@@ -1,8 +1,9 @@
 """Is a grid's measurement trustworthy? Three checks on the evaluated episodes, per setting
 (constraints x action space), every seed counted:
 
-1. gait: each gait row performs its gait: the gait match at 1 m/s under soft constraints reaches
-   `match_two_beat` for the two-beat gaits (trot, pace) and `match_other` for the others, in every seed;
+1. gait: each gait row performs its gait: the gait match at 1 m/s reaches `match_two_beat` for the
+   two-beat gaits (trot, pace) and `match_other` for the others, in every seed, under soft and under
+   hard constraints alike (an abort-based constraint is no excuse for not running the gait);
 2. success: at least `soft_success` (soft) / `hard_success` (hard) of the cells (gait row x command x
    seed) run their full duration without an abort;
 3. speed: in the cells that ran their full duration at the `speed_commands`, the mean forward speed is
@@ -20,10 +21,13 @@ import pandas as pd
 from analysis.sweep import ACTIONS, Setting, setting_order
 
 
+MATCH_FLOOR = 0.70  # below this gait match a cell, point or seed is not the gait it is labelled
+
+
 @dataclass(frozen=True)
 class Targets:
     match_two_beat: float = 0.80
-    match_other: float = 0.70
+    match_other: float = MATCH_FLOOR
     two_beat: tuple[str, ...] = ("trot", "pace")
     match_speed: float = 1.0  # m/s, the command the gait match is judged at
     soft_success: float = 0.80
@@ -49,18 +53,23 @@ def _cells(df: pd.DataFrame) -> pd.DataFrame:
                  match=("gait_match", "mean")).reset_index()
 
 
+def _near(value: float, bound: float) -> str:
+    """A value beside a bound it misses, with the digits that show it misses (0.798, not 0.80)."""
+    return f"{value:.3f}" if round(value, 2) >= bound else f"{value:.2f}"
+
+
 def check_setting(df: pd.DataFrame, setting: Setting, t: Targets = Targets()) -> list[Check]:
     """The three checks for one setting's episodes (episodes() rows; success = ran without an abort)."""
     d = df[(df["mode"] == setting.mode) & (df["action"] == setting.action)]
     cells = _cells(d) if len(d) else pd.DataFrame(columns=["gait", "vx_cmd", "seed", "ran", "speed", "match"])
     out = []
-    if setting.mode == "soft":
+    if setting.mode in ("soft", "hard"):
         at = cells[(cells["gait"] != "none") & ((cells["vx_cmd"] - t.match_speed).abs() < 1e-9)]
         misses, parts = [], []
         for gait, rows in at.groupby("gait", sort=True):
             need = t.match_two_beat if gait in t.two_beat else t.match_other
             parts.append(f"{gait} " + ", ".join(f"s{int(r.seed)} {r.match:.2f}" for r in rows.itertuples()))
-            misses += [f"{gait} s{int(r.seed)} {r.match:.2f} < {need:.2f} (by {need - r.match:.2f})"
+            misses += [f"{gait} s{int(r.seed)} {_near(r.match, need)} < {need:.2f} (by {need - r.match:.{3 if need - r.match < 0.005 else 2}f})"
                        for r in rows.itertuples() if r.match < need]
         out.append(Check(setting, "gait", f">= {t.match_two_beat:.2f} ({', '.join(t.two_beat)}), >= "
                          f"{t.match_other:.2f} (others) at {t.match_speed:g} m/s, every seed",

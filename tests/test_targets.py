@@ -38,10 +38,11 @@ def test_each_shortfall_is_named_with_its_size():
     assert not c["speed"].passed and c["speed"].shortfall == "canter s0 at 2: 1.70 m/s"  # 15% slow; 3 m/s not judged
 
 
-def test_hard_constraints_use_their_own_share_and_no_gait_check():
+def test_hard_constraints_use_their_own_share_and_the_same_gait_check():
     rows = [("hard", "pace", 0, v, v != 3.0, v, 0.1) for v in (1.0, 2.0, 3.0)]
     c = by_name(check_setting(episodes(rows), Setting("hard", "pd")))
-    assert "gait" not in c and c["success"].passed  # 2/3 = 67% >= 60%
+    assert c["success"].passed  # 2/3 = 67% >= 60%
+    assert not c["gait"].passed and c["gait"].shortfall == "pace s0 0.10 < 0.80 (by 0.70)"
     assert not by_name(check_setting(episodes(rows), Setting("hard", "pd"), Targets(hard_success=0.7)))["success"].passed
 
 

@@ -100,8 +100,9 @@ def _speed_sweep(root: Path, rep: Report, energy: str, success: str, source: str
     return ["## CoT against speed (speed sweep)", "",
             f"From {stem}.json of {len(have)} of {len(sweep.jobs)} jobs (`python -m gait_sweep.evaluate "
             f"SWEEP_DIR eval=speed_sweep`); CoT over each speed's successful episodes, all seeds pooled; points "
-            f"with a gait match below {speedcurve.LOW_MATCH:g} are not that gait and are left out of minima and "
-            "crossovers." + (f" Froude number v^2/(g h) with h = {hip:.2f} m, the hip height in the stance." if hip else ""),
+            f"with a gait match below {speedcurve.LOW_MATCH:g} (not that gait) or an achieved speed more than "
+            f"{100 * speedcurve.SPEED_TOLERANCE:.0f}% off the command (not that speed) are left out of minima and "
+            "crossovers; a minimum is named only between valid points." + (f" Froude number v^2/(g h) with h = {hip:.2f} m, the hip height in the stance." if hip else ""),
             "", *speedcurve.markdown(by_energy, GAIT_LABELS, hip)]
 
 

@@ -6,7 +6,10 @@ Nature 1981, asked of the robot).
   pooled: mean, standard deviation, standard error), success fraction, achieved speed and gait match; a
   point whose gait match is below LOW_MATCH is marked: it is not that gait;
 - `minima(curve)`: each gait's minimum-CoT speed, with the speeds whose CoT is within one standard
-  error of the minimum as its uncertainty;
+  error of the minimum as its uncertainty; a minimum only where valid points lie on both sides of it
+  (else the edge it sits on), and every gait listed, "no valid point" where so. A valid point has a
+  defined CoT, a gait match of at least LOW_MATCH and an achieved speed within SPEED_TOLERANCE of
+  its command;
 - `crossings(v, d, se)`: where a difference curve d(v) = CoT_a - CoT_b changes sign beyond its noise
   (points within z standard errors of 0 decide nothing), interpolated, with the bracketing interval;
 - `cheapest(curve)`: the cheapest gait at each speed (ties within one standard error said so) and the
@@ -20,14 +23,19 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from analysis.targets import MATCH_FLOOR
+from analysis.targets import MATCH_FLOOR, Targets
 
 LOW_MATCH = MATCH_FLOOR  # below this gait match a point is not the gait it is labelled
+# a point counts only where its achieved speed is this close to the command (0.25 m/s commands run
+# 0.31-0.38 m/s: their CoT is not the CoT at 0.25 m/s)
+SPEED_TOLERANCE = Targets.speed_tolerance
 G = 9.81  # m/s^2, for the Froude number
 KEYS = ["mode", "action", "gait"]
 CURVE_COLUMNS = KEYS + ["vx_cmd", "episodes", "seeds", "success", "n_cot", "cot_mean", "cot_sd", "cot_se", "speed_mean",
-                        "speed_sd", "gait_match", "low_match"]
-MINIMA_COLUMNS = KEYS + ["min_cot_speed", "min_cot", "min_cot_se", "speed_lo", "speed_hi", "speeds"]
+                        "speed_sd", "gait_match", "low_match", "off_speed"]
+# edge: "" for a minimum with valid points on both sides; "lowest" / "highest": the cheapest valid point
+# is the slowest / fastest one, so the curve may go on falling beyond it; "none": no valid point
+MINIMA_COLUMNS = KEYS + ["min_cot_speed", "min_cot", "min_cot_se", "speed_lo", "speed_hi", "speeds", "edge"]
 BEST_COLUMNS = ["mode", "action", "vx_cmd", "cheapest", "cot", "next", "margin", "tie"]
 
 
@@ -47,24 +55,37 @@ def curves(df: pd.DataFrame) -> pd.DataFrame:
             "speed_mean": float(ok["mean_forward_speed"].mean()) if len(ok) else np.nan,
             "speed_sd": float(ok["mean_forward_speed"].std(ddof=1)) if len(ok) > 1 else np.nan,
             "gait_match": float(match), "low_match": bool(gait != "none" and match < LOW_MATCH),
+            "off_speed": bool(len(ok) == 0 or abs(ok["mean_forward_speed"].mean() - vx) > SPEED_TOLERANCE * abs(vx)),
         })
     return pd.DataFrame(rows, columns=CURVE_COLUMNS)
 
 
 def usable(curve: pd.DataFrame) -> pd.DataFrame:
-    """The points that count: a defined CoT, and the gait it is labelled (not a low match)."""
-    return curve[curve["cot_mean"].notna() & ~curve["low_match"]]
+    """The points that count: a defined CoT, the gait it is labelled (not a low match), and the speed
+    it was commanded (achieved within SPEED_TOLERANCE)."""
+    off = curve["off_speed"] if "off_speed" in curve else False
+    return curve[curve["cot_mean"].notna() & ~curve["low_match"] & ~off]
 
 
 def minima(curve: pd.DataFrame) -> pd.DataFrame:
+    """Each gait's cheapest valid point; a minimum only where valid points lie on both sides of it, else
+    the edge it sits on. Every gait of the curve gets a row, "none" where it has no valid point."""
+    valid = usable(curve)
     rows = []
-    for key, g in usable(curve).groupby(KEYS, sort=True):
+    for key, everything in curve.groupby(KEYS, sort=True):
+        g = valid[(valid[KEYS] == pd.Series(dict(zip(KEYS, key)))).all(axis=1)].sort_values("vx_cmd")
+        if g.empty:
+            rows.append({**dict(zip(KEYS, key)), "min_cot_speed": np.nan, "min_cot": np.nan, "min_cot_se": np.nan,
+                         "speed_lo": np.nan, "speed_hi": np.nan, "speeds": 0, "edge": "none"})
+            continue
         best = g.loc[g["cot_mean"].idxmin()]
         se = 0.0 if np.isnan(best["cot_se"]) else float(best["cot_se"])
         near = g[g["cot_mean"] <= best["cot_mean"] + se]
-        rows.append({**dict(zip(KEYS, key)), "min_cot_speed": float(best["vx_cmd"]), "min_cot": float(best["cot_mean"]),
+        v = float(best["vx_cmd"])
+        edge = "lowest" if v == g["vx_cmd"].min() else "highest" if v == g["vx_cmd"].max() else ""
+        rows.append({**dict(zip(KEYS, key)), "min_cot_speed": v, "min_cot": float(best["cot_mean"]),
                      "min_cot_se": best["cot_se"], "speed_lo": float(near["vx_cmd"].min()),
-                     "speed_hi": float(near["vx_cmd"].max()), "speeds": len(g)})
+                     "speed_hi": float(near["vx_cmd"].max()), "speeds": len(g), "edge": edge})
     return pd.DataFrame(rows, columns=MINIMA_COLUMNS)
 
 
@@ -148,8 +169,8 @@ def froude(speed, hip_height_m: float):
 def figure(curve: pd.DataFrame, cross: pd.DataFrame, path, energy: str, labels: dict[str, str],
            hip_height_m: float | None = None):
     """Per setting, CoT against commanded speed (left) and achieved speed (right), mean and standard
-    deviation over the successful episodes of all seeds; hollow: gait match below LOW_MATCH (not that
-    gait); a star at each gait's minimum; dashed lines at the crossovers. Returns the path or None."""
+    deviation over the successful episodes of all seeds; hollow: a point that does not count (usable());
+    a star at each gait's minimum between valid points; dashed lines at the crossovers. Returns the path or None."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -170,10 +191,11 @@ def figure(curve: pd.DataFrame, cross: pd.DataFrame, path, energy: str, labels: 
                 line = ax.errorbar(x, g["cot_mean"], yerr=g["cot_sd"], xerr=xerr, lw=1.2, capsize=2,
                                    label=labels.get(gait, gait))
                 colour = line.lines[0].get_color()
-                low = g["low_match"].to_numpy()
+                low = (g["low_match"] | g["off_speed"]).to_numpy()  # the points that do not count
                 ax.scatter(x[~low], g["cot_mean"][~low], color=colour, s=25, zorder=3)
                 ax.scatter(x[low], g["cot_mean"][low], facecolors="white", edgecolors=colour, s=40, zorder=3)
             m = mins[(mins["mode"] == mode) & (mins["action"] == action) & (mins["gait"] == gait)]
+            m = m[m["edge"] == ""]  # a star only at a minimum with valid points on both sides
             if not m.empty:
                 row[0].scatter(m["min_cot_speed"], m["min_cot"], marker="*", s=160, color=colour, edgecolors="k", zorder=4)
         c = cross[(cross["mode"] == mode) & (cross["action"] == action)] if not cross.empty else cross
@@ -190,8 +212,9 @@ def figure(curve: pd.DataFrame, cross: pd.DataFrame, path, energy: str, labels: 
             top = row[0].secondary_xaxis("top", functions=(lambda v: froude(np.abs(v), hip_height_m),
                                                             lambda f: np.sqrt(np.abs(f) * G * hip_height_m)))
             top.set_xlabel(f"Froude number v^2/(g h), h = {hip_height_m:.2f} m (hip height)", fontsize=8)
-    suptitle(fig, "CoT against speed, all seeds (mean and sd of successful episodes; hollow: gait match "
-                  f"below {LOW_MATCH:g}, not that gait; star: minimum; dashed: crossover, grey: its interval)")
+    suptitle(fig, "CoT against speed, all seeds (mean and sd of successful episodes; hollow: not counted, gait "
+                  f"match below {LOW_MATCH:g} or achieved speed off the command by more than "
+                  f"{100 * SPEED_TOLERANCE:.0f}%; star: a minimum between valid points; dashed: crossover, grey: its interval)")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
@@ -204,20 +227,29 @@ def markdown(curve_by_energy: dict[str, pd.DataFrame], labels: dict[str, str],
     when the hip height is known), and the cheapest gait at each speed under the first."""
     fr = (lambda v: f" | {float(froude(v, hip_height_m)):.2f}") if hip_height_m else (lambda v: "")
     fr_head, fr_rule = (" | Froude", "|---") if hip_height_m else ("", "")
-    out = [f"| energy | setting | gait | minimum-CoT speed (m/s) | within 1 SE | CoT there{fr_head} |",
-           f"|---|---|---|---|---|---{fr_rule}|"]
+    out = [f"| energy | setting | gait | minimum-CoT speed (m/s) | within 1 SE | CoT there{fr_head} | valid points |",
+           f"|---|---|---|---|---|---{fr_rule}|---|"]
     cross_lines = [f"| energy | setting | cheaper below | cheaper above | crossover (m/s) | interval{fr_head} |",
                    f"|---|---|---|---|---|---{fr_rule}|"]
+    edge_text = {"lowest": "at the slowest valid point: may fall further below it",
+                 "highest": "at the fastest valid point: still falling"}
     for energy, curve in curve_by_energy.items():
         for r in minima(curve).itertuples():
-            out.append(f"| {energy} | {r.mode}, {r.action} | {labels.get(r.gait, r.gait)} | {r.min_cot_speed:g} | "
-                       f"{r.speed_lo:g}-{r.speed_hi:g} | {r.min_cot:.3f}{fr(r.min_cot_speed)} |")
-        for r in cheapest(curve)[1].itertuples():
+            name, where = labels.get(r.gait, r.gait), f"{r.mode}, {r.action}"
+            if r.edge == "none":
+                out.append(f"| {energy} | {where} | {name} | no valid point | - | -{' | -' if hip_height_m else ''} | 0 |")
+                continue
+            speed = f"{r.min_cot_speed:g}" + (f" ({edge_text[r.edge]})" if r.edge else "")
+            out.append(f"| {energy} | {where} | {name} | {speed} | {r.speed_lo:g}-{r.speed_hi:g} | "
+                       f"{r.min_cot:.3f}{fr(r.min_cot_speed)} | {r.speeds} |")
+        crossed = cheapest(curve)[1]
+        for r in crossed.itertuples():
             cross_lines.append(f"| {energy} | {r.mode}, {r.action} | {labels.get(r.cheaper_below, r.cheaper_below)} | "
                                f"{labels.get(r.cheaper_above, r.cheaper_above)} | {r.speed:.2f} | "
                                f"{r.speed_lo:g}-{r.speed_hi:g}{fr(r.speed)} |")
-    if len(cross_lines) == 2:
-        cross_lines.append("| | | no crossover: one gait is cheapest at every speed, or the curves are within noise | | | |")
+        for mode, action in sorted(set(zip(curve["mode"], curve["action"])) - set(zip(crossed["mode"], crossed["action"]))):
+            cross_lines.append(f"| {energy} | {mode}, {action} | - | - | none (one gait cheapest at every valid speed, "
+                               f"or the curves within noise) | -{' | -' if hip_height_m else ''} |")
     first = next(iter(curve_by_energy))
     best = cheapest(curve_by_energy[first])[0]
     speeds = ["| setting | speed (m/s) | cheapest | CoT | next | margin |", "|---|---|---|---|---|---|"]

@@ -70,7 +70,36 @@ def test_minima_cheapest_gait_and_crossover_of_two_u_shaped_curves():
 
 def test_a_point_that_is_not_its_gait_is_marked_and_left_out():
     curve = curves(_episodes({"trot": lambda v: 0.5 + 0 * v}, match=0.4))
-    assert curve["low_match"].all() and minima(curve).empty and cheapest(curve)[0].empty
+    assert curve["low_match"].all() and cheapest(curve)[0].empty
+    (row,) = minima(curve).itertuples()  # the gait is still listed, with no valid point
+    assert row.edge == "none" and row.speeds == 0 and np.isnan(row.min_cot_speed)
+
+
+def test_a_minimum_needs_valid_points_on_both_sides_and_the_commanded_speed():
+    falling = _episodes({"rotary_gallop": lambda v: 1.2 - 0.2 * v})  # cheapest at the fastest point
+    (row,) = minima(curves(falling)).itertuples()
+    assert row.min_cot_speed == 3.0 and row.edge == "highest"
+    # a U whose slow points run 40% fast: they do not count, so its minimum sits at the slowest valid one
+    u = _episodes({"trot": lambda v: 0.3 + 0.4 * (v - 0.5) ** 2})
+    u.loc[u["vx_cmd"] <= 0.5, "mean_forward_speed"] *= 1.4
+    curve = curves(u)
+    assert curve.set_index("vx_cmd")["off_speed"].to_dict()[0.5] and not curve["off_speed"].iloc[-1]
+    (row,) = minima(curve).itertuples()
+    assert row.min_cot_speed == 0.75 and row.edge == "lowest" and row.speeds == len(V) - 2
+    inside = minima(curves(_episodes({"trot": lambda v: 0.3 + 0.4 * (v - 1.5) ** 2}))).iloc[0]
+    assert inside["min_cot_speed"] == 1.5 and inside["edge"] == ""
+
+
+def test_the_tables_name_every_gait_and_put_no_crossover_in_its_column():
+    from analysis.speedcurve import markdown
+
+    curve = curves(_episodes({"trot": lambda v: 0.3 + 0.05 * v, "pace": lambda v: 0.5 + 0 * v}, match=0.9))
+    low = curves(_episodes({"canter": lambda v: 0.5 + 0 * v}, match=0.4))
+    lines = markdown({"signed": pd.concat([curve, low])}, {"trot": "Trot", "pace": "Pace", "canter": "Canter"})
+    text = "\n".join(lines)
+    assert "| signed | soft, pd | Canter | no valid point | - | - | 0 |" in text
+    assert "| signed | soft, pd | Trot | 0.25 (at the slowest valid point: may fall further below it) |" in text
+    assert "| signed | soft, pd | - | - | none (one gait cheapest at every valid speed" in text
 
 
 @pytest.mark.parametrize("speeds, message", [

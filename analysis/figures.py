@@ -32,6 +32,49 @@ LEG_INDEX = {"LF": 0, "RF": 1, "LH": 2, "RH": 3}  # column in logged contact arr
 TRAINING_PANELS = [("Loss/learning_rate", "learning rate", True), ("Policy/mean_std", "mean action-noise std", True),
                    ("Loss/surrogate", "surrogate loss", False), ("Loss/value", "value-function loss", False)]
 REFERENCE, LEARNED = "#f2c300", "#f07f1a"  # the paper's yellow and orange
+SEED_STYLES = ["-", "--", ":", "-."]  # seed k draws with SEED_STYLES[k % 4]
+
+
+def gait_colour(gait: str) -> str:
+    """One colour per gait in every figure: the table rows take tab10's first colours in order; any other
+    gait (a user's, a gait set) one of the remaining ones, fixed by its name."""
+    import zlib
+
+    rows = [g for g, _ in GAITS]
+    k = rows.index(gait) if gait in rows else len(rows) + zlib.crc32(gait.encode()) % (10 - len(rows))
+    return matplotlib.colors.to_hex(plt.get_cmap("tab10")(k % 10))
+
+
+def seed_style(seed: int) -> str:
+    return SEED_STYLES[int(seed) % len(SEED_STYLES)]
+
+
+def resume_points(run_dir: Path) -> list[int]:
+    """The iterations at which a training was resumed from a checkpoint: where each event file after the
+    first begins. Just after one, every env starts a fresh episode, so the few episodes that end in the
+    first iterations are the short ones (falls): the mean episode reward dips there."""
+    starts = []
+    for f in sorted(Path(run_dir).glob("events.out.tfevents.*")):
+        if f.name.endswith(".summary"):
+            continue
+        ea = EventAccumulator(str(f), size_guidance={"scalars": 0})
+        ea.Reload()
+        steps = [e.step for tag in ea.Tags().get("scalars", []) for e in ea.Scalars(tag)]
+        if steps:
+            starts.append(min(steps))
+    return sorted(set(starts))[1:]
+
+
+def legend_outside(fig, axes, title: str | None = None) -> None:
+    """One legend for the figure, right of the panels, so that no line is hidden under it."""
+    handles, labels = {}, {}
+    for ax in np.ravel(axes):
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            if lab not in labels:
+                handles[lab], labels[lab] = h, lab
+    if handles:
+        fig.legend(list(handles.values()), list(labels), loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=8,
+                   frameon=False, title=title)
 
 
 def scalars(run_dir: Path) -> dict[str, pd.Series]:
@@ -74,10 +117,13 @@ def training_curves(sweep: Sweep, setting: Setting, path: Path) -> Path | None:
     if not data:
         return None
     fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), sharex=True)
+    resumed = {j.name: resume_points(j.dir) for j, _ in data}
     for ax, (tag, title, log) in zip(axes.flat, TRAINING_PANELS):
         for job, s in data:
             if tag in s:
-                ax.plot(s[tag].index, s[tag].values, label=_label(job, jobs), lw=1.2)
+                ax.plot(s[tag].index, s[tag].values, label=_label(job, jobs), lw=1.2, color=gait_colour(job.gait),
+                        ls=seed_style(job.seed))
+                _mark_resumes(ax, s[tag], resumed[job.name], gait_colour(job.gait))
         if log:
             ax.set_yscale("log")
         ax.set_title(("log " if log else "") + title)
@@ -88,14 +134,22 @@ def training_curves(sweep: Sweep, setting: Setting, path: Path) -> Path | None:
     axes[0, 1].set_ylabel("std (log scale)")
     axes[1, 0].set_ylabel("loss")
     axes[1, 1].set_ylabel("loss")
-    axes[0, 0].legend(fontsize=8)
     mode = setting.mode
     suptitle(fig, f"PPO training, {setting.caption} "
-                  f"({'Figure 3' if mode == 'soft' else 'Figure 4' if mode == 'hard' else 'cf. Figures 3-4'})")
+                  f"({'Figure 3' if mode == 'soft' else 'Figure 4' if mode == 'hard' else 'cf. Figures 3-4'})"
+                  + ("; x: resumed from a checkpoint" if any(resumed.values()) else ""))
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    legend_outside(fig, axes, "gait (line style: seed)")
+    fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return path
+
+
+def _mark_resumes(ax, series: pd.Series, at: list[int], colour: str) -> None:
+    """An x on a curve where its training was resumed (resume_points)."""
+    hits = [i for i in at if i in series.index]
+    if hits:
+        ax.scatter(hits, series.loc[hits].values, marker="x", s=30, color=colour, zorder=4)
 
 
 def training_reward(sweep: Sweep, path: Path) -> Path | None:
@@ -109,15 +163,21 @@ def training_reward(sweep: Sweep, path: Path) -> Path | None:
         for job in jobs:
             s = scalars(job.dir).get("Train/mean_reward")
             if s is not None:
-                ax.plot(s.index, s.values, label=_label(job, jobs), lw=1.2)
+                ax.plot(s.index, s.values, label=_label(job, jobs), lw=1.2, color=gait_colour(job.gait),
+                        ls=seed_style(job.seed))
+                _mark_resumes(ax, s, resume_points(job.dir), gait_colour(job.gait))
                 drew = True
-        ax.set_title(f"mean episode reward, {setting.caption}", fontsize=10)
+        ax.set_title(setting.caption, fontsize=9)
         ax.set_xlabel("training iteration")
         ax.set_ylabel("reward per episode")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+    resumed = any(resume_points(j.dir) for j in sweep.jobs)
+    suptitle(fig, "Mean episode reward during training" + (
+        " (x: resumed from a checkpoint; just after a resume only the short episodes have ended, so the mean dips)"
+        if resumed else ""), fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    legend_outside(fig, axes, "gait (line style: seed)")
+    fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return path if drew else None
 
@@ -134,7 +194,7 @@ def cot_vs_speed(df: pd.DataFrame, path: Path, energy: str) -> Path | None:
             if g.empty:
                 continue
             agg = g.groupby("vx_cmd")["cot"].mean().sort_index()
-            line, = ax.plot(agg.index, agg.values, lw=1.2, label=GAIT_LABELS.get(gait, gait))
+            line, = ax.plot(agg.index, agg.values, lw=1.2, label=GAIT_LABELS.get(gait, gait), color=gait_colour(gait))
             good, bad = g[g["success"]], g[~g["success"]]  # episodes: filled succeeded, hollow did not
             ax.scatter(good["vx_cmd"], good["cot"], color=line.get_color(), s=45, zorder=3)
             ax.scatter(bad["vx_cmd"], bad["cot"], facecolors="white", edgecolors=line.get_color(), s=60,
@@ -142,11 +202,11 @@ def cot_vs_speed(df: pd.DataFrame, path: Path, energy: str) -> Path | None:
         ax.set_title(setting.caption, fontsize=10)
         ax.set_xlabel("commanded forward speed (m/s)")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
     axes[0, 0].set_ylabel(f"CoT ({energy} energy), dimensionless")
     suptitle(fig, "Cost of Transport against speed (filled: a successful episode; hollow: aborted, CoT up to the abort)")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    legend_outside(fig, axes, "gait")
+    fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return path
 

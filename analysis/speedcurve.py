@@ -176,7 +176,7 @@ def figure(curve: pd.DataFrame, cross: pd.DataFrame, path, energy: str, labels: 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from analysis.figures import suptitle
+    from analysis.figures import legend_outside, gait_colour, suptitle
 
     settings = sorted({(m, a) for m, a in zip(curve["mode"], curve["action"])})
     if curve.empty or curve["cot_mean"].notna().sum() == 0:
@@ -188,9 +188,9 @@ def figure(curve: pd.DataFrame, cross: pd.DataFrame, path, energy: str, labels: 
         for gait, g in s.groupby("gait", sort=True):
             g = g.sort_values("vx_cmd")
             for ax, x, xerr in ((row[0], g["vx_cmd"], None), (row[1], g["speed_mean"], g["speed_sd"])):
-                line = ax.errorbar(x, g["cot_mean"], yerr=g["cot_sd"], xerr=xerr, lw=1.2, capsize=2,
-                                   label=labels.get(gait, gait))
-                colour = line.lines[0].get_color()
+                colour = gait_colour(gait)
+                ax.errorbar(x, g["cot_mean"], yerr=g["cot_sd"], xerr=xerr, lw=1.2, capsize=2,
+                            label=labels.get(gait, gait), color=colour)
                 low = (g["low_match"] | g["off_speed"]).to_numpy()  # the points that do not count
                 ax.scatter(x[~low], g["cot_mean"][~low], color=colour, s=25, zorder=3)
                 ax.scatter(x[low], g["cot_mean"][low], facecolors="white", edgecolors=colour, s=40, zorder=3)
@@ -207,7 +207,6 @@ def figure(curve: pd.DataFrame, cross: pd.DataFrame, path, energy: str, labels: 
             ax.grid(alpha=0.3)
             ax.set_title(f"{mode} constraints, {action} actions", fontsize=10)
         row[0].set_ylabel(f"CoT ({energy} energy)")
-        row[0].legend(fontsize=8)
         if hip_height_m:
             top = row[0].secondary_xaxis("top", functions=(lambda v: froude(np.abs(v), hip_height_m),
                                                             lambda f: np.sqrt(np.abs(f) * G * hip_height_m)))
@@ -216,7 +215,8 @@ def figure(curve: pd.DataFrame, cross: pd.DataFrame, path, energy: str, labels: 
                   f"match below {LOW_MATCH:g} or achieved speed off the command by more than "
                   f"{100 * SPEED_TOLERANCE:.0f}%; star: a minimum between valid points; dashed: crossover, grey: its interval)")
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    legend_outside(fig, axes, "gait")
+    fig.savefig(path, dpi=100, bbox_inches="tight")
     plt.close(fig)
     return path
 

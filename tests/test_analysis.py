@@ -410,3 +410,22 @@ def test_the_report_names_every_sittings_overrides(tmp_path):
     config = (root / "report" / "report.md").read_text().split("## Sweep configuration", 1)[1]
     assert "sitting 1 (" in config and "1 jobs): seed=0 train=smoke" in config
     assert "sitting 2 (" in config and "2 jobs): seed=0,1 train=smoke" in config
+
+
+def test_each_gait_keeps_one_colour_and_a_resume_is_found_where_its_event_file_begins(tmp_path):
+    import time
+
+    from torch.utils.tensorboard import SummaryWriter
+
+    from analysis.figures import gait_colour, resume_points
+
+    rows = [gait_colour(g) for g in GAITS]
+    assert len(set(rows)) == len(GAITS) and gait_colour("pace") == rows[GAITS.index("pace")]
+    assert gait_colour("bound") == gait_colour("bound") and gait_colour("bound") not in rows
+    for steps in (range(0, 5), range(3, 7)):  # a first sitting, then one resumed from iteration 3
+        w = SummaryWriter(str(tmp_path))
+        for i in steps:
+            w.add_scalar("Train/mean_reward", float(i), i)
+        w.close()
+        time.sleep(1.1)  # event file names carry the second they were opened
+    assert len(list(tmp_path.glob("events.out.tfevents.*"))) == 2 and resume_points(tmp_path) == [3]

@@ -6,8 +6,12 @@ Two renderers:
   logged base pose and joint angles, camera tracking the base from the side. It needs an OpenGL
   backend (MUJOCO_GL=egl or osmesa), which MuJoCo fixes when it is imported, so it runs in a child
   process with MUJOCO_GL set (egl unless the user chose another);
-- "matplotlib": a side view (x-z) drawn from the logged link frames (/tf) and foot positions, feet
-  filled while in contact. It always works; the report uses it when the first fails.
+- "matplotlib": a side view (x-z) drawn from the logged link frames (/tf) and foot positions. It
+  always works; the report uses it when the first fails.
+
+Both colour the legs by LEG_COLOURS (front blue, hind red; left dark, right light), turn a foot yellow
+while it is on the ground, let the floor slide by, play 25 frames/s in real time, and draw the footfall
+strip (each leg's stance over the clip, a cursor at the frame) under the picture.
 
     python -m analysis.animation RUN_DIR/eval.mcap OUT.gif [--speed 1] [--renderer mujoco|matplotlib]
 
@@ -29,11 +33,34 @@ import numpy as np
 from gait_sweep.config import LEGS
 from gait_sweep.mcap_log import McapContents, episode_at, read_mcap
 
-CLIP_S = 2.0  # the episode's last 2 s (its steady gait: a few strides), or all of it if it ran less
-FRAME_STEPS = 4  # every 4th policy step: 12.5 frames/s of a 50 Hz log, played in real time
+CLIP_S = 2.0  # the episode's last 2 s: 2-9 strides of the steady gait, or all of it if it ran less
+FRAME_STEPS = 2  # every 2nd policy step: 25 frames/s of a 50 Hz log, played in real time
 WIDTH, HEIGHT = 320, 240
 RENDERERS = ("mujoco", "matplotlib")
 SKY = (236, 241, 248)
+# front legs blue, hind legs red; left legs dark, right legs light: a gait's pairs read at a glance
+LEG_COLOURS = {"LF": (31, 70, 160), "RF": (120, 165, 235), "LH": (165, 30, 30), "RH": (240, 140, 120)}
+CONTACT = (250, 205, 20)  # a foot on the ground
+STRIP_ROW = 7  # px per leg in the footfall strip under the picture
+STRIP_LEGS = ("LH", "RH", "LF", "RF")  # the strip's rows, top to bottom (the paper's Figure 2 order)
+
+
+def footfall_strip(contact: np.ndarray, frame: int, width: int = WIDTH) -> np.ndarray:
+    """(4 STRIP_ROW + 2, width, 3) uint8: each leg's stance over the whole clip as a bar in its colour
+    (swing white), a black cursor at `frame`: the footfall diagram, read while the clip plays."""
+    n = len(contact)
+    col = np.minimum((np.arange(width) * n) // width, n - 1)  # the frame each pixel column shows
+    strip = np.full((4 * STRIP_ROW + 2, width, 3), 255, dtype=np.uint8)
+    for r, leg in enumerate(STRIP_LEGS):
+        on = contact[col, LEGS.index(leg)]
+        strip[2 + r * STRIP_ROW: 2 + (r + 1) * STRIP_ROW - 1, on] = LEG_COLOURS[leg]
+    x = min(width - 1, (frame * width) // n + width // (2 * n))
+    strip[:, max(0, x - 1): x + 1] = 0
+    return strip
+
+
+def _with_strip(image: np.ndarray, contact: np.ndarray, frame: int) -> np.ndarray:
+    return np.concatenate([image[:, :, :3], footfall_strip(contact, frame, image.shape[1])], axis=0)
 
 
 @dataclass(frozen=True)
@@ -93,8 +120,9 @@ def write_gif(frames: list[np.ndarray], path: Path, frame_s: float) -> None:
 
 
 def render_matplotlib(clip: Clip) -> list[np.ndarray]:
-    """Side view from the logged link frames: per leg hip -> thigh -> shank -> foot, left legs dark,
-    right legs light, a filled foot while it is in contact; the view follows the base."""
+    """Side view from the logged link frames: per leg hip -> thigh -> shank -> foot in its LEG_COLOURS
+    colour, a foot yellow while it is in contact, ticks on the floor that slide by as the robot moves
+    (the view follows the base), the footfall strip underneath."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -106,12 +134,15 @@ def render_matplotlib(clip: Clip) -> list[np.ndarray]:
         ax.clear()
         x0 = clip.qpos[f, 0]
         ax.axhline(0.0, color="0.4", lw=1.5)
+        ticks = np.arange(np.floor((x0 - 1.0) * 4) / 4, x0 + 1.0, 0.25)  # a mark every 25 cm of floor
+        ax.vlines(ticks, -0.04, 0.0, color="0.4", lw=1)
         for k, leg in enumerate(LEGS):
             chain = [clip.links[f"{leg}_{part}"][f] for part in ("HIP", "THIGH", "SHANK") if f"{leg}_{part}" in clip.links]
             pts = np.array(chain + [clip.feet[f, k]])
-            colour = "#1f3b73" if leg.startswith("L") else "#7fa6e0"
+            colour = np.array(LEG_COLOURS[leg]) / 255
             ax.plot(pts[:, 0], pts[:, 2], "-", color=colour, lw=2.5, solid_capstyle="round")
-            ax.plot(*clip.feet[f, k, [0, 2]], "o", ms=6, color=colour, mfc=colour if clip.contact[f, k] else "white")
+            face = np.array(CONTACT) / 255 if clip.contact[f, k] else "white"
+            ax.plot(*clip.feet[f, k, [0, 2]], "o", ms=7, color=colour, mfc=face)
         hips = np.array([clip.links[f"{leg}_HIP"][f] for leg in LEGS if f"{leg}_HIP" in clip.links])
         if len(hips):
             ax.plot(hips[:, 0], hips[:, 2], "-", color="0.25", lw=6, solid_capstyle="round")
@@ -123,26 +154,65 @@ def render_matplotlib(clip: Clip) -> list[np.ndarray]:
         ax.set_title(f"{clip.label}  t = {clip.time_s[f]:.2f} s", fontsize=8)
         fig.tight_layout(pad=0.3)
         fig.canvas.draw()
-        out.append(np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy())
+        out.append(_with_strip(np.asarray(fig.canvas.buffer_rgba()), clip.contact, f))
     plt.close(fig)
     return out
 
 
+def _visual_spec(cfg):
+    """The run's model as a spec, dressed for the camera: its collision shapes hidden (the shank's
+    covers 60% of the shank), a visual capsule over each whole link to the foot in the leg's colour,
+    a foot sphere per leg, a checkered floor that shows motion. Visual geoms collide with nothing and
+    weigh nothing; the physics of the model is not what is rendered anyway (poses come from the log)."""
+    import mujoco
+
+    from gait_sweep.robot import BASE, build_spec
+
+    spec = build_spec(cfg.robot, cfg.control, cfg.env)
+    for g in spec.geoms:
+        if g.type != mujoco.mjtGeom.mjGEOM_PLANE:
+            g.rgba = [0.35, 0.37, 0.42, 1.0] if g.name == BASE else [0, 0, 0, 0]
+    spec.add_texture(name="checker", type=mujoco.mjtTexture.mjTEXTURE_2D, builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+                     rgb1=[0.9, 0.9, 0.88], rgb2=[0.72, 0.74, 0.76], width=64, height=64)
+    mat = spec.add_material(name="floor")
+    mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "checker"
+    mat.texrepeat = [4, 4]  # 25 cm squares
+    mat.texuniform = True
+    for g in spec.geoms:
+        if g.type == mujoco.mjtGeom.mjGEOM_PLANE:
+            g.material, g.rgba = "floor", [1, 1, 1, 1]
+    col = cfg.robot.collision
+    for leg in LEGS:
+        legcfg = cfg.robot.legs[leg]
+        rgba = [*(c / 255 for c in LEG_COLOURS[leg]), 1.0]
+        thigh, shank = spec.body(f"{leg}_THIGH"), spec.body(f"{leg}_SHANK")
+        thigh_end = np.asarray(legcfg.KFE.anchor) - np.asarray(legcfg.HFE.anchor)
+        foot = np.asarray(legcfg.foot_centre) - np.asarray(legcfg.KFE.anchor)
+        for body, end, radius in ((thigh, thigh_end, col.thigh_radius), (shank, foot, 0.7 * col.shank_radius)):
+            g = body.add_geom(type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0, 0, 0, *end], size=[radius, 0, 0], rgba=rgba)
+            g.contype = g.conaffinity = 0
+            g.mass = 0.0
+        g = shank.add_geom(name=f"{leg}_foot_visual", type=mujoco.mjtGeom.mjGEOM_SPHERE, pos=foot,
+                           size=[1.4 * cfg.robot.foot.radius, 0, 0], rgba=rgba)
+        g.contype = g.conaffinity = 0
+        g.mass = 0.0
+    return spec
+
+
 def render_mujoco(clip: Clip) -> list[np.ndarray]:
-    """MuJoCo's renderer on the logged config's model, posed frame by frame (kinematics only)."""
+    """MuJoCo's renderer on the logged config's model dressed by _visual_spec, posed frame by frame
+    (kinematics only), a foot yellow while in contact, the footfall strip underneath."""
     import mujoco
     from omegaconf import OmegaConf
 
     from gait_sweep.config import Config, validate
-    from gait_sweep.robot import build_model
 
     cfg = validate(OmegaConf.merge(OmegaConf.structured(Config), OmegaConf.create(json.loads(clip.config_json))))
-    m = build_model(cfg.robot, cfg.control, cfg.env)
-    # the model has no lights and a grey floor: a bright headlight, a light floor and sky for a GIF
+    m = _visual_spec(cfg).compile()
     m.vis.headlight.ambient[:] = 0.45
     m.vis.headlight.diffuse[:] = 0.6
-    m.geom_rgba[m.geom_bodyid == 0] = (0.86, 0.86, 0.84, 1.0)
-    m.geom_rgba[m.geom_bodyid != 0] = (0.45, 0.5, 0.6, 1.0)
+    feet = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_foot_visual") for leg in LEGS]
+    leg_rgba = [m.geom_rgba[g].copy() for g in feet]
     d = mujoco.MjData(m)
     cam = mujoco.MjvCamera()  # a free camera beside the base, following it (a side view, like the fallback's)
     cam.distance, cam.azimuth, cam.elevation = 2.2, 90.0, -12.0
@@ -150,13 +220,14 @@ def render_mujoco(clip: Clip) -> list[np.ndarray]:
     with mujoco.Renderer(m, HEIGHT, WIDTH) as renderer:
         for f in range(len(clip.time_s)):
             d.qpos[:] = clip.qpos[f]
+            for k, g in enumerate(feet):
+                m.geom_rgba[g] = (*(c / 255 for c in CONTACT), 1.0) if clip.contact[f, k] else leg_rgba[k]
             mujoco.mj_kinematics(m, d)
             cam.lookat[:] = (clip.qpos[f, 0], clip.qpos[f, 1], 0.35)
             renderer.update_scene(d, camera=cam)
             frame = renderer.render().copy()
             frame[frame.sum(axis=-1) == 0] = SKY  # no skybox in the model: the background is black
-            frame[-3:, : round(WIDTH * (f + 1) / len(clip.time_s))] = (40, 90, 200)  # progress through the clip
-            out.append(frame)
+            out.append(_with_strip(frame, clip.contact, f))
     return out
 
 

@@ -154,7 +154,9 @@ def _renderer_note(renderers: dict[str, int], speed: float) -> str:
     return (f"Each job's evaluation episode at {speed:g} m/s, rendered from its eval.mcap alone: "
             f"{renderers.get('mujoco', 0)} by MuJoCo's offscreen renderer on the logged poses, "
             f"{renderers.get('matplotlib', 0)} by the fallback, a matplotlib side view of the logged link frames "
-            "(used where no OpenGL backend works). The bar at the bottom is the time through the clip.")
+            "(used where no OpenGL backend works). Front legs blue, hind legs red, left dark, right light; a foot "
+            "is yellow while it is on the ground. Under the picture, the footfall strip: the stance of LH, RH, LF "
+            "and RF (top to bottom) over the clip, the black line at the frame shown; 25 frames/s, real time.")
 
 
 def tables_from_episodes(csv: Path, out_dir: Path | None = None, energy: str = "signed") -> dict[str, Path]:

@@ -253,7 +253,7 @@ def test_report_animates_each_jobs_episode_and_says_which_renderer(sweep):
         gif = rep / f"anim_soft_pd_{gait}_s0.gif"
         job = next(p for p in sweep.iterdir() if f"gait={gait}" in p.name)
         with Image.open(gif) as im:
-            assert im.n_frames == _expected_frames(job / "eval.mcap") and im.size == (320, 240)
+            assert im.n_frames == _expected_frames(job / "eval.mcap") and im.size == (320, 240 + 4 * 7 + 2)
         assert f"]({gif.name})" in md and gif.stat().st_size < 400_000
 
 
@@ -272,6 +272,20 @@ def test_both_renderers_write_the_expected_frames(sweep, tmp_path, renderer):
     with Image.open(out) as im:
         assert im.n_frames == a.frames
         assert np.std(np.asarray(im.convert("RGB"))) > 5  # not a blank canvas
+
+
+def test_the_footfall_strip_shows_each_legs_stance_in_its_colour_and_the_frame():
+    from analysis.animation import LEG_COLOURS, STRIP_LEGS, STRIP_ROW, footfall_strip
+
+    contact = np.zeros((10, 4), dtype=bool)
+    contact[:, 2] = True  # LH always down
+    contact[5:, 1] = True  # RF down in the second half
+    strip = footfall_strip(contact, frame=5, width=100)
+    assert strip.shape == (4 * STRIP_ROW + 2, 100, 3)
+    row = {leg: strip[2 + r * STRIP_ROW + 2] for r, leg in enumerate(STRIP_LEGS)}
+    assert (row["LH"][:40] == LEG_COLOURS["LH"]).all() and (row["RH"][:40] == 255).all()
+    assert (row["RF"][:45] == 255).all() and (row["RF"][60:] == LEG_COLOURS["RF"]).all()
+    assert (strip[:, 54] == 0).all()  # the cursor, in the middle of frame 5's columns
 
 
 def test_an_animation_of_a_speed_never_logged_is_left_out(sweep, tmp_path):

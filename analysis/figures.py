@@ -11,7 +11,6 @@
 
 from __future__ import annotations
 
-import logging
 from pathlib import Path
 
 import matplotlib
@@ -20,12 +19,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
-from tensorboard.backend.event_processing.event_accumulator import EventAccumulator  # noqa: E402
 
 from analysis.sweep import GAIT_LABELS, GAITS, Job, Setting, Sweep, setting_order  # noqa: E402
+from analysis.trainlog import resume_points, scalars  # noqa: E402
 from gait_sweep.mcap_log import episode_at  # noqa: E402
-
-logging.getLogger("tensorboard").setLevel(logging.WARNING)  # its directory watcher chats at INFO
 
 LEG_ROWS = ["LH", "RH", "LF", "RF"]  # the paper's row order (top to bottom)
 LEG_INDEX = {"LF": 0, "RF": 1, "LH": 2, "RH": 3}  # column in logged contact arrays
@@ -49,22 +46,6 @@ def seed_style(seed: int) -> str:
     return SEED_STYLES[int(seed) % len(SEED_STYLES)]
 
 
-def resume_points(run_dir: Path) -> list[int]:
-    """The iterations at which a training was resumed from a checkpoint: where each event file after the
-    first begins. Just after one, every env starts a fresh episode, so the few episodes that end in the
-    first iterations are the short ones (falls): the mean episode reward dips there."""
-    starts = []
-    for f in sorted(Path(run_dir).glob("events.out.tfevents.*")):
-        if f.name.endswith(".summary"):
-            continue
-        ea = EventAccumulator(str(f), size_guidance={"scalars": 0})
-        ea.Reload()
-        steps = [e.step for tag in ea.Tags().get("scalars", []) for e in ea.Scalars(tag)]
-        if steps:
-            starts.append(min(steps))
-    return sorted(set(starts))[1:]
-
-
 def legend_outside(fig, axes, title: str | None = None) -> None:
     """One legend for the figure, right of the panels, so that no line is hidden under it."""
     handles, labels = {}, {}
@@ -75,18 +56,6 @@ def legend_outside(fig, axes, title: str | None = None) -> None:
     if handles:
         fig.legend(list(handles.values()), list(labels), loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=8,
                    frameon=False, title=title)
-
-
-def scalars(run_dir: Path) -> dict[str, pd.Series]:
-    """Every scalar of a run's TensorBoard event files, tag -> Series indexed by iteration."""
-    ea = EventAccumulator(str(run_dir), size_guidance={"scalars": 0})  # 0: keep all events
-    ea.Reload()
-    out = {}
-    for tag in ea.Tags().get("scalars", []):
-        ev = ea.Scalars(tag)
-        s = pd.Series([e.value for e in ev], index=[e.step for e in ev], name=tag)
-        out[tag] = s[~s.index.duplicated(keep="last")].sort_index()
-    return out
 
 
 def gait_order(jobs: list[Job]) -> list[Job]:

@@ -178,7 +178,7 @@ class SeedResult:
 
 
 def seed_results(root: Path, row: Row) -> list[SeedResult]:
-    from analysis.figures import scalars
+    from analysis.trainlog import scalars
 
     d = root / row.name
     if not d.is_dir():

@@ -15,7 +15,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from analysis.figures import scalars, suptitle  # noqa: E402
+from analysis.figures import suptitle  # noqa: E402
+from analysis.trainlog import scalars  # noqa: E402
 from analysis.sweep import load_sweep  # noqa: E402
 
 SEED_STYLES = ("-", "--", ":", "-.")

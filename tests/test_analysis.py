@@ -431,7 +431,8 @@ def test_each_gait_keeps_one_colour_and_a_resume_is_found_where_its_event_file_b
 
     from torch.utils.tensorboard import SummaryWriter
 
-    from analysis.figures import gait_colour, resume_points
+    from analysis.figures import gait_colour
+    from analysis.trainlog import resume_points
 
     rows = [gait_colour(g) for g in GAITS]
     assert len(set(rows)) == len(GAITS) and gait_colour("pace") == rows[GAITS.index("pace")]
@@ -443,3 +444,19 @@ def test_each_gait_keeps_one_colour_and_a_resume_is_found_where_its_event_file_b
         w.close()
         time.sleep(1.1)  # event file names carry the second they were opened
     assert len(list(tmp_path.glob("events.out.tfevents.*"))) == 2 and resume_points(tmp_path) == [3]
+
+
+def test_trainlog_prints_a_tags_windowed_means_and_names_a_missing_run(tmp_path, capsys):
+    from torch.utils.tensorboard import SummaryWriter
+
+    from analysis.trainlog import main
+
+    w = SummaryWriter(str(tmp_path / "run"))
+    for i in range(20):
+        w.add_scalar("Gait/pace/gait_match", i / 100, i)
+        w.add_scalar("Gait/trot/gait_match", 0.5, i)
+    w.close()
+    assert main([str(tmp_path / "run"), "--tags", "Gait/*/gait_match", "--at", "10", "30", "--window", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "Gait/pace/gait_match" in out and "it 10: 0.090" in out and "it 30: -" in out and "it 10: 0.500" in out
+    assert main([str(tmp_path / "nope"), "--at", "1"]) == 2 and "no such run directory" in capsys.readouterr().err

@@ -1,0 +1,83 @@
+"""A training's TensorBoard scalars, read back (the load step for the training figures and for
+questions about how a metric moved during training).
+
+    python -m analysis.trainlog RUN_DIR [RUN_DIR ...] --tags 'Gait/*/gait_match' --at 200 600 [--window 10]
+
+prints, per run and tag, the tag's mean over iterations [at - window, at] for each `at`: how a
+training metric moved, without TensorBoard.
+"""
+
+from __future__ import annotations
+
+import argparse
+import fnmatch
+import logging
+import sys
+from pathlib import Path
+
+import pandas as pd
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+logging.getLogger("tensorboard").setLevel(logging.WARNING)  # its directory watcher chats at INFO
+
+
+def scalars(run_dir: Path) -> dict[str, pd.Series]:
+    """Every scalar of a run's TensorBoard event files, tag -> Series indexed by iteration (every event
+    is kept: no reservoir down-sampling; a resumed run's repeated steps keep their last value)."""
+    ea = EventAccumulator(str(run_dir), size_guidance={"scalars": 0})  # 0: keep all events
+    ea.Reload()
+    out = {}
+    for tag in ea.Tags().get("scalars", []):
+        ev = ea.Scalars(tag)
+        s = pd.Series([e.value for e in ev], index=[e.step for e in ev], name=tag)
+        out[tag] = s[~s.index.duplicated(keep="last")].sort_index()
+    return out
+
+
+def resume_points(run_dir: Path) -> list[int]:
+    """The iterations at which a training was resumed from a checkpoint: where each event file after the
+    first begins. Just after one, every env starts a fresh episode, so the few episodes that end in the
+    first iterations are the short ones (falls): the mean episode reward dips there."""
+    starts = []
+    for f in sorted(Path(run_dir).glob("events.out.tfevents.*")):
+        if f.name.endswith(".summary"):
+            continue
+        ea = EventAccumulator(str(f), size_guidance={"scalars": 0})
+        ea.Reload()
+        steps = [e.step for tag in ea.Tags().get("scalars", []) for e in ea.Scalars(tag)]
+        if steps:
+            starts.append(min(steps))
+    return sorted(set(starts))[1:]
+
+
+def windowed(series: pd.Series, at: int, window: int) -> float | None:
+    """The mean of a scalar over iterations [at - window, at]; None where it has no value there."""
+    part = series[(series.index >= at - window) & (series.index <= at)]
+    return float(part.mean()) if len(part) else None
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m analysis.trainlog", description=__doc__.splitlines()[0])
+    ap.add_argument("runs", nargs="+", type=Path, help="run directories (each holds its event files)")
+    ap.add_argument("--tags", nargs="+", default=["Metrics/gait_match"], help="tags or glob patterns")
+    ap.add_argument("--at", nargs="+", type=int, required=True, help="iterations to report")
+    ap.add_argument("--window", type=int, default=10, help="iterations averaged before each --at")
+    args = ap.parse_args(argv)
+    for run in args.runs:
+        if not run.is_dir():
+            print(f"error: {run}: no such run directory", file=sys.stderr)
+            return 2
+        data = scalars(run)
+        tags = sorted(t for t in data if any(fnmatch.fnmatchcase(t, p) for p in args.tags))
+        if not tags:
+            print(f"error: {run}: no scalar matches {' '.join(args.tags)}", file=sys.stderr)
+            return 2
+        print(run)
+        for tag in tags:
+            values = [windowed(data[tag], a, args.window) for a in args.at]
+            print(f"  {tag:40s} " + "  ".join(f"it {a}: {'-' if v is None else f'{v:.3f}'}" for a, v in zip(args.at, values)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

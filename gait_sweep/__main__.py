@@ -42,6 +42,14 @@ def run(dcfg: DictConfig) -> None:
     except (KeyboardInterrupt, Interrupted) as exc:
         status, interrupted = "interrupted", exc
         print(_interrupted_line(exc, run_dir, cfg), file=sys.stderr, flush=True)
+    except SystemExit:
+        # in a multirun the job's own failures return a status: an exit raised through it is the
+        # launcher's, submitit's pre-emption path (it has checkpointed the job and asked SLURM to requeue
+        # it); the requeued job resumes from the run directory's last checkpoint
+        if multirun:
+            status = "interrupted"
+            print(_interrupted_line(None, run_dir, cfg), file=sys.stderr, flush=True)
+        raise
     finally:
         if multirun:  # job k of n, and an ETA from the sweep's jobs so far
             print(progress.job_ended(Path(hc.sweep.dir), run_dir.name, status, time.time() - t0), flush=True)
@@ -72,10 +80,10 @@ def _raise_on_sigterm() -> None:
         pass
 
 
-def _interrupted_line(exc: BaseException, run_dir: Path, cfg) -> str:
+def _interrupted_line(exc: BaseException | None, run_dir: Path, cfg) -> str:
     from gait_sweep.rundir import checkpoints
 
-    name = "SIGTERM" if isinstance(exc, Interrupted) else "Ctrl-C"
+    name = "SIGTERM" if isinstance(exc, Interrupted) else "Ctrl-C" if exc is not None else "pre-empted, requeued"
     found = checkpoints(run_dir) if run_dir.is_dir() else []
     at = (f"last checkpoint {found[-1].name} of {cfg.train.max_iterations} iterations" if found
           else "before its first checkpoint")

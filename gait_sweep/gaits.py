@@ -83,6 +83,11 @@ class GaitTracker:
             return 0
         return 8 + (1 if self.mode == "free" else 2)
 
+    def set_iteration(self, iteration: int) -> None:
+        """Training iteration `iteration` begins: a staged draw (gait.stages) takes its weights."""
+        if self.cfg.is_set:
+            self.weights = np.asarray(self.cfg.draw_weights_at(iteration))
+
     def pin(self, member: np.ndarray) -> None:
         """Fix each env's gait (N,) member indices, now and across resets (evaluation)."""
         self.pinned = np.asarray(member, dtype=np.int64).copy()

@@ -30,7 +30,8 @@ from gait_sweep.rundir import DONE, FAILED, HYDRA_DIR, RUN_RECORD, write_text
 ADDED_FIELDS = {"control.torque_limit": lambda v: v["start_fraction"] >= 1.0, "eval.speeds": lambda v: v is None,
                 "ppo.mixed_precision": lambda v: v is False, "ppo.compile_mode": lambda v: v is None,
                 "gait.gaits": lambda v: not v, "gait.weights": lambda v: not v, "gait.members": lambda v: not v,
-                "gait.adaptive": lambda v: v["goal"] == 0.0, "gait.members.*.adaptive": lambda v: v["goal"] == 0.0}
+                "gait.adaptive": lambda v: v["goal"] == 0.0, "gait.members.*.adaptive": lambda v: v["goal"] == 0.0,
+                "gait.stages": lambda v: not v, "gait.members.*.stages": lambda v: not v}
 
 
 def not_hashed() -> tuple[str, ...]:

@@ -226,7 +226,7 @@ def train(cfg: Config, run_dir: Path) -> None:
     elif list(run_dir.glob("events.out.tfevents.*")):
         runner.logger.purge_step = 0  # killed before its first checkpoint: its events are discarded
     remaining = cfg.train.max_iterations - start
-    schedules = control_schedules(cfg, env)
+    schedules = training_schedules(cfg, env)
     for set_for in schedules:  # the schedules follow the iteration, resumes included
         set_for(start)
     runner.logger.iteration_hooks = schedules
@@ -259,14 +259,17 @@ def train(cfg: Config, run_dir: Path) -> None:
     print(f"training took {wall:.1f} s{note}", flush=True)
 
 
-def control_schedules(cfg: Config, env: GaitEnv) -> tuple:
-    """The training-time control schedules (torque mode only, config-checked), each a function of the
-    iteration: the fading PD prior's weight and the torque-limit curriculum. Both end before training
-    does, so late training, selection and evaluation run the plain action space."""
+def training_schedules(cfg: Config, env: GaitEnv) -> tuple:
+    """The training-time schedules (config-checked), each a function of the iteration: the fading PD
+    prior's weight and the torque-limit curriculum (torque mode), both ending before training does so
+    that late training, selection and evaluation run the plain action space; and a gait set's staged
+    draw (gait.stages)."""
     prior, limit = cfg.control.prior, cfg.control.torque_limit
     hooks = []
     if prior.enabled:
         hooks.append(lambda it: env.actuation.set_prior_weight(prior.beta(it)))
     if limit.enabled:
         hooks.append(lambda it: env.actuation.set_torque_limit_fraction(limit.fraction(it)))
+    if cfg.gait.stages:
+        hooks.append(env.gait.set_iteration)
     return tuple(hooks)

@@ -285,8 +285,40 @@ def test_adaptive_draw_averages_over_steps_and_learns_nothing_when_pinned():
     assert np.isnan(pinned.running_match).all()
 
 
+def test_staged_draw_switches_weights_at_its_iterations():
+    from gait_sweep.config.gait import DrawStage
+
+    gait = gait_set("trot", "pace", stages=[DrawStage(0, [0.0, 1.0]), DrawStage(200, [1.0, 1.0])])
+    t = GaitTracker(gait, 2000, DT, rng=np.random.default_rng(2))
+    for it, share in ((0, 0.0), (199, 0.0), (200, 0.5), (650, 0.5)):
+        t.set_iteration(it)
+        t.reset(np.arange(2000))
+        assert abs(np.mean(t.member == 0) - share) < 0.04, it
+    assert gait.draw_weights_at(10) == [0.0, 1.0] and gait.draw_weights_at(300) == [0.5, 0.5]
+
+
+def test_training_calls_the_staged_draw_each_iteration(compose):
+    from gait_sweep.env import GaitEnv
+    from gait_sweep.train import training_schedules
+
+    cfg = compose(["gait=all", "gait.gaits=[trot,pace]",
+                   "gait.stages=[{from_iteration: 0, weights: [0, 1]}, {from_iteration: 3, weights: [1, 0]}]"])
+    env = GaitEnv(cfg, num_envs=8, seed=0)
+    (hook,) = training_schedules(cfg, env)
+    hook(2)
+    assert env.gait.weights.tolist() == [0.0, 1.0]
+    hook(3)
+    assert env.gait.weights.tolist() == [1.0, 0.0]
+    env.close()
+
+
 @pytest.mark.parametrize("over, message", [
     (["gait=all", "gait.weights=[1,2]"], "gait.weights: one weight per entry"),
+    (["gait=all", "gait.stages=[{from_iteration: 0, weights: [1]}]"], "gait.stages[0].weights: one weight per entry"),
+    (["gait=all", "gait.stages=[{from_iteration: 5, weights: [1,1,1,1,1,1]}, {from_iteration: 5, weights: [1,1,1,1,1,1]}]"],
+     "gait.stages[1].from_iteration: iterations must rise"),
+    (["gait=all", "gait.stages=[{from_iteration: 0, weights: [0,0,0,0,0,0]}]"], "gait.stages[0].weights: non-negative"),
+    (["gait=trot", "gait.stages=[{from_iteration: 0, weights: [1]}]"], "gait.stages: a staged draw is for a gait set"),
     (["gait=trot", "gait.adaptive.goal=0.8"], "gait.adaptive.goal: an adaptive draw is for a gait set"),
     (["gait=all", "gait.adaptive.goal=1.5"], "gait.adaptive.goal: must be in [0, 1]"),
     (["gait=all", "gait.adaptive.goal=0.8", "gait.adaptive.floor=0"], "gait.adaptive.floor: must be in (0, 1]"),

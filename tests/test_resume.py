@@ -158,7 +158,7 @@ def test_config_hash_ignores_run_settings_and_switched_off_added_fields(compose)
 
 
 def test_a_gait_set_hashes_as_before_its_adaptive_draw_existed(compose, monkeypatch):
-    """gait.adaptive (on the set and on each member's record) switched off hashes as absent, so the
+    """gait.adaptive and gait.stages (on the set and on each member's record) switched off hash as absent, so the
     set's runs from before the field keep their hash; switched on, it is another config."""
     import json
 
@@ -168,10 +168,10 @@ def test_a_gait_set_hashes_as_before_its_adaptive_draw_existed(compose, monkeypa
     now = job.config_hash(cfg)
     assert job.config_hash(compose(["gait=all", "gait.adaptive.floor=0.3"])) == now  # off: floor unused
     assert job.config_hash(compose(["gait=all", "gait.adaptive.goal=0.8"])) != now
+    assert job.config_hash(compose(["gait=all", "gait.stages=[{from_iteration: 0, weights: [1,1,1,1,1,0]}]"])) != now
     before = json.loads(job.config_json(cfg))
-    del before["gait"]["adaptive"]
-    for member in before["gait"]["members"]:
-        del member["adaptive"]
+    for record in (before["gait"], *before["gait"]["members"]):
+        del record["adaptive"], record["stages"]
     monkeypatch.setattr(job, "config_json", lambda _: json.dumps(before))
     assert job.config_hash(cfg) == now
 

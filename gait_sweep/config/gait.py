@@ -11,6 +11,15 @@ from gait_sweep.config.robot import LEGS
 
 
 @dataclass
+class DrawStage:
+    """From training iteration `from_iteration` on, a gait set draws by these weights (one per entry of
+    gait.gaits) instead of gait.weights: a curriculum that fixes which gaits are practised when."""
+
+    from_iteration: int = 0
+    weights: List[float] = field(default_factory=list)
+
+
+@dataclass
 class AdaptiveDrawConfig:
     """A gait set's draw that follows the training (a curriculum over gaits): each member's weight is
     its gait.weights entry times its shortfall, clip(1 - match / goal, floor, 1), where match is the
@@ -60,6 +69,9 @@ class GaitConfig:
     # that re-evaluating it needs no conf files); not set by hand
     members: List[Any] = field(default_factory=list)
     adaptive: AdaptiveDrawConfig = field(default_factory=AdaptiveDrawConfig)  # a set's curriculum over gaits
+    # a set's staged curriculum: [{from_iteration: 0, weights: [0, 1]}, {from_iteration: 200, weights: [1, 1]}]
+    # draws only the second gait until iteration 200, then both; before the first stage, gait.weights
+    stages: List[DrawStage] = field(default_factory=list)
 
     @property
     def display_name(self) -> str:
@@ -79,6 +91,9 @@ class GaitConfig:
             self.adaptive = AdaptiveDrawConfig(**self.adaptive)
         if self.adaptive.enabled and not self.gaits:
             raise ConfigError("gait.adaptive.goal: an adaptive draw is for a gait set (gait.gaits); this gait is one sequence")
+        self.stages = [DrawStage(**st) if isinstance(st, dict) else st for st in self.stages]
+        if self.stages and not self.gaits:
+            raise ConfigError("gait.stages: a staged draw is for a gait set (gait.gaits); this gait is one sequence")
         if self.gaits:
             self._check_set()
             return
@@ -115,6 +130,19 @@ class GaitConfig:
             raise ConfigError(f"gait.weights: one weight per entry of gait.gaits ({len(self.gaits)}), got {len(self.weights)}")
         if any(not w >= 0 for w in self.weights) or (self.weights and sum(self.weights) <= 0):
             raise ConfigError(f"gait.weights: non-negative, not all zero, got {list(self.weights)}")
+        last = -1
+        for i, st in enumerate(self.stages):
+            if not isinstance(st.from_iteration, int) or st.from_iteration <= last:
+                raise ConfigError(f"gait.stages[{i}].from_iteration: iterations must rise from 0, got {st.from_iteration}")
+            last = st.from_iteration
+            if len(st.weights) != len(self.gaits):
+                raise ConfigError(f"gait.stages[{i}].weights: one weight per entry of gait.gaits ({len(self.gaits)}), "
+                                  f"got {len(st.weights)}")
+            if any(not w >= 0 for w in st.weights) or sum(st.weights) <= 0:
+                raise ConfigError(f"gait.stages[{i}].weights: non-negative, not all zero, got {list(st.weights)}")
+        if self.stages and self.adaptive.enabled:
+            raise ConfigError("gait.stages: a staged draw and an adaptive one (gait.adaptive.goal) are two curricula; "
+                              "choose one")
         members = [m if isinstance(m, GaitConfig) else GaitConfig(**m) for m in self.members]
         for i, m in enumerate(members):
             if m.gaits:
@@ -129,6 +157,13 @@ class GaitConfig:
 
     @property
     def draw_weights(self) -> List[float]:
-        """Each member's probability at an episode start."""
+        """Each member's probability at an episode start (before any stage)."""
         w = list(self.weights) or [1.0] * len(self.gaits)
         return [x / sum(w) for x in w]
+
+    def draw_weights_at(self, iteration: int) -> List[float]:
+        """Each member's probability at an episode start during training iteration `iteration`."""
+        stage = next((st for st in reversed(self.stages) if st.from_iteration <= iteration), None)
+        if stage is None:
+            return self.draw_weights
+        return [x / sum(stage.weights) for x in stage.weights]

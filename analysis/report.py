@@ -17,10 +17,10 @@ from analysis.tables import (
     cells,
     gait_match_by_seed,
     named_gaits,
-    render_named_gaits_markdown,
     render_gait_match_markdown,
     render_html,
     render_markdown,
+    render_named_gaits_markdown,
     write_tables,
 )
 from gait_sweep.energy import ENERGY_DEFINITIONS
@@ -102,7 +102,8 @@ def _speed_sweep(root: Path, rep: Report, energy: str, success: str, source: str
             f"SWEEP_DIR eval=speed_sweep`); CoT over each speed's successful episodes, all seeds pooled; points "
             f"with a gait match below {speedcurve.LOW_MATCH:g} (not that gait) or an achieved speed more than "
             f"{100 * speedcurve.SPEED_TOLERANCE:.0f}% off the command (not that speed) are left out of minima and "
-            "crossovers; a minimum is named only between valid points." + (f" Froude number v^2/(g h) with h = {hip:.2f} m, the hip height in the stance." if hip else ""),
+            "crossovers; a minimum is named only between valid points."
+            + (f" Froude number v^2/(g h) with h = {hip:.2f} m, the hip height in the stance." if hip else ""),
             "", *speedcurve.markdown(by_energy, GAIT_LABELS, hip)]
 
 

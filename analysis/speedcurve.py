@@ -176,7 +176,7 @@ def figure(curve: pd.DataFrame, cross: pd.DataFrame, path, energy: str, labels: 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from analysis.figures import legend_outside, gait_colour, suptitle
+    from analysis.figures import gait_colour, legend_outside, suptitle
 
     settings = sorted({(m, a) for m, a in zip(curve["mode"], curve["action"])})
     if curve.empty or curve["cot_mean"].notna().sum() == 0:

@@ -16,8 +16,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from analysis.figures import suptitle  # noqa: E402
-from analysis.trainlog import scalars  # noqa: E402
 from analysis.sweep import load_sweep  # noqa: E402
+from analysis.trainlog import scalars  # noqa: E402
 
 SEED_STYLES = ("-", "--", ":", "-.")
 # (tag, panel title, y label, in policy steps: drawn in seconds, each job at its own policy rate)

@@ -20,7 +20,6 @@ import pandas as pd
 
 from analysis.sweep import ACTIONS, Setting, setting_order
 
-
 MATCH_FLOOR = 0.70  # below this gait match a cell, point or seed is not the gait it is labelled
 
 
@@ -54,8 +53,8 @@ def _cells(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def _near(value: float, bound: float) -> str:
-    """A value beside a bound it misses, with the digits that show it misses (0.798, not 0.80)."""
-    return f"{value:.3f}" if round(value, 2) >= bound else f"{value:.2f}"
+    """A value beside a bound, with the digits that show which side it is on (0.798 < 0.80, not 0.80)."""
+    return f"{value:.3f}" if round(value, 2) == round(bound, 2) or abs(value - bound) < 0.005 else f"{value:.2f}"
 
 
 def check_setting(df: pd.DataFrame, setting: Setting, t: Targets = Targets()) -> list[Check]:
@@ -69,7 +68,7 @@ def check_setting(df: pd.DataFrame, setting: Setting, t: Targets = Targets()) ->
         for gait, rows in at.groupby("gait", sort=True):
             need = t.match_two_beat if gait in t.two_beat else t.match_other
             parts.append(f"{gait} " + ", ".join(f"s{int(r.seed)} {r.match:.2f}" for r in rows.itertuples()))
-            misses += [f"{gait} s{int(r.seed)} {_near(r.match, need)} < {need:.2f} (by {need - r.match:.{3 if need - r.match < 0.005 else 2}f})"
+            misses += [f"{gait} s{int(r.seed)} {_near(r.match, need)} < {need:.2f} (by {_near(need - r.match, 0.005)})"
                        for r in rows.itertuples() if r.match < need]
         out.append(Check(setting, "gait", f">= {t.match_two_beat:.2f} ({', '.join(t.two_beat)}), >= "
                          f"{t.match_other:.2f} (others) at {t.match_speed:g} m/s, every seed",

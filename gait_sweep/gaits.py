@@ -173,7 +173,6 @@ class GaitTracker:
         self._follow(match)
         return match, live
 
-
     def observation(self) -> np.ndarray:
         """(N, observation_dim) float: the gait-reference slot of the policy observation (zero for an
         env without a reference)."""

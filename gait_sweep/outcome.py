@@ -143,6 +143,7 @@ class Selection:
     chosen: str  # file name in the run directory
     score: float | None = None  # the chosen one's (criterion "score")
     skipped: list[str] | None = None  # checkpoints that could not be loaded, each with the reason
+    config_hash: str | None = None  # the run's (run.json) when it was made; None in files from before
 
 
 def to_json(record: Any) -> dict:

@@ -35,10 +35,15 @@ def die_with_parent() -> None:
 
 
 def available_cpus() -> int:
+    """The CPUs this process may use: its affinity mask, and inside a SLURM job no more than the job
+    was given (SLURM_CPUS_PER_TASK): a cluster that does not bind tasks to CPUs (TaskPlugin=task/none)
+    leaves every CPU in the mask, and jobs that each take them all oversubscribe the node."""
     try:
-        return len(os.sched_getaffinity(0))
+        n = len(os.sched_getaffinity(0))
     except AttributeError:  # not Linux
-        return os.cpu_count() or 1
+        n = os.cpu_count() or 1
+    given = os.environ.get("SLURM_CPUS_PER_TASK", "")
+    return max(1, min(n, int(given))) if given.isdigit() and int(given) > 0 else n
 
 
 def cpu_share(parallel_jobs: int = 1) -> int:

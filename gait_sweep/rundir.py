@@ -99,9 +99,22 @@ def read_selection(run_dir: Path) -> Selection | None:
 
 
 def chosen_checkpoint(run_dir: Path) -> Path:
-    """The checkpoint gait_sweep.select recorded for this run, else its last one."""
+    """The checkpoint gait_sweep.select recorded for this run, else its last one. A selection that does
+    not belong to the run (another config's, or naming a checkpoint the directory lacks) is refused,
+    the file and field named: evaluating it would measure the wrong policy."""
+    run_dir = Path(run_dir)
     selection = read_selection(run_dir)
-    return Path(run_dir) / selection.chosen if selection is not None else last_checkpoint(run_dir)
+    if selection is None:
+        return last_checkpoint(run_dir)
+    path, redo = run_dir / SELECTION, f"rerun `python -m gait_sweep.select {run_dir}`"
+    if Path(selection.chosen).name != selection.chosen or not (run_dir / selection.chosen).is_file():
+        raise OutcomeError(f"{path}: chosen: {selection.chosen!r} is not a checkpoint of this run directory; {redo}")
+    record = run_dir / RUN_RECORD
+    made_for = read_json(record).get("config_hash") if selection.config_hash and record.is_file() else None
+    if made_for and made_for != selection.config_hash:
+        raise OutcomeError(f"{path}: config_hash: made for config {selection.config_hash}, but the run directory "
+                           f"holds config {made_for} ({record}); {redo}")
+    return run_dir / selection.chosen
 
 
 class RunDirBusy(RuntimeError):

@@ -11,11 +11,13 @@ criterion, every checkpoint's score and per-command numbers, and the chosen file
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
 from gait_sweep.config import Config, ConfigError
 from gait_sweep.evaluate import evaluate_checkpoint
+from gait_sweep.job import config_hash
 from gait_sweep.outcome import EvalResult, ScoredCheckpoint, ScoredCommand, Selection
 from gait_sweep.rundir import RunDirBusy, RunLock, checkpoints, load_run_config, write_selection
 from gait_sweep.train import CheckpointError
@@ -69,6 +71,7 @@ def select_checkpoint(cfg: Config, run_dir: Path) -> Selection:
             raise CheckpointError(f"{run_dir}: no checkpoint could be loaded: " + "; ".join(skipped))
         selection = Selection(criterion=sel.criterion, duration_s=sel.duration_s, scored=scored,
                               description=SCORE_DOC, chosen=best[1].name, score=best[0], skipped=skipped or None)
+    selection = dataclasses.replace(selection, config_hash=config_hash(cfg))
     write_selection(run_dir, selection)
     return selection
 

@@ -99,20 +99,42 @@ def _pids(root: Path) -> list[int]:
     return out
 
 
-def stop_cluster(root: Path, pids: list[int]) -> None:
-    """Cancel every job, then stop the daemons (slurmd, slurmctld, munged)."""
-    env = {**os.environ, "SLURM_CONF": str(root / "slurm.conf")}
-    subprocess.run([_which("scancel") or "scancel", "--user=root"], capture_output=True, env=env, timeout=30)
-    for pid in pids:
+def _cluster_processes(root: Path) -> list[int]:
+    """Every process of this cluster: its daemons (their command lines name `root`) and whatever its
+    jobs started (they inherit SLURM_CONF=root/slurm.conf), slurmstepd's orphans included."""
+    mark, conf = str(root), f"SLURM_CONF={root / 'slurm.conf'}".encode()
+    found = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit() or int(proc.name) == os.getpid():
+            continue
         try:
-            os.kill(pid, signal.SIGTERM)
-        except ProcessLookupError:
-            pass
-    deadline = time.time() + 15
-    for pid in pids:
-        while time.time() < deadline:
+            cmd = (proc / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+            env = (proc / "environ").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if mark in cmd or conf in env:
+            found.append(int(proc.name))
+    return found
+
+
+def stop_cluster(root: Path, pids: list[int]) -> None:
+    """Cancel every job and wait for them to end, then stop the daemons; anything of the cluster still
+    alive after that (a job step whose slurmstepd went first) is killed."""
+    env = {**os.environ, "SLURM_CONF": str(root / "slurm.conf")}
+    squeue = _which("squeue") or "squeue"
+    subprocess.run([_which("scancel") or "scancel", "--user=root"], capture_output=True, env=env, timeout=30)
+    deadline = time.time() + 30
+    while time.time() < deadline:
+        r = subprocess.run([squeue, "-h"], capture_output=True, text=True, env=env, timeout=10)
+        if r.returncode != 0 or not r.stdout.strip():
+            break
+        time.sleep(0.5)
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        for pid in set(pids) | set(_cluster_processes(root)):
             try:
-                os.kill(pid, 0)
+                os.kill(pid, sig)
             except ProcessLookupError:
-                break
+                pass
+        deadline = time.time() + 10
+        while time.time() < deadline and _cluster_processes(root):
             time.sleep(0.2)

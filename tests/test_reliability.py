@@ -196,6 +196,21 @@ def test_a_failure_on_a_full_disk_is_returned_in_one_line_and_leaves_no_half_fil
     assert cause == f"No such file or directory: {tmp_path / 'missing' / 'events.out'}"
 
 
+def test_a_slurm_job_uses_no_more_cpus_than_it_was_given(monkeypatch):
+    """A cluster that does not bind tasks to CPUs leaves the whole node in the affinity mask."""
+    import os
+
+    from gait_sweep import resources
+
+    mask = len(os.sched_getaffinity(0))
+    monkeypatch.setenv("SLURM_CPUS_PER_TASK", "1")
+    assert resources.available_cpus() == 1
+    monkeypatch.setenv("SLURM_CPUS_PER_TASK", str(mask + 8))  # more than the mask: the mask wins
+    assert resources.available_cpus() == mask
+    monkeypatch.setenv("SLURM_CPUS_PER_TASK", "")
+    assert resources.available_cpus() == mask
+
+
 def test_automatic_thread_counts_are_the_jobs_share_and_explicit_ones_stay(compose, monkeypatch):
     from gait_sweep import resources
 
@@ -297,6 +312,29 @@ def test_run_records_are_read_before_they_are_trusted(tmp_path):
     r = run()
     assert r.returncode == 2 and f"{out / 'run.json'}: not a valid run record" in r.stderr
     assert "Traceback" not in r.stderr
+
+
+def test_a_selection_that_is_not_the_runs_is_refused_by_field(tmp_path):
+    """selection.json records the run's config hash; one made for another config, or naming a
+    checkpoint the directory lacks, is refused with the file and field named, before anything runs."""
+    out = tmp_path / "run"
+    r = subprocess.run([sys.executable, "-m", "gait_sweep", "train=smoke", "eval.duration_s=0.3", "eval.select.duration_s=0.2",
+                        f"hydra.run.dir={out}"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    selection = out / "selection.json"
+    record = json.loads(selection.read_text())
+    assert record["config_hash"] == json.loads((out / "run.json").read_text())["config_hash"]
+    evaluate = [sys.executable, "-m", "gait_sweep.evaluate", str(out), "--duration", "0.2", "--no-mcap"]
+    for field, value, says in (("chosen", "model_99.pt", "chosen: 'model_99.pt' is not a checkpoint of this run"),
+                               ("chosen", "../model_0.pt", "chosen: '../model_0.pt' is not a checkpoint"),
+                               ("config_hash", "0123456789abcdef", "config_hash: made for config 0123456789abcdef")):
+        selection.write_text(json.dumps({**record, field: value}))
+        r = subprocess.run(evaluate, cwd=tmp_path, capture_output=True, text=True, timeout=120)
+        assert r.returncode == 2 and f"{selection}: {says}" in r.stderr and "Traceback" not in r.stderr, r.stderr
+    assert not (out / "eval_0.2s.json").exists()
+    selection.write_text(json.dumps({k: v for k, v in record.items() if k != "config_hash"}))  # an older file
+    r = subprocess.run(evaluate, cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and (out / "eval_0.2s.json").is_file(), r.stderr[-2000:]
 
 
 def test_a_gait_name_that_is_no_file_name_is_refused(compose):

@@ -22,10 +22,11 @@ import pandas as pd  # noqa: E402
 
 from analysis.sweep import GAIT_LABELS, GAITS, Job, Setting, Sweep, setting_order  # noqa: E402
 from analysis.trainlog import resume_points, scalars  # noqa: E402
+from gait_sweep.config import LEGS  # noqa: E402
 from gait_sweep.mcap_log import episode_at  # noqa: E402
 
 LEG_ROWS = ["LH", "RH", "LF", "RF"]  # the paper's row order (top to bottom)
-LEG_INDEX = {"LF": 0, "RF": 1, "LH": 2, "RH": 3}  # column in logged contact arrays
+LEG_INDEX = {leg: k for k, leg in enumerate(LEGS)}  # column in logged contact arrays
 TRAINING_PANELS = [("Loss/learning_rate", "learning rate", True), ("Policy/mean_std", "mean action-noise std", True),
                    ("Loss/surrogate", "surrogate loss", False), ("Loss/value", "value-function loss", False)]
 REFERENCE, LEARNED = "#f2c300", "#f07f1a"  # the paper's yellow and orange

@@ -12,9 +12,9 @@ are skipped (done.json), interrupted ones resume; `--only` runs a subset, `--tab
 
 Suites:
   gait    gait=pace, soft, PD targets, train=study (conf/experiment/study.yaml): the critic's scale,
-          heading drift, commands, the gait reward, PPO's context (issue 10)
+          heading drift, commands, the gait reward, PPO's context (docs/study.md)
   torque  gait=trot, soft, torque output, train=torque_study (conf/experiment/torque_study.yaml):
-          the fading PD prior, torque-limit curriculum, update rate, action scale and noise (issue 11)
+          the fading PD prior, torque-limit curriculum, update rate, action scale and noise (docs/torque.md)
 
 Per seed the table gives the training curve's end (mean of the last 10 iterations: episode length,
 velocity error over the 0-3 m/s commands, gait match, value loss, the shares of ended episodes that

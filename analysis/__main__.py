@@ -3,7 +3,8 @@
 Re-analysis without simulation: `--source mcap` recomputes every CoT from the per-step logs, under
 `--energy` (signed, the paper's; positive; absolute) and `--success` (no_abort; speed:<fraction>).
 `python -m analysis REPORT/episodes.csv` rebuilds the tables alone from a report's episodes (the sweep's
-run directories need not be at hand), into --out or beside the CSV.
+run directories need not be at hand), into --out or beside the CSV; `python -m analysis REPORT/report.md`
+writes its report.html beside it, figures and animations linked rather than inlined.
 """
 
 from __future__ import annotations
@@ -12,14 +13,15 @@ import argparse
 import sys
 from pathlib import Path
 
-from analysis.report import build_report, tables_from_episodes
+from analysis.report import build_report, html_from_markdown, tables_from_episodes
 from analysis.sweep import SweepError
 from gait_sweep.energy import ENERGY_DEFINITIONS
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m analysis", description=__doc__.splitlines()[0])
-    ap.add_argument("sweep_dir", type=Path, help="a multirun directory (or one run directory), or a report's episodes.csv")
+    ap.add_argument("sweep_dir", type=Path,
+                    help="a multirun directory (or one run directory), a report's episodes.csv or its report.md")
     ap.add_argument("--out", type=Path, default=None, help="default: SWEEP_DIR/report[-<source>-<energy>-<rule>]")
     ap.add_argument("--energy", choices=ENERGY_DEFINITIONS, default=None,
                     help="energy definition for CoT (default: each run's eval.energy, signed)")
@@ -29,6 +31,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--diagram-speed", type=float, default=1.0, help="command (m/s) of the gait diagrams")
     args = ap.parse_args(argv)
     source = args.source or ("mcap" if (args.energy or args.success != "no_abort") else "eval")
+    if args.sweep_dir.suffix == ".md":  # a report's Markdown: its HTML beside it, images linked
+        try:
+            print(f"report: {html_from_markdown(args.sweep_dir)}")
+        except OSError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        return 0
     if args.sweep_dir.suffix == ".csv":
         try:
             files = tables_from_episodes(args.sweep_dir, args.out, args.energy or "signed")

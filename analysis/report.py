@@ -3,14 +3,13 @@ self-contained HTML file (figures embedded) and a Markdown summary beside PNG fi
 
 from __future__ import annotations
 
-import base64
-import html
 import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from analysis import animation, figures, speedcurve, targets
+from analysis.page import markdown_page
 from analysis.results import episodes
 from analysis.sweep import GAIT_LABELS, GAITS, Sweep, load_sweep, setting_order
 from analysis.tables import (
@@ -18,7 +17,6 @@ from analysis.tables import (
     gait_match_by_seed,
     named_gaits,
     render_gait_match_markdown,
-    render_html,
     render_markdown,
     render_named_gaits_markdown,
     write_tables,
@@ -130,27 +128,6 @@ def _hip_height(job) -> float | None:
     return hip_height(cfg.robot, cfg.env)
 
 
-def _md_tables_html(lines: list[str]) -> str:
-    """Markdown headings, tables and paragraphs (as the report writes them) as HTML."""
-    out, rows = [], []
-    for line in lines + [""]:
-        if line.startswith("|"):
-            if not set(line) <= set("|-: "):
-                rows.append([html.escape(c.strip()) for c in line.strip("|").split("|")])
-            continue
-        if rows:
-            head, *body = rows
-            out.append("<table class='cot'><tr>" + "".join(f"<th>{c}</th>" for c in head) + "</tr>" +
-                       "".join("<tr>" + "".join(f"<td>{c}</td>" for c in r) + "</tr>" for r in body) + "</table>")
-            rows = []
-        if line.startswith("#"):
-            level = min(len(line) - len(line.lstrip("#")), 4)
-            out.append(f"<h{level}>{html.escape(line.lstrip('#').strip())}</h{level}>")
-        elif line.strip():
-            out.append(f"<p>{html.escape(line)}</p>")
-    return "".join(out)
-
-
 def _renderer_note(renderers: dict[str, int], speed: float) -> str:
     return (f"Each job's evaluation episode at {speed:g} m/s, rendered from its eval.mcap alone: "
             f"{renderers.get('mujoco', 0)} by MuJoCo's offscreen renderer on the logged poses, "
@@ -158,6 +135,17 @@ def _renderer_note(renderers: dict[str, int], speed: float) -> str:
             "(used where no OpenGL backend works). Front legs blue, hind legs red, left dark, right light; a foot "
             "is yellow while it is on the ground. Under the picture, the footfall strip: the stance of LH, RH, LF "
             "and RF (top to bottom) over the clip, the black line at the frame shown; 25 frames/s, real time.")
+
+
+def html_from_markdown(md_path: Path, inline: bool = False) -> Path:
+    """A report.md's report.html beside it, its figures and animations linked (inline=False: a committed
+    example report stays small) or inlined."""
+    md_path = Path(md_path)
+    text = md_path.read_text()
+    title = next((line.lstrip("#").strip() for line in text.splitlines() if line.startswith("# ")), md_path.stem)
+    out = md_path.with_suffix(".html")
+    out.write_text(markdown_page(text, title, md_path.parent, inline=inline))
+    return out
 
 
 def tables_from_episodes(csv: Path, out_dir: Path | None = None, energy: str = "signed") -> dict[str, Path]:
@@ -272,25 +260,8 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
     (out_dir / "report.md").write_text("\n".join(md) + "\n")
     rep.files["report.md"] = out_dir / "report.md"
 
-    imgs = "".join(f"<figure><img src='data:image/png;base64,{base64.b64encode(p.read_bytes()).decode()}' "
-                   f"alt='{html.escape(cap, quote=True)}'><figcaption>{html.escape(cap)}</figcaption></figure>"
-                   for cap, p in rep.figures)
-    anims = "".join(f"<figure class='anim'><img src='data:image/gif;base64,{base64.b64encode(p.read_bytes()).decode()}' "
-                    f"alt='{html.escape(cap, quote=True)}'><figcaption>{html.escape(cap)}</figcaption></figure>"
-                    for cap, p in rep.animations)
-    if anims:
-        anims = f"<h2>Animations</h2><p>{html.escape(_renderer_note(renderers, diagram_speed))}</p>{anims}"
-    problems = "".join(f"<li>{html.escape(p)}</li>" for p in rep.problems) or "<li>nothing</li>"
-    page = f"""<!doctype html><html><head><meta charset='utf-8'><title>gait_sweep report: {html.escape(sweep.root.name)}</title>
-<style>body{{font-family:sans-serif;max-width:1200px;margin:2em auto}} table.cot{{border-collapse:collapse}}
-table.cot td,table.cot th{{border:1px solid #999;padding:3px 8px;text-align:center}} img{{max-width:100%}}
-figure{{margin:1.5em 0}} figure.anim{{display:inline-block;width:320px;margin:0.5em;vertical-align:top}}
-pre{{background:#f4f4f4;padding:8px;overflow:auto}}</style></head><body>
-<h1>gait_sweep report: {html.escape(sweep.root.name)}</h1><p>{html.escape(settings)}</p>
-<p>sweep: {html.escape(shown_path(sweep.root))}</p>
-{render_html(table, energy_name)}{_md_tables_html(chr(10).join(sections).split(chr(10)))}<h2>Figures</h2>{imgs}{anims}
-<h2>Sweep configuration</h2><pre>{html.escape(chr(10).join(config))}</pre>
-<h2>Missing or damaged</h2><ul>{problems}</ul></body></html>"""
+    # the page is the Markdown rendered, so the two formats hold the same report
+    page = markdown_page("\n".join(md), f"gait_sweep report: {sweep.root.name}", out_dir, inline=True)
     (out_dir / "report.html").write_text(page)
     rep.files["report.html"] = out_dir / "report.html"
     (out_dir / "report.json").write_text(json.dumps({

@@ -4,6 +4,7 @@ damaged copy of the sweep (one job deleted, one MCAP truncated)."""
 
 from __future__ import annotations
 
+import html
 import json
 import shutil
 import subprocess
@@ -411,6 +412,29 @@ def test_a_directory_whose_record_and_claim_disagree_is_named(sweep, tmp_path):
     (job / "run.json").write_text(json.dumps({**record, "config_hash": "0123456789abcdef"}))
     problem = next(j for j in load_sweep(edited).jobs if j.dir == job).problem
     assert "run.json claims config hash 0123456789abcdef" in problem and "may be of another config" in problem
+
+
+def test_report_html_renders_in_a_headless_browser(sweep, tmp_path):
+    """report.html as a browser draws it: a page taller than one screen, not blank, whose text holds
+    the report.md's headings (the page is the Markdown rendered)."""
+    import shutil
+
+    from PIL import Image
+
+    browser = shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
+    if browser is None:
+        pytest.skip("no headless browser here (chromium): apt-get install chromium")
+    page, shot = sweep / "report" / "report.html", tmp_path / "shot.png"
+    r = subprocess.run([browser, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
+                        "--window-size=1280,4000", f"--screenshot={shot}", page.as_uri()],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and shot.is_file(), r.stderr[-2000:]
+    img = np.asarray(Image.open(shot).convert("L"), dtype=float)
+    rows = np.flatnonzero(img.min(axis=1) < 200)  # rows with something drawn on them
+    assert img.std() > 10 and rows.size and rows[-1] > 1500
+    md, html_text = (sweep / "report" / "report.md").read_text(), page.read_text()
+    for heading in (line.lstrip("#").strip() for line in md.splitlines() if line.startswith("#")):
+        assert html.escape(heading) in html_text, heading
 
 
 def test_the_report_names_every_sittings_overrides(tmp_path):

@@ -52,6 +52,16 @@ def test_selection_check_rescores_every_checkpoint_at_full_length(tmp_path):
     c = compare(run)
     assert c.select_duration_s == 0.2 and c.full_duration_s == 0.4
     assert c.last.checkpoint == "model_1.pt"
-    assert c.full.full_score >= max(c.short.full_score, c.last.full_score)
+    # each pick's score is that checkpoint's own at full length, scored here independently
+    from gait_sweep.evaluate import evaluate_checkpoint
+    from gait_sweep.rundir import load_run_config
+    from gait_sweep.select import checkpoint_score
+
+    cfg = load_run_config(run)
+    full = {ck: checkpoint_score(evaluate_checkpoint(cfg, run / ck, 0.4), cfg.eval.select.gait_weight)
+            for ck in ("model_0.pt", "model_1.pt")}
+    for pick in (c.short, c.full, c.last):
+        assert pick.full_score == pytest.approx(full[pick.checkpoint], abs=1e-12)
+    assert c.full.checkpoint == max(reversed(list(full)), key=full.get)
     assert 0.0 <= c.short.full_score <= 1.0 and c.short.commands == 3
     assert sorted(p.name for p in run.iterdir()) == before  # nothing written into the run

@@ -70,15 +70,24 @@ def test_same_seed_same_first_iterations(compose, tmp_path):
     assert la == pytest.approx(lb)
 
 
-def test_runner_config_is_a_fresh_copy(compose):
+def test_runner_config_carries_the_ppo_group_and_is_a_fresh_copy(compose):
+    """Each PPO setting reaches rsl-rl's config (an override lands where rsl-rl reads it), and the runner
+    may edit the dict it gets without changing the next one."""
     from gait_sweep.train import runner_config
 
-    cfg = compose([])
-    a, b = runner_config(cfg), runner_config(cfg)
+    over = {"learning_rate": 1e-3, "gamma": 0.99, "lam": 0.9, "num_learning_epochs": 3, "num_mini_batches": 2,
+            "clip_param": 0.3, "desired_kl": 0.02, "entropy_coef": 0.01, "value_loss_coef": 0.5,
+            "max_grad_norm": 2.0, "schedule": "fixed"}
+    cfg = compose([f"ppo.{k}={v}" for k, v in over.items()] + ["ppo.actor_hidden_dims=[32,16]", "ppo.init_noise_std=0.5"])
+    a = runner_config(cfg)
+    assert {k: a["algorithm"][k] for k in over} == over
+    assert a["actor"]["hidden_dims"] == [32, 16] and a["actor"]["distribution_cfg"]["init_std"] == 0.5
+    assert a["critic"]["hidden_dims"] == list(cfg.ppo.critic_hidden_dims)
+    assert a["num_steps_per_env"] == cfg.train.num_steps_per_env and a["save_interval"] == cfg.train.save_interval
     a["algorithm"]["learning_rate"] = 1.0
-    assert b["algorithm"]["learning_rate"] == 5e-4
-    assert a["obs_groups"] == {"actor": ["policy"], "critic": ["policy"]}
-    assert b["algorithm"]["schedule"] == "adaptive" and b["algorithm"]["gamma"] == 0.998
+    a["actor"]["hidden_dims"].append(8)
+    b = runner_config(cfg)
+    assert b["algorithm"]["learning_rate"] == 1e-3 and b["actor"]["hidden_dims"] == [32, 16]
 
 
 def test_two_job_multirun_trains_selects_and_evaluates_each(tmp_path):

@@ -32,7 +32,8 @@ import numpy as np
 import torch
 
 from gait_sweep.config import Config, compose_config
-from gait_sweep.env import STATE_SPEC, GaitEnv
+from gait_sweep.env import GaitEnv
+from gait_sweep.robot import STATE_SPEC
 
 
 def record_env(env: GaitEnv, steps: int) -> tuple[float, list[tuple[np.ndarray, np.ndarray]]]:

@@ -48,9 +48,8 @@ from gait_sweep.geometry import quat_rotate_inverse, quat_to_rpy, squared_norm, 
 from gait_sweep.records import PhysicsRecord, StepRecord
 from gait_sweep.resources import cpu_share
 from gait_sweep.rewards import RewardTable, Signals, lin_vel_best
-from gait_sweep.robot import SensorLayout, build_model, stance_qpos
+from gait_sweep.robot import STATE_SPEC, SensorLayout, build_model, stance_qpos
 
-STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 MAX_SPEED = 1e3  # rad/s or m/s in any generalised velocity: beyond it a world has diverged
 
 

@@ -80,8 +80,7 @@ def memory_estimate_bytes(cfg: Config) -> int:
     storage (float32: actor and critic observations, actions with their mean and std, six scalars)."""
     import mujoco
 
-    from gait_sweep.env import STATE_SPEC  # here, not at the top: the env imports this module
-    from gait_sweep.robot import build_model
+    from gait_sweep.robot import STATE_SPEC, build_model
 
     m = build_model(cfg.robot, cfg.control, cfg.env)
     per_env_physics = 8 * (cfg.env.decimation + 2) * (mujoco.mj_stateSize(m, STATE_SPEC) + m.nsensordata + m.nu)

@@ -18,6 +18,8 @@ import numpy as np
 
 from gait_sweep.config import JOINTS, LEGS, ControlConfig, EnvConfig, RobotConfig
 
+# the physics state a rollout carries between policy steps (mujoco.rollout, mj_getState / mj_setState)
+STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 FLOOR = "floor"
 BASE = "base"
 IMU_SITE = "imu"

@@ -52,3 +52,14 @@ def test_nothing_to_judge_is_not_a_pass():
     assert c["gait"].passed is None and c["speed"].passed is None and c["success"].passed is False
     md = render_markdown(check_all(episodes(rows)))
     assert "| soft | PD-target actions | gait |" in md and "n/a" in md
+
+
+def test_a_gait_sets_rows_are_judged_in_their_own_setting():
+    """One policy for all gaits: its members' rows are checked apart from the per-gait policies'."""
+    rows = [("soft", g, 0, 1.0, True, 1.0, m) for g, m in (("trot", 0.85), ("pace", 0.05))]
+    df = episodes(rows)
+    set_rows = df.assign(action="pd_set")
+    checks = check_all(pd.concat([df, set_rows]))
+    by_setting = {(c.setting.action, c.name): c for c in checks}
+    assert not by_setting[("pd_set", "gait")].passed and "pace s0 0.05 < 0.80" in by_setting[("pd_set", "gait")].shortfall
+    assert "one policy for all gaits" in render_markdown(checks)

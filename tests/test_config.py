@@ -170,3 +170,23 @@ def test_schema_defaults_are_the_group_file_they_describe(group, name):
     schema = {f.name: f.type for f in dataclasses.fields(Config)}[group]
     schema = getattr(importlib.import_module("gait_sweep.config"), schema) if isinstance(schema, str) else schema
     assert load_group_file(CONF_DIR / group / f"{name}.yaml", schema, group) == schema()
+
+
+def test_gait_sweep_help_lists_every_command():
+    """Every module with a command line (`python -m ...`) is named by `gait-sweep --help`, and every
+    command it names exists."""
+    import re
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    r = subprocess.run([sys.executable, "-m", "gait_sweep", "--help"], cwd=root, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr[-2000:]
+    listed = set(re.findall(r"python -m ([a-z_.]+)", r.stdout))
+    modules = {f"{p.parent.name}.{p.stem}" if p.stem != "__main__" else p.parent.name
+               for pkg in ("gait_sweep", "analysis") for p in (root / pkg).glob("*.py")
+               if 'if __name__ == "__main__"' in p.read_text() or p.stem == "__main__"}
+    assert modules <= listed, sorted(modules - listed)
+    assert listed <= modules, sorted(listed - modules)
+    assert "gait: all, canter, half_bound, none, pace, rotary_gallop, trot" in r.stdout

@@ -357,6 +357,17 @@ def test_env_over_a_gait_set_pays_r_gg_per_env_and_logs_per_gait(compose):
     env.close()
 
 
+def test_a_sets_members_are_tracked_in_its_mode(compose):
+    """gait.mode (and the clocked stride period) of a set reaches every member: one policy, one slot."""
+    from gait_sweep.env import GaitEnv
+
+    cfg = compose(["gait=all", "gait.mode=clocked", "gait.period_s=0.4"])
+    assert {(m.mode, m.period_s) for m in cfg.gait.members} == {("clocked", 0.4)}
+    env = GaitEnv(cfg, num_envs=12, seed=0)
+    assert env.gait.mode == "clocked" and env.obs_dim == CORE + 10  # sin and cos of the phase
+    env.close()
+
+
 def test_env_with_an_adaptive_draw_logs_each_gaits_share(compose):
     import torch
 

@@ -4,6 +4,7 @@ raises ConfigError naming its group file and field."""
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -140,9 +141,10 @@ def find_gait_file(name: str, dirs: list[Path]) -> Path:
 
 
 def fill_gait_members(cfg: DictConfig) -> None:
-    """A gait set's members (gait.gaits) loaded from their group files into gait.members, so that the
-    run's record holds what it trained on; a set whose members are already there (a run's record) is
-    left as it is. Errors name the set's entry and the member's file and field."""
+    """A gait set's members (gait.gaits) loaded from their group files into gait.members, each tracked in
+    the set's gait.mode and gait.period_s, so that the run's record holds what it trained on; a set whose members are
+    already there (a run's record) is left as it is. Errors name the set's entry and the member's file
+    and field."""
     gait = cfg.get("gait")
     if gait is None or not gait.get("gaits") or gait.get("members"):
         return
@@ -155,7 +157,10 @@ def fill_gait_members(cfg: DictConfig) -> None:
         member = load_gait(path)
         if member.gaits:
             raise ConfigError(f"{_source('gait.gaits')}: gait.gaits[{i}]: {path} is itself a gait set")
-        members.append(OmegaConf.structured(member))
+        # one policy reads one kind of gait slot: the members are tracked in the set's mode (and, clocked,
+        # at the set's stride period)
+        members.append(OmegaConf.structured(dataclasses.replace(
+            member, mode=gait.get("mode", member.mode), period_s=gait.get("period_s", member.period_s))))
     with open_dict(cfg):
         cfg.gait.members = members
 

@@ -176,7 +176,7 @@ def _visual_spec(cfg):
                      rgb1=[0.9, 0.9, 0.88], rgb2=[0.72, 0.74, 0.76], width=64, height=64)
     mat = spec.add_material(name="floor")
     mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "checker"
-    mat.texrepeat = [4, 4]  # 25 cm squares
+    mat.texrepeat = [2, 2]  # 50 cm squares
     mat.texuniform = True
     for g in spec.geoms:
         if g.type == mujoco.mjtGeom.mjGEOM_PLANE:
@@ -214,8 +214,8 @@ def render_mujoco(clip: Clip) -> list[np.ndarray]:
     feet = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_foot_visual") for leg in LEGS]
     leg_rgba = [m.geom_rgba[g].copy() for g in feet]
     d = mujoco.MjData(m)
-    cam = mujoco.MjvCamera()  # a free camera beside the base, following it (a side view, like the fallback's)
-    cam.distance, cam.azimuth, cam.elevation = 2.2, 90.0, -12.0
+    cam = mujoco.MjvCamera()  # a free camera following the base
+    cam.distance, cam.azimuth, cam.elevation = 1.9, 110.0, -22.0  # beside and a little ahead, above: all four feet in view
     out = []
     with mujoco.Renderer(m, HEIGHT, WIDTH) as renderer:
         for f in range(len(clip.time_s)):

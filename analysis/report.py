@@ -115,6 +115,17 @@ def shown_path(path: Path) -> str:
         return str(path)
 
 
+def _runs_text(df, job, gait: str, speed: float) -> str:
+    """'; its footfalls name a trot (3/3 episodes)': the gait the job's episodes at `speed` run."""
+    sel = df[(df["job"] == job.name) & (df["gait"] == gait) & ((df["vx_cmd"] - speed).abs() < 1e-9)]
+    named = sel["runs_gait"].dropna()
+    if named.empty:
+        return ""
+    counts = named.value_counts()
+    top = sorted(counts.index, key=lambda g: (-counts[g], g))[0]
+    return f"; its footfalls name: {top.replace('_', ' ')} ({counts[top]}/{len(sel)} episodes)"
+
+
 def _hip_height(job) -> float | None:
     """The hip height of a job's robot in its stance (for Froude numbers); None if its config is unreadable."""
     from gait_sweep.config import ConfigError
@@ -212,7 +223,7 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
                                            diagram_speed, gait=gait)
             if p:
                 cap = (f"Figure 2: {GAIT_LABELS.get(gait, gait)} ({job.setting.caption}, seed {job.seed}) "
-                       f"at {diagram_speed:g} m/s")
+                       f"at {diagram_speed:g} m/s" + _runs_text(df, job, gait, diagram_speed))
                 rep.figures.append((cap + (f" [{note}]" if note else ""), p))
             elif note:
                 rep.problems.append(f"{job.name}: gait diagram not drawn: {note}")

@@ -69,6 +69,7 @@ def test_the_report_holds_every_section_in_both_formats_and_no_absolute_path(swe
     md, page = (rep / "report.md").read_text(), (rep / "report.html").read_text()
     for heading in ("Gait match per seed", "The gait each policy runs", "Quality targets"):
         assert heading in md and heading in page, heading
+    assert "Figure 2: Trot" in md and "; its footfalls name: " in md  # the per-job figure names the gait run
     info = json.loads((rep / "report.json").read_text())
     assert info["sweep"] == sweep.name and f"sweep directory: {sweep.name}" in md
     assert str(sweep.parent) not in md + page + (rep / "report.json").read_text()

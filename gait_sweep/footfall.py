@@ -49,7 +49,7 @@ class Footfall:
     gait: str  # one of GAIT_NAMES
     duty_factor: float  # the mean over the legs of the fraction of time in contact (whole strides)
     stride_s: float | None  # the median time between the reference foot's touchdowns
-    phase: dict[str, float]  # each leg's touchdown lag behind the reference foot, fraction of a stride
+    phase: dict[str, float | None]  # each leg's touchdown lag behind the reference foot, fraction of a stride
     regularity: float  # the smallest phase concentration over the legs (1 = every stride alike)
 
     def as_dict(self) -> dict:
@@ -118,15 +118,15 @@ def classify(contacts: np.ndarray, dt: float, transient_s: float = TRANSIENT_S) 
     """Classify a (T, 4) bool contact history over LEGS (LF RF LH RH) sampled every dt seconds."""
     c = np.asarray(contacts, dtype=bool)[int(round(transient_s / dt)):]
     duty = float(c.mean()) if c.size else 0.0
-    nan_phase = {leg: float("nan") for leg in LEGS}
+    no_phase = {leg: None for leg in LEGS}  # no steady phase (None: JSON null in eval.json)
     if len(c) < 2:
-        return Footfall("irregular", duty, None, nan_phase, 0.0)
+        return Footfall("irregular", duty, None, no_phase, 0.0)
     steps = [footfalls(c[:, k]) for k in range(len(LEGS))]
     if not any(len(s) for s in steps):
-        return Footfall("stand" if duty > 0.5 else "irregular", duty, None, nan_phase, 0.0)
+        return Footfall("stand" if duty > 0.5 else "irregular", duty, None, no_phase, 0.0)
     ref = steps[LEGS.index(REFERENCE)]
     if len(ref) < 3 or min(len(s) for s in steps) < 2:
-        return Footfall("irregular", duty, None, nan_phase, 0.0)
+        return Footfall("irregular", duty, None, no_phase, 0.0)
     period = np.diff(ref)
     stride = float(np.median(period) * dt)
     duty = float(c[ref[0]:ref[-1]].mean())  # over whole strides
@@ -135,7 +135,7 @@ def classify(contacts: np.ndarray, dt: float, transient_s: float = TRANSIENT_S) 
         # the touchdowns inside a complete reference stride, each as a fraction of that stride
         s = s[(s >= ref[0]) & (s < ref[-1])]
         if len(s) == 0 or not 0.7 <= len(s) / len(period) <= 1.4:  # one touchdown per stride, give or take
-            return Footfall("irregular", duty, stride, nan_phase, 0.0)
+            return Footfall("irregular", duty, stride, no_phase, 0.0)
         k = np.searchsorted(ref, s, side="right") - 1
         mean, concentration = _circular((s - ref[k]) / period[k])
         phase[leg] = 0.0 if leg == REFERENCE else round(mean, 4)

@@ -76,6 +76,9 @@ def test_standing_scattered_and_too_short_histories():
     rng = np.random.default_rng(0)
     noisy = classify(rng.random((500, 4)) < 0.5, DT)
     assert noisy.gait == "irregular" and noisy.regularity < 0.6
+    import json
+
+    json.dumps(noisy.as_dict(), allow_nan=False)  # eval.json never holds NaN
     assert classify(np.ones((10, 4), dtype=bool), DT).gait == "irregular"  # all of it transient
     # one foot steps twice per stride of the others: no common stride
     trot = history(HAND_MADE["trot"][0], 0.4)

@@ -39,6 +39,7 @@ def _eval(sweep: Path, gait: str) -> dict:
     return json.loads((job / "eval.json").read_text())
 
 
+@pytest.mark.slow
 def test_multirun_end_builds_the_report_and_every_file_parses(sweep):
     rep = sweep / "report"
     for name in ("report.html", "report.md", "report.json", "tables.csv", "tables.md", "tables.tex",
@@ -60,6 +61,7 @@ def test_multirun_end_builds_the_report_and_every_file_parses(sweep):
         assert img.shape[0] > 200 and img.shape[1] > 400
 
 
+@pytest.mark.slow
 def test_the_report_holds_every_section_in_both_formats_and_no_absolute_path(sweep):
     """report.html holds the sections report.md holds; the sweep is named relative to where the report
     was built (the sweep's parent here); every episode's footfalls are named."""
@@ -80,6 +82,7 @@ def test_the_report_holds_every_section_in_both_formats_and_no_absolute_path(swe
             assert all(r["footfall"]["gait"] in GAIT_NAMES for r in c["runs"])
 
 
+@pytest.mark.slow
 def test_table_values_equal_the_eval_outputs(sweep):
     cells = pd.read_csv(sweep / "report" / "tables.csv")
     for gait in GAITS:
@@ -94,6 +97,7 @@ def test_table_values_equal_the_eval_outputs(sweep):
                 assert row["diff"] == pytest.approx(ours - row["paper_cot"], rel=1e-9)
 
 
+@pytest.mark.slow
 def test_reanalysis_from_mcap_follows_the_energy_definitions(sweep, tmp_path):
     tables = {}
     for energy in ("signed", "positive", "absolute"):
@@ -114,6 +118,7 @@ def test_reanalysis_from_mcap_follows_the_energy_definitions(sweep, tmp_path):
     assert (strict["successes"] <= signed_eval["successes"]).all()
 
 
+@pytest.mark.slow
 def test_damaged_sweep_still_reports_and_marks_what_is_missing(sweep, tmp_path):
     broken = tmp_path / "broken"
     shutil.copytree(sweep, broken, ignore=shutil.ignore_patterns("report*"))
@@ -138,6 +143,7 @@ def test_damaged_sweep_still_reports_and_marks_what_is_missing(sweep, tmp_path):
     assert set(re_cells["status"]) <= {"missing", "success", "abort", "partial"}
 
 
+@pytest.mark.slow
 def test_episodes_a_log_ends_before_their_end_are_left_out(sweep, tmp_path):
     """A log that stops before the evaluation's duration (a cut file: here the record says the episodes
     ran 5 s, the log holds 1 s of them) proves neither a success nor an abort: such episodes are left
@@ -166,6 +172,7 @@ def test_an_unrelated_directory_gets_a_clear_error(tmp_path, capsys):
     assert analysis_main([str(tmp_path / "nope")]) == 2
 
 
+@pytest.mark.slow
 def test_report_lists_each_seeds_gait_match_and_positive_work(sweep):
     rep = sweep / "report"
     by_seed = pd.read_csv(rep / "gait_match_by_seed.csv")
@@ -180,6 +187,7 @@ def test_report_lists_each_seeds_gait_match_and_positive_work(sweep):
     assert "## The same cells under positive work" in md and "CoT (positive energy)" in md
 
 
+@pytest.mark.slow
 def test_torque_and_pd_runs_get_tables_of_their_own(sweep, tmp_path):
     mixed = tmp_path / "mixed"
     shutil.copytree(sweep, mixed, ignore=shutil.ignore_patterns("report*"))
@@ -221,6 +229,7 @@ def test_torque_and_pd_runs_get_tables_of_their_own(sweep, tmp_path):
     assert twice.count(f"| Trot | torque actions | {run} |") == 3 and twice.count("| Trot | torque actions |") == 6
 
 
+@pytest.mark.slow
 def test_action_space_comparison_refuses_an_unknown_gait_and_an_empty_match(sweep, capsys):
     from analysis.action_space import main as compare
 
@@ -243,6 +252,7 @@ def _expected_frames(mcap: Path, speed: float = 1.0) -> int:
     return len(shown[::FRAME_STEPS])
 
 
+@pytest.mark.slow
 def test_report_animates_each_jobs_episode_and_says_which_renderer(sweep):
     from PIL import Image
 
@@ -259,6 +269,7 @@ def test_report_animates_each_jobs_episode_and_says_which_renderer(sweep):
         assert f"]({gif.name})" in md and gif.stat().st_size < 400_000
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("renderer", ["matplotlib", "mujoco"])
 def test_both_renderers_write_the_expected_frames(sweep, tmp_path, renderer):
     from PIL import Image
@@ -290,6 +301,7 @@ def test_the_footfall_strip_shows_each_legs_stance_in_its_colour_and_the_frame()
     assert (strip[:, 54] == 0).all()  # the cursor, in the middle of frame 5's columns
 
 
+@pytest.mark.slow
 def test_an_animation_of_a_speed_never_logged_is_left_out(sweep, tmp_path):
     from analysis.animation import animate_all
 
@@ -297,6 +309,7 @@ def test_an_animation_of_a_speed_never_logged_is_left_out(sweep, tmp_path):
     assert animate_all([(job / "eval.mcap", tmp_path / "x.gif")], 0.5, "matplotlib") == {}
 
 
+@pytest.mark.slow
 def test_figure_titles_fit_their_canvas_with_a_single_panel(sweep, tmp_path, monkeypatch):
     """The CoT figure of a one-setting sweep is one panel wide: its title must stay inside the canvas
     (in a browser it was cut off at the left)."""
@@ -316,6 +329,7 @@ def test_figure_titles_fit_their_canvas_with_a_single_panel(sweep, tmp_path, mon
     assert box.x0 >= 0 and box.x1 <= fig.bbox.width, (box, fig.bbox)
 
 
+@pytest.mark.slow
 def test_a_speed_sweep_of_a_finished_sweep_reanalyses_from_mcap_and_reports(sweep, tmp_path):
     """`python -m gait_sweep.evaluate SWEEP eval=speed_sweep ...` on the finished sweep: result files of
     their own beside eval.json, equal when recomputed from their MCAP logs, and the report's section."""
@@ -358,6 +372,7 @@ def test_a_speed_sweep_of_a_finished_sweep_reanalyses_from_mcap_and_reports(swee
     assert any(p.name == "cot_speed_sweep.png" for _, p in rep.figures)
 
 
+@pytest.mark.slow
 def test_a_jobs_own_gait_label_reaches_every_table_and_latex_is_escaped(sweep, tmp_path):
     """gait.label (an override, or a user's --config-dir file) names the row; LaTeX's specials in it
     are escaped so tables.tex compiles."""
@@ -376,6 +391,7 @@ def test_a_jobs_own_gait_label_reaches_every_table_and_latex_is_escaped(sweep, t
     assert "Trot 50\\% \\& \\#1\\_b &" in tex and "Trot 50% &" not in tex
 
 
+@pytest.mark.slow
 def test_a_truncated_event_file_is_named_in_the_report(sweep, tmp_path):
     damaged = tmp_path / "damaged"
     shutil.copytree(sweep, damaged, ignore=shutil.ignore_patterns("report*"))
@@ -391,6 +407,7 @@ def test_a_truncated_event_file_is_named_in_the_report(sweep, tmp_path):
     assert any(events.name in p and "breaks off at byte" in p for p in rep["problems"])
 
 
+@pytest.mark.slow
 def test_a_job_still_running_is_named_as_running_not_unfinished(sweep, tmp_path):
     from gait_sweep.rundir import RunLock
 
@@ -404,6 +421,7 @@ def test_a_job_still_running_is_named_as_running_not_unfinished(sweep, tmp_path)
     assert "the job did not finish" in next(j for j in load_sweep(live).jobs if j.dir == job).problem
 
 
+@pytest.mark.slow
 def test_a_directory_whose_record_and_claim_disagree_is_named(sweep, tmp_path):
     edited = tmp_path / "edited"
     shutil.copytree(sweep, edited, ignore=shutil.ignore_patterns("report*"))
@@ -415,6 +433,7 @@ def test_a_directory_whose_record_and_claim_disagree_is_named(sweep, tmp_path):
     assert "run.json claims config hash 0123456789abcdef" in problem and "may be of another config" in problem
 
 
+@pytest.mark.slow
 def test_report_html_renders_in_a_headless_browser(sweep, tmp_path):
     """report.html as a browser draws it: a page taller than one screen, not blank, whose text holds
     the report.md's headings (the page is the Markdown rendered)."""
@@ -438,6 +457,7 @@ def test_report_html_renders_in_a_headless_browser(sweep, tmp_path):
         assert html.escape(heading) in html_text, heading
 
 
+@pytest.mark.slow
 def test_the_report_names_every_sittings_overrides(tmp_path):
     """A sweep resumed with another seed list: the report's configuration lists both command lines."""
     root = tmp_path / "resumed"
@@ -451,6 +471,7 @@ def test_the_report_names_every_sittings_overrides(tmp_path):
     assert "sitting 2 (" in config and "2 jobs): seed=0,1 train=smoke" in config
 
 
+@pytest.mark.slow
 def test_each_gait_keeps_one_colour_and_a_resume_is_found_where_its_event_file_begins(tmp_path):
     import time
 

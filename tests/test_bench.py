@@ -1,8 +1,11 @@
 """The throughput benchmark runs end to end on a tiny budget and prints its ratios."""
 
+import pytest
+
 from gait_sweep import bench
 
 
+@pytest.mark.slow
 def test_bench_prints_every_ratio(capsys):
     bench.main(["--num-envs", "8", "--threads", "1", "--steps", "2", "--rounds", "2", "--iterations", "1",
                 "--log-envs", "1", "--side-by-side", "2", "train=smoke", "train.num_steps_per_env=4"])
@@ -25,6 +28,7 @@ def test_bench_training_ratio_replays_the_trainings_own_steps():
     assert out["collect_s"] > 0 and out["learn_s"] > 0
 
 
+@pytest.mark.slow
 def test_bench_prints_training_over_raw_profile_and_learn_variants(capsys):
     bench.main(["--num-envs", "8", "--threads", "1", "--rounds", "0", "--iterations", "1", "--log-envs", "0",
                 "--profile", "train=smoke", "train.num_steps_per_env=4"])
@@ -34,6 +38,7 @@ def test_bench_prints_training_over_raw_profile_and_learn_variants(capsys):
     assert "returns and advantages (GAE)" in out
 
 
+@pytest.mark.slow
 def test_profile_parts_add_up_to_the_iteration():
     """Every timed part of collect lies inside collect: the uncovered rest is not negative, and the
     learn classes (scaled profiler self times) add up to the update's measured time."""

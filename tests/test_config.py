@@ -108,6 +108,7 @@ def test_cli_rejects_bad_robot_field_before_training(tmp_path):
     assert not list(out.glob("model_*.pt"))
 
 
+@pytest.mark.slow
 def test_cli_rejects_robot_file_with_missing_field(tmp_path):
     """A user's robot file (on an extra config dir) that lacks a field is named with the field."""
     broken = _robot_yaml(tmp_path, lambda d: d["foot"].pop("radius"))
@@ -172,6 +173,7 @@ def test_schema_defaults_are_the_group_file_they_describe(group, name):
     assert load_group_file(CONF_DIR / group / f"{name}.yaml", schema, group) == schema()
 
 
+@pytest.mark.slow
 def test_gait_sweep_help_lists_every_command():
     """Every module with a command line (`python -m ...`) is named by `gait-sweep --help`, and every
     command it names exists."""

@@ -75,6 +75,7 @@ def test_malformed_gait_is_refused_naming_file_and_entry(tmp_path, body, message
     assert str(path) in str(err.value)
 
 
+@pytest.mark.slow
 def test_cli_refuses_a_users_malformed_gait_before_training(tmp_path):
     """One YAML file on an extra config dir is a new gait; a bad one stops the CLI naming file and entry."""
     (tmp_path / "extra" / "gait").mkdir(parents=True)

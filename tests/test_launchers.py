@@ -14,6 +14,7 @@ from gait_sweep.mcap_log import read_mcap
 from gait_sweep.resources import cpu_share
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("launcher", ["parallel", "processes"])
 def test_two_job_sweep_through_a_launcher(tmp_path, launcher):
     root = tmp_path / "sweep"
@@ -53,6 +54,7 @@ def test_launcher_presets_compose(tmp_path, launcher, target):
         assert "partition: gpu" in r.stdout and "gpus_per_node: 1" in r.stdout
 
 
+@pytest.mark.slow
 def test_a_killed_parallel_sweep_leaves_no_orphan_workers(tmp_path):
     import os
     import signal

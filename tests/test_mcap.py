@@ -35,6 +35,7 @@ def evaluated(tmp_path_factory):
     return run, cfg, results
 
 
+@pytest.mark.slow
 def test_every_channel_round_trips(evaluated):
     run, cfg, results = evaluated
     log = read_mcap(run / "eval.mcap")
@@ -101,6 +102,7 @@ def test_cot_is_not_defined_below_the_distance_threshold(evaluated):
     json.dumps(to_json(results), allow_nan=False)  # eval.json never holds inf or NaN
 
 
+@pytest.mark.slow
 def test_a_zero_distance_run_has_cot_not_defined(compose, tmp_path, capsys):
     """A run held in place (command 0, and a threshold above anything a standing robot drifts) reports
     CoT "not defined" (None, null in eval.json) under every definition, and the report says n/d."""

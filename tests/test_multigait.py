@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from analysis.sweep import load_sweep
@@ -17,6 +18,7 @@ REPO = Path(__file__).resolve().parent.parent
 MEMBERS = load_gait(CONF_DIR / "gait" / "all.yaml").gaits
 
 
+@pytest.mark.slow
 def test_gait_set_trains_evaluates_every_member_and_a_held_out_gait(tmp_path):
     out = tmp_path / "sweep" / "all_gaits"
     r = subprocess.run([sys.executable, "-m", "gait_sweep", "gait=all", "train=smoke", "train.num_envs=24",

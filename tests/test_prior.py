@@ -54,6 +54,7 @@ def test_the_torque_default_fades_the_pd_gains_out_before_the_default_budget_end
     assert prior.end_iteration < cfg.train.max_iterations and prior.beta(cfg.train.max_iterations - 1) == 0.0
 
 
+@pytest.mark.slow
 def test_torque_output_trains_with_the_sharper_tracking_kernel_unless_a_reward_is_named(compose):
     """control=torque picks reward=tuned_torque: reward=tuned with only c_v2 sharper; a reward named on
     the command line wins, and the torque study's base keeps reward=tuned so its rows keep their meaning."""
@@ -89,6 +90,7 @@ def test_prior_adds_pd_feedback_and_vanishes_at_zero_weight(compose):
     env.close()
 
 
+@pytest.mark.slow
 def test_training_with_the_prior_logs_beta_and_evaluation_runs_pure_torque(compose, tmp_path, monkeypatch):
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
@@ -168,6 +170,7 @@ def test_the_limit_clips_the_applied_torque(compose, with_prior):
     env.close()
 
 
+@pytest.mark.slow
 def test_training_with_the_limit_logs_it_and_evaluation_has_the_peak(compose, tmp_path, monkeypatch):
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 

@@ -25,6 +25,7 @@ def _run(tmp_path: Path, out: Path, *overrides: str, timeout: int = 300) -> subp
                           timeout=timeout)
 
 
+@pytest.mark.slow
 def test_a_run_directory_has_one_owner_and_a_dead_owner_frees_it(tmp_path):
     out = tmp_path / "run"
     budget = ("train=smoke", "train.max_iterations=200", "train.save_interval=5")
@@ -76,6 +77,7 @@ def test_non_finite_and_out_of_range_values_are_refused_naming_the_field(compose
     assert message in str(err.value) and named_source([override], file, message) in str(err.value)
 
 
+@pytest.mark.slow
 def test_an_impossible_budget_is_refused_before_the_directory_is_claimed(tmp_path):
     out = tmp_path / "run"
     r = _run(tmp_path, out, "train.num_envs=100000000")
@@ -120,6 +122,7 @@ def test_a_checkpoint_of_another_config_is_refused_with_both_sizes(compose, tmp_
     assert "takes 63 observations, but this config's env gives 54 (gait=none" in str(err.value)
 
 
+@pytest.mark.slow
 def test_selection_skips_a_truncated_checkpoint_and_says_so(compose, tmp_path, capsys):
     from gait_sweep.rundir import read_selection
     from gait_sweep.select import print_selection, select_checkpoint
@@ -159,6 +162,7 @@ def test_a_checkpoint_appears_only_after_the_training_log_is_on_disk(compose, tm
     assert seen == [False] and (tmp_path / "model_7.pt").is_file()
 
 
+@pytest.mark.slow
 def test_a_rerun_after_a_kill_before_the_first_checkpoint_counts_no_step_twice(compose, tmp_path):
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
@@ -233,6 +237,7 @@ def test_a_bad_value_from_the_command_line_names_the_override_not_the_group_file
     assert "control/pd.yaml: control.prior: a PD prior is for torque" in str(err.value)
 
 
+@pytest.mark.slow
 def test_a_bad_job_anywhere_in_a_sweep_stops_it_before_any_job_starts(tmp_path):
     root = tmp_path / "sweep"
     r = subprocess.run([sys.executable, "-m", "gait_sweep", "-m", "seed=0,-1", "train=smoke",
@@ -266,6 +271,7 @@ def small_fs(tmp_path):
     subprocess.run(["umount", str(mnt)], check=True)
 
 
+@pytest.mark.slow
 def test_a_full_disk_fails_the_run_in_one_line_naming_the_file_and_leaves_no_half_checkpoint(tmp_path, small_fs):
     mnt, _ = small_fs
     out = mnt / "run"
@@ -277,6 +283,7 @@ def test_a_full_disk_fails_the_run_in_one_line_naming_the_file_and_leaves_no_hal
     assert not list(out.glob("*.pt.part")) and not list(out.glob("failed.txt*")) and not (out / "__main__.log").exists()
 
 
+@pytest.mark.slow
 def test_a_read_only_run_directory_is_refused_in_one_line(tmp_path, small_fs):
     mnt, read_only = small_fs
     out = mnt / "run"
@@ -287,6 +294,7 @@ def test_a_read_only_run_directory_is_refused_in_one_line(tmp_path, small_fs):
     assert r.stderr.strip() == f"error: {out}: Read-only file system: {out}/lock", r.stderr[-2000:]
 
 
+@pytest.mark.slow
 def test_run_records_are_read_before_they_are_trusted(tmp_path):
     """A malformed run.json is refused naming it; a truncated done.json, or a done.json whose eval.json
     is gone, no longer skips the job: it runs again (training already complete) and evaluates."""
@@ -314,6 +322,7 @@ def test_run_records_are_read_before_they_are_trusted(tmp_path):
     assert "Traceback" not in r.stderr
 
 
+@pytest.mark.slow
 def test_a_selection_that_is_not_the_runs_is_refused_by_field(tmp_path):
     """selection.json records the run's config hash; one made for another config, or naming a
     checkpoint the directory lacks, is refused with the file and field named, before anything runs."""
@@ -343,6 +352,7 @@ def test_a_gait_name_that_is_no_file_name_is_refused(compose):
     assert "gait.name: letters, digits, '_' and '-' only, got 'a/b'" in str(err.value)
 
 
+@pytest.mark.slow
 def test_re_evaluation_and_re_scoring_take_the_run_directory_lock(tmp_path):
     """A second process in a run directory (its job, or another evaluation) is refused by name, and
     writes nothing; with the lock free the same command runs."""
@@ -358,6 +368,7 @@ def test_re_evaluation_and_re_scoring_take_the_run_directory_lock(tmp_path):
     assert r.returncode == 0 and (out / "eval_0.2s.json").is_file(), r.stderr[-2000:]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig, code, name", [(signal.SIGTERM, 143, "SIGTERM"), (signal.SIGINT, 130, "Ctrl-C")])
 def test_a_signal_ends_a_job_in_one_line_and_the_same_command_resumes(tmp_path, sig, code, name):
     root = tmp_path / "sweep"

@@ -38,6 +38,7 @@ def _steps(run_dir: Path, tag: str) -> list[int]:
     return [e.step for e in ea.Scalars(tag)]
 
 
+@pytest.mark.slow
 def test_killed_job_resumes_finished_job_is_skipped(tmp_path):
     root = tmp_path / "sweep"
     p = subprocess.Popen(_sweep_cmd(root), cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
@@ -82,6 +83,7 @@ def test_killed_job_resumes_finished_job_is_skipped(tmp_path):
     assert 0 < first <= killed_at + 1
 
 
+@pytest.mark.slow
 def test_changed_config_for_the_same_directory_is_refused(tmp_path):
     out = tmp_path / "run"
     cmd = [sys.executable, "-m", "gait_sweep", "train=smoke", "evaluate_after_training=false", f"hydra.run.dir={out}"]
@@ -100,6 +102,7 @@ def test_changed_config_for_the_same_directory_is_refused(tmp_path):
     assert r.returncode == 0 and "already complete" in r.stdout
 
 
+@pytest.mark.slow
 def test_a_failing_job_is_recorded_and_the_sweep_goes_on(tmp_path):
     root = tmp_path / "sweep"
     # a truncated checkpoint in each job's directory: training resumes from it and refuses it
@@ -143,6 +146,7 @@ def test_a_write_that_fails_midway_never_leaves_a_file_that_looks_complete(tmp_p
     assert not (tmp_path / "new.json").exists()
 
 
+@pytest.mark.slow
 def test_config_hash_ignores_run_settings_and_switched_off_added_fields(compose):
     from gait_sweep.job import config_hash, not_hashed
 
@@ -176,6 +180,7 @@ def test_a_gait_set_hashes_as_before_its_adaptive_draw_existed(compose, monkeypa
     assert job.config_hash(cfg) == now
 
 
+@pytest.mark.slow
 def test_a_refused_job_never_stops_the_sweep(tmp_path):
     """A job whose directory another process holds is refused and recorded; the jobs after it run, the
     report is built from what finished, and the sweep exits 1 naming the refused job."""
@@ -199,6 +204,7 @@ def test_a_refused_job_never_stops_the_sweep(tmp_path):
     assert (root / "report" / "report.json").is_file()
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(torch.cuda.is_available(), reason="needs a machine without CUDA")
 def test_a_device_this_machine_lacks_is_refused_before_any_directory(tmp_path):
     root = tmp_path / "sweep"

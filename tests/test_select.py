@@ -37,6 +37,7 @@ def test_footfall_order_and_diagram():
     assert contact_diagram(history) == ["LF ###..#", "RF ..###.", "LH ..###.", "RH ###..#"]
 
 
+@pytest.mark.slow
 def test_selection_check_rescores_every_checkpoint_at_full_length(tmp_path):
     import subprocess
     import sys

@@ -65,6 +65,7 @@ def _steps(run_dir: Path, tag: str) -> list[int]:
     return [e.step for e in ea.Scalars(tag)]
 
 
+@pytest.mark.slow
 def test_a_sweep_survives_a_preemption_and_a_requeue_on_a_real_slurm(slurm, tmp_path):
     root = tmp_path / "sweep"
     cmd = [sys.executable, "-m", "gait_sweep", "-m", "seed=0,1", "train=smoke", f"train.max_iterations={ITERATIONS}",

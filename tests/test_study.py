@@ -17,6 +17,7 @@ def test_rows_are_unique_and_baseline_first(suite):
     assert names[0] == "baseline" and rows[0].overrides == () and len(set(names)) == len(names)
 
 
+@pytest.mark.slow
 def test_a_row_runs_both_seeds_and_tabulates(tmp_path, capsys):
     row = next(r for r in SUITES["gait"].rows if r.name == "heading")
     main([str(tmp_path), "--only", "heading", *TINY])
@@ -54,6 +55,7 @@ def test_unknown_row_is_refused_before_anything_runs(tmp_path, capsys):
     assert not any(tmp_path.iterdir())
 
 
+@pytest.mark.slow
 def test_every_torque_row_composes_and_its_schedules_end_before_training(compose):
     from analysis.study import SUITES as suites
 

@@ -18,6 +18,7 @@ def _scalars(run_dir: Path) -> dict[str, list[float]]:
     return {t: [e.value for e in ea.Scalars(t)] for t in ea.Tags()["scalars"]}
 
 
+@pytest.mark.slow
 def test_smoke_run_writes_tensorboard_checkpoints_and_eval(tmp_path):
     """`python -m gait_sweep train=smoke` end to end, from another working directory."""
     out = tmp_path / "run"
@@ -90,6 +91,7 @@ def test_runner_config_carries_the_ppo_group_and_is_a_fresh_copy(compose):
     assert b["algorithm"]["learning_rate"] == 1e-3 and b["actor"]["hidden_dims"] == [32, 16]
 
 
+@pytest.mark.slow
 def test_two_job_multirun_trains_selects_and_evaluates_each(tmp_path):
     """`python -m gait_sweep -m gait=trot,pace`: one directory per job, named after its overrides,
     each with TensorBoard logs, a selection record and the chosen checkpoint's evaluation."""
@@ -195,6 +197,7 @@ def test_action_std_floor_reaches_the_distribution(compose):
     env.close()
 
 
+@pytest.mark.slow
 def test_update_precision_and_compile_reach_rsl_rl(compose):
     """ppo.mixed_precision and ppo.compile_mode are rsl-rl's own switches (the algorithm's
     use_mixed_precision, the runner's torch_compile_mode); a bfloat16 update trains and changes the

@@ -11,8 +11,7 @@ action_clip: 4.0       # |a| <= 4, so |tau| <= 80 N m
 feedforward: none      # stance: add the stance-holding torques to the output (docs/results.md)
 # Fading PD prior (DecAP): tau += beta(it) [kp (q_stance - q) - kd qdot] during training only; beta is
 # exactly 0 from end_iteration on (must be below train.max_iterations), so the last 350 of the default
-# 650 iterations, checkpoint selection and evaluation are pure torque. In the torque study (trot,
-# 8.6M samples, 2 seeds) both seeds with the prior learned to walk, one of two without it (docs/torque.md).
+# 650 iterations, checkpoint selection and evaluation are pure torque (why: docs/torque.md).
 # kp = kd = 0: off.
 prior:
   kp: 80.0             # the gains of control=pd

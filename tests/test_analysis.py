@@ -506,3 +506,24 @@ def test_trainlog_prints_a_tags_windowed_means_and_names_a_missing_run(tmp_path,
     out = capsys.readouterr().out
     assert "Gait/pace/gait_match" in out and "it 10: 0.090" in out and "it 30: -" in out and "it 10: 0.500" in out
     assert main([str(tmp_path / "nope"), "--at", "1"]) == 2 and "no such run directory" in capsys.readouterr().err
+
+
+def test_analysis_imports_no_simulation_module():
+    """analysis/ reads logged runs and renders them: it imports neither the env nor training, selection
+    or evaluation. selection_check.py, which re-simulates checkpoints, is the one exception left (it is
+    to move to a package of its own)."""
+    import ast
+
+    root = Path(__file__).resolve().parent.parent / "analysis"
+    simulating = {"gait_sweep.env", "gait_sweep.train", "gait_sweep.evaluate", "gait_sweep.evalrun", "gait_sweep.select"}
+    offenders = {}
+    for path in sorted(root.glob("*.py")):
+        names = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module:
+                names.add(node.module)
+            elif isinstance(node, ast.Import):
+                names.update(a.name for a in node.names)
+        if names & simulating:
+            offenders[path.name] = sorted(names & simulating)
+    assert offenders == {"selection_check.py": ["gait_sweep.evaluate", "gait_sweep.select"]}, offenders

@@ -3,9 +3,9 @@ simulation, so old runs get one too), as a small GIF for the report.
 
 Two renderers:
 - "mujoco": MuJoCo's offscreen renderer on the model the log's config describes, posed from the
-  logged base pose and joint angles, camera tracking the base from the side. It needs an OpenGL
-  backend (MUJOCO_GL=egl or osmesa), which MuJoCo fixes when it is imported, so it runs in a child
-  process with MUJOCO_GL set (egl unless the user chose another);
+  logged base pose and joint angles, the camera following the base from beside, a little ahead and
+  above. It needs an OpenGL backend (MUJOCO_GL=egl or osmesa), which MuJoCo fixes when it is
+  imported, so it runs in a child process with MUJOCO_GL set (egl unless the user chose another);
 - "matplotlib": a side view (x-z) drawn from the logged link frames (/tf) and foot positions. It
   always works; the report uses it when the first fails.
 

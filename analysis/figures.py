@@ -49,13 +49,12 @@ def seed_style(seed: int) -> str:
 
 def legend_outside(fig, axes, title: str | None = None) -> None:
     """One legend for the figure, right of the panels, so that no line is hidden under it."""
-    handles, labels = {}, {}
+    handles = {}  # label -> its first line
     for ax in np.ravel(axes):
         for h, lab in zip(*ax.get_legend_handles_labels()):
-            if lab not in labels:
-                handles[lab], labels[lab] = h, lab
+            handles.setdefault(lab, h)
     if handles:
-        fig.legend(list(handles.values()), list(labels), loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=8,
+        fig.legend(list(handles.values()), list(handles), loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=8,
                    frameon=False, title=title)
 
 

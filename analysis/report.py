@@ -14,6 +14,7 @@ from analysis.results import episodes
 from analysis.sweep import GAIT_LABELS, GAITS, Sweep, load_sweep, setting_order
 from analysis.tables import (
     cells,
+    commonest,
     gait_match_by_seed,
     named_gaits,
     render_gait_match_markdown,
@@ -118,12 +119,10 @@ def shown_path(path: Path) -> str:
 def _runs_text(df, job, gait: str, speed: float) -> str:
     """'; its footfalls name a trot (3/3 episodes)': the gait the job's episodes at `speed` run."""
     sel = df[(df["job"] == job.name) & (df["gait"] == gait) & ((df["vx_cmd"] - speed).abs() < 1e-9)]
-    named = sel["runs_gait"].dropna()
-    if named.empty:
+    named = commonest(sel["runs_gait"])
+    if named is None:
         return ""
-    counts = named.value_counts()
-    top = sorted(counts.index, key=lambda g: (-counts[g], g))[0]
-    return f"; its footfalls name: {top.replace('_', ' ')} ({counts[top]}/{len(sel)} episodes)"
+    return f"; its footfalls name: {named[0].replace('_', ' ')} ({named[1]}/{len(sel)} episodes)"
 
 
 def _hip_height(job) -> float | None:

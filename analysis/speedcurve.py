@@ -70,10 +70,9 @@ def usable(curve: pd.DataFrame) -> pd.DataFrame:
 def minima(curve: pd.DataFrame) -> pd.DataFrame:
     """Each gait's cheapest valid point; a minimum only where valid points lie on both sides of it, else
     the edge it sits on. Every gait of the curve gets a row, "none" where it has no valid point."""
-    valid = usable(curve)
     rows = []
-    for key, everything in curve.groupby(KEYS, sort=True):
-        g = valid[(valid[KEYS] == pd.Series(dict(zip(KEYS, key)))).all(axis=1)].sort_values("vx_cmd")
+    for key, points in curve.groupby(KEYS, sort=True):
+        g = usable(points).sort_values("vx_cmd")
         if g.empty:
             rows.append({**dict(zip(KEYS, key)), "min_cot_speed": np.nan, "min_cot": np.nan, "min_cot_se": np.nan,
                          "speed_lo": np.nan, "speed_hi": np.nan, "speeds": 0, "edge": "none"})
@@ -226,7 +225,7 @@ def markdown(curve_by_energy: dict[str, pd.DataFrame], labels: dict[str, str],
     """The tables of minimum-CoT speeds and crossovers under each energy definition (with Froude numbers
     when the hip height is known), and the cheapest gait at each speed under the first."""
     fr = (lambda v: f" | {float(froude(v, hip_height_m)):.2f}") if hip_height_m else (lambda v: "")
-    fr_head, fr_rule = (" | Froude", "|---") if hip_height_m else ("", "")
+    fr_head, fr_rule, fr_blank = (" | Froude", "|---", " | -") if hip_height_m else ("", "", "")
     out = [f"| energy | setting | gait | minimum-CoT speed (m/s) | within 1 SE | CoT there{fr_head} | valid points |",
            f"|---|---|---|---|---|---{fr_rule}|---|"]
     cross_lines = [f"| energy | setting | cheaper below | cheaper above | crossover (m/s) | interval{fr_head} |",
@@ -237,7 +236,7 @@ def markdown(curve_by_energy: dict[str, pd.DataFrame], labels: dict[str, str],
         for r in minima(curve).itertuples():
             name, where = labels.get(r.gait, r.gait), f"{r.mode}, {r.action}"
             if r.edge == "none":
-                out.append(f"| {energy} | {where} | {name} | no valid point | - | -{' | -' if hip_height_m else ''} | 0 |")
+                out.append(f"| {energy} | {where} | {name} | no valid point | - | -{fr_blank} | 0 |")
                 continue
             speed = f"{r.min_cot_speed:g}" + (f" ({edge_text[r.edge]})" if r.edge else "")
             out.append(f"| {energy} | {where} | {name} | {speed} | {r.speed_lo:g}-{r.speed_hi:g} | "
@@ -249,7 +248,7 @@ def markdown(curve_by_energy: dict[str, pd.DataFrame], labels: dict[str, str],
                                f"{r.speed_lo:g}-{r.speed_hi:g}{fr(r.speed)} |")
         for mode, action in sorted(set(zip(curve["mode"], curve["action"])) - set(zip(crossed["mode"], crossed["action"]))):
             cross_lines.append(f"| {energy} | {mode}, {action} | - | - | none (one gait cheapest at every valid speed, "
-                               f"or the curves within noise) | -{' | -' if hip_height_m else ''} |")
+                               f"or the curves within noise) | -{fr_blank} |")
     first = next(iter(curve_by_energy))
     best = cheapest(curve_by_energy[first])[0]
     speeds = ["| setting | speed (m/s) | cheapest | CoT | next | margin |", "|---|---|---|---|---|---|"]

@@ -87,6 +87,15 @@ def cells(sweep: Sweep | None, df: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=CELL_COLUMNS)
 
 
+def commonest(names: pd.Series) -> tuple[str, int] | None:
+    """The name given most often (ties: the first alphabetically) and how often; None if none given."""
+    counts = names.dropna().value_counts()
+    if counts.empty:
+        return None
+    top = sorted(counts.index, key=lambda g: (-counts[g], g))[0]
+    return top, int(counts[top])
+
+
 def _measured(sel: pd.DataFrame, gait: str) -> dict:
     """A cell's numbers from its episodes. CoT averages the successful episodes only (the runs of the
     full duration): a fall's CoT is the energy of a start divided by a short distance, and averaged in
@@ -98,12 +107,12 @@ def _measured(sel: pd.DataFrame, gait: str) -> dict:
     falls = sel[sel["aborted"]]
     match = sel["gait_match"].dropna()
     match = float(match.mean()) if gait != "none" and len(match) else None
-    named = sel["runs_gait"].dropna() if "runs_gait" in sel else pd.Series([], dtype=object)
-    runs = named.value_counts().sort_index().idxmax() if len(named) else None
+    named = commonest(sel["runs_gait"]) if "runs_gait" in sel else None
     return {"cot_mean": float(cot.mean()) if len(cot) else None, "cot_std": float(cot.std(ddof=1)) if len(cot) > 1 else None,
             "n_cot": len(cot), "falls": len(falls),
             "fall_times": ", ".join(f"{t:.2f}" for t in sorted(falls["abort_time_s"].dropna())),
-            "gait_match": match, "runs_gait": runs, "not_gait": bool(match is not None and match < MATCH_FLOOR)}
+            "gait_match": match, "runs_gait": named[0] if named else None,
+            "not_gait": bool(match is not None and match < MATCH_FLOOR)}
 
 
 def _ov(ov: dict) -> str:
@@ -336,9 +345,8 @@ def named_gaits(df: pd.DataFrame) -> pd.DataFrame:
         return pd.DataFrame(columns=keys + ["runs_gait", "k", "n"])
     rows = []
     for key, sel in named.groupby(keys, sort=False):
-        counts = sel["runs_gait"].value_counts()
-        top = sorted(counts.index, key=lambda g: (-counts[g], g))[0]
-        rows.append(dict(zip(keys, key), runs_gait=top, k=int(counts[top]), n=len(sel)))
+        top, k = commonest(sel["runs_gait"])
+        rows.append(dict(zip(keys, key), runs_gait=top, k=k, n=len(sel)))
     return pd.DataFrame(rows)
 
 

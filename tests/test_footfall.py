@@ -78,7 +78,7 @@ def test_standing_scattered_and_too_short_histories():
     assert noisy.gait == "irregular" and noisy.regularity < 0.6
     import json
 
-    json.dumps(noisy.as_dict(), allow_nan=False)  # eval.json never holds NaN
+    json.dumps(classify(np.ones((300, 4), dtype=bool), DT).as_dict(), allow_nan=False)  # no phase: null, not NaN
     assert classify(np.ones((10, 4), dtype=bool), DT).gait == "irregular"  # all of it transient
     # one foot steps twice per stride of the others: no common stride
     trot = history(HAND_MADE["trot"][0], 0.4)

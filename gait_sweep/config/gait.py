@@ -126,20 +126,14 @@ class GaitConfig:
             raise ConfigError("gait.sequence: a gait set (gait.gaits) takes its sequences from its members; leave it empty")
         if len(set(self.gaits)) != len(self.gaits):
             raise ConfigError(f"gait.gaits: a gait is listed twice in {list(self.gaits)}")
-        if self.weights and len(self.weights) != len(self.gaits):
-            raise ConfigError(f"gait.weights: one weight per entry of gait.gaits ({len(self.gaits)}), got {len(self.weights)}")
-        if any(not w >= 0 for w in self.weights) or (self.weights and sum(self.weights) <= 0):
-            raise ConfigError(f"gait.weights: non-negative, not all zero, got {list(self.weights)}")
+        if self.weights:
+            self._check_weights("gait.weights", self.weights)
         last = -1
         for i, st in enumerate(self.stages):
             if not isinstance(st.from_iteration, int) or st.from_iteration <= last:
                 raise ConfigError(f"gait.stages[{i}].from_iteration: iterations must rise from 0, got {st.from_iteration}")
             last = st.from_iteration
-            if len(st.weights) != len(self.gaits):
-                raise ConfigError(f"gait.stages[{i}].weights: one weight per entry of gait.gaits ({len(self.gaits)}), "
-                                  f"got {len(st.weights)}")
-            if any(not w >= 0 for w in st.weights) or sum(st.weights) <= 0:
-                raise ConfigError(f"gait.stages[{i}].weights: non-negative, not all zero, got {list(st.weights)}")
+            self._check_weights(f"gait.stages[{i}].weights", st.weights)
         if self.stages and self.adaptive.enabled:
             raise ConfigError("gait.stages: a staged draw and an adaptive one (gait.adaptive.goal) are two curricula; "
                               "choose one")
@@ -154,6 +148,13 @@ class GaitConfig:
         if modes and modes != {self.mode}:
             raise ConfigError(f"gait.mode: {self.mode!r}, but the set's members are tracked {modes.pop()!r}")
         self.members = members
+
+    def _check_weights(self, field_name: str, weights: List[float]) -> None:
+        """A draw's weights: one per entry of gait.gaits, non-negative, not all zero."""
+        if len(weights) != len(self.gaits):
+            raise ConfigError(f"{field_name}: one weight per entry of gait.gaits ({len(self.gaits)}), got {len(weights)}")
+        if any(not w >= 0 for w in weights) or sum(weights) <= 0:
+            raise ConfigError(f"{field_name}: non-negative, not all zero, got {list(weights)}")
 
     @property
     def draw_weights(self) -> List[float]:

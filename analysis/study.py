@@ -8,6 +8,8 @@ are skipped (done.json), interrupted ones resume; `--only` runs a subset, `--tab
     python -m analysis.study runs/study --only baseline,heading
     python -m analysis.study runs/torque --suite torque  # torque output's levers (docs/torque.md)
     python -m analysis.study runs/study --table          # tabulate what has run (Markdown)
+    python -m analysis.study runs/torque_levers --suite torque_levers --only limit,resample --seeds 0,1,2
+                                                         # (row, seed) jobs, two at a time
     python -m analysis.study runs/torque --suite torque --table --figure docs/torque_curves.png
 
 Suites:
@@ -15,6 +17,8 @@ Suites:
           heading drift, commands, the gait reward, PPO's context (docs/study.md)
   torque  gait=trot, soft, torque output, train=torque_study (conf/experiment/torque_study.yaml):
           the fading PD prior, torque-limit curriculum, update rate, action scale and noise (docs/torque.md)
+  torque_levers  gait=trot, soft, control=torque of 2026-12-16, train=default, seeds 0-2
+          (conf/experiment/torque_levers.yaml): the levers towards 3 m/s (docs/torque.md)
 
 Per seed the table gives the training curve's end (mean of the last 10 iterations: episode length,
 velocity error over the 0-3 m/s commands, gait match, value loss, the shares of ended episodes that
@@ -90,13 +94,27 @@ TORQUE_ROWS = (
 )
 
 
+LIMIT = ("control.torque_limit.start_fraction=0.3", "control.torque_limit.end_iteration=150")
+RESAMPLE = ("env.command.resample_s=[3.0,7.0]",)
+TORQUE_RECIPE_ROWS = (
+    Row("baseline", (), "control=torque of 2026-12-16: the fading prior, reward=tuned_torque, 650 iterations"),
+    Row("limit", LIMIT, "plus a torque limit growing 0.3 -> 1 x 80 N m by it 150"),
+    Row("resample", RESAMPLE, "plus a new command every 3-7 s within the episode"),
+    Row("limit_resample", (*LIMIT, *RESAMPLE), "the limit curriculum and the within-episode commands"),
+    Row("curriculum", ("env.command.curriculum.enabled=true",),
+        "plus the speed curriculum: vx range grows from [0, 1] by 0.5 m/s"),
+    Row("long", ("train.max_iterations=1300",), "twice the budget (1300 iterations)"),
+)
+
+
 @dataclass(frozen=True)
 class Suite:
     experiment: str  # conf/experiment/<experiment>.yaml: the pinned base every row starts from
     rows: tuple[Row, ...]
 
 
-SUITES = {"gait": Suite("study", GAIT_ROWS), "torque": Suite("torque_study", TORQUE_ROWS)}
+SUITES = {"gait": Suite("study", GAIT_ROWS), "torque": Suite("torque_study", TORQUE_ROWS),
+          "torque_levers": Suite("torque_levers", TORQUE_RECIPE_ROWS)}
 
 
 def run_row(root: Path, row: Row, extra: tuple[str, ...] = (), experiment: str = "study") -> int:
@@ -106,6 +124,27 @@ def run_row(root: Path, row: Row, extra: tuple[str, ...] = (), experiment: str =
     print("$ " + " ".join(cmd), flush=True)
     with open(root / f"{row.name}.log", "a") as out:
         return subprocess.call(cmd, stdout=out, stderr=subprocess.STDOUT)
+
+
+def run_queue(root: Path, rows, seeds: list[int], workers: int, extra: tuple[str, ...] = (),
+              experiment: str = "study") -> dict[tuple[str, int], int]:
+    """Every (row, seed) as its own one-job multirun, `workers` at a time (row by row, seed by seed), so
+    that no core idles when a row has an odd number of seeds. Each job lands where the row's multirun
+    would put it (ROOT/<row>/<its overrides>), so tables, resumes and skips see one sweep per row.
+    Returns each job's exit status."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    def one(row: Row, seed: int) -> int:
+        cmd = [sys.executable, "-m", "gait_sweep", "-m", f"+experiment={experiment}", *row.overrides, *extra,
+               f"seed={seed}", "hydra/launcher=basic", f"hydra.sweep.dir={root / row.name}"]
+        print("$ " + " ".join(cmd), flush=True)
+        with open(root / f"{row.name}.seed{seed}.log", "a") as out:
+            return subprocess.call(cmd, stdout=out, stderr=subprocess.STDOUT)
+
+    jobs = [(row, seed) for row in rows for seed in seeds]
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        codes = list(pool.map(lambda job: one(*job), jobs))
+    return {(row.name, seed): rc for (row, seed), rc in zip(jobs, codes)}
 
 
 def _tail(series, n: int = TAIL) -> float | None:
@@ -251,6 +290,10 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--table", action="store_true", help="only tabulate the rows found under ROOT")
     ap.add_argument("--figure", type=Path, default=None,
                     help="also draw the rows' training curves (every seed) into this PNG")
+    ap.add_argument("--seeds", default="",
+                    help="comma-separated seeds: run every (row, seed) as its own job in a queue of --workers "
+                         "(default: each row's multirun over its experiment's seeds)")
+    ap.add_argument("--workers", type=int, default=2, help="jobs side by side with --seeds (default 2)")
     ap.add_argument("overrides", nargs="*", help="extra Hydra overrides for every row (after the row's own)")
     args = ap.parse_intermixed_args(argv)
     suite = SUITES[args.suite]
@@ -261,7 +304,15 @@ def main(argv: list[str] | None = None) -> None:
         print(f"error: unknown {args.suite} study rows {unknown}; rows are {list(known)}", file=sys.stderr)
         sys.exit(2)
     rows = [known[n] for n in names]
-    if not args.table:
+    if not args.table and args.seeds:
+        args.root.mkdir(parents=True, exist_ok=True)
+        codes = run_queue(args.root, rows, [int(x) for x in args.seeds.split(",")], args.workers,
+                          tuple(args.overrides), suite.experiment)
+        for (name, seed), rc in codes.items():
+            if rc != 0:
+                print(f"row {name} seed {seed}: exit status {rc} (see {args.root / name}.seed{seed}.log)",
+                      file=sys.stderr)
+    elif not args.table:
         args.root.mkdir(parents=True, exist_ok=True)
         for row in rows:
             rc = run_row(args.root, row, tuple(args.overrides), suite.experiment)

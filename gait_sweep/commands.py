@@ -8,6 +8,10 @@ episodes that ended earned, on average, more than `threshold` of the lin_vel rew
 episode of perfect tracking would: legged_gym's rule, which grows the range at most once per episode
 length, as fast as the policy keeps up. (Checking at every step instead promoted from 1 to 3 m/s
 within 20 iterations: docs/study.md.) vy and yaw rate stay uniform in their ranges.
+
+With `resample_s`, each env also redraws its command within the episode after an interval uniform in
+[low, high] seconds, and again after each redraw (`CommandSampler.interval_steps`; the env keeps one
+countdown per env).
 """
 
 from __future__ import annotations
@@ -48,6 +52,16 @@ class CommandSampler:
         else:
             vx = rng.uniform(c.vx[0], self.vx_max, k)
         return np.stack([vx, rng.uniform(*c.vy, k), rng.uniform(*c.yaw_rate, k)], axis=1)
+
+    @property
+    def resamples(self) -> bool:
+        """Whether commands change within an episode."""
+        return bool(self.cfg.resample_s)
+
+    def interval_steps(self, rng: np.random.Generator, k: int, dt: float) -> np.ndarray:
+        """(k,) policy steps until each of k envs redraws its command (at least 1)."""
+        lo, hi = self.cfg.resample_s
+        return np.maximum(1, np.round(rng.uniform(lo, hi, k) / dt)).astype(np.int64)
 
     def record(self, tracking_ratios: np.ndarray) -> None:
         """Called once per policy step with the tracking ratios of the episodes that ended in it

@@ -109,6 +109,10 @@ class GaitEnv(VecEnv):
         self.foot_radius = cfg.robot.foot.radius
         self.actuation = Actuation(m, cfg)  # actions -> torques, and the training-time schedules
         self.command = np.zeros((n, 3))
+        # policy steps until each env redraws its command within the episode (env.command.resample_s);
+        # its own random stream, so runs without it keep their numbers bit for bit
+        self.command_countdown = np.zeros(n, dtype=np.int64)
+        self._command_rng = np.random.default_rng([seed, 2])
         self._down = np.tile([0.0, 0.0, -1.0], (n, 1))  # gravity's direction, world frame
         self.actions = np.zeros((n, 12))
         self.joint_torque = np.zeros((n, 12))
@@ -170,6 +174,8 @@ class GaitEnv(VecEnv):
             self.command[ids] = self.fixed_command[ids]
         else:
             self.command[ids] = self.commands.sample(self.rng, k)
+            if self.commands.resamples:
+                self.command_countdown[ids] = self.commands.interval_steps(self._command_rng, k, self.dt)
         for buf in (self.actions, self.joint_torque, self.prev_joint_vel, self.air_time, self.energy):
             buf[ids] = 0.0
         self.prev_base_vz[ids] = 0.0
@@ -263,10 +269,22 @@ class GaitEnv(VecEnv):
         self.last_record = self._record(ep_len, signals, terms, aborts)
         for hook in self.step_hooks:
             hook(self.last_record)
+        self._redraw_commands(~done)
         self._reset_envs(np.flatnonzero(done))
         self._obs = self._compute_obs()
         return (self._obs, torch.from_numpy(reward.astype(np.float32)).to(self.device),
                 torch.as_tensor(done, dtype=torch.long, device=self.device), extras)
+
+    def _redraw_commands(self, running: np.ndarray) -> None:
+        """Within-episode command changes: the running envs whose countdown ran out draw a new command
+        and a new countdown. Pinned (evaluation) commands never change."""
+        if not self.commands.resamples or self.fixed_command is not None:
+            return
+        self.command_countdown -= 1
+        ids = np.flatnonzero(running & (self.command_countdown <= 0))
+        if ids.size:
+            self.command[ids] = self.commands.sample(self._command_rng, ids.size)
+            self.command_countdown[ids] = self.commands.interval_steps(self._command_rng, ids.size, self.dt)
 
     def _advance_trackers(self) -> "_Events":
         """Advance what the step changes besides the physics: foot contacts and air times, the torque

@@ -31,7 +31,8 @@ ADDED_FIELDS = {"control.torque_limit": lambda v: v["start_fraction"] >= 1.0, "e
                 "ppo.mixed_precision": lambda v: v is False, "ppo.compile_mode": lambda v: v is None,
                 "gait.gaits": lambda v: not v, "gait.weights": lambda v: not v, "gait.members": lambda v: not v,
                 "gait.adaptive": lambda v: v["goal"] == 0.0, "gait.members.*.adaptive": lambda v: v["goal"] == 0.0,
-                "gait.stages": lambda v: not v, "gait.members.*.stages": lambda v: not v}
+                "gait.stages": lambda v: not v, "gait.members.*.stages": lambda v: not v,
+                "env.command.resample_s": lambda v: not v}
 
 
 def not_hashed() -> tuple[str, ...]:

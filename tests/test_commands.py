@@ -99,3 +99,74 @@ def test_evaluation_commands_never_move_the_curriculum(compose):
         env.step(torch.zeros(2, 12))
     assert env.commands.vx_max == 1.0
     env.close()
+
+
+def test_interval_steps_lie_in_the_range_and_are_at_least_one_step():
+    sampler = CommandSampler(CommandConfig(resample_s=[0.1, 0.3]))
+    steps = sampler.interval_steps(np.random.default_rng(0), 1000, 0.02)
+    assert sampler.resamples and steps.min() == 5 and steps.max() == 15
+    short = CommandSampler(CommandConfig(resample_s=[0.001, 0.001]))
+    assert np.all(short.interval_steps(np.random.default_rng(0), 10, 0.02) == 1)
+    assert not CommandSampler(CommandConfig()).resamples
+
+
+def _commands_over(env, steps: int) -> np.ndarray:
+    seen = [env.command.copy()]
+    for _ in range(steps):
+        env.step(torch.zeros(env.num_envs, 12))
+        seen.append(env.command.copy())
+    return np.stack(seen)  # (steps + 1, N, 3)
+
+
+def test_commands_change_within_the_episode_exactly_when_each_countdown_runs_out(compose):
+    # a 0.1 s interval is 5 policy steps; a 1 s episode is 50, so every env redraws at steps 5, 10, ...
+    cfg = compose(["env.episode_length_s=1.0", "env.command.resample_s=[0.1,0.1]", "constraints.grace_steps=1000"])
+    env = GaitEnv(cfg, num_envs=3, seed=0)
+    seen = _commands_over(env, 12)
+    changed = np.any(seen[1:] != seen[:-1], axis=2)  # (12, N): did env n's command change at step t+1
+    assert np.array_equal(np.flatnonzero(changed.all(axis=1)) + 1, [5, 10])
+    assert not changed[[t - 1 for t in range(1, 13) if t not in (5, 10)]].any()
+    assert np.all((seen[..., 0] >= 0.0) & (seen[..., 0] <= 3.0))
+    env.close()
+
+
+def test_intervals_differ_per_env_and_a_redraw_follows_the_curriculum(compose):
+    cfg = compose(["env.episode_length_s=2.0", "env.command.resample_s=[0.04,0.4]", "constraints.grace_steps=1000",
+                   "env.command.vx_levels=[0.0,1.0,2.0]", "env.command.curriculum.enabled=true",
+                   "env.command.curriculum.start_max=1.0"])
+    env = GaitEnv(cfg, num_envs=8, seed=3)
+    first = env.command_countdown.copy()
+    assert first.min() >= 2 and first.max() <= 20 and len(set(first.tolist())) > 1
+    seen = _commands_over(env, 30)
+    assert set(np.unique(seen[..., 0])) <= {0.0, 1.0}  # never above the curriculum's current top
+    env.close()
+
+
+def test_without_resample_s_and_under_pinned_commands_nothing_changes_within_the_episode(compose):
+    plain = GaitEnv(compose(["env.episode_length_s=1.0", "constraints.grace_steps=1000"]), num_envs=3, seed=0)
+    assert not np.any(np.diff(_commands_over(plain, 12), axis=0))
+    plain.close()
+    pinned = GaitEnv(compose(["env.episode_length_s=1.0", "env.command.resample_s=[0.02,0.02]",
+                              "constraints.grace_steps=1000"]), num_envs=3, seed=0)
+    pinned.set_commands([2.0, 0.0, 0.0])
+    seen = _commands_over(pinned, 12)
+    assert np.all(seen == np.array([2.0, 0.0, 0.0]))
+    pinned.close()
+
+
+def test_resampling_leaves_the_other_random_streams_alone(compose):
+    """The redraws have their own stream: the first episode's start commands and reset noise are those of
+    a run without resample_s."""
+    a = GaitEnv(compose(["env.command.resample_s=[1.0,2.0]"]), num_envs=4, seed=5)
+    b = GaitEnv(compose([]), num_envs=4, seed=5)
+    assert np.array_equal(a.command, b.command) and np.array_equal(a.state, b.state)
+    a.close(), b.close()
+
+
+@pytest.mark.parametrize("value, message", [("[0.5]", "expected 2 numbers"), ("[0.0,1.0]", "0 < low <= high"),
+                                            ("[2.0,1.0]", "0 < low <= high")])
+def test_bad_resample_s_is_refused_naming_the_field(compose, value, message):
+    from gait_sweep.config import ConfigError
+
+    with pytest.raises(ConfigError, match=rf"env\.command\.resample_s.*{message}"):
+        compose([f"env.command.resample_s={value}"])

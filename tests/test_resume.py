@@ -180,6 +180,20 @@ def test_a_gait_set_hashes_as_before_its_adaptive_draw_existed(compose, monkeypa
     assert job.config_hash(cfg) == now
 
 
+def test_commands_redrawn_within_episodes_hash_as_another_config_and_off_as_before(compose, monkeypatch):
+    import json
+
+    import gait_sweep.job as job
+
+    cfg = compose([])
+    now = job.config_hash(cfg)
+    assert job.config_hash(compose(["env.command.resample_s=[4.0,8.0]"])) != now
+    before = json.loads(job.config_json(cfg))
+    del before["env"]["command"]["resample_s"]
+    monkeypatch.setattr(job, "config_json", lambda _: json.dumps(before))
+    assert job.config_hash(cfg) == now
+
+
 @pytest.mark.slow
 def test_a_refused_job_never_stops_the_sweep(tmp_path):
     """A job whose directory another process holds is refused and recorded; the jobs after it run, the

@@ -48,6 +48,19 @@ def test_a_row_runs_both_seeds_and_tabulates(tmp_path, capsys):
     assert exc.value.code == 2 and "not a directory" in capsys.readouterr().err and not (tmp_path / "x.png").exists()
 
 
+@pytest.mark.slow
+def test_a_queue_runs_every_row_and_seed_as_its_own_job_into_the_rows_sweep(tmp_path, capsys):
+    rows = [r for r in SUITES["gait"].rows if r.name in ("baseline", "heading")]
+    main([str(tmp_path), "--only", "baseline,heading", "--seeds", "0,2,1", "--workers", "2", *TINY])
+    for row in rows:
+        assert [r.seed for r in seed_results(tmp_path, row)] == [0, 1, 2]
+        assert sorted(p.name for p in tmp_path.glob(f"{row.name}.seed*.log")) == [
+            f"{row.name}.seed{s}.log" for s in (0, 1, 2)]
+    assert summary(tmp_path, rows).count("| 3 |") == 2  # three seeds in each row's line
+    main([str(tmp_path), "--only", "heading", "--seeds", "0", *TINY])  # done: skipped, not retrained
+    assert "skip" in (tmp_path / "heading.seed0.log").read_text().lower()
+
+
 def test_unknown_row_is_refused_before_anything_runs(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         main([str(tmp_path), "--only", "baseline,warp_drive"])
@@ -64,6 +77,17 @@ def test_every_torque_row_composes_and_its_schedules_end_before_training(compose
         assert cfg.control.mode == "torque" and cfg.gait.name == "trot"
         assert cfg.control.prior.beta(cfg.train.max_iterations - 1) == 0.0
         assert cfg.control.torque_limit.fraction(cfg.train.max_iterations - 1) == 1.0
+
+
+@pytest.mark.slow
+def test_every_torque_lever_row_composes_at_the_default_budget(compose):
+    for row in SUITES["torque_levers"].rows:
+        cfg = compose(["+experiment=torque_levers", *row.overrides])
+        assert cfg.control.mode == "torque" and cfg.gait.name == "trot" and cfg.reward.name == "tuned_torque"
+        assert cfg.train.max_iterations >= 650 and cfg.control.prior.beta(cfg.train.max_iterations - 1) == 0.0
+        assert cfg.control.torque_limit.fraction(cfg.train.max_iterations - 1) == 1.0
+    resample = next(r for r in SUITES["torque_levers"].rows if r.name == "resample")
+    assert compose(["+experiment=torque_levers", *resample.overrides]).env.command.resample_s == [3.0, 7.0]
 
 
 def test_unknown_torque_row_names_the_suite(tmp_path, capsys):

@@ -17,7 +17,7 @@ solver:
   solver: newton
   iterations: 8
   ls_iterations: 8
-command:               # sampled uniformly once per episode
+command:               # sampled uniformly at each episode start (resample_s: also within it)
   vx: [0.0, 3.0]
   vy: [0.0, 0.0]
   yaw_rate: [0.0, 0.0]

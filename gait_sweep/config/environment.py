@@ -47,16 +47,25 @@ class CurriculumConfig:
 
 @dataclass
 class CommandConfig:
-    """Velocity commands (vx, vy, yaw rate), sampled once per episode: uniformly within each range, or
-    vx from the listed `vx_levels` (e.g. the evaluation speeds), under an optional curriculum."""
+    """Velocity commands (vx, vy, yaw rate), sampled at each episode start: uniformly within each range,
+    or vx from the listed `vx_levels` (e.g. the evaluation speeds), under an optional curriculum. With
+    `resample_s` each env also redraws its command within the episode, after an interval drawn
+    uniformly in [low, high] seconds (Isaac Lab's resampling_time_range), so training sees speed-ups and
+    slow-downs from a moving start, not only from a standstill. Evaluation pins its commands."""
 
     vx: List[float] = field(default_factory=lambda: [0.0, 3.0])  # m/s
     vy: List[float] = field(default_factory=lambda: [0.0, 0.0])  # m/s
     yaw_rate: List[float] = field(default_factory=lambda: [0.0, 0.0])  # rad/s
     vx_levels: List[float] = field(default_factory=list)  # non-empty: vx drawn uniformly from these values
     curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
+    resample_s: List[float] = field(default_factory=list)  # [low, high] s between redraws; empty: once per episode
 
     def __post_init__(self) -> None:
+        if self.resample_s:
+            vector("env.command.resample_s", self.resample_s, 2)
+            lo, hi = self.resample_s
+            if not 0 < lo <= hi:
+                raise ConfigError(f"env.command.resample_s: needs 0 < low <= high, got {list(self.resample_s)}")
         for name in ("vx", "vy", "yaw_rate"):
             lo_hi = getattr(self, name)
             vector(f"env.command.{name}", lo_hi, 2)

@@ -29,7 +29,7 @@ hydra:
 
       == The other commands (each takes --help) ==
       python -m gait_sweep.evaluate RUN_OR_SWEEP [eval=speed_sweep] [gait=NAME]   evaluate again: another checkpoint, speed grid or gait
-      python -m gait_sweep.select RUN_DIR            re-score the checkpoints and choose one (selection.json)
+      python -m gait_sweep.selection RUN_DIR         re-score the checkpoints and choose one (selection.json)
       python -m gait_sweep.bench                     throughput: env and training against raw mujoco.rollout
       python -m gait_sweep.tb_summary RUN_OR_SWEEP   a finished run's config and metrics for TensorBoard's HParams
       python -m gait_sweep.foxglove_layout           the Foxglove layout for the MCAP logs
@@ -39,9 +39,9 @@ hydra:
       python -m analysis.trainlog RUN --tags TAG --at N    a training metric at given iterations
       python -m analysis.policies PER_GAIT ONE_POLICY      one policy for all gaits against one per gait
       python -m analysis.action_space SWEEP ...      CoT under PD targets against torques
-      python -m analysis.selection_check RUN_OR_SWEEP      re-score every checkpoint at full length
-      python -m analysis.study ...                   the learning-quality studies (run, tabulate)
       python -m analysis.studycurves ...             training curves of study rows
+      python -m studies.study ROOT --suite S [--seeds 0,1,2]   the learning-quality studies (run in a queue, tabulate)
+      python -m studies.selection_check RUN_OR_SWEEP re-score every checkpoint at full length
 
       == Configuration groups (choose one with GROUP=OPTION) ==
       $APP_CONFIG_GROUPS

@@ -1,246 +1,164 @@
-"""Evaluation protocol (Section 5): run a checkpoint for 10 s at each eval command.
+"""`python -m gait_sweep.evaluate`: evaluate finished runs again, without retraining.
 
-`python -m gait_sweep.evaluate RUN_DIR [--checkpoint PATH] [--duration S] [eval overrides]` (its
-command line: gait_sweep.evalrun) re-reads the run's own config (RUN_DIR/.hydra/config.yaml). Without
---checkpoint it evaluates the run's chosen checkpoint (RUN_DIR/selection.json, see gait_sweep.select)
-or, if none was chosen, the last one. Per command it
-reports the mean forward speed, the mean horizontal tracking error, whether (and when, and why) the
-run was aborted under the final-evaluation abort set (`eval.aborts`, footnote 3), and with a gait the
-fraction of time the measured contact set equals the desired one, the footfall order it produced and a
-contact diagram. Results go to RUN_DIR/eval.json and eval.mcap; another checkpoint, duration or eval
-setting writes RUN_DIR/eval_model_N.json, eval_3s.json, eval_speed_sweep.json ... (and .mcap) beside
-them, never over them.
+    python -m gait_sweep.evaluate RUN_DIR [--checkpoint PATH] [--duration S] [--no-mcap] [eval overrides]
+    python -m gait_sweep.evaluate SWEEP_DIR eval=speed_sweep       # every finished job of a sweep
+
+Eval overrides: `eval=<preset>` (a file of conf/eval/, e.g. speed_sweep) and `eval.<field>=<value>`;
+they replace the run's own eval settings (the rest of its config is its own, .hydra/config.yaml).
+`gait=<name>` evaluates the policy on another contact sequence, one it may never have trained on
+(conf/gait/<name>.yaml, or DIR/gait/<name>.yaml with --config-dir DIR): a gait set's policy is run on
+that gait alone, a single-gait policy with that gait in place of its own.
+The run's official evaluation is RUN_DIR/eval.json and eval.mcap (its chosen checkpoint, its eval
+settings); anything else writes files of its own beside them, named after what differs:
+eval_model_N.json, eval_3s.json, eval_speed_sweep.json, eval_speed_sweep_num_envs=1.json, eval_gait_bound.json
+(and .mcap).
+On a sweep, a job whose file exists is skipped, so the command resumes.
 """
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
+import re
+import sys
+import time
 from pathlib import Path
 
-import numpy as np
-import torch
+from omegaconf import OmegaConf
+from omegaconf.errors import OmegaConfBaseException
 
-from gait_sweep.config import LEGS, Config, config_json
-from gait_sweep.energy import ENERGY_DEFINITIONS, cost_of_transport
-from gait_sweep.footfall import classify
-from gait_sweep.mcap_log import McapLog
-from gait_sweep.outcome import CommandResult, EpisodeResult, EvalResult, command_label
-from gait_sweep.records import StepRecord
-from gait_sweep.steplog import StepLogger
-from gait_sweep.train import make_runner
-
-DIAGRAM_S = 1.0  # seconds of contact history printed per command
-
-
-def contact_label(mask: np.ndarray) -> str:
-    """'LF+RH' for a contact set given as a (4,) bool mask; '-' for none."""
-    legs = [leg for leg, on in zip(LEGS, mask) if on]
-    return "+".join(legs) if legs else "-"
-
-
-def footfall_order(contacts: np.ndarray, max_sets: int = 12) -> list[str]:
-    """The distinct contact sets a (T, 4) bool history passed through, in order, the last max_sets."""
-    change = np.ones(len(contacts), dtype=bool)
-    change[1:] = np.any(contacts[1:] != contacts[:-1], axis=1)
-    return [contact_label(c) for c in contacts[change][-max_sets:]]
+from gait_sweep.config import CONF_DIR, Config, ConfigError, EvalConfig, compose_config, load_gait
+from gait_sweep.config.composed import find_gait_file
+from gait_sweep.evaluation import evaluate_checkpoint, print_report
+from gait_sweep.outcome import OutcomeError
+from gait_sweep.rundir import (
+    CONFIG,
+    DONE,
+    EVAL_JSON,
+    EVAL_MCAP,
+    RunDirBusy,
+    RunLock,
+    chosen_checkpoint,
+    load_run_config,
+    run_dirs,
+    write_eval,
+)
+from gait_sweep.train import CheckpointError
 
 
-def contact_diagram(contacts: np.ndarray) -> list[str]:
-    """One text row per leg: '#' in contact, '.' in the air, one character per policy step."""
-    return [f"{leg} " + "".join("#" if on else "." for on in contacts[:, i]) for i, leg in enumerate(LEGS)]
-
-
-class _EpisodeStats:
-    """Accumulates, per env and before any reset, what the evaluation reports (a GaitEnv step hook)."""
-
-    def __init__(self, env, steps: int):
-        n = env.num_envs
-        self.alive = np.ones(n, dtype=bool)
-        self.abort_time = np.full(n, np.nan)
-        self.abort_reason = np.array([""] * n, dtype=object)
-        self.speed_sum, self.err_sum, self.match_sum = np.zeros(n), np.zeros(n), np.zeros(n)
-        self.alive_steps = np.zeros(n)
-        self.stance_steps = np.zeros((n, 4))
-        self.touchdowns = np.zeros((n, 4))
-        self.contacts = np.zeros((steps, n, 4), dtype=bool)
-        self.start_xy = env.qpos[:, :2].copy()
-        self.end_xy = env.qpos[:, :2].copy()
-        self.energy = np.zeros_like(env.energy)
-        self.dt = env.dt
-        self.t = 0
-
-    def on_step(self, rec: StepRecord) -> None:
-        a, s = self.alive, rec.signals
-        self.speed_sum += a * s.base_lin_vel[:, 0]
-        self.err_sum += a * np.linalg.norm((s.base_lin_vel - s.lin_vel_cmd)[:, :2], axis=1)
-        self.match_sum += a * rec.gait_match
-        self.alive_steps += a
-        self.stance_steps += a[:, None] * s.contact
-        self.touchdowns += a[:, None] * s.touchdown
-        self.contacts[self.t] = s.contact
-        self.end_xy[a] = rec.qpos[a, :2]
-        self.energy[a] = rec.energy[a]
-        self.t += 1
-        ended = rec.ended & a
-        if ended.any():
-            self.abort_time[ended] = self.t * self.dt
-            self.abort_reason[ended] = [",".join(rec.abort_names(i)) for i in np.flatnonzero(ended)]
-            self.alive &= ~ended
-
-
-def _mean_defined(values: list) -> float | None:
-    defined = [v for v in values if v is not None]
-    return float(np.mean(defined)) if defined else None
-
-
-def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None = None,
-                        mcap_path: Path | None = None) -> EvalResult:
-    """Roll the deterministic policy out at every eval command at once (eval.num_envs per command),
-    under the final-evaluation abort set; with mcap_path, every step of every env goes to that file."""
-    ev = cfg.eval
-    duration = duration_s if duration_s is not None else ev.duration_s
-    # a gait set's policy is evaluated on every member: the command grid once per member, gait-major
-    members = [m.name for m in cfg.gait.members] if cfg.gait.is_set else [None]
-    grid = np.asarray(ev.grid, dtype=float)
-    commands = np.tile(grid, (len(members), 1))
-    gait_of = [members[c // len(grid)] for c in range(len(commands))]
-    per = ev.num_envs
-    # episodes must outlast the evaluation so that only aborts end them
-    env_cfg = dataclasses.replace(cfg.env, episode_length_s=duration + 1.0)
-    cfg = dataclasses.replace(cfg, env=env_cfg, constraints=ev.aborts)
-    runner, env = make_runner(cfg, run_dir=None, num_envs=len(commands) * per, env_seed=ev.seed)
-    runner.load(str(checkpoint), load_cfg={"actor": True}, strict=True)
-    policy = runner.get_inference_policy()
-    env.set_commands(np.repeat(commands, per, axis=0))
-    if cfg.gait.is_set:
-        env.gait.pin(np.repeat(np.arange(len(commands)) // len(grid), per))
-    env.reset()
-
-    n, steps = env.num_envs, int(round(duration / env.dt))
-    mass = float(np.sum(env.model.body_mass))
-    log = logger = None
-    if mcap_path is not None:
-        labels = [(f"{gait_of[i // per]} " if cfg.gait.is_set else "") + f"{command_label(commands[i // per])} #{i % per}"
-                  for i in range(n)]
-        log = McapLog(mcap_path, metadata=_mcap_metadata(cfg, checkpoint, duration, labels))
-        logger = StepLogger(env, log, np.arange(n), labels, one_episode=True)
-    stats = _EpisodeStats(env, steps)
-    env.step_hooks.append(stats.on_step)
-    obs = env.get_observations()
+def apply_gait_override(cfg: Config, name: str, config_dir: Path | None = None) -> Config:
+    """The run's config evaluated on gait `name` (module docstring); errors name the file and field."""
+    dirs = ([config_dir / "gait"] if config_dir is not None else []) + [CONF_DIR / "gait"]
     try:
-        with torch.inference_mode():
-            for _ in range(steps):
-                if not stats.alive.any():
-                    break
-                obs, _, _, _ = env.step(policy(obs))
-    finally:
-        if log is not None:
-            log.close(complete=stats.t > 0)
-    tracked = env.gait.lengths > 0  # per member: it has a reference gait (so a gait match)
-    env.close()
-
-    diagram_steps = int(round(DIAGRAM_S / env.dt))
-    per_command = []
-    for c, cmd in enumerate(commands):
-        ids = np.arange(c * per, (c + 1) * per)
-        runs = [_episode_result(stats, i, env.dt, mass, ev.min_distance_m) for i in ids]
-        first = ids[0]  # the diagram and footfall order show the command's first env, while it ran
-        history = stats.contacts[: int(stats.alive_steps[first]), first]
-        per_command.append(CommandResult(
-            command=cmd.tolist(),
-            episodes=per,
-            success=int(np.sum(stats.alive[ids])),
-            aborted=int(np.sum(~stats.alive[ids])),
-            mean_forward_speed=float(np.mean([r.mean_forward_speed for r in runs])),
-            mean_tracking_error=float(np.mean([r.mean_tracking_error for r in runs])),
-            survived_fraction=float(np.mean(stats.alive_steps[ids] / steps)),
-            abort_times_s=[r.abort_time_s for r in runs if r.aborted],
-            abort_reasons=[r.abort_reason for r in runs if r.aborted],
-            distance_m=float(np.mean([r.distance_m for r in runs])),
-            energy_j={k: float(np.mean([r.energy_j[k] for r in runs])) for k in ENERGY_DEFINITIONS},
-            cot={k: _mean_defined([r.cot[k] for r in runs]) for k in ENERGY_DEFINITIONS},
-            duty_factor=np.mean([r.duty_factor for r in runs], axis=0).round(6).tolist(),
-            stride_frequency_hz=float(np.mean([r.stride_frequency_hz for r in runs])),
-            footfall_order=footfall_order(history),
-            contact_diagram=contact_diagram(history[-diagram_steps:]),
-            runs=runs,
-            gait_match=float(np.mean([r.gait_match for r in runs])) if tracked[c // len(grid)] else None,
-            gait=gait_of[c],
-        ))
-    return EvalResult(
-        checkpoint=str(checkpoint), duration_s=duration, aborts=list(ev.aborts.aborts), gait=cfg.gait.name,
-        gait_sequence=[list(x) for x in cfg.gait.sequence], mass_kg=mass, energy_definitions=list(ENERGY_DEFINITIONS),
-        energy_default=ev.energy, min_distance_m=ev.min_distance_m,
-        mcap=mcap_path.name if mcap_path is not None else None, commands=per_command,
-        mcap_messages=log.messages if logger is not None else None,
-        mcap_logging_s=round(logger.seconds, 3) if logger is not None else None,
-    )
+        path = find_gait_file(name, dirs)
+    except ConfigError as exc:
+        raise ConfigError(f"command-line override gait={name}: {exc}") from None
+    gait = load_gait(path)
+    if gait.is_set:
+        raise ConfigError(f"command-line override gait={name}: {path} is a gait set; evaluate one gait at a time")
+    if cfg.gait.is_set:
+        gait = dataclasses.replace(cfg.gait, gaits=[gait.name], weights=[], members=[gait])
+    return dataclasses.replace(cfg, gait=gait)
 
 
-def _episode_result(stats: _EpisodeStats, i: int, dt: float, mass: float, min_distance: float) -> EpisodeResult:
-    lived = max(stats.alive_steps[i], 1.0)
-    distance = float(np.linalg.norm(stats.end_xy[i] - stats.start_xy[i]))
-    energy = dict(zip(ENERGY_DEFINITIONS, stats.energy[i].tolist()))
-    return EpisodeResult(
-        aborted=bool(not stats.alive[i]),
-        abort_time_s=float(stats.abort_time[i]) if not stats.alive[i] else None,
-        abort_reason=str(stats.abort_reason[i]),
-        time_s=float(stats.alive_steps[i] * dt),
-        mean_forward_speed=float(stats.speed_sum[i] / lived),
-        mean_tracking_error=float(stats.err_sum[i] / lived),
-        gait_match=float(stats.match_sum[i] / lived),
-        distance_m=distance,
-        energy_j=energy,
-        cot={k: cost_of_transport(e, mass, distance, min_distance=min_distance) for k, e in energy.items()},
-        duty_factor=(stats.stance_steps[i] / lived).tolist(),
-        # touchdowns per second, averaged over the legs: one touchdown per leg per stride
-        stride_frequency_hz=float(stats.touchdowns[i].mean() / (lived * dt)),
-        footfall=classify(stats.contacts[: int(stats.alive_steps[i]), i], dt).as_dict(),
-    )
+def apply_eval_overrides(cfg: Config, overrides: list[str], config_dir: Path | None = None) -> Config:
+    """The run's config with its eval settings from `eval=<preset>` (composed as Hydra would, errors
+    naming the file or override) and `eval.<field>=<value>` on top (of the preset, or of the run's own);
+    `gait=<name>` swaps the gait (apply_gait_override)."""
+    for item in overrides:
+        key = item.split("=", 1)[0]
+        if "=" not in item or not (key in ("eval", "gait") or key.startswith("eval.")):
+            raise ConfigError(f"command-line override {item}: evaluation takes eval=<preset>, eval.<field>=<value> "
+                              "and gait=<name> only (the rest of the config is the run's own)")
+    for item in overrides:
+        if item.split("=", 1)[0] == "gait":
+            cfg = apply_gait_override(cfg, item.split("=", 1)[1], config_dir)
+    overrides = [o for o in overrides if o.split("=", 1)[0] != "gait"]
+    preset = [o for o in overrides if o.split("=", 1)[0] == "eval"]
+    dotted = [o for o in overrides if o.startswith("eval.")]
+    if preset:
+        return dataclasses.replace(cfg, eval=compose_config(preset + dotted).eval)
+    if not dotted:
+        return cfg
+    try:
+        merged = OmegaConf.merge(OmegaConf.structured(cfg.eval), OmegaConf.from_dotlist([o[5:] for o in dotted]))
+        ev = OmegaConf.to_object(merged)
+    except (ConfigError, OmegaConfBaseException) as exc:
+        raise ConfigError(f"command-line override {' '.join(dotted)}: {str(exc).splitlines()[0]}") from None
+    assert isinstance(ev, EvalConfig)
+    return dataclasses.replace(cfg, eval=ev)
 
 
-def _mcap_metadata(cfg: Config, checkpoint: Path, duration: float, labels: list[str]) -> dict:
-    return {
-        "gait_sweep.evaluation": {"checkpoint": str(checkpoint), "duration_s": duration, "gait": cfg.gait.name,
-                                  "aborts": ",".join(cfg.eval.aborts.aborts)},
-        "gait_sweep.envs": {f"env{i}": label for i, label in enumerate(labels)},
-        "gait_sweep.config": {"json": config_json(cfg)},
-    }
+def output_stem(checkpoint: Path | None, duration: float | None, cfg: Config, overrides: list[str]) -> str:
+    """"eval" for the official evaluation, else eval_<what differs> (module docstring)."""
+    parts = [checkpoint.stem] if checkpoint is not None else []
+    if duration is not None and duration != cfg.eval.duration_s:
+        parts.append(f"{duration:g}s")
+    for o in overrides:
+        key, _, value = o.partition("=")
+        parts.append(value if key == "eval" else f"gait_{value}" if key == "gait" else f"{key[5:]}={value}")
+    return "_".join(["eval", *(re.sub(r"[^A-Za-z0-9_.=,-]+", "", p) for p in parts)])
 
 
-def _fmt(x: float | None) -> str:
-    return f"{x:8.3f}" if x is not None else f"{'n/d':>8}"
+def evaluate_run(run_dir: Path, cfg: Config, stem: str, checkpoint: Path | None = None,
+                 duration: float | None = None, mcap: bool = True) -> Path:
+    """Evaluate one finished run under `cfg` (its config with the eval overrides applied) into
+    RUN_DIR/<stem>.json (and .mcap); returns the result file written."""
+    ckpt = checkpoint or chosen_checkpoint(run_dir)
+    if not Path(ckpt).is_file():
+        raise FileNotFoundError(f"{ckpt}: no such checkpoint")
+    json_name, mcap_name = (EVAL_JSON, EVAL_MCAP) if stem == "eval" else (f"{stem}.json", f"{stem}.mcap")
+    mcap_path = run_dir / mcap_name if cfg.eval.mcap and mcap else None
+    # one process at a time in a run directory: a second evaluation, or one beside the job's own
+    # evaluation stage, would write the same .part files
+    with RunLock(run_dir):
+        result = evaluate_checkpoint(cfg, ckpt, duration, mcap_path=mcap_path)
+        write_eval(run_dir / json_name, result)
+    print_report(result)
+    return run_dir / json_name
 
 
-def print_report(result: EvalResult) -> None:
-    print(f"evaluation of {result.checkpoint} ({result.duration_s:.0f} s per command, gait {result.gait}, "
-          f"aborts {result.aborts})")
-    cot_heads = " ".join(f"{'CoT ' + k[:3]:>8}" for k in result.energy_definitions)
-    print(f"{'command':>14} {'mean vx':>8} {'trk err':>8} {cot_heads} {'gait':>6} {'stride':>7}  success")
-    for r in result.commands:
-        ab = f"{r.success}/{r.episodes}" + (f" [{r.gait}]" if r.gait is not None else "")
-        if r.abort_times_s:
-            ab += f", abort at {min(r.abort_times_s):.2f} s ({r.abort_reasons[0]})"
-        match = f"{r.gait_match:6.3f}" if r.gait_match is not None else f"{'-':>6}"
-        cots = " ".join(_fmt(r.cot[k]) for k in result.energy_definitions)
-        print(f"{command_label(r.command):>14} {r.mean_forward_speed:8.3f} {r.mean_tracking_error:8.3f} "
-              f"{cots} {match} {r.stride_frequency_hz:5.2f}Hz  {ab}")
-    print(f"CoT = E / (m g d), eq. 21-23, energy as {', '.join(result.energy_definitions)} work "
-          f"(gait_sweep.energy); n/d: travelled < {result.min_distance_m:g} m, not defined")
-    if result.gait_sequence:
-        print("reference: " + " > ".join("+".join(s) or "-" for s in result.gait_sequence))
-    for r in result.commands:
-        duty = " ".join(f"{leg} {d:.2f}" for leg, d in zip(LEGS, r.duty_factor))
-        named = ", ".join(f"{n} {k}/{r.episodes}" for n, k in r.named_gaits().items())
-        print(f"{(r.gait + ' ') if r.gait else ''}{command_label(r.command)}: duty factor {duty}; footfall order (last sets): "
-              f"{' > '.join(r.footfall_order)}; its footfalls name: {named}")
-        for row in r.contact_diagram:
-            print(f"    {row}")
-    if result.mcap:
-        print(f"per-step log: {result.mcap} ({result.mcap_messages or 0} messages)")
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(prog="python -m gait_sweep.evaluate", description=__doc__.splitlines()[0])
+    ap.add_argument("run_dir", type=Path, help="a run directory, or a sweep directory (every finished job)")
+    ap.add_argument("overrides", nargs="*", help="eval=<preset> and eval.<field>=<value>, e.g. eval=speed_sweep")
+    ap.add_argument("--checkpoint", type=Path, default=None,
+                    help="default: the run's chosen checkpoint (selection.json), else its last")
+    ap.add_argument("--duration", type=float, default=None, help="seconds per command (default: eval config)")
+    ap.add_argument("--no-mcap", action="store_true", help="skip the per-step MCAP log")
+    ap.add_argument("--config-dir", type=Path, default=None, help="where gait=<name> looks first (DIR/gait/<name>.yaml)")
+    args = ap.parse_args(argv)
+    root = args.run_dir
+    single = (root / CONFIG).is_file()
+    runs = run_dirs(root)
+    if not runs:
+        print(f"error: {root}: not a gait_sweep run or sweep directory (no {CONFIG})", file=sys.stderr)
+        sys.exit(2)
+    t0, done = time.time(), 0
+    for k, run in enumerate(runs, start=1):
+        try:
+            cfg = apply_eval_overrides(load_run_config(run), args.overrides, args.config_dir)
+            stem = output_stem(args.checkpoint, args.duration, cfg, args.overrides)
+            if not single:
+                if not (run / DONE).is_file():
+                    print(f"[{k}/{len(runs)}] {run.name}: not finished (no {DONE}): skipped", flush=True)
+                    continue
+                if stem != "eval" and (run / f"{stem}.json").is_file():
+                    print(f"[{k}/{len(runs)}] {run.name}: {stem}.json exists: skipped", flush=True)
+                    continue
+            written = evaluate_run(run, cfg, stem, args.checkpoint, args.duration, not args.no_mcap)
+        except RunDirBusy as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            if single:
+                sys.exit(2)
+            continue  # a sweep's busy job (still training, or evaluated elsewhere): the others go on
+        except (ConfigError, FileNotFoundError, OutcomeError, CheckpointError) as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            sys.exit(2)
+        done += 1
+        print(f"[{k}/{len(runs)}] {run.name}: {written.name} ({(time.time() - t0) / done:.0f} s per run so far)",
+              flush=True)
 
 
-if __name__ == "__main__":  # the command line lives in gait_sweep.evalrun (runs, sweeps, eval overrides)
-    from gait_sweep.evalrun import main
-
+if __name__ == "__main__":
     main()

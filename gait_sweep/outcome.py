@@ -134,7 +134,7 @@ class ScoredCheckpoint:
 
 @dataclass(frozen=True)
 class Selection:
-    """Which checkpoint a run's evaluation uses, and why (gait_sweep.select)."""
+    """Which checkpoint a run's evaluation uses, and why (gait_sweep.selection)."""
 
     criterion: str  # eval.select.criterion
     duration_s: float  # per command while scoring

@@ -16,14 +16,59 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Callable
+from typing import Callable, Protocol
 
 import numpy as np
 
+from gait_sweep.checks import one_of
 from gait_sweep.geometry import squared_norm
 
-if TYPE_CHECKING:  # the config's reward schema is built from TERMS, so no import of it at run time
-    from gait_sweep.config import RewardConfig, RewardConstants
+
+@dataclass
+class RewardConstants:
+    """Eq. 5-14's constants. Those in PER_DT are in units of the policy step dt (the paper's Delta t):
+    the reward table multiplies them by dt once (gait_sweep.rewards.per_step)."""
+
+    PER_DT = ("c_v1", "c_w", "c_tau", "c_vj", "c_fcc", "c_vf", "c_sc", "c_boc", "c_atc")
+
+    c_v1: float = -10.0
+    c_v2: float = -4.0
+    c_w: float = -6.0
+    c_tau: float = 0.0005
+    c_vj: float = 0.003
+    c_fcc: float = 0.1
+    c_vf: float = 2.0
+    c_sc: float = 0.04
+    c_boc: float = 0.04
+    c_atc: float = 2.0
+    # eq. 5's error scale is c_v2 * dt; `v_scale_dt` False uses c_v2 as a plain factor (1/m/s)
+    v_scale_dt: bool = True
+    foot_clearance_height: float = 0.1  # m, p_des of eq. 9: swing-foot height above the floor
+    foot_clearance_form: str = "printed"  # printed: (dz^2 - v^2) | product: dz^2 * |v_xy|
+    air_time_offset: float = 0.5  # s, eq. 13
+    air_time_limit: float = 1.5  # s, eq. 13
+    only_positive: bool = False  # clip the per-step total at 0 (legged_gym's trick against early aborts)
+    # eq. 15: exact pays 1 only when all four feet match the desired set (the paper); per_foot pays the
+    # fraction of feet that match (denser: one foot right is worth something); signed maps that fraction
+    # to [-1, 1] (a wrong foot costs what a right one pays). All obey the tracker's anti-parking guard.
+    gait_form: str = "exact"
+    # tracking: r_gg is multiplied by eq. 5's kernel normalised to (0, 1], so a gait pays only while
+    # the commanded velocity is tracked (without it a heavy gait weight learns to pace in place)
+    gait_gate: str = "none"  # none | tracking
+
+    def __post_init__(self) -> None:
+        one_of("reward.constants", self, "foot_clearance_form", ("printed", "product"))
+        one_of("reward.constants", self, "gait_form", ("exact", "per_foot", "signed"))
+        one_of("reward.constants", self, "gait_gate", ("none", "tracking"))
+
+
+class RewardSettings(Protocol):
+    """What the reward table reads of a run's reward config (gait_sweep.config.RewardConfig, whose
+    weights schema is built from TERMS below: this module imports nothing of the config)."""
+
+    weights: object  # one float attribute per term of TERMS
+    constants: RewardConstants
+    scale: float
 
 
 @dataclass
@@ -75,7 +120,7 @@ def lin_vel_tracking(s: Signals, k: RewardConstants) -> np.ndarray:
     return k.c_v1 * _lin_vel_kernel(s, k)
 
 
-def lin_vel_best(cfg: RewardConfig, dt: float) -> float:
+def lin_vel_best(cfg: RewardSettings, dt: float) -> float:
     """The most the weighted lin_vel term pays in one policy step (zero tracking error)."""
     return cfg.scale * cfg.weights.lin_vel * cfg.constants.c_v1 * dt * LK_MAX
 
@@ -140,7 +185,7 @@ def body_z_acceleration(s: Signals, k: RewardConstants) -> np.ndarray:
     return np.abs(s.base_vz - s.prev_base_vz) / s.dt
 
 
-RewardFn = Callable[[Signals, "RewardConstants"], np.ndarray]
+RewardFn = Callable[[Signals, RewardConstants], np.ndarray]
 
 
 def gait_generation(s: Signals, k: RewardConstants) -> np.ndarray:
@@ -201,7 +246,7 @@ def per_step(k: RewardConstants, dt: float) -> RewardConstants:
 class RewardTable:
     """Eq. 4: r_final = scale * sum_i w_i r_i, with each weighted term kept for logging."""
 
-    def __init__(self, cfg: RewardConfig, dt: float):
+    def __init__(self, cfg: RewardSettings, dt: float):
         self.terms = [(t, getattr(cfg.weights, t.name)) for t in TERMS]
         self.constants = cfg.constants  # as configured (c_* per Delta t)
         self.step_constants = per_step(cfg.constants, dt)  # what the term functions get

@@ -3,7 +3,7 @@ typed records of its evaluation and selection (gait_sweep.outcome), every write 
 
     .hydra/config.yaml   the composed config (Hydra writes it)
     model_<it>.pt        checkpoints (rsl-rl)
-    selection.json       the chosen checkpoint (gait_sweep.select)
+    selection.json       the chosen checkpoint (gait_sweep.selection)
     eval.json, eval.mcap the chosen checkpoint's evaluation and its per-step log
     run.json, done.json, failed.txt   the job's markers (gait_sweep.job)
     lock                 held while a process runs the job (RunLock)
@@ -99,14 +99,14 @@ def read_selection(run_dir: Path) -> Selection | None:
 
 
 def chosen_checkpoint(run_dir: Path) -> Path:
-    """The checkpoint gait_sweep.select recorded for this run, else its last one. A selection that does
+    """The checkpoint gait_sweep.selection recorded for this run, else its last one. A selection that does
     not belong to the run (another config's, or naming a checkpoint the directory lacks) is refused,
     the file and field named: evaluating it would measure the wrong policy."""
     run_dir = Path(run_dir)
     selection = read_selection(run_dir)
     if selection is None:
         return last_checkpoint(run_dir)
-    path, redo = run_dir / SELECTION, f"rerun `python -m gait_sweep.select {run_dir}`"
+    path, redo = run_dir / SELECTION, f"rerun `python -m gait_sweep.selection {run_dir}`"
     if Path(selection.chosen).name != selection.chosen or not (run_dir / selection.chosen).is_file():
         raise OutcomeError(f"{path}: chosen: {selection.chosen!r} is not a checkpoint of this run directory; {redo}")
     record = run_dir / RUN_RECORD

@@ -510,12 +510,11 @@ def test_trainlog_prints_a_tags_windowed_means_and_names_a_missing_run(tmp_path,
 
 def test_analysis_imports_no_simulation_module():
     """analysis/ reads logged runs and renders them: it imports neither the env nor training, selection
-    or evaluation. selection_check.py, which re-simulates checkpoints, is the one exception left (it is
-    to move to a package of its own)."""
+    or evaluation (what re-simulates checkpoints or launches trainings lives in studies/)."""
     import ast
 
     root = Path(__file__).resolve().parent.parent / "analysis"
-    simulating = {"gait_sweep.env", "gait_sweep.train", "gait_sweep.evaluate", "gait_sweep.evalrun", "gait_sweep.select"}
+    simulating = {"gait_sweep.env", "gait_sweep.train", "gait_sweep.evaluation", "gait_sweep.evaluate", "gait_sweep.selection"}
     offenders = {}
     for path in sorted(root.glob("*.py")):
         names = set()
@@ -526,4 +525,5 @@ def test_analysis_imports_no_simulation_module():
                 names.update(a.name for a in node.names)
         if names & simulating:
             offenders[path.name] = sorted(names & simulating)
-    assert offenders == {"selection_check.py": ["gait_sweep.evaluate", "gait_sweep.select"]}, offenders
+    assert offenders == {}, offenders
+    assert not (root / "study.py").exists() and not (root / "selection_check.py").exists()

@@ -187,7 +187,7 @@ def test_gait_sweep_help_lists_every_command():
     assert r.returncode == 0, r.stderr[-2000:]
     listed = set(re.findall(r"python -m ([a-z_.]+)", r.stdout))
     modules = {f"{p.parent.name}.{p.stem}" if p.stem != "__main__" else p.parent.name
-               for pkg in ("gait_sweep", "analysis") for p in (root / pkg).glob("*.py")
+               for pkg in ("gait_sweep", "analysis", "studies") for p in (root / pkg).glob("*.py")
                if 'if __name__ == "__main__"' in p.read_text() or p.stem == "__main__"}
     assert modules <= listed, sorted(modules - listed)
     assert listed <= modules, sorted(listed - modules)

@@ -23,7 +23,7 @@ COMMANDS = [[1.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
 def evaluated(tmp_path_factory):
     """A smoke-trained trot policy evaluated for 1 s at two commands, 2 envs each, with its MCAP log."""
     from gait_sweep.config import compose_config
-    from gait_sweep.evaluate import evaluate_checkpoint
+    from gait_sweep.evaluation import evaluate_checkpoint
     from gait_sweep.train import train
 
     run = tmp_path_factory.mktemp("run")
@@ -106,7 +106,7 @@ def test_cot_is_not_defined_below_the_distance_threshold(evaluated):
 def test_a_zero_distance_run_has_cot_not_defined(compose, tmp_path, capsys):
     """A run held in place (command 0, and a threshold above anything a standing robot drifts) reports
     CoT "not defined" (None, null in eval.json) under every definition, and the report says n/d."""
-    from gait_sweep.evaluate import evaluate_checkpoint, print_report
+    from gait_sweep.evaluation import evaluate_checkpoint, print_report
     from gait_sweep.train import make_runner
 
     cfg = compose(["train=smoke", "eval.commands=[[0.0,0.0,0.0]]", "eval.min_distance_m=1.0"])

@@ -94,7 +94,7 @@ def test_prior_adds_pd_feedback_and_vanishes_at_zero_weight(compose):
 def test_training_with_the_prior_logs_beta_and_evaluation_runs_pure_torque(compose, tmp_path, monkeypatch):
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-    from gait_sweep.evaluate import evaluate_checkpoint
+    from gait_sweep.evaluation import evaluate_checkpoint
     from gait_sweep.rundir import last_checkpoint
     from gait_sweep.train import train
 
@@ -174,7 +174,7 @@ def test_the_limit_clips_the_applied_torque(compose, with_prior):
 def test_training_with_the_limit_logs_it_and_evaluation_has_the_peak(compose, tmp_path, monkeypatch):
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-    from gait_sweep.evaluate import evaluate_checkpoint
+    from gait_sweep.evaluation import evaluate_checkpoint
     from gait_sweep.rundir import last_checkpoint
     from gait_sweep.train import train
 

@@ -110,7 +110,7 @@ def test_unphysical_robot_numbers_are_refused_naming_file_and_field(tmp_path, ed
 
 
 def test_a_checkpoint_of_another_config_is_refused_with_both_sizes(compose, tmp_path):
-    from gait_sweep.evaluate import evaluate_checkpoint
+    from gait_sweep.evaluation import evaluate_checkpoint
     from gait_sweep.train import CheckpointError, make_runner
 
     trot = compose(["train=smoke", "gait=trot"])
@@ -125,7 +125,7 @@ def test_a_checkpoint_of_another_config_is_refused_with_both_sizes(compose, tmp_
 @pytest.mark.slow
 def test_selection_skips_a_truncated_checkpoint_and_says_so(compose, tmp_path, capsys):
     from gait_sweep.rundir import read_selection
-    from gait_sweep.select import print_selection, select_checkpoint
+    from gait_sweep.selection import print_selection, select_checkpoint
     from gait_sweep.train import train
 
     cfg = compose(["train=smoke", "train.log_envs=0", "eval.select.duration_s=0.1"])
@@ -359,7 +359,7 @@ def test_re_evaluation_and_re_scoring_take_the_run_directory_lock(tmp_path):
     out = tmp_path / "run"
     assert _run(tmp_path, out, "train=smoke").returncode == 0
     with RunLock(out):
-        for cmd in (["gait_sweep.evaluate", str(out), "--duration", "0.2"], ["gait_sweep.select", str(out)]):
+        for cmd in (["gait_sweep.evaluate", str(out), "--duration", "0.2"], ["gait_sweep.selection", str(out)]):
             r = subprocess.run([sys.executable, "-m", *cmd], cwd=tmp_path, capture_output=True, text=True, timeout=120)
             assert r.returncode == 2 and "in use by pid" in r.stderr and "Traceback" not in r.stderr, r.stderr
     assert not list(out.glob("eval*.json")) and not list(out.glob("*.part"))

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from analysis.study import SUITES, main, seed_results, summary, table
+from studies.study import SUITES, main, seed_results, summary, table
 
 TINY = ("train=smoke", "eval.duration_s=0.4", "eval.select.duration_s=0.2", "train.log_envs=0", "eval.mcap=false")
 
@@ -70,7 +70,7 @@ def test_unknown_row_is_refused_before_anything_runs(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_every_torque_row_composes_and_its_schedules_end_before_training(compose):
-    from analysis.study import SUITES as suites
+    from studies.study import SUITES as suites
 
     for row in suites["torque"].rows:
         cfg = compose(["+experiment=torque_study", *row.overrides])
@@ -99,8 +99,8 @@ def test_unknown_torque_row_names_the_suite(tmp_path, capsys):
 def test_walk_threshold_and_episode_lengths_are_in_seconds_at_any_policy_rate():
     import pandas as pd
 
-    from analysis.study import WALK_S, _first_reaching, _seconds
     from analysis.sweep import Job
+    from studies.study import WALK_S, _first_reaching, _seconds
 
     steps = pd.Series([10.0, 200.0, 260.0, 240.0, 600.0], index=[0, 1, 2, 3, 4])  # mean steps per episode
     at_50hz = Job(dir=None, overrides={}, config={"env": {"timestep": 0.01, "decimation": 2}})
@@ -117,7 +117,7 @@ def test_walk_threshold_and_episode_lengths_are_in_seconds_at_any_policy_rate():
 def test_a_resumed_runs_sittings_are_told_apart_by_the_event_files_writer(tmp_path):
     import os
 
-    from analysis.study import sittings
+    from studies.study import sittings
 
     def events(name: str, mtime: float) -> None:
         f = tmp_path / name

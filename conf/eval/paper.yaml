@@ -8,7 +8,7 @@ aborts:
   aborts: [wrong_contact, height, yaw_60]
   height_below: 0.2
   height_above: 0.1
-# Retrospective best-checkpoint selection (Section 5): gait_sweep/select.py.
+# Retrospective best-checkpoint selection (Section 5): gait_sweep/selection.py.
 select:
   criterion: score
   gait_weight: true

@@ -1,10 +1,10 @@
 # @package _global_
-# The base of one learning-quality study row (analysis/study.py adds the row's own overrides):
+# The base of one learning-quality study row (studies/study.py adds the row's own overrides):
 # gait=pace under soft constraints (the row whose gait match varied most, 0.14-0.67), seeds 0 and 1
 # side by side on 2 cores, at the study budget (train=study). The recipe the levers were measured
 # against (the defaults of 2026-12-12) is pinned here, so the study means the same after the
 # defaults took its winners (docs/study.md).
-#   python -m analysis.study runs/study            # every row, then docs-ready tables
+#   python -m studies.study runs/study            # every row, then docs-ready tables
 defaults:
   - override /train: study
   - override /gait: pace

@@ -1,4 +1,4 @@
-# The torque study's budget (analysis/study.py --suite torque, docs/torque.md): 1024 envs x 24 steps x
+# The torque study's budget (studies/study.py --suite torque, docs/torque.md): 1024 envs x 24 steps x
 # 350 iterations = 8.6M samples (the train=grid budget), so a prior fading out by iteration 250 leaves
 # 100 iterations of pure torque; two seeds side by side at 1 thread each take about 16 minutes here.
 num_envs: 1024

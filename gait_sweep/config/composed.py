@@ -16,7 +16,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import MISSING, DictConfig, OmegaConf, open_dict
 from omegaconf.errors import OmegaConfBaseException
 
-from gait_sweep.config.checks import ConfigError, finite_tree
+from gait_sweep.checks import ConfigError, finite_tree
 from gait_sweep.config.control import ControlConfig
 from gait_sweep.config.environment import EnvConfig
 from gait_sweep.config.gait import GaitConfig

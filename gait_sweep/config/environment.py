@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import List
 
-from gait_sweep.config.checks import ConfigError, at_least_one, non_negative, positive, unit_interval, vector
+from gait_sweep.checks import ConfigError, at_least_one, non_negative, positive, unit_interval, vector
 
 
 @dataclass

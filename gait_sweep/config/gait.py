@@ -6,7 +6,7 @@ import re
 from dataclasses import dataclass, field
 from typing import Any, List
 
-from gait_sweep.config.checks import ConfigError, one_of, positive, unit_interval
+from gait_sweep.checks import ConfigError, one_of, positive, unit_interval
 from gait_sweep.config.robot import LEGS
 
 

@@ -8,7 +8,7 @@ from typing import Dict, List, Optional
 import numpy as np
 from omegaconf import MISSING
 
-from gait_sweep.config.checks import ConfigError, finite_tree, positive, vector
+from gait_sweep.checks import ConfigError, finite_tree, positive, vector
 
 LEGS = ("LF", "RF", "LH", "RH")
 JOINTS = ("HAA", "HFE", "KFE")

@@ -5,7 +5,7 @@ final-evaluation aborts, for `eval.select.duration_s` per command) and scored by
 the highest score wins (ties go to the later checkpoint). RUN_DIR/selection.json records the
 criterion, every checkpoint's score and per-command numbers, and the chosen file.
 
-    python -m gait_sweep.select RUN_DIR
+    python -m gait_sweep.selection RUN_DIR
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from gait_sweep.config import Config, ConfigError
-from gait_sweep.evaluate import evaluate_checkpoint
+from gait_sweep.evaluation import evaluate_checkpoint
 from gait_sweep.job import config_hash
 from gait_sweep.outcome import EvalResult, ScoredCheckpoint, ScoredCommand, Selection
 from gait_sweep.rundir import RunDirBusy, RunLock, checkpoints, load_run_config, write_selection
@@ -86,7 +86,7 @@ def print_selection(selection: Selection) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(prog="python -m gait_sweep.select", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m gait_sweep.selection", description=__doc__.splitlines()[0])
     ap.add_argument("run_dir", type=Path)
     args = ap.parse_args(argv)
     try:

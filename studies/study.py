@@ -4,13 +4,13 @@ A suite is a base experiment plus rows; every row is one multirun of `+experimen
 (two seeds side by side) plus the row's own overrides, in SWEEP_ROOT/<row>. Rows already finished
 are skipped (done.json), interrupted ones resume; `--only` runs a subset, `--table` only tabulates.
 
-    python -m analysis.study runs/study                  # the gait suite (docs/study.md): every row
-    python -m analysis.study runs/study --only baseline,heading
-    python -m analysis.study runs/torque --suite torque  # torque output's levers (docs/torque.md)
-    python -m analysis.study runs/study --table          # tabulate what has run (Markdown)
-    python -m analysis.study runs/torque_levers --suite torque_levers --only limit,resample --seeds 0,1,2
+    python -m studies.study runs/study                  # the gait suite (docs/study.md): every row
+    python -m studies.study runs/study --only baseline,heading
+    python -m studies.study runs/torque --suite torque  # torque output's levers (docs/torque.md)
+    python -m studies.study runs/study --table          # tabulate what has run (Markdown)
+    python -m studies.study runs/torque_levers --suite torque_levers --only limit,resample --seeds 0,1,2
                                                          # (row, seed) jobs, two at a time
-    python -m analysis.study runs/torque --suite torque --table --figure docs/torque_curves.png
+    python -m studies.study runs/torque --suite torque --table --figure docs/torque_curves.png
 
 Suites:
   gait    gait=pace, soft, PD targets, train=study (conf/experiment/study.yaml): the critic's scale,
@@ -283,7 +283,7 @@ def table(root: Path, rows) -> str:
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(prog="python -m analysis.study", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m studies.study", description=__doc__.splitlines()[0])
     ap.add_argument("root", type=Path, help="where the rows' sweeps go, e.g. runs/study")
     ap.add_argument("--suite", default="gait", choices=list(SUITES), help="which study (default: gait)")
     ap.add_argument("--only", default="", help="comma-separated row names (default: all)")

@@ -2,10 +2,10 @@
 evaluation (eval.duration_s, 10 s) and compare with what the run's own selection (eval.select.duration_s,
 5 s by default) and the last checkpoint would have given.
 
-    python -m analysis.selection_check RUN_DIR [RUN_DIR ...]   # run dirs or sweep dirs
+    python -m studies.selection_check RUN_DIR [RUN_DIR ...]   # run dirs or sweep dirs
 
 Per run it prints the checkpoint each criterion picks and that checkpoint's full-length score (the
-same formula, gait_sweep.select.checkpoint_score) and commands run to the end. Nothing in the run
+same formula, gait_sweep.selection.checkpoint_score) and commands run to the end. Nothing in the run
 directories is written: the comparison goes to stdout (and --json FILE).
 """
 
@@ -17,9 +17,9 @@ import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from gait_sweep.evaluate import evaluate_checkpoint
+from gait_sweep.evaluation import evaluate_checkpoint
 from gait_sweep.rundir import SELECTION, checkpoints, load_run_config, read_selection
-from gait_sweep.select import checkpoint_score
+from gait_sweep.selection import checkpoint_score
 
 
 @dataclass
@@ -69,7 +69,7 @@ def run_dirs(paths: list[Path]) -> list[Path]:
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(prog="python -m analysis.selection_check", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m studies.selection_check", description=__doc__.splitlines()[0])
     ap.add_argument("paths", type=Path, nargs="+")
     ap.add_argument("--json", type=Path, default=None, help="also write the comparisons here")
     args = ap.parse_args(argv)

@@ -4,22 +4,9 @@ All per-env state lives in (N, ...) numpy arrays; one `Rollout.rollout` call adv
 `decimation` physics steps in MuJoCo's C++ thread pool; rewards, aborts, resets and observations are
 array operations over all envs (no Python loop over envs).
 
-Observation "policy" (float32, dim 52 + heading (2, on by default) + gait reference), in this order:
-  base linear velocity, base frame (3)    state estimator
-  base angular velocity, base frame (3)   IMU gyro
-  projected gravity, base frame (3)       IMU orientation
-  joint positions - stance (12)           encoders, LF RF LH RH x HAA HFE KFE
-  joint velocities (12)                   encoders
-  foot contacts (4)                       foot contact sensing, 0/1
-  command vx, vy, yaw rate (3)
-  previous action (12)
-  heading (2, env.observe_heading only)   sin, cos of the base yaw relative to the episode's start
-  gait reference (gait_reference_dim)     GaitTracker.observation(): desired and next contact set
-                                          (4 + 4) and time in state (free, 1) or stride phase sin/cos
-                                          (clocked, 2); 0 wide with gait=none
-
-Every episode starts at the origin heading along +x, so the base's world x, y and yaw are the
-"relative to the start" quantities the corridor and yaw aborts (eq. 18-20) need.
+The observation is the table of terms in gait_sweep.observations (OBS_TERMS: name, width, function):
+base velocities, projected gravity, joint states, foot contacts, the command, the last action, the
+heading and the gait-reference slot, 52 + 2 + 9 values for a gait in free mode.
 
 Timing note: MuJoCo evaluates sensors at the start of each physics step, so the sensor row of the
 last sub-step describes the state 1 physics step before the returned state. Observations are
@@ -38,6 +25,7 @@ import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
+from gait_sweep import observations
 from gait_sweep.actuation import Actuation
 from gait_sweep.commands import CommandSampler
 from gait_sweep.config import Config
@@ -113,7 +101,6 @@ class GaitEnv(VecEnv):
         # its own random stream, so runs without it keep their numbers bit for bit
         self.command_countdown = np.zeros(n, dtype=np.int64)
         self._command_rng = np.random.default_rng([seed, 2])
-        self._down = np.tile([0.0, 0.0, -1.0], (n, 1))  # gravity's direction, world frame
         self.actions = np.zeros((n, 12))
         self.joint_torque = np.zeros((n, 12))
         self.prev_joint_vel = np.zeros((n, 12))
@@ -126,6 +113,9 @@ class GaitEnv(VecEnv):
         # a gait set's per-episode draw has its own stream, so single-gait runs keep theirs unchanged
         self.gait = GaitTracker(cfg.gait, n, self.dt, rng=np.random.default_rng([seed, 1]))
         self.gait_reference_dim = self.gait.observation_dim
+        columns = observations.layout(cfg)
+        self._obs_columns = [(t, columns[t.name]) for t in observations.OBS_TERMS if t.size(cfg)]
+        self.obs_size = observations.size(cfg)
         self.gait_match = np.zeros(n, dtype=bool)
         self.fixed_command: np.ndarray | None = None  # (N, 3): evaluation pins each env's command
         # observers (evaluation, MCAP logging): step hooks get a StepRecord of every env after its
@@ -406,29 +396,13 @@ class GaitEnv(VecEnv):
         return yaw_sin_cos(self.qpos[:, 3:7])
 
     def _compute_obs(self) -> TensorDict:
-        quat = self.qpos[:, 3:7]
-        n = self.num_envs
-        parts = (
-            quat_rotate_inverse(quat, self.qvel[:, :3]),
-            self.qvel[:, 3:6],
-            quat_rotate_inverse(quat, self._down),  # projected gravity
-            self.qpos[:, 7:] - self.stance_joints,
-            self.qvel[:, 6:],
-            self.contact,
-            self.command,
-            self.actions,
-            self.heading(),
-            self.gait_reference(),
-        )
-        # each part is cast straight into a fresh float32 row block (a new array each step: the policy
-        # and rsl-rl's storage may still hold the last one)
-        obs = np.empty((n, sum(p.shape[1] for p in parts)), dtype=np.float32)
-        at = 0
-        for p in parts:
-            obs[:, at:at + p.shape[1]] = p
-            at += p.shape[1]
+        # each term is cast straight into a fresh float32 block (a new array each step: the policy and
+        # rsl-rl's storage may still hold the last one)
+        obs = np.empty((self.num_envs, self.obs_size), dtype=np.float32)
+        for term, cols in self._obs_columns:
+            obs[:, cols] = term.fn(self)
         policy = torch.from_numpy(obs).to(self.device)
-        return TensorDict({"policy": policy}, batch_size=[n], device=self.device)
+        return TensorDict({"policy": policy}, batch_size=[self.num_envs], device=self.device)
 
     def get_observations(self) -> TensorDict:
         return self._obs

@@ -26,6 +26,17 @@ import numpy as np
 from gait_sweep.config import LEGS, GaitConfig
 
 
+def reference_width(gait: GaitConfig) -> int:
+    """Values in the observation's gait-reference slot for this gait config: 8 (the desired set and the
+    next one) plus 1 (free: time in state) or 2 (clocked: phase sin, cos); 0 without a reference gait.
+    A set always keeps its slot, so a set's policy can be run on `none` too."""
+    members = list(gait.members) if gait.is_set else [gait]
+    if not gait.is_set and not any(m.sequence for m in members):
+        return 0
+    mode = next((m.mode for m in members if m.sequence), gait.mode)
+    return 8 + (1 if mode == "free" else 2)
+
+
 def contact_masks(sequence: list[list[str]]) -> np.ndarray:
     """(K, 4) bool: row k holds state k's contact set over LEGS (LF RF LH RH)."""
     masks = np.zeros((len(sequence), len(LEGS)), dtype=bool)
@@ -79,9 +90,7 @@ class GaitTracker:
 
     @property
     def observation_dim(self) -> int:
-        if not self.enabled:
-            return 0
-        return 8 + (1 if self.mode == "free" else 2)
+        return reference_width(self.cfg)
 
     def set_iteration(self, iteration: int) -> None:
         """Training iteration `iteration` begins: a staged draw (gait.stages) takes its weights."""

@@ -80,11 +80,12 @@ def memory_estimate_bytes(cfg: Config) -> int:
     storage (float32: actor and critic observations, actions with their mean and std, six scalars)."""
     import mujoco
 
+    from gait_sweep.observations import size
     from gait_sweep.robot import STATE_SPEC, build_model
 
     m = build_model(cfg.robot, cfg.control, cfg.env)
     per_env_physics = 8 * (cfg.env.decimation + 2) * (mujoco.mj_stateSize(m, STATE_SPEC) + m.nsensordata + m.nu)
-    obs = 100  # above any observation this project builds (52 + heading + gait slot)
+    obs = size(cfg)
     per_env_storage = 4 * cfg.train.num_steps_per_env * (2 * obs + 3 * m.nu + 6)
     return cfg.train.num_envs * (per_env_physics + per_env_storage)
 

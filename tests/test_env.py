@@ -7,7 +7,7 @@ import torch
 from gait_sweep.env import GaitEnv
 from gait_sweep.geometry import quat_rotate_inverse, quat_to_rpy
 
-OBS_DIM = 54  # 52 + sin, cos of the heading (env.observe_heading, on in conf/env/flat.yaml)
+OBS_DIM = 54  # the paper's 52 + sin, cos of the heading (on in conf/env/flat.yaml), counted by hand
 
 
 @pytest.fixture(scope="module")
@@ -175,7 +175,11 @@ def test_heading_slot_is_sin_cos_of_yaw_since_the_start(compose):
     e = GaitEnv(cfg, num_envs=3, seed=0)
     obs = e.reset()["policy"].numpy()
     assert obs.shape == (3, OBS_DIM)
-    np.testing.assert_allclose(obs[:, 52:54], [[0.0, 1.0]] * 3, atol=1e-6)  # every episode starts at yaw 0
+    from gait_sweep.observations import layout
+
+    heading = layout(cfg)["heading"]
+    assert heading == slice(52, 54)
+    np.testing.assert_allclose(obs[:, heading], [[0.0, 1.0]] * 3, atol=1e-6)  # every episode starts at yaw 0
     yaw = np.array([0.3, -1.2, 2.5])
     e.qpos[:, 3:7] = np.stack([np.cos(yaw / 2), 0 * yaw, 0 * yaw, np.sin(yaw / 2)], axis=1)
     np.testing.assert_allclose(e.heading(), np.stack([np.sin(yaw), np.cos(yaw)], axis=1), atol=1e-12)
@@ -193,3 +197,34 @@ def test_yaw_sin_cos_equals_the_yaw_of_quat_to_rpy_under_roll_and_pitch():
     q /= np.linalg.norm(q, axis=1, keepdims=True)
     yaw = quat_to_rpy(q)[2]
     np.testing.assert_allclose(yaw_sin_cos(q), np.stack([np.sin(yaw), np.cos(yaw)], axis=1), atol=1e-12)
+
+
+@pytest.mark.parametrize("overrides, width", [([], 54), (["gait=trot"], 63), (["env.observe_heading=false"], 52),
+                                              (["gait=pace", "gait.mode=clocked", "gait.period_s=0.4"], 64),
+                                              (["gait=all"], 63)])
+def test_the_observation_is_its_table_of_terms(compose, overrides, width):
+    """The env's observation is the concatenation of gait_sweep.observations' terms: its width is the
+    table's size (counted by hand here: 52 + 2 heading + 9 free or 10 clocked gait slot), and every
+    term's columns hold that term's function of the env, after reset and after a step."""
+    from gait_sweep.observations import OBS_TERMS, layout, size
+
+    cfg = compose(overrides)
+    e = GaitEnv(cfg, num_envs=3, seed=1)
+    assert size(cfg) == width == e.obs_dim
+    cols = layout(cfg)
+    assert [cols[t.name].start for t in OBS_TERMS][1:] == [cols[t.name].stop for t in OBS_TERMS][:-1]
+    for k in range(2):
+        obs = e.step(torch.full((3, 12), 0.3))[0] if k else e.get_observations()
+        for t in OBS_TERMS:
+            np.testing.assert_array_equal(obs["policy"][:, cols[t.name]].numpy(),
+                                          np.asarray(t.fn(e), dtype=np.float32), err_msg=t.name)
+    e.close()
+
+
+def test_the_memory_estimate_counts_the_configs_observation(compose):
+    from gait_sweep.resources import memory_estimate_bytes
+
+    base = compose(["train.num_envs=10", "train.num_steps_per_env=5"])
+    wide = compose(["train.num_envs=10", "train.num_steps_per_env=5", "gait=trot"])
+    # rollout storage holds actor and critic observations, float32, per env and step: 9 more values each
+    assert memory_estimate_bytes(wide) - memory_estimate_bytes(base) == 10 * 5 * 2 * 9 * 4

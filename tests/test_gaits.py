@@ -16,7 +16,12 @@ SETS = ("all",)  # gait files that name other gaits (one policy for several)
 GAITS = sorted(p.stem for p in (CONF_DIR / "gait").glob("*.yaml") if p.stem not in SETS)
 DT = 0.02
 
-CORE = 54  # observation values before the gait slot: 52 + the heading (conf/env/flat.yaml)
+
+def gait_slot(env) -> slice:
+    """The gait-reference columns of env's observation (gait_sweep.observations' table)."""
+    from gait_sweep.observations import layout
+
+    return layout(env.cfg)["gait_reference"]
 
 
 def mask(*legs: str) -> list[bool]:
@@ -160,8 +165,9 @@ def test_env_carries_the_gait_reference_and_r_gg(compose):
 
     env = GaitEnv(compose(["gait=trot", "reward.constants.gait_gate=none"]), num_envs=4, seed=0)
     obs = env.get_observations()["policy"]
-    assert obs.shape == (4, CORE + 9)
-    np.testing.assert_array_equal(obs[:, CORE:CORE + 8].numpy(), [mask("LF", "RH") + mask("RF", "LH")] * 4)
+    slot = gait_slot(env)
+    assert obs.shape == (4, slot.stop) and slot.stop - slot.start == 9
+    np.testing.assert_array_equal(obs[:, slot.start:slot.start + 8].numpy(), [mask("LF", "RH") + mask("RF", "LH")] * 4)
     for _ in range(10):
         desired = env.gait.desired().copy()  # what the step is measured against (no advance yet)
         _, _, _, extras = env.step(torch.zeros(4, 12))
@@ -183,8 +189,9 @@ def test_env_in_clocked_mode_observes_the_phase(compose):
 
     env = GaitEnv(compose(["gait=pace", "gait.mode=clocked", "gait.period_s=0.4"]), num_envs=2, seed=0)
     obs = env.get_observations()["policy"].numpy()
-    assert obs.shape == (2, CORE + 10)
-    phase = slice(CORE + 8, CORE + 10)
+    slot = gait_slot(env)
+    assert obs.shape == (2, slot.stop) and slot.stop - slot.start == 10
+    phase = slice(slot.start + 8, slot.stop)
     np.testing.assert_allclose(obs[:, phase], [[0.0, 1.0]] * 2, atol=1e-6)  # phase 0 after reset
     for _ in range(5):  # a quarter of the 0.4 s stride
         obs = env.step(torch.zeros(2, 12))[0]["policy"].numpy()
@@ -342,7 +349,8 @@ def test_env_over_a_gait_set_pays_r_gg_per_env_and_logs_per_gait(compose):
     from gait_sweep.env import GaitEnv
 
     env = GaitEnv(compose(["gait=all", "reward.constants.gait_gate=none"]), num_envs=64, seed=0)
-    assert env.obs_dim == CORE + 9
+    slot = gait_slot(env)
+    assert env.obs_dim == slot.stop and slot.stop - slot.start == 9
     assert set(env.gait.member.tolist()) == set(range(6))  # 64 draws over 6 gaits hit every one
     none = env.gait.names.index("none")
     logged = {}
@@ -350,7 +358,7 @@ def test_env_over_a_gait_set_pays_r_gg_per_env_and_logs_per_gait(compose):
         obs, _, _, extras = env.step(torch.zeros(64, 12))
         rec = env.last_record
         on_none = env.gait.member == none
-        assert np.all(obs["policy"][torch.as_tensor(on_none), CORE:].numpy() == 0.0)
+        assert np.all(obs["policy"][torch.as_tensor(on_none), slot].numpy() == 0.0)
         assert np.all(rec.rewards["gait"][on_none] == 0.0)  # measured before resets: same members
         logged.update(extras["log"])
     assert "Gait/trot/gait_match" in logged and "Gait/none/lin_vel_error" in logged
@@ -365,7 +373,8 @@ def test_a_sets_members_are_tracked_in_its_mode(compose):
     cfg = compose(["gait=all", "gait.mode=clocked", "gait.period_s=0.4"])
     assert {(m.mode, m.period_s) for m in cfg.gait.members} == {("clocked", 0.4)}
     env = GaitEnv(cfg, num_envs=12, seed=0)
-    assert env.gait.mode == "clocked" and env.obs_dim == CORE + 10  # sin and cos of the phase
+    slot = gait_slot(env)
+    assert env.gait.mode == "clocked" and slot.stop - slot.start == 10  # sin and cos of the phase
     env.close()
 
 

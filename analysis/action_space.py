@@ -48,11 +48,6 @@ class Cell:
         return self.source, self.gait, self.action, self.samples
 
 
-def _samples(job: Job) -> int:
-    t = job.config.get("train", {})
-    return int(t.get("num_envs", 0)) * int(t.get("num_steps_per_env", 0)) * int(t.get("max_iterations", 0))
-
-
 def job_cells(job: Job, source: str) -> list[Cell]:
     if job.eval is None:
         return []
@@ -60,7 +55,7 @@ def job_cells(job: Job, source: str) -> list[Cell]:
     for c in job.eval.commands:
         abort = "" if c.ran_full else f"{c.abort_reasons[0] if c.abort_reasons else 'abort'} at " \
                                       f"{min(c.abort_times_s) if c.abort_times_s else 0.0:.2f} s"
-        out.append(Cell(source=source, mode=job.mode, gait=job.gait, action=job.action, samples=_samples(job),
+        out.append(Cell(source=source, mode=job.mode, gait=job.gait, action=job.action, samples=job.samples,
                         seed=job.seed, vx=c.vx, ran_full=c.ran_full, abort=abort, speed=c.mean_forward_speed,
                         cot=dict(c.cot)))
     return out

@@ -45,10 +45,13 @@ def _sweep_config(sweep: Sweep) -> list[str]:
         lines.append("command-line overrides (the last sitting's): " + " ".join(sweep.task_overrides))
     for job in sweep.jobs:
         c = job.config
-        tr, rw = c.get("train", {}), c.get("reward", {})
-        lines.append(f"{job.name}: gait={job.gait} constraints={job.mode} seed={job.seed} reward={rw.get('name')} "
-                     f"control={c.get('control', {}).get('mode')} budget={tr.get('max_iterations')} it x "
-                     f"{tr.get('num_envs')} envs x {tr.get('num_steps_per_env')} steps")
+        if c is None:
+            lines.append(f"{job.name}: its config does not load ({job.problem})")
+            continue
+        tr = c.train
+        lines.append(f"{job.name}: gait={job.gait} constraints={job.mode} seed={job.seed} reward={c.reward.name} "
+                     f"control={c.control.mode} budget={tr.max_iterations} it x {tr.num_envs} envs x "
+                     f"{tr.num_steps_per_env} steps")
     return lines
 
 

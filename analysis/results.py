@@ -61,8 +61,9 @@ def _rows_from_mcap(job: Job, energy: str) -> list[dict]:
     flag = "" if log.complete else f"damaged log: {log.note}"
     # the run's own settings: its eval.json's, else its config's (the schema's defaults where absent)
     ev = job.eval
-    min_d = ev.min_distance_m if ev else job.config.get("eval", {}).get("min_distance_m", EvalConfig.min_distance_m)
-    duration = ev.duration_s if ev else job.config.get("eval", {}).get("duration_s", EvalConfig.duration_s)
+    cfg_eval = job.config.eval if job.config else EvalConfig()
+    min_d = ev.min_distance_m if ev else cfg_eval.min_distance_m
+    duration = ev.duration_s if ev else cfg_eval.duration_s
     labels = log.metadata.get("gait_sweep.envs", {})
     per_command: dict[tuple[str, str], int] = {}
     rows = []
@@ -117,7 +118,7 @@ def episodes(sweep: Sweep, energy: str | None = None, success: str = "no_abort",
     is_success = parse_success(success)
     rows = []
     for job in sweep.jobs:
-        e = energy or (job.eval.energy_default if job.eval else job.config.get("eval", {}).get("energy", EvalConfig.energy))
+        e = energy or (job.eval.energy_default if job.eval else (job.config.eval if job.config else EvalConfig()).energy)
         if source == "mcap":
             if job.mcap is None:
                 continue

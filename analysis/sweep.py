@@ -15,8 +15,7 @@ from pathlib import Path
 import yaml
 
 from gait_sweep import rundir
-from gait_sweep.config import discover_gaits
-from gait_sweep.config.environment import EnvConfig
+from gait_sweep.config import Config, ConfigError, compose_config, discover_gaits
 from gait_sweep.mcap_log import McapContents, read_mcap
 from gait_sweep.outcome import EvalResult, OutcomeError
 from gait_sweep.sweepcheck import sweep_overrides
@@ -78,7 +77,7 @@ class SweepError(Exception):
 class Job:
     dir: Path
     overrides: dict[str, str]  # the job's command-line overrides, key -> value
-    config: dict  # the resolved .hydra/config.yaml
+    config: Config | None  # its .hydra/config.yaml, typed and checked (None: it does not load; see problem)
     eval: EvalResult | None = None  # eval.json (or <evaluation>.json), if readable
     problem: str = ""  # why eval is None, or what is wrong with the job's files
     evaluation: str = "eval"  # which evaluation: eval (the official one), eval_speed_sweep, ...
@@ -89,27 +88,33 @@ class Job:
 
     @property
     def gait(self) -> str:
-        return self.config.get("gait", {}).get("name", "none")
+        return self.config.gait.name if self.config else "?"
 
     @property
     def mode(self) -> str:
-        return self.config.get("constraints", {}).get("name", "?")
+        return self.config.constraints.name if self.config else "?"
 
     @property
     def seed(self) -> int:
-        return int(self.config.get("seed", 0))
+        return self.config.seed if self.config else -1
 
     @property
     def action(self) -> str:
         """control.mode, with `_set` for a gait set's policy (ACTIONS)."""
-        mode = self.config.get("control", {}).get("mode", "?")
-        return f"{mode}_set" if self.is_gait_set else mode
+        if self.config is None:
+            return "?"
+        return f"{self.config.control.mode}_set" if self.is_gait_set else self.config.control.mode
 
     @property
     def gaits(self) -> list[str]:
         """The gaits this job's policy ran: a gait set's members, else its one gait."""
-        members = self.config.get("gait", {}).get("members") or []
-        return [m.get("name", "?") for m in members] if self.is_gait_set else [self.gait]
+        return [m.name for m in self._gait_entries]
+
+    @property
+    def _gait_entries(self) -> list:
+        if self.config is None:
+            return []
+        return list(self.config.gait.members) if self.is_gait_set else [self.config.gait]
 
     @property
     def damaged_events(self) -> list[str]:
@@ -127,23 +132,22 @@ class Job:
     def gait_labels(self) -> dict[str, str]:
         """Each gait's label as this job's config gives it (gait.label, a user's --config-dir file, a
         set's members); a gait without one gets its file's label, else its name, as GaitConfig does."""
-        g = self.config.get("gait", {})
-        entries = (g.get("members") or []) if self.is_gait_set else [g]
-        out = {}
-        for e in entries:
-            name = e.get("name", "?")
-            out[name] = e.get("label") or GAIT_LABELS.get(name) or name.replace("_", " ").capitalize()
-        return out
+        return {e.name: e.label or GAIT_LABELS.get(e.name) or e.display_name for e in self._gait_entries}
 
     @property
     def is_gait_set(self) -> bool:
-        return bool(self.config.get("gait", {}).get("gaits"))
+        return self.config is not None and self.config.gait.is_set
 
     @property
     def policy_dt(self) -> float:
-        """Seconds per policy step: physics timestep x decimation (the schema's defaults if absent)."""
-        env = self.config.get("env", {})
-        return float(env.get("timestep", EnvConfig.timestep)) * int(env.get("decimation", EnvConfig.decimation))
+        """Seconds per policy step: physics timestep x decimation."""
+        return self.config.env.dt if self.config else float("nan")
+
+    @property
+    def samples(self) -> int:
+        """Training samples: envs x steps per env x iterations (0 if the config does not load)."""
+        t = self.config.train if self.config else None
+        return t.num_envs * t.num_steps_per_env * t.max_iterations if t else 0
 
     @property
     def setting(self) -> Setting:
@@ -164,20 +168,31 @@ class Job:
 
 @dataclass
 class Missing:
-    overrides: dict[str, str]
+    overrides: dict[str, str]  # the job's overrides as its directory would record them
     reason: str
+    composed: list[str] = field(default_factory=list)  # every override it would have run with, experiment too
+
+    @functools.cached_property
+    def config(self) -> Config | None:
+        """The config the job would have run with (composed as a fresh run's; None if that fails)."""
+        try:
+            return compose_config(self.composed or [f"{k}={v}" for k, v in self.overrides.items()])
+        except (ConfigError, ValueError, KeyError):
+            return None
 
     @property
     def gait(self) -> str:
-        return self.overrides.get("gait", "none")
+        return self.config.gait.name if self.config else self.overrides.get("gait", "?")
 
     @property
     def mode(self) -> str:
-        return self.overrides.get("constraints", "soft")
+        return self.config.constraints.name if self.config else self.overrides.get("constraints", "?")
 
     @property
-    def action(self) -> str:  # the control group chosen, pd unless overridden (conf/config.yaml)
-        return self.overrides.get("control", "pd")
+    def action(self) -> str:
+        if self.config is None:
+            return self.overrides.get("control", "?")
+        return f"{self.config.control.mode}_set" if self.config.gait.is_set else self.config.control.mode
 
     @property
     def setting(self) -> Setting:
@@ -245,12 +260,20 @@ def _overrides_dict(items: list[str]) -> dict[str, str]:
     return out
 
 
+def _load_config(d: Path) -> tuple[Config | None, str]:
+    """A job's typed config and "", or None and why it does not load."""
+    try:
+        return rundir.load_run_config(d), ""
+    except (ConfigError, OSError, ValueError) as exc:
+        return None, f"{rundir.CONFIG} does not load as a config ({str(exc).splitlines()[0]})"
+
+
 def _load_job(d: Path, evaluation: str = "eval") -> Job:
-    config = _read_yaml(d / rundir.CONFIG) or {}
+    config, unloadable = _load_config(d)
     ov_path = d / rundir.OVERRIDES
     overrides = _overrides_dict(_read_yaml(ov_path) if ov_path.is_file() else [])
     job = Job(dir=d, overrides=overrides, config=config, evaluation=evaluation)
-    mismatch = _record_mismatch(d)
+    mismatch = unloadable or _record_mismatch(d, config)
     ev = d / f"{evaluation}.json"
     if ev.is_file():
         try:
@@ -274,12 +297,11 @@ def _load_job(d: Path, evaluation: str = "eval") -> Job:
     return job
 
 
-def _record_mismatch(d: Path) -> str:
+def _record_mismatch(d: Path, config: Config) -> str:
     """What is wrong between a run's record of its config (.hydra/config.yaml) and its claim (run.json's
     config hash), or "": a directory whose files disagree holds results of an unknown config."""
     import json
 
-    from gait_sweep.config import ConfigError
     from gait_sweep.job import config_hash
 
     record = d / rundir.RUN_RECORD
@@ -289,26 +311,25 @@ def _record_mismatch(d: Path) -> str:
         claimed = json.loads(record.read_text()).get("config_hash")
     except (OSError, ValueError, AttributeError):
         return f"{rundir.RUN_RECORD} unreadable: which config made these results is unknown"
-    try:
-        h = config_hash(rundir.load_run_config(d))
-    except (ConfigError, OSError, ValueError) as exc:
-        return f"{rundir.CONFIG} does not load as a config ({str(exc).splitlines()[0]})"
+    h = config_hash(config)
     if claimed != h:
         return (f"{rundir.RUN_RECORD} claims config hash {claimed}, but {rundir.CONFIG} hashes to {h}: these results "
                 "may be of another config")
     return ""
 
 
-def expected_jobs(multirun_yaml: dict) -> tuple[list[dict[str, str]], list[str]]:
-    """The override combinations a multirun asked for (command-line sweeps and hydra.sweeper.params)."""
+def expected_jobs(multirun_yaml: dict) -> tuple[list[tuple[dict[str, str], list[str]]], list[str]]:
+    """The jobs a multirun asked for (command-line sweeps and hydra.sweeper.params): per job its
+    overrides as its directory would record them (key -> value, the experiment left out) and the full
+    override list it would run with."""
     hydra_cfg = (multirun_yaml or {}).get("hydra", {})
     task = list(hydra_cfg.get("overrides", {}).get("task", []) or [])
     params = hydra_cfg.get("sweeper", {}).get("params", {}) or {}
-    combos = []
+    jobs = []
     for job in sweep_overrides(task, params):
         pairs = dict(item.partition("=")[::2] for item in job)
-        combos.append({k.lstrip("+~"): v for k, v in pairs.items() if k.lstrip("+~") != "experiment"})
-    return combos, task
+        jobs.append(({k.lstrip("+~"): v for k, v in pairs.items() if k.lstrip("+~") != "experiment"}, job))
+    return jobs, task
 
 
 def load_sweep(root: Path, evaluation: str = "eval") -> Sweep:
@@ -327,8 +348,8 @@ def load_sweep(root: Path, evaluation: str = "eval") -> Sweep:
     jobs = [_load_job(d, evaluation) for d in job_dirs]
     sweep = Sweep(root=root, jobs=jobs)
     if mr.is_file():
-        combos, sweep.task_overrides = expected_jobs(_read_yaml(mr))
-        for combo in combos:
+        expected, sweep.task_overrides = expected_jobs(_read_yaml(mr))
+        for combo, composed in expected:
             if not any(all(j.overrides.get(k) == v for k, v in combo.items()) for j in jobs):
-                sweep.missing.append(Missing(combo, "job directory absent"))
+                sweep.missing.append(Missing(combo, "job directory absent", composed))
     return sweep

@@ -14,10 +14,10 @@ import argparse
 import json
 from pathlib import Path
 
-from gait_sweep.config import LEGS
+from gait_sweep.config import LEGS, joint_names
 from gait_sweep.energy import ENERGY_DEFINITIONS
 
-JOINTS = [f"{leg}_{j}" for leg in LEGS for j in ("HAA", "HFE", "KFE")]
+JOINTS = joint_names()
 PALETTE = ["#4e98e2", "#f5774d", "#f7df71", "#5cd6a9", "#9e6ee6", "#e3629b"]
 
 

@@ -14,7 +14,6 @@ from __future__ import annotations
 import hashlib
 import json
 import subprocess
-import time
 import traceback
 from pathlib import Path
 from typing import Any
@@ -22,7 +21,7 @@ from typing import Any
 from omegaconf import OmegaConf
 
 from gait_sweep.config import CONF_DIR, Config, ConfigError, config_json
-from gait_sweep.rundir import DONE, FAILED, HYDRA_DIR, RUN_RECORD, write_text
+from gait_sweep.rundir import DONE, FAILED, HYDRA_DIR, RUN_RECORD, timestamp, write_text
 
 # Fields added after runs existed, each with the test that it is switched off: off, a run computes
 # what it computed before the field existed, so the field is hashed as absent and old run directories
@@ -115,7 +114,7 @@ def claim(run_dir: Path, cfg: Config) -> bool:
             (run_dir / DONE).unlink()
     else:
         write_text(record, json.dumps({"config_hash": h, "code_version": code_version(),
-                                   "started": time.strftime("%Y-%m-%dT%H:%M:%S")}, indent=2))
+                                   "started": timestamp()}, indent=2))
     (run_dir / FAILED).unlink(missing_ok=True)  # a new attempt
     return True
 
@@ -155,7 +154,7 @@ def incomplete(run_dir: Path, cfg: Config, h: str | None = None) -> str | None:
 
 def mark_done(run_dir: Path, cfg: Config, summary: dict | None = None) -> None:
     write_text(run_dir / DONE, json.dumps({"config_hash": config_hash(cfg), "code_version": code_version(),
-                                       "finished": time.strftime("%Y-%m-%dT%H:%M:%S"), **(summary or {})}, indent=2))
+                                       "finished": timestamp(), **(summary or {})}, indent=2))
 
 
 def mark_failed(run_dir: Path) -> str:

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from gait_sweep.config import JOINTS, LEGS, ControlConfig, EnvConfig, RobotConfig
+from gait_sweep.config import JOINTS, LEGS, ControlConfig, EnvConfig, RobotConfig, joint_names
 
 # the physics state a rollout carries between policy steps (mujoco.rollout, mj_getState / mj_setState)
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -24,10 +24,6 @@ FLOOR = "floor"
 BASE = "base"
 IMU_SITE = "imu"
 LINKS = ("HIP", "THIGH", "SHANK")
-
-
-def joint_names() -> list[str]:
-    return [f"{leg}_{j}" for leg in LEGS for j in JOINTS]
 
 
 def foot_name(leg: str) -> str:

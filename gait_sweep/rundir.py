@@ -42,6 +42,19 @@ def write_json(path: Path, data: dict) -> None:
     write_text(path, json.dumps(data, indent=2))
 
 
+TIMESTAMP = "%Y-%m-%dT%H:%M:%S"  # local time, as run.json's "started" and done.json's "finished" hold it
+
+
+def timestamp(at: float | None = None) -> str:
+    """`at` (unix time; default now) in TIMESTAMP's format."""
+    return time.strftime(TIMESTAMP, time.localtime(at))
+
+
+def parse_timestamp(text: str) -> float:
+    """A TIMESTAMP string back as unix time."""
+    return time.mktime(time.strptime(text, TIMESTAMP))
+
+
 def read_json(path: Path) -> dict:
     """A JSON file's object; a malformed file raises OutcomeError naming it."""
     try:
@@ -142,7 +155,7 @@ class RunLock:
             raise RunDirBusy(f"{self.path.parent}: in use by {holder}; wait for it to finish or stop it") from None
         f.seek(0)
         f.truncate()
-        f.write(f"pid {os.getpid()} since {time.strftime('%Y-%m-%dT%H:%M:%S')}\n")
+        f.write(f"pid {os.getpid()} since {timestamp()}\n")
         f.flush()
         self._file = f
         return self

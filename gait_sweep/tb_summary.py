@@ -18,11 +18,12 @@ from pathlib import Path
 import yaml
 
 from gait_sweep.config import Config, config_json
+from gait_sweep.job import not_hashed
 from gait_sweep.outcome import EvalResult
 
-# how a job runs, not what it computes (the config hash leaves them out too), and the robot's model
-# facts, which no sweep varies
-SKIPPED = ("robot", "env.nthread", "torch_threads", "device", "evaluate_after_training", "analysis_report")
+# how a job runs, not what it computes (what the config hash leaves out: job.not_hashed), and the
+# robot's model facts, which no sweep varies
+SKIPPED = ("robot", *not_hashed())
 
 
 def hparams_of(cfg: Config) -> dict[str, float | int | str | bool]:

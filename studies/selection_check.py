@@ -17,6 +17,7 @@ import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from gait_sweep import rundir
 from gait_sweep.evaluation import evaluate_checkpoint
 from gait_sweep.rundir import SELECTION, checkpoints, load_run_config, read_selection
 from gait_sweep.selection import checkpoint_score
@@ -59,13 +60,8 @@ def _cell(p: Pick) -> str:
 
 
 def run_dirs(paths: list[Path]) -> list[Path]:
-    out = []
-    for p in paths:
-        if (p / SELECTION).is_file():
-            out.append(p)
-        else:
-            out += sorted(q.parent for q in p.glob(f"*/{SELECTION}"))
-    return out
+    """The runs under each path (a run or a sweep, rundir.run_dirs) that have made a selection."""
+    return [d for p in paths for d in rundir.run_dirs(p) if (d / SELECTION).is_file()]
 
 
 def main(argv: list[str] | None = None) -> None:

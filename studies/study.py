@@ -34,7 +34,6 @@ import re
 import subprocess
 import sys
 from dataclasses import dataclass
-from datetime import datetime
 from pathlib import Path
 
 import numpy as np
@@ -192,8 +191,7 @@ def _wall_minutes(job: Job) -> tuple[float | None, int]:
         end = json.loads((job.dir / rundir.DONE).read_text())["finished"]
     except (OSError, KeyError, json.JSONDecodeError):
         return None, len(spans)
-    fmt = "%Y-%m-%dT%H:%M:%S"
-    return (datetime.strptime(end, fmt) - datetime.strptime(start, fmt)).total_seconds() / 60, 1
+    return (rundir.parse_timestamp(end) - rundir.parse_timestamp(start)) / 60, 1
 
 
 @dataclass

@@ -527,3 +527,21 @@ def test_analysis_imports_no_simulation_module():
             offenders[path.name] = sorted(names & simulating)
     assert offenders == {}, offenders
     assert not (root / "study.py").exists() and not (root / "selection_check.py").exists()
+
+
+def test_a_missing_job_is_named_by_the_config_it_would_have_run_with():
+    """A job the multirun asked for but never started is placed by its composed config, the sweep's
+    experiment included (here torque output and a trot, which no override names)."""
+    from analysis.sweep import Missing, expected_jobs
+
+    multirun = {"hydra": {"overrides": {"task": ["+experiment=torque_levers", "env.command.resample_s=[3.0,7.0]"]},
+                          "sweeper": {"params": {"seed": "0,1,2"}}}}
+    jobs, task = expected_jobs(multirun)
+    assert [combo["seed"] for combo, _ in jobs] == ["0", "1", "2"] and task == multirun["hydra"]["overrides"]["task"]
+    combo, composed = jobs[1]
+    assert "experiment" not in combo and "+experiment=torque_levers" in composed
+    missing = Missing(combo, "job directory absent", composed)
+    assert (missing.gait, missing.mode, missing.action) == ("trot", "soft", "torque")
+    assert missing.config.env.command.resample_s == [3.0, 7.0] and missing.config.seed == 1
+    bare = Missing({"gait": "pace", "constraints": "hard"}, "job directory absent")
+    assert (bare.gait, bare.mode, bare.action) == ("pace", "hard", "pd")  # conf/config.yaml's defaults

@@ -96,15 +96,15 @@ def test_unknown_torque_row_names_the_suite(tmp_path, capsys):
     assert exc.value.code == 2 and "unknown torque study rows ['heading']" in capsys.readouterr().err
 
 
-def test_walk_threshold_and_episode_lengths_are_in_seconds_at_any_policy_rate():
+def test_walk_threshold_and_episode_lengths_are_in_seconds_at_any_policy_rate(compose):
     import pandas as pd
 
     from analysis.sweep import Job
     from studies.study import WALK_S, _first_reaching, _seconds
 
     steps = pd.Series([10.0, 200.0, 260.0, 240.0, 600.0], index=[0, 1, 2, 3, 4])  # mean steps per episode
-    at_50hz = Job(dir=None, overrides={}, config={"env": {"timestep": 0.01, "decimation": 2}})
-    at_100hz = Job(dir=None, overrides={}, config={"env": {"timestep": 0.01, "decimation": 1}})
+    at_50hz = Job(dir=None, overrides={}, config=compose(["env.timestep=0.01", "env.decimation=2"]))
+    at_100hz = Job(dir=None, overrides={}, config=compose(["env.timestep=0.01", "env.decimation=1"]))
     assert WALK_S == 5.0
     assert _first_reaching(at_50hz, {"Train/mean_episode_length": steps}, WALK_S) == 2  # 260 x 0.02 s
     assert _first_reaching(at_100hz, {"Train/mean_episode_length": steps}, WALK_S) == 4  # 600 x 0.01 s

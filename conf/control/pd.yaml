@@ -1,6 +1,5 @@
-# Joint position targets around the stance, tracked by a PD law at the physics rate.
+# Joint position targets around the stance, tracked by a PD law at the physics rate; the gains are
+# the schema's (ControlConfig.kp, kd: 80 N m / rad, 2 N m s / rad).
 mode: pd
 action_scale: 0.5      # rad per unit action
-kp: 80.0               # N m / rad
-kd: 2.0                # N m s / rad
 action_clip: 10.0

@@ -14,8 +14,8 @@ feedforward: none      # stance: add the stance-holding torques to the output (d
 # 650 iterations, checkpoint selection and evaluation are pure torque (why: docs/torque.md).
 # kp = kd = 0: off.
 prior:
-  kp: 80.0             # the gains of control=pd
-  kd: 2.0
+  kp: ${control.kp}    # the gains of control=pd's PD law
+  kd: ${control.kd}
   schedule: exponential
   half_life_iterations: 50.0
   end_iteration: 300

@@ -1,20 +1,14 @@
 # @package _global_
-# The paper's grid at laptop scale: 6 gait rows x soft/hard x seeds 0, 1, 2 (36 jobs) at the
-# train=grid budget, two 1-thread jobs side by side (joblib), the way a 2-core machine runs fastest
-# (docs/gaits.md). Re-running the command skips finished jobs and resumes interrupted ones, so the
-# grid may be run over several sittings.
+# The paper's grid at laptop scale: the rows, constraint sets and seeds of experiment=paper (6 gait rows
+# x soft/hard x seeds 0, 1, 2: 36 jobs) at the train=grid budget, two 1-thread jobs side by side
+# (joblib), the way a 2-core machine runs fastest (docs/gaits.md). Re-running the command skips
+# finished jobs and resumes interrupted ones, so the grid may be run over several sittings.
 #   python -m gait_sweep -m +experiment=laptop
 defaults:
+  - paper
   - override /train: grid
   - override /hydra/launcher: parallel
 
 torch_threads: 1
 env:
   nthread: 1
-
-hydra:
-  sweeper:
-    params:
-      gait: canter,half_bound,pace,rotary_gallop,trot,none
-      constraints: soft,hard
-      seed: 0,1,2

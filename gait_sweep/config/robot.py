@@ -14,6 +14,11 @@ LEGS = ("LF", "RF", "LH", "RH")
 JOINTS = ("HAA", "HFE", "KFE")
 
 
+def joint_names() -> list[str]:
+    """The model's 12 joint names, LEGS x JOINTS in that order (LF_HAA, LF_HFE, ... RH_KFE)."""
+    return [f"{leg}_{j}" for leg in LEGS for j in JOINTS]
+
+
 @dataclass
 class InertiaConfig:
     """Inertia tensor about the link's centre of mass, in base-frame axes (kg m^2)."""

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from analysis import markdown as md
 from analysis.sweep import ACTIONS, GAIT_LABELS, GAITS, Job, SweepError, load_sweep
 from analysis.tables import PAPER_COMMANDS, PAPER_COT
 from gait_sweep.energy import ENERGY_DEFINITIONS
@@ -86,13 +87,13 @@ def _cot(value: float | None) -> str:
 
 
 def per_seed_table(cells: list[Cell]) -> str:
-    lines = ["| gait | actions | runs | samples | seed | command (m/s) | outcome | speed (m/s) | CoT " +
-             " / ".join(ENERGY_DEFINITIONS) + " |", "|---|---|---|---|---|---|---|---|---|"]
+    lines = md.head(["gait", "actions", "runs", "samples", "seed", "command (m/s)", "outcome", "speed (m/s)",
+                     "CoT " + " / ".join(ENERGY_DEFINITIONS)])
     for c in _order(cells):
         cot = " / ".join(_cot(c.cot.get(d)) for d in ENERGY_DEFINITIONS) if c.ran_full else "-"
-        lines.append(f"| {GAIT_LABELS.get(c.gait, c.gait)} | {ACTIONS.get(c.action, c.action)} | {c.source} | "
-                     f"{c.samples / 1e6:.1f}M | {c.seed} | {c.vx:g} | {'ran' if c.ran_full else c.abort} | "
-                     f"{c.speed:.2f} | {cot} |")
+        lines.append(md.row([GAIT_LABELS.get(c.gait, c.gait), ACTIONS.get(c.action, c.action), c.source,
+                             f"{c.samples / 1e6:.1f}M", c.seed, f"{c.vx:g}", "ran" if c.ran_full else c.abort,
+                             f"{c.speed:.2f}", cot]))
     return "\n".join(lines)
 
 
@@ -112,9 +113,8 @@ def paper_cot(mode: str, gait: str, vx: float) -> float | None:
 def summary_table(cells: list[Cell]) -> str:
     """Per gait, action space, budget and command: the seeds' mean +- std CoT over the cells that ran
     the full duration (k/n of them), per energy definition, beside the paper's (signed) value."""
-    lines = ["| gait | actions | runs | samples | command (m/s) | ran (k/n) | speed (m/s) | " +
-             " | ".join(f"CoT {d}" for d in ENERGY_DEFINITIONS) + " | paper |",
-             "|---|---|---|---|---|---|---|" + "---|" * (len(ENERGY_DEFINITIONS) + 1)]
+    lines = md.head(["gait", "actions", "runs", "samples", "command (m/s)", "ran (k/n)", "speed (m/s)",
+                     *(f"CoT {d}" for d in ENERGY_DEFINITIONS), "paper"])
     groups: dict[tuple, list[Cell]] = {}
     for c in _order(cells):
         groups.setdefault((c.group, c.vx), []).append(c)
@@ -122,10 +122,9 @@ def summary_table(cells: list[Cell]) -> str:
         ran = [c for c in group if c.ran_full]
         cots = [_mean_std([c.cot[d] for c in ran if c.cot.get(d) is not None]) for d in ENERGY_DEFINITIONS]
         paper = paper_cot(group[0].mode, gait, vx)
-        lines.append(f"| {GAIT_LABELS.get(gait, gait)} | {ACTIONS.get(action, action)} | {source} | "
-                     f"{samples / 1e6:.1f}M | "
-                     f"{vx:g} | {len(ran)}/{len(group)} | {_mean_std([c.speed for c in ran])} | "
-                     + " | ".join(cots) + f" | {paper if paper is not None else '-'} |")
+        lines.append(md.row([GAIT_LABELS.get(gait, gait), ACTIONS.get(action, action), source, f"{samples / 1e6:.1f}M",
+                             f"{vx:g}", f"{len(ran)}/{len(group)}", _mean_std([c.speed for c in ran]), *cots,
+                             paper if paper is not None else "-"]))
     return "\n".join(lines)
 
 

@@ -70,6 +70,17 @@ def _label(job: Job, jobs: list[Job]) -> str:
     return label
 
 
+def save_figure(fig, path: Path, dpi: int = 110, tight: bool = True) -> None:
+    """Every figure's way out: to PNG at `dpi`, cropped to what was drawn (an outside legend included) or,
+    with tight=False, laid out by tight_layout at the figure's size; then closed."""
+    if tight:
+        fig.savefig(path, dpi=dpi, bbox_inches="tight")
+    else:
+        fig.tight_layout()
+        fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+
+
 def suptitle(fig, text: str, fontsize: float = 12.0) -> None:
     """A figure title wrapped to the figure's width: a one-panel figure is narrower than a long title,
     which matplotlib would centre and cut off at both edges."""
@@ -109,8 +120,7 @@ def training_curves(sweep: Sweep, setting: Setting, path: Path) -> Path | None:
                   + ("; x: resumed from a checkpoint" if any(resumed.values()) else ""))
     fig.tight_layout()
     legend_outside(fig, axes, "gait (line style: seed)")
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
+    save_figure(fig, path)
     return path
 
 
@@ -146,8 +156,7 @@ def training_reward(sweep: Sweep, path: Path) -> Path | None:
         if resumed else ""), fontsize=10)
     fig.tight_layout()
     legend_outside(fig, axes, "gait (line style: seed)")
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
+    save_figure(fig, path)
     return path if drew else None
 
 
@@ -175,8 +184,7 @@ def cot_vs_speed(df: pd.DataFrame, path: Path, energy: str) -> Path | None:
     suptitle(fig, "Cost of Transport against speed (filled: a successful episode; hollow: aborted, CoT up to the abort)")
     fig.tight_layout()
     legend_outside(fig, axes, "gait")
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
+    save_figure(fig, path)
     return path
 
 
@@ -245,8 +253,6 @@ def gait_diagram(job: Job, path: Path, command_vx: float = 1.0, window_s: float 
     if match is not None:
         title += f": measured = desired {100 * match:.0f}% of steps shown"
     ax.set_title(title, loc="left", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, tight=False)
     note = "" if log.complete else f"damaged log: {log.note}"
     return path, note

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from analysis import markdown as md
 from analysis.results import episodes
 from analysis.sweep import GAIT_LABELS, GAITS, load_sweep, mode_order
 
@@ -123,20 +124,20 @@ def held_out_rows(one_sweep: Path, name: str) -> list[dict]:
 
 
 def render(rows: list[dict], verdicts: list[Verdict], held: list[dict], name: str | None) -> str:
-    lines = ["| constraints | gait | command | per gait: match by seed | per gait: ran | per gait: speed | "
-             "per gait: CoT (10 s runs) | one policy: match by seed | one policy: ran | one policy: speed | "
-             "one policy: CoT (10 s runs) |", "|" + "---|" * 11]
+    side = ("match by seed", "ran", "speed", "CoT (10 s runs)")
+    lines = md.head(["constraints", "gait", "command", *(f"per gait: {s}" for s in side), *(f"one policy: {s}" for s in side)])
     for r in rows:
         a, b = r["per_gait"], r["one"]
-        lines.append(f"| {r['mode']} | {GAIT_LABELS.get(r['gait'], r['gait'])} | {r['vx']:g} m/s | {a['match']} | "
-                     f"{a['ran']} | {a['speed']} | {a['cot']} | {b['match']} | {b['ran']} | {b['speed']} | {b['cot']} |")
-    lines += ["", "| target | required | measured | met |", "|---|---|---|---|"]
-    lines += [f"| {v.name} | {v.required} | {v.measured} | {'yes' if v.met else '**no**'} |" for v in verdicts]
+        keys = ("match", "ran", "speed", "cot")
+        lines.append(md.row([r["mode"], GAIT_LABELS.get(r["gait"], r["gait"]), f"{r['vx']:g} m/s",
+                             *(a[k] for k in keys), *(b[k] for k in keys)]))
+    lines += ["", *md.table(["target", "required", "measured", "met"],
+                            [(v.name, v.required, v.measured, "yes" if v.met else "**no**") for v in verdicts])]
     if name is not None:
-        lines += ["", f"Held-out gait `{name}` (never trained on):", "",
-                  "| constraints | seed | command | match | ran | speed | CoT |", "|---|---|---|---|---|---|---|"]
-        lines += [f"| {h['mode']} | {h['seed']} | {h['vx']:g} m/s | {_fmt(h['match'])} | {h['ran']} | "
-                  f"{_fmt(h['speed'])} | {_fmt(h['cot'])} |" for h in sorted(held, key=lambda h: (h['mode'], h['seed'], h['vx']))]
+        lines += ["", f"Held-out gait `{name}` (never trained on):", ""]
+        lines += md.table(["constraints", "seed", "command", "match", "ran", "speed", "CoT"],
+                          [(h["mode"], h["seed"], f"{h['vx']:g} m/s", _fmt(h["match"]), h["ran"], _fmt(h["speed"]),
+                            _fmt(h["cot"])) for h in sorted(held, key=lambda h: (h["mode"], h["seed"], h["vx"]))])
         if not held:
             lines.append(f"| no eval_gait_{name}.json found | | | | | | |")
     return "\n".join(lines) + "\n"

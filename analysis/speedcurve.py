@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from analysis import markdown as md
 from analysis.targets import MATCH_FLOOR, Targets
 from gait_sweep.energy import GRAVITY as G
 
@@ -175,7 +176,7 @@ def figure(curve: pd.DataFrame, cross: pd.DataFrame, path, energy: str, labels: 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from analysis.figures import gait_colour, legend_outside, suptitle
+    from analysis.figures import gait_colour, legend_outside, save_figure, suptitle
 
     settings = sorted({(m, a) for m, a in zip(curve["mode"], curve["action"])})
     if curve.empty or curve["cot_mean"].notna().sum() == 0:
@@ -215,8 +216,7 @@ def figure(curve: pd.DataFrame, cross: pd.DataFrame, path, energy: str, labels: 
                   f"{100 * SPEED_TOLERANCE:.0f}%; star: a minimum between valid points; dashed: crossover, grey: its interval)")
     fig.tight_layout()
     legend_outside(fig, axes, "gait")
-    fig.savefig(path, dpi=100, bbox_inches="tight")
-    plt.close(fig)
+    save_figure(fig, path, dpi=100)
     return path
 
 
@@ -224,38 +224,39 @@ def markdown(curve_by_energy: dict[str, pd.DataFrame], labels: dict[str, str],
              hip_height_m: float | None = None) -> list[str]:
     """The tables of minimum-CoT speeds and crossovers under each energy definition (with Froude numbers
     when the hip height is known), and the cheapest gait at each speed under the first."""
-    fr = (lambda v: f" | {float(froude(v, hip_height_m)):.2f}") if hip_height_m else (lambda v: "")
-    fr_head, fr_rule, fr_blank = (" | Froude", "|---", " | -") if hip_height_m else ("", "", "")
-    out = [f"| energy | setting | gait | minimum-CoT speed (m/s) | within 1 SE | CoT there{fr_head} | valid points |",
-           f"|---|---|---|---|---|---{fr_rule}|---|"]
-    cross_lines = [f"| energy | setting | cheaper below | cheaper above | crossover (m/s) | interval{fr_head} |",
-                   f"|---|---|---|---|---|---{fr_rule}|"]
+    # the Froude column, when the hip height is known: its header, a speed's value, an empty cell
+    fr_head, fr_blank = (["Froude"], ["-"]) if hip_height_m else ([], [])
+    fr = (lambda v: [f"{float(froude(v, hip_height_m)):.2f}"]) if hip_height_m else (lambda v: [])
+    out = md.head(["energy", "setting", "gait", "minimum-CoT speed (m/s)", "within 1 SE", "CoT there", *fr_head,
+                   "valid points"])
+    cross_lines = md.head(["energy", "setting", "cheaper below", "cheaper above", "crossover (m/s)", "interval",
+                           *fr_head])
     edge_text = {"lowest": "at the slowest valid point: may fall further below it",
                  "highest": "at the fastest valid point: still falling"}
     for energy, curve in curve_by_energy.items():
         for r in minima(curve).itertuples():
             name, where = labels.get(r.gait, r.gait), f"{r.mode}, {r.action}"
             if r.edge == "none":
-                out.append(f"| {energy} | {where} | {name} | no valid point | - | -{fr_blank} | 0 |")
+                out.append(md.row([energy, where, name, "no valid point", "-", "-", *fr_blank, 0]))
                 continue
             speed = f"{r.min_cot_speed:g}" + (f" ({edge_text[r.edge]})" if r.edge else "")
-            out.append(f"| {energy} | {where} | {name} | {speed} | {r.speed_lo:g}-{r.speed_hi:g} | "
-                       f"{r.min_cot:.3f}{fr(r.min_cot_speed)} | {r.speeds} |")
+            out.append(md.row([energy, where, name, speed, f"{r.speed_lo:g}-{r.speed_hi:g}", f"{r.min_cot:.3f}",
+                               *fr(r.min_cot_speed), r.speeds]))
         crossed = cheapest(curve)[1]
         for r in crossed.itertuples():
-            cross_lines.append(f"| {energy} | {r.mode}, {r.action} | {labels.get(r.cheaper_below, r.cheaper_below)} | "
-                               f"{labels.get(r.cheaper_above, r.cheaper_above)} | {r.speed:.2f} | "
-                               f"{r.speed_lo:g}-{r.speed_hi:g}{fr(r.speed)} |")
+            cross_lines.append(md.row([energy, f"{r.mode}, {r.action}", labels.get(r.cheaper_below, r.cheaper_below),
+                                       labels.get(r.cheaper_above, r.cheaper_above), f"{r.speed:.2f}",
+                                       f"{r.speed_lo:g}-{r.speed_hi:g}", *fr(r.speed)]))
         for mode, action in sorted(set(zip(curve["mode"], curve["action"])) - set(zip(crossed["mode"], crossed["action"]))):
-            cross_lines.append(f"| {energy} | {mode}, {action} | - | - | none (one gait cheapest at every valid speed, "
-                               f"or the curves within noise) | -{fr_blank} |")
+            cross_lines.append(md.row([energy, f"{mode}, {action}", "-", "-", "none (one gait cheapest at every valid "
+                                       "speed, or the curves within noise)", "-", *fr_blank]))
     first = next(iter(curve_by_energy))
     best = cheapest(curve_by_energy[first])[0]
-    speeds = ["| setting | speed (m/s) | cheapest | CoT | next | margin |", "|---|---|---|---|---|---|"]
+    speeds = md.head(["setting", "speed (m/s)", "cheapest", "CoT", "next", "margin"])
     for r in best.itertuples():
         nxt = labels.get(r.next, r.next) if r.next else "-"
         margin = f"{r.margin:.3f}{' (tie)' if r.tie else ''}" if r.next else "-"
-        speeds.append(f"| {r.mode}, {r.action} | {r.vx_cmd:g} | {labels.get(r.cheapest, r.cheapest)} | {r.cot:.3f} | "
-                      f"{nxt} | {margin} |")
+        speeds.append(md.row([f"{r.mode}, {r.action}", f"{r.vx_cmd:g}", labels.get(r.cheapest, r.cheapest),
+                              f"{r.cot:.3f}", nxt, margin]))
     return (["### Minimum-CoT speed per gait", "", *out, "", "### Crossovers", "", *cross_lines, "",
              f"### Cheapest gait at each speed ({first} energy)", "", *speeds, ""])

@@ -15,7 +15,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from analysis.figures import suptitle  # noqa: E402
+from analysis.figures import save_figure, suptitle  # noqa: E402
 from analysis.sweep import load_sweep  # noqa: E402
 from analysis.trainlog import scalars  # noqa: E402
 
@@ -61,9 +61,7 @@ def curves_figure(sweeps: list[Path], path: Path, title: str) -> Path | None:
         ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=7, ncol=2)
     suptitle(fig, title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    save_figure(fig, path, dpi=100, tight=False)
     return path
 
 

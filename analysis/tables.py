@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from analysis import markdown as md
 from analysis.sweep import ACTIONS, GAITS, Setting, Sweep, setting_order
 from analysis.targets import MATCH_FLOOR
 from gait_sweep.outcome import command_label
@@ -192,13 +193,12 @@ def render_markdown(cells_df: pd.DataFrame, energy: str) -> str:
     for table, commands, rows, t in _layout(cells_df):
         out.append(f"### {table}: CoT ({energy} energy) over the runs of the full duration, ours (status k/n "
                    "ran; the falls' times) | paper (ours - paper)\n")
-        out.append("| gait | " + " | ".join(f"{c} ours | {c} paper" for c in commands) + " |")
-        out.append("|---|" + "---|---|" * len(commands))
+        out += md.head(["gait", *(f"{c} {side}" for c in commands for side in ("ours", "paper"))])
         for gait_label, cells_of_row in rows:
             cells_txt = []
             for r in cells_of_row:
                 cells_txt += [_cell_text(r), _paper_text(r)] if r is not None else ["", ""]
-            out.append(f"| {gait_label} | " + " | ".join(cells_txt) + " |")
+            out.append(md.row([gait_label, *cells_txt]))
         trends = speed_trends(t)
         if trends:
             out.append(f"\nCoT from 1 to 2 to 3 m/s: {trends}.")
@@ -306,9 +306,7 @@ def _per_seed_markdown(by_seed: pd.DataFrame, head: list[str], seed_text, paper=
         return ""
     commands = [c for c in (command_label(p) for p in PAPER_COMMANDS) if c in set(by_seed["command"])]
     commands += sorted(set(by_seed["command"]) - set(commands))
-    extra = [" paper |"] if paper else [""]
-    out = head + ["| constraints | actions | gait | " + " | ".join(commands) + " |" + extra[0],
-                  "|---|---|---|" + "---|" * (len(commands) + (1 if paper else 0))]
+    out = head + md.head(["constraints", "actions", "gait", *commands, *(["paper"] if paper else [])])
     settings = setting_order({Setting(m, a) for m, a in zip(by_seed["mode"], by_seed["action"])})
     for setting in settings:
         in_setting = by_seed[(by_seed["mode"] == setting.mode) & (by_seed["action"] == setting.action)]
@@ -318,9 +316,9 @@ def _per_seed_markdown(by_seed: pd.DataFrame, head: list[str], seed_text, paper=
                 continue
             texts = [", ".join(seed_text(r) for r in sel[sel["command"] == c].sort_values("seed").itertuples())
                      for c in commands]
-            last = f" {paper(setting.mode, gait)} |" if paper else ""
-            out.append(f"| {setting.mode} | {ACTIONS.get(setting.action, setting.action)} | "
-                       f"{dict(GAITS).get(gait, gait)} | " + " | ".join(texts) + " |" + last)
+            last = [paper(setting.mode, gait)] if paper else []
+            out.append(md.row([setting.mode, ACTIONS.get(setting.action, setting.action), dict(GAITS).get(gait, gait),
+                               *texts, *last]))
     return "\n".join(out) + "\n"
 
 

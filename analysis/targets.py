@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import pandas as pd
 
+from analysis import markdown as md
 from analysis.sweep import ACTIONS, Setting, setting_order
 
 MATCH_FLOOR = 0.70  # below this gait match a cell, point or seed is not the gait it is labelled
@@ -99,10 +100,9 @@ def check_all(df: pd.DataFrame, t: Targets = Targets()) -> list[Check]:
 def render_markdown(checks: list[Check]) -> str:
     if not checks:
         return ""
+    met = {True: "yes", False: "**no**", None: "n/a"}
     lines = ["### Quality targets (every seed counted; analysis/targets.py)\n",
-             "| constraints | actions | target | required | measured | met | shortfall |", "|---|---|---|---|---|---|---|"]
-    for c in checks:
-        met = {True: "yes", False: "**no**", None: "n/a"}[c.passed]
-        lines.append(f"| {c.setting.mode} | {ACTIONS.get(c.setting.action, c.setting.action)} | {c.name} | "
-                     f"{c.required} | {c.measured} | {met} | {c.shortfall} |")
+             *md.table(["constraints", "actions", "target", "required", "measured", "met", "shortfall"],
+                       [(c.setting.mode, ACTIONS.get(c.setting.action, c.setting.action), c.name, c.required,
+                         c.measured, met[c.passed], c.shortfall) for c in checks])]
     return "\n".join(lines) + "\n"

@@ -17,6 +17,7 @@ import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from analysis import markdown as md
 from gait_sweep import rundir
 from gait_sweep.evaluation import evaluate_checkpoint
 from gait_sweep.rundir import SELECTION, checkpoints, load_run_config, read_selection
@@ -74,12 +75,12 @@ def main(argv: list[str] | None = None) -> None:
         print("error: no run directory with selection.json under " + " ".join(map(str, args.paths)), file=sys.stderr)
         sys.exit(2)
     results = []
-    print("| run | short selection: ckpt, full score, ran full | full-length selection | last checkpoint |")
-    print("|---|---|---|---|")
+    print("\n".join(md.head(["run", "short selection: ckpt, full score, ran full", "full-length selection",
+                             "last checkpoint"])))
     for d in dirs:
         c = compare(d)
         results.append(c)
-        print(f"| {d} | {_cell(c.short)} | {_cell(c.full)} | {_cell(c.last)} |", flush=True)
+        print(md.row([d, _cell(c.short), _cell(c.full), _cell(c.last)]), flush=True)
     if args.json:
         args.json.write_text(json.dumps([asdict(c) for c in results], indent=2))
 

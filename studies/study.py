@@ -38,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
+from analysis import markdown as md
 from analysis.sweep import Job, load_sweep
 from gait_sweep import rundir
 
@@ -249,34 +250,32 @@ def _mean(values) -> float | None:
 
 def summary(root: Path, rows) -> str:
     """One line per row: seed means of the training curve's end, and each seed's evaluation."""
-    lines = ["| row | lever | seeds | train ep len (s) | train vel err (m/s) | train gait match | train ends on yaw | "
-             "eval match @1 m/s (per seed) | commands run 10 s |",
-             "|---|---|---|---|---|---|---|---|---|"]
+    lines = md.head(["row", "lever", "seeds", "train ep len (s)", "train vel err (m/s)", "train gait match",
+                     "train ends on yaw", "eval match @1 m/s (per seed)", "commands run 10 s"])
     for row in rows:
         res = seed_results(root, row)
         if not res:
             continue
         per_seed = ", ".join(_f(r.match_1) for r in res)
         ran = f"{sum(r.ran_10s for r in res)}/{sum(r.commands for r in res)}"
-        lines.append(f"| {row.name} | {row.lever} | {len(res)} | {_f(_mean(r.ep_len_s for r in res), '.1f')} | "
-                     f"{_f(_mean(r.vel_err for r in res), '.3f')} | {_f(_mean(r.train_match for r in res))} | "
-                     f"{_f(_mean(r.ends_yaw for r in res))} | {per_seed} | {ran} |")
+        lines.append(md.row([row.name, row.lever, len(res), _f(_mean(r.ep_len_s for r in res), ".1f"),
+                             _f(_mean(r.vel_err for r in res), ".3f"), _f(_mean(r.train_match for r in res)),
+                             _f(_mean(r.ends_yaw for r in res)), per_seed, ran]))
     return "\n".join(lines)
 
 
 def table(root: Path, rows) -> str:
-    lines = ["| row | seed | train ep len (s) | train vel err (m/s) | train gait match | value loss | "
-             f"train ends: height / yaw | ep >= {WALK_S:g} s at it | chosen | eval match @1 m/s | ran 10 s | "
-             "vx @1 / @2 / @3 m/s | job min |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = md.head(["row", "seed", "train ep len (s)", "train vel err (m/s)", "train gait match", "value loss",
+                     "train ends: height / yaw", f"ep >= {WALK_S:g} s at it", "chosen", "eval match @1 m/s", "ran 10 s",
+                     "vx @1 / @2 / @3 m/s", "job min"])
     for row in rows:
         for r in seed_results(root, row):
             speeds = " / ".join(_f(r.speeds.get(v)) for v in (1.0, 2.0, 3.0))
-            lines.append(f"| {row.name} | {r.seed} | {_f(r.ep_len_s, '.1f')} | {_f(r.vel_err, '.3f')} | "
-                         f"{_f(r.train_match)} | {_f(r.value_loss, '.0f')} | {_f(r.ends_height)} / {_f(r.ends_yaw)} | "
-                         f"{r.walk_it if r.walk_it is not None else 'never'} | {r.chosen} | {_f(r.match_1)} | "
-                         f"{r.ran_10s}/{r.commands} | {speeds} | {_f(r.minutes, '.1f')}"
-                         f"{f' ({r.sittings} sittings)' if r.sittings > 1 else ''} |")
+            minutes = _f(r.minutes, ".1f") + (f" ({r.sittings} sittings)" if r.sittings > 1 else "")
+            lines.append(md.row([row.name, r.seed, _f(r.ep_len_s, ".1f"), _f(r.vel_err, ".3f"), _f(r.train_match),
+                                 _f(r.value_loss, ".0f"), f"{_f(r.ends_height)} / {_f(r.ends_yaw)}",
+                                 r.walk_it if r.walk_it is not None else "never", r.chosen, _f(r.match_1),
+                                 f"{r.ran_10s}/{r.commands}", speeds, minutes]))
     return "\n".join(lines)
 
 

@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 
 from analysis import markdown as md
-from analysis.sweep import ACTIONS, GAIT_LABELS, GAITS, Job, SweepError, load_sweep
-from analysis.tables import PAPER_COMMANDS, PAPER_COT
+from analysis.paper import ACTIONS, GAIT_LABELS, GAITS, PAPER_COMMANDS, PAPER_COT
+from analysis.sweep import Job, SweepError, load_sweep
 from gait_sweep.energy import ENERGY_DEFINITIONS
 
 

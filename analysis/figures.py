@@ -20,7 +20,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from analysis.sweep import GAIT_LABELS, GAITS, Job, Setting, Sweep, setting_order  # noqa: E402
+from analysis.paper import GAIT_LABELS, GAITS
+from analysis.sweep import Job, Setting, Sweep, setting_order
 from analysis.trainlog import resume_points, scalars  # noqa: E402
 from gait_sweep.config import LEGS  # noqa: E402
 from gait_sweep.mcap_log import episode_at  # noqa: E402

@@ -20,8 +20,9 @@ from pathlib import Path
 import pandas as pd
 
 from analysis import markdown as md
+from analysis.paper import GAIT_LABELS, GAITS
 from analysis.results import episodes
-from analysis.sweep import GAIT_LABELS, GAITS, load_sweep, mode_order
+from analysis.sweep import load_sweep, mode_order
 
 MATCH_SPEED = 1.0  # m/s: where the gait match is judged (soft constraints), as analysis.targets does
 MATCH_MARGIN = 0.05  # the one policy's match may lie this far below the per-gait row's mean...

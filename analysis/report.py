@@ -10,8 +10,9 @@ from pathlib import Path
 
 from analysis import animation, figures, speedcurve, targets
 from analysis.page import markdown_page
+from analysis.paper import GAIT_LABELS, GAITS
 from analysis.results import episodes
-from analysis.sweep import GAIT_LABELS, GAITS, Sweep, load_sweep, setting_order
+from analysis.sweep import Sweep, load_sweep, setting_order
 from analysis.tables import (
     cells,
     commonest,

@@ -14,24 +14,12 @@ from pathlib import Path
 
 import yaml
 
+from analysis.paper import ACTIONS, GAIT_LABELS, MODES
 from gait_sweep import rundir
-from gait_sweep.config import Config, ConfigError, compose_config, discover_gaits
+from gait_sweep.config import Config, ConfigError, compose_config
 from gait_sweep.mcap_log import McapContents, read_mcap
 from gait_sweep.outcome import EvalResult, OutcomeError
 from gait_sweep.sweepcheck import sweep_overrides
-
-# Table rows, discovered from conf/gait in the paper's order (by name, no reference last):
-# (gait config name, its label)
-GAITS = [(g.name, g.display_name) for g in discover_gaits()]
-GAIT_LABELS = dict(GAITS)
-MODES = {"soft": "Table 2 (soft constraints)", "hard": "Table 3 (hard constraints)"}
-
-
-# The policy's action space (control.mode), and whether one policy ran every gait (a gait set,
-# gait.gaits): tables of different action spaces, or of per-gait and one-for-all policies, never mix
-ONE_POLICY = "one policy for all gaits"
-ACTIONS = {"pd": "PD-target actions", "torque": "torque actions",
-           "pd_set": f"PD-target actions, {ONE_POLICY}", "torque_set": f"torque actions, {ONE_POLICY}"}
 
 
 def mode_order(modes) -> list[str]:

@@ -16,18 +16,11 @@ import numpy as np
 import pandas as pd
 
 from analysis import markdown as md
-from analysis.sweep import ACTIONS, GAITS, Setting, Sweep, setting_order
+from analysis.paper import ACTIONS, GAITS, PAPER_COMMANDS, PAPER_COT, PAPER_NONE_GAIT
+from analysis.sweep import Setting, Sweep, setting_order
 from analysis.targets import MATCH_FLOOR
 from gait_sweep.outcome import command_label
 
-PAPER_COMMANDS = [(3.0, 0.0, 0.0), (2.0, 0.0, 0.0), (1.0, 0.0, 0.0)]
-# The paper's Tables 2 and 3 (CoT at {3,0,0}, {2,0,0}, {1,0,0}); its colours did not survive in the text
-PAPER_COT = {
-    "soft": {"canter": (1.35, 1.41, 1.55), "half_bound": (1.40, 1.48, 1.61), "pace": (1.42, 1.47, 1.57),
-             "rotary_gallop": (1.42, 1.46, 1.57), "trot": (1.36, 1.36, 1.41), "none": (1.18, 1.24, 1.41)},
-    "hard": {"canter": (1.49, 1.50, 1.55), "half_bound": (1.41, 1.47, 1.62), "pace": (1.61, 1.58, 1.63),
-             "rotary_gallop": (1.48, 1.50, 1.65), "trot": (1.50, 1.49, 1.60), "none": (1.46, 1.47, 1.60)},
-}
 CELL_COLUMNS = ["table", "mode", "action", "gait", "gait_label", "command", "n", "successes", "cot_mean", "cot_std",
                 "n_cot", "falls", "fall_times", "gait_match", "runs_gait", "not_gait", "status", "paper_cot", "diff",
                 "note"]
@@ -327,11 +320,6 @@ def render_gait_match_markdown(by_seed: pd.DataFrame) -> str:
     return _per_seed_markdown(
         by_seed, ["### Gait match per seed (fraction of policy steps in the desired contact set; k/n ran 10 s)\n"],
         lambda r: f"s{int(r.seed)} {r.gait_match:.2f} ({int(r.successes)}/{int(r.n)})")
-
-
-# Section 5 of the paper: without a gait reference its policy "defaults to a trot gait in the case of soft
-# constraints or a canter gait in the case of hard constraints"
-PAPER_NONE_GAIT = {"soft": "trot", "hard": "canter"}
 
 
 def named_gaits(df: pd.DataFrame) -> pd.DataFrame:

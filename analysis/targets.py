@@ -19,7 +19,8 @@ from dataclasses import dataclass
 import pandas as pd
 
 from analysis import markdown as md
-from analysis.sweep import ACTIONS, Setting, setting_order
+from analysis.paper import ACTIONS
+from analysis.sweep import Setting, setting_order
 
 MATCH_FLOOR = 0.70  # below this gait match a cell, point or seed is not the gait it is labelled
 

@@ -1,15 +1,5 @@
-# Section 5: 10 s runs at commands {3,0,0}, {2,0,0}, {1,0,0}.
-commands: [[3.0, 0.0, 0.0], [2.0, 0.0, 0.0], [1.0, 0.0, 0.0]]
-duration_s: 10.0
-num_envs: 1
-# Footnote 3: the aborts of the final CoT measurements (eq. 16, 17, 18).
-aborts:
-  name: final
-  aborts: [wrong_contact, height, yaw_60]
-  height_below: 0.2
-  height_above: 0.1
-# Retrospective best-checkpoint selection (Section 5): gait_sweep/selection.py.
-select:
-  criterion: score
-  gait_weight: true
-  duration_s: 5.0
+# Section 5's protocol is the schema's defaults (gait_sweep.config.learning.EvalConfig): 10 s runs at
+# commands {3,0,0}, {2,0,0}, {1,0,0}, one episode each; footnote 3's aborts of the final CoT
+# measurements (eq. 16, 17, 18); retrospective best-checkpoint selection by score over 5 s runs
+# (gait_sweep/selection.py). Other presets (speed_sweep) build on this one.
+{}

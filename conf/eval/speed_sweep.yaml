@@ -1,4 +1,4 @@
-# Issue 15's speed sweep: CoT against forward speed, 0.25 to 3.0 m/s in steps of 0.25, 3 episodes per
+# The speed sweep (docs/speed_sweep.md): CoT against forward speed, 0.25 to 3.0 m/s in steps of 0.25, 3 episodes per
 # speed from different randomised starts, 10 s each, under the paper's final aborts (footnote 3). Run on
 # a finished run or sweep without retraining; results go to eval_speed_sweep.json / .mcap beside eval.json:
 #   python -m gait_sweep.evaluate RUN_OR_SWEEP_DIR eval=speed_sweep

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from analysis import markdown as md
-from analysis.paper import ACTIONS, GAIT_LABELS, GAITS, PAPER_COMMANDS, PAPER_COT
+from analysis.paper import ACTIONS, GAIT_LABELS, GAITS, paper_cot
 from analysis.sweep import Job, SweepError, load_sweep
 from gait_sweep.energy import ENERGY_DEFINITIONS
 
@@ -101,13 +101,6 @@ def _mean_std(values: list[float]) -> str:
     if not values:
         return "-"
     return f"{np.mean(values):.2f} +- {np.std(values):.2f}" if len(values) > 1 else f"{values[0]:.2f}"
-
-
-def paper_cot(mode: str, gait: str, vx: float) -> float | None:
-    """The paper's Table 2 (soft) or 3 (hard) CoT for this gait at forward command vx, if it has one."""
-    row = PAPER_COT.get(mode, {}).get(gait)
-    index = next((i for i, c in enumerate(PAPER_COMMANDS) if abs(c[0] - vx) < 1e-9), None)
-    return row[index] if row is not None and index is not None else None
 
 
 def summary_table(cells: list[Cell]) -> str:

@@ -33,3 +33,10 @@ PAPER_COT = {
 # Section 5 of the paper: without a gait reference its policy "defaults to a trot gait in the case of soft
 # constraints or a canter gait in the case of hard constraints"
 PAPER_NONE_GAIT = {"soft": "trot", "hard": "canter"}
+
+
+def paper_cot(mode: str, gait: str, vx: float) -> float | None:
+    """The paper's Table 2 (soft) or 3 (hard) CoT for this gait at forward command vx, if it has one."""
+    row = PAPER_COT.get(mode, {}).get(gait)
+    index = next((i for i, c in enumerate(PAPER_COMMANDS) if abs(c[0] - vx) < 1e-9), None)
+    return row[index] if row is not None and index is not None else None

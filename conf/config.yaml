@@ -39,6 +39,7 @@ hydra:
       python -m analysis.trainlog RUN --tags TAG --at N    a training metric at given iterations
       python -m analysis.policies PER_GAIT ONE_POLICY      one policy for all gaits against one per gait
       python -m analysis.action_space SWEEP ...      CoT under PD targets against torques
+      python -m analysis.three_way PD TORQUE         Tables 2-3 three ways: the paper, torque output, PD targets
       python -m analysis.studycurves ...             training curves of study rows
       python -m studies.study ROOT --suite S [--seeds 0,1,2]   the learning-quality studies (run in a queue, tabulate)
       python -m studies.selection_check RUN_OR_SWEEP re-score every checkpoint at full length

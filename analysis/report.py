@@ -23,6 +23,7 @@ from analysis.tables import (
     render_named_gaits_markdown,
     write_tables,
 )
+from gait_sweep import rundir
 from gait_sweep.energy import ENERGY_DEFINITIONS
 from gait_sweep.progress import sittings
 
@@ -73,7 +74,7 @@ def _animations(sweep: Sweep, out_dir: Path, speed: float) -> tuple[list[tuple[s
     return out, renderers
 
 
-SPEED_SWEEP = "eval_speed_sweep"  # what `python -m gait_sweep.evaluate SWEEP eval=speed_sweep` writes
+SPEED_SWEEP = rundir.evaluation_stem(overrides=["eval=speed_sweep"])  # what `evaluate SWEEP eval=speed_sweep` writes
 
 
 def _speed_sweep(root: Path, rep: Report, energy: str, success: str, source: str) -> list[str]:

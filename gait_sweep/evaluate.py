@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import re
 import sys
 import time
 from pathlib import Path
@@ -39,6 +38,7 @@ from gait_sweep.rundir import (
     RunDirBusy,
     RunLock,
     chosen_checkpoint,
+    evaluation_stem,
     load_run_config,
     run_dirs,
     write_eval,
@@ -89,17 +89,6 @@ def apply_eval_overrides(cfg: Config, overrides: list[str], config_dir: Path | N
     return dataclasses.replace(cfg, eval=ev)
 
 
-def output_stem(checkpoint: Path | None, duration: float | None, cfg: Config, overrides: list[str]) -> str:
-    """"eval" for the official evaluation, else eval_<what differs> (module docstring)."""
-    parts = [checkpoint.stem] if checkpoint is not None else []
-    if duration is not None and duration != cfg.eval.duration_s:
-        parts.append(f"{duration:g}s")
-    for o in overrides:
-        key, _, value = o.partition("=")
-        parts.append(value if key == "eval" else f"gait_{value}" if key == "gait" else f"{key[5:]}={value}")
-    return "_".join(["eval", *(re.sub(r"[^A-Za-z0-9_.=,-]+", "", p) for p in parts)])
-
-
 def evaluate_run(run_dir: Path, cfg: Config, stem: str, checkpoint: Path | None = None,
                  duration: float | None = None, mcap: bool = True) -> Path:
     """Evaluate one finished run under `cfg` (its config with the eval overrides applied) into
@@ -138,7 +127,8 @@ def main(argv: list[str] | None = None) -> None:
     for k, run in enumerate(runs, start=1):
         try:
             cfg = apply_eval_overrides(load_run_config(run), args.overrides, args.config_dir)
-            stem = output_stem(args.checkpoint, args.duration, cfg, args.overrides)
+            duration = args.duration if args.duration != cfg.eval.duration_s else None
+            stem = evaluation_stem(args.checkpoint, duration, args.overrides)
             if not single:
                 if not (run / DONE).is_file():
                     print(f"[{k}/{len(runs)}] {run.name}: not finished (no {DONE}): skipped", flush=True)

@@ -14,8 +14,10 @@ from __future__ import annotations
 import fcntl
 import json
 import os
+import re
 import time
 from pathlib import Path
+from typing import Sequence
 
 from omegaconf import OmegaConf
 
@@ -53,6 +55,21 @@ def timestamp(at: float | None = None) -> str:
 def parse_timestamp(text: str) -> float:
     """A TIMESTAMP string back as unix time."""
     return time.mktime(time.strptime(text, TIMESTAMP))
+
+
+def evaluation_stem(checkpoint: Path | None = None, duration: float | None = None,
+                    overrides: Sequence[str] = ()) -> str:
+    """The file stem of an evaluation's results: "eval" for the run's official one (its chosen checkpoint,
+    its own duration and eval settings), else eval_<what differs>: the checkpoint's name, a duration
+    other than the run's, each override (eval=<preset> as the preset's name, gait=<name> as gait_<name>,
+    eval.<field>=<value> as <field>=<value>). E.g. eval_model_300, eval_3s, eval_speed_sweep, eval_gait_bound."""
+    parts = [Path(checkpoint).stem] if checkpoint is not None else []
+    if duration is not None:
+        parts.append(f"{duration:g}s")
+    for o in overrides:
+        key, _, value = o.partition("=")
+        parts.append(value if key == "eval" else f"gait_{value}" if key == "gait" else f"{key[5:]}={value}")
+    return "_".join(["eval", *(re.sub(r"[^A-Za-z0-9_.=,-]+", "", p) for p in parts)])
 
 
 def read_json(path: Path) -> dict:

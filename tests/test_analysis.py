@@ -545,3 +545,15 @@ def test_a_missing_job_is_named_by_the_config_it_would_have_run_with():
     assert missing.config.env.command.resample_s == [3.0, 7.0] and missing.config.seed == 1
     bare = Missing({"gait": "pace", "constraints": "hard"}, "job directory absent")
     assert (bare.gait, bare.mode, bare.action) == ("pace", "hard", "pd")  # conf/config.yaml's defaults
+
+
+def test_an_evaluations_file_stem_names_what_differs_from_the_official_one():
+    """One naming rule (rundir.evaluation_stem) for what `evaluate` writes and what the report looks for."""
+    from analysis.report import SPEED_SWEEP
+    from gait_sweep.rundir import evaluation_stem
+
+    assert evaluation_stem() == "eval"
+    assert evaluation_stem(Path("run/model_300.pt")) == "eval_model_300" and evaluation_stem(duration=3.0) == "eval_3s"
+    assert evaluation_stem(overrides=["eval=speed_sweep", "eval.num_envs=1"]) == "eval_speed_sweep_num_envs=1"
+    assert evaluation_stem(overrides=["gait=bound"]) == "eval_gait_bound" and SPEED_SWEEP == "eval_speed_sweep"
+    assert evaluation_stem(overrides=["eval.speeds=[0.5, 1.0]"]) == "eval_speeds=0.5,1.0"  # brackets, spaces dropped

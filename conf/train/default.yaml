@@ -1,4 +1,4 @@
-# Laptop budget: a walking policy on a 2-core CPU in under 20 minutes (see docs/results.md).
+# Laptop budget: a walking policy on a 2-core CPU (its measured wall times: docs/results.md).
 num_envs: 1024
 num_steps_per_env: 24
 max_iterations: 650

@@ -1,4 +1,4 @@
-# A grid budget: 6 jobs in about an hour on a 2-core CPU (docs/gaits.md has the measured times).
+# A grid budget: half the default, for the 36-job grid on a 2-core CPU (measured times: docs/gaits.md).
 num_envs: 1024
 num_steps_per_env: 24
 max_iterations: 350

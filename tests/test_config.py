@@ -141,6 +141,7 @@ def test_cli_rejects_robot_file_with_missing_field(tmp_path):
     ("env.command.vx_levels=[1.0,4.0]", "env/flat.yaml", "env.command.vx_levels[1]: 4.0 lies outside"),
     ("env.command.curriculum.threshold=1.5", "env/flat.yaml", "env.command.curriculum.threshold: must be in"),
     ("env.command.curriculum.step=0.0", "env/flat.yaml", "env.command.curriculum.step: must be > 0"),
+    ("env.command.resample_s=[5.0,2.0]", "env/flat.yaml", "env.command.resample_s: needs 0 < low <= high"),
     ("env.command.curriculum.enabled=true env.command.curriculum.start_max=5.0", "env/flat.yaml",
      "env.command.curriculum.start_max: 5.0 lies outside"),
     ("reward.scale=0.0", "reward/tuned.yaml", "reward.scale: must be > 0"),

@@ -30,7 +30,7 @@ from gait_sweep.energy import GRAVITY as G
 LOW_MATCH = MATCH_FLOOR  # below this gait match a point is not the gait it is labelled
 # a point counts only where its achieved speed is this close to the command (0.25 m/s commands run
 # 0.31-0.38 m/s: their CoT is not the CoT at 0.25 m/s)
-SPEED_TOLERANCE = Targets.speed_tolerance
+SPEED_TOLERANCE = dict(Targets.speed_tolerances)[1.0]  # the targets' tolerance at 1 m/s
 KEYS = ["mode", "action", "gait"]
 CURVE_COLUMNS = KEYS + ["vx_cmd", "episodes", "seeds", "success", "n_cot", "cot_mean", "cot_sd", "cot_se", "speed_mean",
                         "speed_sd", "gait_match", "low_match", "off_speed"]

@@ -2,12 +2,16 @@
 (constraints x action space), every seed counted:
 
 1. gait: each gait row performs its gait: the gait match at 1 m/s reaches `match_two_beat` for the
-   two-beat gaits (trot, pace) and `match_other` for the others, in every seed, under soft and under
-   hard constraints alike (an abort-based constraint is no excuse for not running the gait);
+   two-beat gaits (trot, pace) and `match_other` for the others, in every seed, under each constraint
+   set of `match_modes` (soft and hard alike for PD targets: an abort-based constraint is no excuse for
+   not running the gait);
 2. success: at least `soft_success` (soft) / `hard_success` (hard) of the cells (gait row x command x
    seed) run their full duration without an abort;
-3. speed: in the cells that ran their full duration at the `speed_commands`, the mean forward speed is
-   within `speed_tolerance` of the command.
+3. speed: in the cells that ran their full duration at each command of `speed_tolerances`, the mean
+   forward speed is within that command's tolerance.
+
+The PD-target grid is judged by `Targets()`, the torque-output grid by TORQUE (every reference row at
+0.70 under soft constraints, and 3 m/s within 15%, the targets set for the paper's own action space).
 
 A check on rows or cells that are not in the sweep says so (nothing to judge) rather than passing.
 """
@@ -31,10 +35,19 @@ class Targets:
     match_other: float = MATCH_FLOOR
     two_beat: tuple[str, ...] = ("trot", "pace")
     match_speed: float = 1.0  # m/s, the command the gait match is judged at
+    match_modes: tuple[str, ...] = ("soft", "hard")  # the constraint sets whose gait match is judged
     soft_success: float = 0.80
     hard_success: float = 0.60
-    speed_commands: tuple[float, ...] = (1.0, 2.0)
-    speed_tolerance: float = 0.10
+    speed_tolerances: tuple[tuple[float, float], ...] = ((1.0, 0.10), (2.0, 0.10))  # (command m/s, tolerance)
+
+
+TORQUE = Targets(match_two_beat=MATCH_FLOOR, match_modes=("soft",),
+                 speed_tolerances=((1.0, 0.10), (2.0, 0.10), (3.0, 0.15)))
+
+
+def targets_for(setting: Setting) -> Targets:
+    """The targets a setting's grid is judged by: TORQUE for torque output, the defaults otherwise."""
+    return TORQUE if setting.action.startswith("torque") else Targets()
 
 
 @dataclass(frozen=True)
@@ -64,7 +77,7 @@ def check_setting(df: pd.DataFrame, setting: Setting, t: Targets = Targets()) ->
     d = df[(df["mode"] == setting.mode) & (df["action"] == setting.action)]
     cells = _cells(d) if len(d) else pd.DataFrame(columns=["gait", "vx_cmd", "seed", "ran", "speed", "match"])
     out = []
-    if setting.mode in ("soft", "hard"):
+    if setting.mode in t.match_modes:
         at = cells[(cells["gait"] != "none") & ((cells["vx_cmd"] - t.match_speed).abs() < 1e-9)]
         misses, parts = [], []
         for gait, rows in at.groupby("gait", sort=True):
@@ -82,20 +95,26 @@ def check_setting(df: pd.DataFrame, setting: Setting, t: Targets = Targets()) ->
         out.append(Check(setting, "success", f">= {100 * need:.0f}% of cells run their full duration",
                          f"{k}/{n} ({100 * share:.0f}%)" if n else "-", (share >= need) if n else None,
                          "" if not n or share >= need else f"{100 * (need - share):.0f} points short"))
-    ran = cells[cells["ran"] & cells["vx_cmd"].isin(t.speed_commands)]
+    tolerance = dict(t.speed_tolerances)
+    ran = cells[cells["ran"] & cells["vx_cmd"].isin(list(tolerance))]
     err = (ran["speed"] - ran["vx_cmd"]).abs() / ran["vx_cmd"]
-    off = ran[err > t.speed_tolerance]
-    out.append(Check(setting, "speed", f"within {100 * t.speed_tolerance:.0f}% of the command at "
-                     f"{', '.join(f'{v:g}' for v in t.speed_commands)} m/s (cells that ran)",
+    off = ran[err > ran["vx_cmd"].map(tolerance)]
+    by_tolerance: dict[float, list[str]] = {}
+    for v, tol in t.speed_tolerances:
+        by_tolerance.setdefault(tol, []).append(f"{v:g}")
+    groups = [f"{100 * tol:.0f}%" + (" of the command" if not k else "") + f" at {', '.join(vs)} m/s"
+              for k, (tol, vs) in enumerate(by_tolerance.items())]
+    out.append(Check(setting, "speed", f"within {' and '.join(groups)} (cells that ran)",
                      f"worst {100 * err.max():.1f}% over {len(ran)} cells" if len(ran) else "-",
                      off.empty if len(ran) else None,
                      "; ".join(f"{r.gait} s{int(r.seed)} at {r.vx_cmd:g}: {r.speed:.2f} m/s" for r in off.itertuples())))
     return out
 
 
-def check_all(df: pd.DataFrame, t: Targets = Targets()) -> list[Check]:
+def check_all(df: pd.DataFrame, t: Targets | None = None) -> list[Check]:
+    """Every setting's checks, by `t` or, without it, by each setting's own targets (targets_for)."""
     settings = setting_order({Setting(m, a) for m, a in zip(df["mode"], df["action"])})
-    return [c for s in settings for c in check_setting(df, s, t)]
+    return [c for s in settings for c in check_setting(df, s, t or targets_for(s))]
 
 
 def render_markdown(checks: list[Check]) -> str:

@@ -63,3 +63,19 @@ def test_a_gait_sets_rows_are_judged_in_their_own_setting():
     by_setting = {(c.setting.action, c.name): c for c in checks}
     assert not by_setting[("pd_set", "gait")].passed and "pace s0 0.05 < 0.80" in by_setting[("pd_set", "gait")].shortfall
     assert "one policy for all gaits" in render_markdown(checks)
+
+
+def test_a_torque_grid_is_judged_by_its_own_targets():
+    """Torque output: every reference row at 0.70 under soft constraints only, and 3 m/s within 15%."""
+    rows = [("soft", "trot", 0, 1.0, True, 1.0, 0.72), ("soft", "trot", 0, 2.0, True, 1.85, 0.7),
+            ("soft", "trot", 0, 3.0, True, 2.6, 0.6), ("soft", "trot", 1, 3.0, True, 2.5, 0.6),
+            ("hard", "pace", 0, 1.0, True, 1.0, 0.3)]
+    df = episodes(rows).assign(action="torque")
+    by_setting = {(c.setting.mode, c.name): c for c in check_all(df)}
+    assert by_setting[("soft", "gait")].passed  # 0.72 >= 0.70, where PD targets need 0.80 for a trot
+    assert ("hard", "gait") not in by_setting  # the torque targets judge the match under soft constraints
+    speed = by_setting[("soft", "speed")]
+    assert speed.required == "within 10% of the command at 1, 2 m/s and 15% at 3 m/s (cells that ran)"
+    assert not speed.passed and speed.shortfall == "trot s1 at 3: 2.50 m/s"  # 16.7% slow; 2.60 (13%) passes
+    pd_checks = by_name(check_setting(episodes(rows), SOFT))
+    assert not pd_checks["gait"].passed and pd_checks["speed"].passed  # PD: 0.72 < 0.80; 3 m/s not judged

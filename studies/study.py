@@ -104,6 +104,7 @@ TORQUE_RECIPE_ROWS = (
     Row("curriculum", ("env.command.curriculum.enabled=true",),
         "plus the speed curriculum: vx range grows from [0, 1] by 0.5 m/s"),
     Row("long", ("train.max_iterations=1300",), "twice the budget (1300 iterations)"),
+    Row("paper_reward", ("reward=paper",), "the paper's reward weights and constants (reward=paper) for tuned_torque"),
 )
 
 

@@ -216,5 +216,6 @@ def test_the_laptop_grids_share_the_papers_rows_and_the_torque_grid_its_budget()
     assert torque.control.mode == "torque" and torque.reward.name == "tuned_torque"
     assert torque.train.max_iterations == 650 and torque.control.prior.end_iteration == 300
     assert torque.control.prior.kp == 80.0 and torque.control.prior.kd == 2.0  # control=pd's gains
+    assert torque.env.command.resample_s == [3.0, 7.0]  # control=torque's within-episode commands
     assert torque.env.nthread == 1 and torque.torch_threads == 1
     assert laptop.control.mode == "pd" and laptop.train.max_iterations == 350

@@ -16,6 +16,8 @@ defaults:
 torch_threads: 1
 env:
   nthread: 1
+  command:
+    resample_s: []     # commands constant within an episode, as when the study ran
 # control=torque as it was when the study was set up (2026-12-14): no prior, no limit curriculum, no
 # feed-forward, 20 N m per unit action; pinned so the rows keep their meaning if the defaults change
 control:

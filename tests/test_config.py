@@ -196,8 +196,8 @@ def test_gait_sweep_help_lists_every_command():
 
 
 def test_the_laptop_grids_share_the_papers_rows_and_the_torque_grid_its_budget():
-    """experiment=laptop and laptop_torque take their rows, constraint sets and seeds from experiment=paper
-    (one list of grid gaits); the torque grid trains control=torque at the default budget, so the fading
+    """experiment=laptop takes its rows, constraint sets and seeds from experiment=paper (one list of grid
+    gaits) and its budget from the action space: under control=torque the default budget, so the fading
     prior ends with 350 pure-torque iterations to go."""
     from hydra import compose, initialize_config_dir
 
@@ -205,13 +205,14 @@ def test_the_laptop_grids_share_the_papers_rows_and_the_torque_grid_its_budget()
 
     register_schemas()
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
-        grids = {name: compose(config_name="config", overrides=[f"+experiment={name}"], return_hydra_config=True)
-                 for name in ("paper", "laptop", "laptop_torque")}
+        grids = {name: compose(config_name="config", overrides=[f"+experiment={name.split()[0]}", *name.split()[1:]],
+                               return_hydra_config=True)
+                 for name in ("paper", "laptop", "laptop control=torque")}
         params = {name: dict(c.hydra.sweeper.params) for name, c in grids.items()}
-        assert params["laptop"] == params["paper"] == params["laptop_torque"]
+        assert params["laptop"] == params["paper"] == params["laptop control=torque"]
         rows = params["paper"]["gait"].split(",")
         assert sorted(rows) == sorted(g.name for g in discover_gaits()) and len(rows) == 6
-        torque = validate(compose(config_name="config", overrides=["+experiment=laptop_torque", "gait=pace"]))
+        torque = validate(compose(config_name="config", overrides=["+experiment=laptop", "control=torque", "gait=pace"]))
         laptop = validate(compose(config_name="config", overrides=["+experiment=laptop"]))
     assert torque.control.mode == "torque" and torque.reward.name == "tuned_torque"
     assert torque.train.max_iterations == 650 and torque.control.prior.end_iteration == 300

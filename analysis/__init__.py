@@ -2,7 +2,17 @@
 
     python -m analysis SWEEP_DIR [--energy positive] [--success speed:0.1] [--source mcap]
 
-sweep.py finds the jobs (and the missing ones), results.py turns their eval.json or eval.mcap into
-one row per episode, tables.py and figures.py render them, report.py puts it all in one place, and
-callback.py builds the report when a Hydra multirun ends.
+Data flows load -> compute -> render, through typed records and pandas tables:
+
+    load     sweep.py (a sweep's jobs with their typed configs, the missing and damaged ones),
+             results.py (one row per evaluated episode, from eval.json or recomputed from eval.mcap),
+             trainlog.py (TensorBoard scalars)
+    compute  tables.py (cells of Tables 2-3, per-seed gait match, named gaits), speedcurve.py (CoT
+             against speed, minima, crossovers), targets.py (the quality targets), policies.py,
+             action_space.py, three_way.py (comparisons across runs)
+    render   markdown.py (every Markdown table), tables.py (Markdown, LaTeX, HTML), figures.py,
+             studycurves.py, animation.py, page.py (HTML), report.py (all of it in one place)
+
+paper.py holds the paper's numbers and the names tables use; callback.py builds the report when a
+Hydra multirun ends. Nothing here imports the env, training, selection or evaluation (a test checks).
 """

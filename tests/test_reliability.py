@@ -368,20 +368,28 @@ def test_re_evaluation_and_re_scoring_take_the_run_directory_lock(tmp_path):
     assert r.returncode == 0 and (out / "eval_0.2s.json").is_file(), r.stderr[-2000:]
 
 
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("sig, code, name", [(signal.SIGTERM, 143, "SIGTERM"), (signal.SIGINT, 130, "Ctrl-C")])
 def test_a_signal_ends_a_job_in_one_line_and_the_same_command_resumes(tmp_path, sig, code, name):
     root = tmp_path / "sweep"
     cmd = [sys.executable, "-m", "gait_sweep", "-m", "seed=0", "train=smoke", "train.max_iterations=400",
            "train.save_interval=5", "evaluate_after_training=false", f"hydra.sweep.dir={root}"]
-    p = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # a suite started in the background (`nohup ... &`) passes SIGINT on ignored, and Python then turns
+    # Ctrl-C into nothing: the job gets the default disposition back, as a terminal's foreground job has
+    p = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=_default_sigint)
     job = root / "seed=0,train.max_iterations=400,train.save_interval=5,train=smoke"
     deadline = time.time() + 120
     while not list(job.glob("model_5.pt")) and time.time() < deadline and p.poll() is None:
         time.sleep(0.2)
+    assert p.poll() is None, "the job ended before its first checkpoint was seen"
     p.send_signal(sig)
     out, err = p.communicate(timeout=60)
-    assert p.returncode == code, err[-2000:]
+    assert p.returncode == code, f"stderr: {err[-1500:]}\nstdout: {out[-1500:]}"
     assert f"interrupted ({name})" in err and "last checkpoint model_" in err and "the same command resumes" in err
     assert "Traceback" not in err
     ends = [json.loads(line) for line in (root / "progress.jsonl").read_text().splitlines()]

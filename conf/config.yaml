@@ -25,7 +25,7 @@ hydra:
     app_name: gait-sweep
     template: |-
       gait-sweep (python -m gait_sweep): train a gait with PPO, select a checkpoint, evaluate its Cost of
-      Transport. One run: `gait-sweep gait=trot`; a grid: `gait-sweep -m +experiment=laptop`.
+      Transport. One run: `gait-sweep gait=trot`; a grid: `gait-sweep -m +experiment=laptop [control=torque]`.
 
       == The other commands (each takes --help) ==
       python -m gait_sweep.evaluate RUN_OR_SWEEP [eval=speed_sweep] [gait=NAME]   evaluate again: another checkpoint, speed grid or gait

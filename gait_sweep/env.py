@@ -6,7 +6,7 @@ array operations over all envs (no Python loop over envs).
 
 The observation is the table of terms in gait_sweep.observations (OBS_TERMS: name, width, function):
 base velocities, projected gravity, joint states, foot contacts, the command, the last action, the
-heading and the gait-reference slot, 52 + 2 + 9 values for a gait in free mode.
+heading and the gait-reference slot; its width for a config is observations.size(cfg).
 
 Timing note: MuJoCo evaluates sensors at the start of each physics step, so the sensor row of the
 last sub-step describes the state 1 physics step before the returned state. Observations are
@@ -112,7 +112,6 @@ class GaitEnv(VecEnv):
         self.energy = np.zeros((n, len(ENERGY_DEFINITIONS)))
         # a gait set's per-episode draw has its own stream, so single-gait runs keep theirs unchanged
         self.gait = GaitTracker(cfg.gait, n, self.dt, rng=np.random.default_rng([seed, 1]))
-        self.gait_reference_dim = self.gait.observation_dim
         columns = observations.layout(cfg)
         self._obs_columns = [(t, columns[t.name]) for t in observations.OBS_TERMS if t.size(cfg)]
         self.obs_size = observations.size(cfg)
@@ -385,7 +384,7 @@ class GaitEnv(VecEnv):
 
     # ------------------------------------------------------------------------------ observations
     def gait_reference(self) -> np.ndarray:
-        """The observation's gait-reference slot (N, gait_reference_dim); empty with gait=none."""
+        """The observation's gait-reference slot (N, gait.observation_dim); empty with gait=none."""
         return self.gait.observation()
 
     def heading(self) -> np.ndarray:
@@ -417,4 +416,4 @@ class GaitEnv(VecEnv):
 
     @property
     def obs_dim(self) -> int:
-        return int(self._obs["policy"].shape[1])
+        return self.obs_size

@@ -76,6 +76,8 @@ class GaitTracker:
         self.running_match = np.full(len(self.members), np.nan)
         self.rng = rng or np.random.default_rng(0)
         self.dt = dt
+        # the observation's gait-slot width (0: no reference gait), fixed by the config (reference_width)
+        self.observation_dim = reference_width(gait)
         self.member = np.zeros(num_envs, dtype=np.int64)  # each env's gait (index into members)
         self.pinned: np.ndarray | None = None
         self.index = np.zeros(num_envs, dtype=np.int64)  # current (desired) state
@@ -86,11 +88,7 @@ class GaitTracker:
     @property
     def enabled(self) -> bool:
         """Some env has a reference gait (a set always keeps its gait slot)."""
-        return bool(self.lengths.max() > 0) or self.cfg.is_set
-
-    @property
-    def observation_dim(self) -> int:
-        return reference_width(self.cfg)
+        return self.observation_dim > 0
 
     def set_iteration(self, iteration: int) -> None:
         """Training iteration `iteration` begins: a staged draw (gait.stages) takes its weights."""

@@ -9,6 +9,8 @@ A fresh model (an evaluation env) has beta = 0 and the full peak torque: pure to
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import mujoco
 import numpy as np
 
@@ -17,8 +19,9 @@ from gait_sweep.robot import stance_qpos, stance_torques
 
 
 class Actuation:
-    def __init__(self, model: mujoco.MjModel, cfg: Config) -> None:
+    def __init__(self, model: mujoco.MjModel, cfg: Config, on_change: Callable[[], None] = lambda: None) -> None:
         self.model = model
+        self.on_change = on_change  # called after a schedule changed the model's actuators
         self.control = cfg.control
         self.stance_joints = stance_qpos(cfg.robot)[7:]
         self.peak_torque = cfg.robot.actuators.peak_torque
@@ -40,6 +43,7 @@ class Actuation:
         self.prior_weight = float(beta)
         self.model.actuator_biasprm[:, 1] = -self.prior_weight * self.prior.kp
         self.model.actuator_biasprm[:, 2] = -self.prior_weight * self.prior.kd
+        self.on_change()
 
     def set_torque_limit_fraction(self, fraction: float) -> None:
         """Clip every actuator at fraction x the peak torque (the limit curriculum, torque mode): the
@@ -51,6 +55,7 @@ class Actuation:
         self.model.actuator_forcerange[:] = [-self.torque_limit, self.torque_limit]
         if not self.prior.enabled:  # with the prior, ctrl also carries the PD's constant part: unclipped
             self.model.actuator_ctrlrange[:] = [-self.torque_limit, self.torque_limit]
+        self.on_change()
 
     def ctrl(self, actions: np.ndarray) -> np.ndarray:
         """The actuator inputs (N, 12) for clipped policy actions (N, 12), held over the policy step."""

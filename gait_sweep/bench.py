@@ -8,6 +8,9 @@
    alone: printed as the ratio training / raw (and collect / raw);
 4. train + MCAP: the same with `log_envs` envs writing every step to an MCAP file (train.log_envs),
    printed as a ratio against plain training, and the logger's own share of the time;
+--backend warp: only the physics backends side by side: raw physics, env and training under MuJoCo Warp
+   against the mujoco backend at each N of --backend-envs, as the ratio warp / mujoco (on a GPU:
+   `python -m gait_sweep.bench --backend warp --threads 16 device=cuda`);
 --learn-variants: training under each way of computing the PPO update (torch.compile, bfloat16), as a
    ratio against the plain fp32 update; --profile: where one iteration's time goes (gait_sweep.profiling);
 5. side by side (--side-by-side K): K trainings at once, first with every job at --threads (what each job
@@ -15,7 +18,8 @@
    ratio of the two; this is the case of one more busy process on the machine.
 
     python -m gait_sweep.bench [--num-envs 1024] [--threads 2] [--steps 20] [--rounds 7] [--iterations 3]
-                               [--log-envs 1] [--side-by-side 0] [--learn-variants] [--profile] [overrides...]
+                               [--log-envs 1] [--side-by-side 0] [--learn-variants] [--profile]
+                               [--backend warp --backend-envs 1024,4096,16384] [overrides...]
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ import numpy as np
 import torch
 
 from gait_sweep.config import Config, compose_config
+from gait_sweep.config.environment import BACKENDS
 from gait_sweep.env import GaitEnv
 from gait_sweep.robot import STATE_SPEC
 
@@ -62,14 +67,11 @@ def bench_raw(env: GaitEnv, record: list[tuple[np.ndarray, np.ndarray]]) -> floa
     out_s = np.zeros((n, dec, mujoco.mj_stateSize(m, STATE_SPEC)))
     out_d = np.zeros((n, dec, m.nsensordata))
     ctrl = np.zeros((n, dec, m.nu))
-    models = [m] * n
-    chunk = max(1, n // (env.nthread * 10))
     elapsed = 0.0
     for state, c in record:
         ctrl[:] = c[:, None, :]
         t0 = time.perf_counter()
-        env.rollout.rollout(models, env.datas, state, ctrl, nstep=dec, state=out_s, sensordata=out_d,
-                            skip_checks=True, chunk_size=chunk)
+        env.physics.rollout(state, ctrl, out_s, out_d)
         elapsed += time.perf_counter() - t0
     return n * len(record) / elapsed
 
@@ -218,6 +220,35 @@ def print_env_raw(cfg: Config, num_envs: int, threads: int, steps: int, rounds: 
           f" range {ratios.min():.3f}-{ratios.max():.3f})")
 
 
+def bench_backend(overrides: list[str], backend: str, num_envs: int, steps: int, iterations: int) -> dict:
+    """One backend at one N: its raw physics (replaying the env's own states and controls), the env and
+    (iterations > 0) training end to end, in env-steps/s; warm-up first (Warp's kernel loads, the
+    CUDA graph's capture)."""
+    cfg = compose_config(overrides + [f"env.backend={backend}", f"train.num_envs={num_envs}"])
+    env = GaitEnv(cfg, num_envs, device=cfg.device)
+    record_env(env, 3)
+    stepped, record = record_env(env, steps)
+    out = {"raw": bench_raw(env, record), "env": stepped}
+    env.close()
+    if iterations > 0:
+        out["train"] = bench_train(cfg, iterations)["steps_per_s"]
+    return out
+
+
+def print_backends(overrides: list[str], backend: str, sizes: list[int], steps: int, iterations: int) -> None:
+    """The chosen backend against the mujoco backend, both measured here and now, at each N."""
+    device = compose_config(overrides).device
+    print(f"backend {backend} against mujoco (device={device}; env-steps/s; {steps} policy steps, "
+          f"{iterations} training iterations)")
+    print(f"{'N':>7s} {'part':6s} {'mujoco':>12s} {backend:>12s} {'ratio':>8s}")
+    for n in sizes:
+        base = bench_backend(overrides, "mujoco", n, steps, iterations)
+        other = bench_backend(overrides, backend, n, steps, iterations)
+        for part in base:
+            print(f"{n:7d} {part:6s} {base[part]:12.0f} {other[part]:12.0f} {other[part] / base[part]:7.2f}x",
+                  flush=True)
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m gait_sweep.bench", description="throughput benchmark")
     ap.add_argument("--num-envs", type=int, default=1024)
@@ -231,12 +262,20 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--learn-variants", action="store_true",
                     help="also train under each LEARN_VARIANTS setting, as a ratio against the plain one")
     ap.add_argument("--profile", action="store_true", help="also print where one iteration's time goes")
+    ap.add_argument("--backend", choices=[b for b in BACKENDS if b != "mujoco"],
+                    help="only compare this physics backend with mujoco: raw physics, env and training at each "
+                         "--backend-envs N (on a GPU: device=cuda, and --threads = the CPU cores for mujoco's pool)")
+    ap.add_argument("--backend-envs", default="1024,4096,16384", help="the N of the backend comparison")
     ap.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. control=torque")
     args = ap.parse_args(argv)
     overrides = args.overrides + [f"train.num_envs={args.num_envs}", f"env.nthread={args.threads}",
                                   f"torch_threads={args.threads}"]
     cfg = compose_config(overrides)
     torch.set_num_threads(args.threads)
+    if args.backend:
+        sizes = [int(s) for s in args.backend_envs.split(",")]
+        print_backends(overrides, args.backend, sizes, args.steps, args.iterations)
+        return
     if args.rounds > 0:
         print_env_raw(cfg, args.num_envs, args.threads, args.steps, args.rounds)
     if args.iterations > 0:

@@ -1,8 +1,9 @@
-"""The vectorised ANYmal C environment: rsl_rl's VecEnv over N MuJoCo worlds stepped by mujoco.rollout.
+"""The vectorised ANYmal C environment: rsl_rl's VecEnv over N MuJoCo worlds.
 
-All per-env state lives in (N, ...) numpy arrays; one `Rollout.rollout` call advances every env by
-`decimation` physics steps in MuJoCo's C++ thread pool; rewards, aborts, resets and observations are
-array operations over all envs (no Python loop over envs).
+All per-env state lives in (N, ...) numpy arrays; one call of the physics backend (gait_sweep.physics:
+mujoco.rollout's C++ thread pool, or MuJoCo Warp's batched worlds with env.backend=warp) advances every
+env by `decimation` physics steps; rewards, aborts, resets and observations are array operations over
+all envs (no Python loop over envs).
 
 The observation is the table of terms in gait_sweep.observations (OBS_TERMS: name, width, function):
 base velocities, projected gravity, joint states, foot contacts, the command, the last action, the
@@ -19,7 +20,6 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import mujoco
-import mujoco.rollout
 import numpy as np
 import torch
 from rsl_rl.env import VecEnv
@@ -33,6 +33,7 @@ from gait_sweep.constraints import AbortState, evaluate_aborts
 from gait_sweep.energy import ENERGY_DEFINITIONS, actuator_energies
 from gait_sweep.gaits import GaitTracker
 from gait_sweep.geometry import quat_rotate_inverse, quat_to_rpy, squared_norm, yaw_sin_cos
+from gait_sweep.physics import make_physics
 from gait_sweep.records import PhysicsRecord, StepRecord
 from gait_sweep.resources import cpu_share
 from gait_sweep.rewards import RewardTable, Signals, lin_vel_best
@@ -76,8 +77,7 @@ class GaitEnv(VecEnv):
         self.model = build_model(cfg.robot, cfg.control, cfg.env)
         self.layout = SensorLayout.of(self.model)
         self.nthread = cfg.env.nthread or cpu_share()  # 0: this process's CPUs (gait_sweep.resources)
-        self.datas = [mujoco.MjData(self.model) for _ in range(self.nthread)]
-        self.rollout = mujoco.rollout.Rollout(nthread=self.nthread if self.nthread > 1 else 0)
+        self.physics = make_physics(cfg.env.backend, self.model, num_envs, cfg.env.decimation, self.nthread, cfg.device)
         self._init_state_template()
 
         n, m, dec = num_envs, self.model, cfg.env.decimation
@@ -88,14 +88,12 @@ class GaitEnv(VecEnv):
         self._control = np.zeros((n, dec, m.nu))
         self._dq = np.zeros((n, dec, 12))  # joint displacement per physics sub-step (eq. 23)
         self.sensors = np.zeros((n, m.nsensordata))
-        # skip_checks=True wants the model list and chunk size spelled out (rollout's own defaults)
-        self._models = [m] * n
-        self._chunk = max(1, n // (self.nthread * 10))
 
         self.stance_joints = stance_qpos(cfg.robot)[7:]
         self.base_height_init = cfg.robot.standing_pose.base_height
         self.foot_radius = cfg.robot.foot.radius
-        self.actuation = Actuation(m, cfg)  # actions -> torques, and the training-time schedules
+        # actions -> torques, and the training-time schedules (which the backend must then see)
+        self.actuation = Actuation(m, cfg, on_change=self.physics.sync_model)
         self.command = np.zeros((n, 3))
         # policy steps until each env redraws its command within the episode (env.command.resample_s);
         # its own random stream, so runs without it keep their numbers bit for bit
@@ -187,10 +185,7 @@ class GaitEnv(VecEnv):
         """Advance every env by `decimation` physics steps under constant ctrl (N, nu)."""
         self._control[:] = ctrl[:, None, :]
         t_expected = self.state[:, 0] + self._control.shape[1] * self.model.opt.timestep
-        self.rollout.rollout(
-            self._models, self.datas, self.state, self._control, nstep=self._control.shape[1],
-            state=self._state_out, sensordata=self._sensor_out, skip_checks=True, chunk_size=self._chunk,
-        )
+        self.physics.rollout(self.state, self._control, self._state_out, self._sensor_out)
         # A diverged world must not poison rewards, energy or the PPO batch. MuJoCo resets a world whose
         # accelerations blow up (printing a warning): its clock (state[0]) jumps back. NaN/inf that got
         # through and velocities no robot reaches count too. Such a world goes back to the stance with
@@ -412,7 +407,7 @@ class GaitEnv(VecEnv):
         return self._obs
 
     def close(self) -> None:
-        self.rollout.close()
+        self.physics.close()
 
     @property
     def obs_dim(self) -> int:

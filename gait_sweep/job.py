@@ -31,7 +31,7 @@ ADDED_FIELDS = {"control.torque_limit": lambda v: v["start_fraction"] >= 1.0, "e
                 "gait.gaits": lambda v: not v, "gait.weights": lambda v: not v, "gait.members": lambda v: not v,
                 "gait.adaptive": lambda v: v["goal"] == 0.0, "gait.members.*.adaptive": lambda v: v["goal"] == 0.0,
                 "gait.stages": lambda v: not v, "gait.members.*.stages": lambda v: not v,
-                "env.command.resample_s": lambda v: not v}
+                "env.command.resample_s": lambda v: not v, "env.backend": lambda v: v == "mujoco"}
 
 
 def not_hashed() -> tuple[str, ...]:

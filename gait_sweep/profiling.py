@@ -73,7 +73,8 @@ def profile_iteration(cfg: Config, iterations: int = 2) -> dict:
         runner, env = make_runner(cfg, Path(tmp))
         runner.learn(1, init_at_random_ep_len=True)  # warm-up: allocations, first normaliser update
         timers = _Timers()
-        timers.wrap(env.rollout, "rollout", "physics (mujoco.rollout)")
+        physics_label = f"physics ({env.physics.name})"
+        timers.wrap(env.physics, "rollout", physics_label)
         timers.wrap(env, "step", "env.step")
         timers.wrap(env, "physics_step", "physics_step")
         for stage in ENV_STAGES:
@@ -99,14 +100,14 @@ def profile_iteration(cfg: Config, iterations: int = 2) -> dict:
             alg.compute_returns(obs)
         classes = _learn_classes(alg.update)
         env.close()
-    physics = s["physics (mujoco.rollout)"]
+    physics = s[physics_label]
     env_parts = {"physics_step around the rollout (eq. 23 energy, blow-up check)": s["physics_step"] - physics}
     env_parts.update({f"env {stage.strip('_')}": s[stage] for stage in ENV_STAGES})
     env_parts["env rewards (eq. 4-15)"] = s["rewards"]
     env_parts["env step, the rest"] = s["env.step"] - s["physics_step"] - sum(s[x] for x in ENV_STAGES) - s["rewards"]
     rl = {k: s[k] for k in ("policy act (actor + critic forward, sampling)", "rsl-rl storage (process_env_step)",
                             "rsl-rl logger bookkeeping")}
-    collect_parts = {"physics (mujoco.rollout)": physics, **env_parts, **rl}
+    collect_parts = {physics_label: physics, **env_parts, **rl}
     collect_parts["runner loop, the rest"] = collect - sum(collect_parts.values())
     scale = s["update"] / sum(classes.values())  # the profiler's own overhead, spread in proportion
     learn_parts = {k: v * scale for k, v in sorted(classes.items(), key=lambda kv: -kv[1])}

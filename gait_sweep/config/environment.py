@@ -7,6 +7,8 @@ from typing import List
 
 from gait_sweep.checks import ConfigError, at_least_one, non_negative, positive, unit_interval, vector
 
+BACKENDS = ("mujoco", "warp")  # the physics backends (gait_sweep.physics)
+
 
 @dataclass
 class ContactConfig:
@@ -26,6 +28,10 @@ class SolverConfig:
     iterations: int = 8
     ls_iterations: int = 8
     tolerance: float = 1e-8
+
+    def __post_init__(self) -> None:
+        if self.solver not in ("newton", "cg", "pgs"):
+            raise ConfigError(f"env.solver.solver: newton, cg or pgs, got {self.solver!r}")
 
 
 @dataclass
@@ -88,6 +94,9 @@ class EnvConfig:
     timestep: float = 0.01  # s, physics step (100 Hz; docs/results.md compares 200 Hz)
     decimation: int = 2  # physics steps per policy step (50 Hz policy, the paper's dt = 0.02)
     episode_length_s: float = 20.0
+    # the physics backend (gait_sweep.physics): mujoco (mujoco.rollout, C, float64) or warp (MuJoCo Warp's
+    # batched worlds on the config's device, float32; pip install -e ".[warp]")
+    backend: str = "mujoco"
     nthread: int = 0  # mujoco.rollout worker threads; 0: this job's share of the CPUs (gait_sweep.resources)
     contact: ContactConfig = field(default_factory=ContactConfig)
     solver: SolverConfig = field(default_factory=SolverConfig)
@@ -105,6 +114,10 @@ class EnvConfig:
     def __post_init__(self) -> None:
         positive("env", self, "timestep", "episode_length_s")
         at_least_one("env", self, "decimation")
+        if self.backend not in BACKENDS:
+            raise ConfigError(f"env.backend: one of {', '.join(BACKENDS)}, got {self.backend!r}")
+        if self.backend == "warp" and self.solver.solver == "pgs":
+            raise ConfigError("env.solver.solver: pgs is not in MuJoCo Warp; with env.backend=warp use newton or cg")
         if self.nthread < 0:
             raise ConfigError(f"env.nthread: must be >= 0 (0: this job's share of the CPUs), got {self.nthread}")
         non_negative("env", self, "init_joint_noise", "init_velocity_noise")

@@ -1,0 +1,136 @@
+"""The warp physics backend (MuJoCo Warp on Warp's CPU device) against the mujoco one (C MuJoCo's
+mujoco.rollout): the same env, the same start state and actions, the same numbers within float32's reach.
+
+Warp compiles its kernels on first use and caches them under the user's cache directory; the first
+run of this module takes about a minute more than later ones.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import torch
+
+from gait_sweep.checks import ConfigError
+from gait_sweep.env import GaitEnv
+from gait_sweep.job import config_hash
+
+pytest.importorskip("mujoco_warp", reason="the warp backend needs mujoco-warp (pip install -e '.[warp]')")
+
+N = 4
+STEPS = 50
+# measured over 60 policy steps of random actions on 8 envs (PD targets): qpos 5.5e-6, qvel 1.6e-4,
+# rewards 1.7e-6, eq. 23 energy 4.1e-4 J; the bounds leave an order of magnitude for float32's drift
+TOL = {"qpos": 1e-4, "qvel": 3e-3, "reward": 1e-4, "obs": 3e-3, "energy": 5e-3}
+
+
+def _pair(compose, overrides: list[str]) -> dict[str, GaitEnv]:
+    return {b: GaitEnv(compose(overrides + [f"env.backend={b}", "env.nthread=1"]), N, seed=0)
+            for b in ("mujoco", "warp")}
+
+
+def _run_side_by_side(envs: dict[str, GaitEnv], steps: int, on_step=None) -> dict[str, float]:
+    """Step both envs with the same random actions; the largest difference of each quantity seen."""
+    gen = torch.Generator().manual_seed(0)
+    worst = dict.fromkeys(TOL, 0.0)
+    contact_steps = 0
+    for i in range(steps):
+        if on_step:
+            on_step(i)
+        a = 0.5 * torch.randn(N, 12, generator=gen)
+        out = {}
+        for b, env in envs.items():
+            obs, rew, done, _ = env.step(a)
+            out[b] = {"obs": obs["policy"].numpy(), "reward": rew.numpy(), "done": done.numpy(),
+                      "qpos": env.qpos.copy(), "qvel": env.qvel.copy(), "contact": env.contact.copy(),
+                      "energy": env.energy.copy()}
+        m, w = out["mujoco"], out["warp"]
+        np.testing.assert_array_equal(m["contact"], w["contact"], err_msg=f"contact sets at step {i}")
+        np.testing.assert_array_equal(m["done"], w["done"], err_msg=f"episode ends at step {i}")
+        contact_steps += int(m["contact"].any())
+        for k in TOL:
+            worst[k] = max(worst[k], float(np.abs(m[k] - w[k]).max()))
+    assert contact_steps > steps // 2, "the robots must stand on the floor for the contact check to mean anything"
+    return worst
+
+
+def test_warp_matches_mujoco_over_50_policy_steps(compose):
+    """PD targets: positions, velocities, contact sets, rewards, observations and eq. 23 energy."""
+    envs = _pair(compose, ["gait=trot"])
+    assert envs["warp"].physics.name == "mujoco_warp" and envs["mujoco"].physics.name == "mujoco.rollout"
+    worst = _run_side_by_side(envs, STEPS)
+    for k, tol in TOL.items():
+        assert worst[k] <= tol, f"{k}: warp differs from mujoco by {worst[k]:.2e} > {tol:.0e}"
+    assert envs["mujoco"].energy.max() > 1.0  # the energy compared is real work, not zeros
+
+
+def test_a_schedule_reaches_the_warp_model(compose):
+    """Torque output with the fading PD prior: the training schedule rewrites the actuators' bias on the
+    host model, and the warp backend must take it up (a new device model) as mujoco.rollout does."""
+    envs = _pair(compose, ["gait=trot", "control=torque"])
+
+    def schedule(i: int) -> None:
+        for env in envs.values():
+            env.actuation.set_prior_weight(1.0 if i < 25 else 0.25)
+
+    worst = _run_side_by_side(envs, STEPS, on_step=schedule)
+    for k, tol in TOL.items():
+        assert worst[k] <= tol, f"{k}: warp differs from mujoco by {worst[k]:.2e} > {tol:.0e}"
+    # the prior acts: without it the same actions give other states
+    plain = GaitEnv(compose(["gait=trot", "control=torque", "env.backend=warp"]), N, seed=0)
+    gen = torch.Generator().manual_seed(0)
+    for _ in range(10):
+        plain.step(0.5 * torch.randn(N, 12, generator=gen))
+    ref = GaitEnv(compose(["gait=trot", "control=torque", "env.backend=warp"]), N, seed=0)
+    ref.actuation.set_prior_weight(1.0)
+    gen = torch.Generator().manual_seed(0)
+    for _ in range(10):
+        ref.step(0.5 * torch.randn(N, 12, generator=gen))
+    assert np.abs(plain.qpos - ref.qpos).max() > 1e-2
+
+
+def test_warp_backend_is_refused_where_mujoco_warp_has_no_support(compose):
+    with pytest.raises(ConfigError, match=r"env\.solver\.solver: pgs is not in MuJoCo Warp"):
+        compose(["env.backend=warp", "env.solver.solver=pgs"])
+    with pytest.raises(ConfigError, match=r"env\.backend: one of mujoco, warp, got 'jax'"):
+        compose(["env.backend=jax"])
+    compose(["env.backend=warp", "env.solver.solver=cg"])  # cg is in MuJoCo Warp
+
+
+def test_the_backend_is_hashed_only_when_it_is_not_the_default(compose):
+    assert config_hash(compose(["env.backend=mujoco"])) == config_hash(compose([]))
+    assert config_hash(compose(["env.backend=warp"])) != config_hash(compose([]))
+
+
+@pytest.mark.slow
+def test_a_tiny_training_runs_end_to_end_on_the_warp_backend(tmp_path):
+    """`python -m gait_sweep train=smoke env.backend=warp`: training, selection and evaluation."""
+    out = tmp_path / "run"
+    r = subprocess.run([sys.executable, "-m", "gait_sweep", "gait=trot", "train=smoke", "env.backend=warp",
+                        "eval.duration_s=0.3", "eval.select.duration_s=0.2", f"hydra.run.dir={out}"],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "it     2/2" in r.stdout
+    assert sorted(p.name for p in out.glob("model_*.pt")) == ["model_0.pt", "model_1.pt"]
+    results = json.loads((out / "eval.json").read_text())
+    assert [c["command"] for c in results["commands"]] == [[3, 0, 0], [2, 0, 0], [1, 0, 0]]
+    assert "backend: warp" in (out / ".hydra" / "config.yaml").read_text()
+
+
+def test_bench_compares_the_backends_at_each_n(capsys):
+    """`python -m gait_sweep.bench --backend warp`: raw physics, env and training of each backend at each
+    N, measured in one run, printed with the ratio warp / mujoco."""
+    from gait_sweep import bench
+
+    bench.main(["--backend", "warp", "--backend-envs", "4,8", "--steps", "2", "--iterations", "1", "--threads", "1",
+                "train=smoke", "train.num_steps_per_env=4"])
+    rows = [line.split() for line in capsys.readouterr().out.splitlines() if line.split()[:1] in (["4"], ["8"])]
+    assert [(r[0], r[1]) for r in rows] == [(n, part) for n in ("4", "8") for part in ("raw", "env", "train")]
+    for _, _, mujoco_rate, warp_rate, ratio in rows:
+        assert float(mujoco_rate) > 0 and float(warp_rate) > 0
+        # the printed rates are rounded to whole steps/s, the ratio to 2 decimals
+        assert ratio.endswith("x") and abs(float(ratio[:-1]) - float(warp_rate) / float(mujoco_rate)) < 0.006

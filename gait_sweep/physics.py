@@ -146,6 +146,14 @@ class WarpPhysics:
                 self._advance()
             state_out[:] = self._states.numpy().transpose(1, 0, 2)
             sensor_out[:] = self._sensors.numpy().transpose(1, 0, 2)
+            # the solver's warm start stays on the device between calls, outside the state rows: a world
+            # that went non-finite would start its next solve from NaN and diverge again, so it starts
+            # from zero, as a fresh MjData does
+            bad = ~np.isfinite(state_out[:, -1]).all(axis=1)
+            if bad.any():
+                warm = self.data.qacc_warmstart.numpy()
+                warm[bad] = 0.0
+                self.data.qacc_warmstart.assign(warm)
 
     def sync_model(self) -> None:
         # a new device model: MuJoCo Warp derives launch-time flags from the actuator parameters

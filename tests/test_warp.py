@@ -94,6 +94,23 @@ def test_a_schedule_reaches_the_warp_model(compose):
     assert np.abs(plain.qpos - ref.qpos).max() > 1e-2
 
 
+def test_a_diverged_warp_world_is_reset_once_and_steps_on(compose):
+    """NaN in one world's state: like mujoco.rollout, the world is counted once, reset to the stance
+    and steps finitely from the next step on (the device's solver warm start must not keep the NaN)."""
+    env = GaitEnv(compose(["gait=trot", "env.backend=warp"]), N, seed=0)
+    for _ in range(3):
+        env.step(torch.zeros(N, 12))
+    env.state[1, env.qvel_slice] = np.nan
+    blown = []
+    for _ in range(6):
+        _, rew, _, _ = env.step(torch.zeros(N, 12))
+        blown.append(env.blown.copy())
+        assert torch.isfinite(rew).all()
+    assert blown[0].tolist() == [False, True, False, False]
+    assert not np.any(blown[1:]) and env.blowups_total == 1
+    assert np.isfinite(env.state).all()
+
+
 def test_warp_backend_is_refused_where_mujoco_warp_has_no_support(compose):
     with pytest.raises(ConfigError, match=r"env\.solver\.solver: pgs is not in MuJoCo Warp"):
         compose(["env.backend=warp", "env.solver.solver=pgs"])

@@ -105,6 +105,8 @@ TORQUE_RECIPE_ROWS = (
         "plus the speed curriculum: vx range grows from [0, 1] by 0.5 m/s"),
     Row("long", ("train.max_iterations=1300",), "twice the budget (1300 iterations)"),
     Row("paper_reward", ("reward=paper",), "the paper's reward weights and constants (reward=paper) for tuned_torque"),
+    Row("resample_paper_reward", (*RESAMPLE, "reward=paper"),
+        "the torque grid's recipe (resample) under the paper's reward (reward=paper) for tuned_torque"),
 )
 
 

@@ -84,7 +84,7 @@ def test_every_torque_lever_row_composes_at_the_default_budget(compose):
     for row in SUITES["torque_levers"].rows:
         cfg = compose(["+experiment=torque_levers", *row.overrides])
         assert cfg.control.mode == "torque" and cfg.gait.name == "trot"
-        assert cfg.reward.name == ("paper" if row.name == "paper_reward" else "tuned_torque")
+        assert cfg.reward.name == ("paper" if row.name.endswith("paper_reward") else "tuned_torque")
         assert cfg.train.max_iterations >= 650 and cfg.control.prior.beta(cfg.train.max_iterations - 1) == 0.0
         assert cfg.control.torque_limit.fraction(cfg.train.max_iterations - 1) == 1.0
     resample = next(r for r in SUITES["torque_levers"].rows if r.name == "resample")

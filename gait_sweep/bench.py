@@ -247,6 +247,12 @@ def print_backends(overrides: list[str], backend: str, sizes: list[int], steps: 
         for part in base:
             print(f"{n:7d} {part:6s} {base[part]:12.0f} {other[part]:12.0f} {other[part] / base[part]:7.2f}x",
                   flush=True)
+        # the env's own work per step (observations, rewards, aborts, trackers, energy), which stays on the
+        # host whatever the backend: it caps the env's rate even with free physics
+        host_s = n / other["env"] - n / other["raw"]
+        print(f"{n:7d} host work outside the physics ({backend}): {1e3 * host_s:.1f} ms a step, so at most "
+              f"{n / host_s:.0f} env-steps/s whatever the physics" if host_s > 0 else
+              f"{n:7d} host work outside the physics ({backend}): below the timers' resolution", flush=True)
 
 
 def main(argv: list[str] | None = None) -> None:

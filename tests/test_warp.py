@@ -119,6 +119,23 @@ def test_warp_backend_is_refused_where_mujoco_warp_has_no_support(compose):
     compose(["env.backend=warp", "env.solver.solver=cg"])  # cg is in MuJoCo Warp
 
 
+def test_a_model_mujoco_warp_cannot_run_is_refused_with_its_reason(compose):
+    """Past the config check (a model built by hand): MuJoCo Warp's own reason, as a config error."""
+    from gait_sweep.physics import WarpPhysics
+    from gait_sweep.robot import build_model
+
+    cfg = compose(["env.solver.solver=pgs"])  # fine for the mujoco backend
+    model = build_model(cfg.robot, cfg.control, cfg.env)
+    with pytest.raises(ConfigError, match=r"env\.backend: warp cannot run this model: .*PGS"):
+        WarpPhysics(model, 2, cfg.env.decimation, "cpu")
+
+
+def test_without_mujoco_warp_the_backend_says_what_to_install(compose, monkeypatch):
+    monkeypatch.setitem(sys.modules, "mujoco_warp", None)  # import fails as if not installed
+    with pytest.raises(ConfigError, match=r"env\.backend: warp needs the mujoco-warp package \(pip install"):
+        GaitEnv(compose(["env.backend=warp"]), 2)
+
+
 def test_the_backend_is_hashed_only_when_it_is_not_the_default(compose):
     assert config_hash(compose(["env.backend=mujoco"])) == config_hash(compose([]))
     assert config_hash(compose(["env.backend=warp"])) != config_hash(compose([]))

@@ -85,8 +85,9 @@ def check_setting(df: pd.DataFrame, setting: Setting, t: Targets = Targets()) ->
             parts.append(f"{gait} " + ", ".join(f"s{int(r.seed)} {r.match:.2f}" for r in rows.itertuples()))
             misses += [f"{gait} s{int(r.seed)} {_near(r.match, need)} < {need:.2f} (by {_near(need - r.match, 0.005)})"
                        for r in rows.itertuples() if r.match < need]
-        out.append(Check(setting, "gait", f">= {t.match_two_beat:.2f} ({', '.join(t.two_beat)}), >= "
-                         f"{t.match_other:.2f} (others) at {t.match_speed:g} m/s, every seed",
+        floors = (f">= {t.match_two_beat:.2f} (every reference row)" if t.match_two_beat == t.match_other else
+                  f">= {t.match_two_beat:.2f} ({', '.join(t.two_beat)}), >= {t.match_other:.2f} (others)")
+        out.append(Check(setting, "gait", f"{floors} at {t.match_speed:g} m/s, every seed",
                          "; ".join(parts) or "-", (not misses) if len(at) else None, "; ".join(misses)))
     need = t.soft_success if setting.mode == "soft" else t.hard_success if setting.mode == "hard" else None
     if need is not None:

@@ -73,6 +73,7 @@ def test_a_torque_grid_is_judged_by_its_own_targets():
     df = episodes(rows).assign(action="torque")
     by_setting = {(c.setting.mode, c.name): c for c in check_all(df)}
     assert by_setting[("soft", "gait")].passed  # 0.72 >= 0.70, where PD targets need 0.80 for a trot
+    assert by_setting[("soft", "gait")].required == ">= 0.70 (every reference row) at 1 m/s, every seed"
     assert ("hard", "gait") not in by_setting  # the torque targets judge the match under soft constraints
     speed = by_setting[("soft", "speed")]
     assert speed.required == "within 10% of the command at 1, 2 m/s and 15% at 3 m/s (cells that ran)"

@@ -1,6 +1,7 @@
 """Throughput benchmark, every number measured in this one run, on this machine.
 
-1. raw: mujoco.rollout alone on our model (same N, threads, decimation), constant controls;
+1. raw: the physics backend alone (mujoco.rollout by default) on our model (same N, threads, decimation),
+   replaying the env's own states and controls;
 2. env: GaitEnv.step (physics + rewards + aborts + resets + observations), random actions;
    printed as the ratio env / raw;
 3. train: OnPolicyRunner iterations end to end, as a real training runs them, env-steps/s with the
@@ -60,8 +61,9 @@ def record_env(env: GaitEnv, steps: int) -> tuple[float, list[tuple[np.ndarray, 
 
 
 def bench_raw(env: GaitEnv, record: list[tuple[np.ndarray, np.ndarray]]) -> float:
-    """mujoco.rollout alone, replaying the env's recorded states and controls: the same physics work
-    on the same model, N and thread pool, with nothing of ours around it."""
+    """The env's physics backend alone (mujoco.rollout by default), replaying the env's recorded states
+    and controls: the same physics work on the same model, N and thread pool, with nothing of ours
+    around it."""
     n, dec = env.num_envs, env.cfg.env.decimation
     m = env.model
     out_s = np.zeros((n, dec, mujoco.mj_stateSize(m, STATE_SPEC)))
@@ -212,7 +214,8 @@ def print_env_raw(cfg: Config, num_envs: int, threads: int, steps: int, rounds: 
     raw_med = float(np.median(raw_all))
     print(f"N={num_envs} threads={threads} decimation={dec} ({cfg.env.timestep * 1e3:g} ms physics)"
           f", {rounds} rounds of {steps} policy steps")
-    print(f"raw mujoco.rollout : {raw_med:10.0f} env-steps/s ({raw_med * dec:10.0f} physics steps/s)"
+    print(f"raw physics        : {raw_med:10.0f} env-steps/s ({raw_med * dec:10.0f} physics steps/s, "
+          f"{env.physics.name})"
           f"  [rounds: {raw_all.min():.0f}-{raw_all.max():.0f}]")
     print(f"GaitEnv.step       : {float(np.median(stepped_all)):10.0f} env-steps/s"
           f"  [rounds: {stepped_all.min():.0f}-{stepped_all.max():.0f}]")
@@ -291,7 +294,7 @@ def main(argv: list[str] | None = None) -> None:
               f"{cfg.train.num_steps_per_env} x {args.num_envs} steps: collect {tr['collect_s']:.2f} s "
               f"({100 * tr['collect_s'] / per_it:.0f}%), learn {tr['learn_s']:.2f} s "
               f"({100 * tr['learn_s'] / per_it:.0f}%)")
-        print(f"raw, training's own: {tr['raw_steps_per_s']:10.0f} env-steps/s (mujoco.rollout replaying the "
+        print(f"raw, training's own: {tr['raw_steps_per_s']:10.0f} env-steps/s ({cfg.env.backend} backend replaying the "
               f"states and controls of the measured iterations)")
         collect_rate = cfg.train.num_envs * cfg.train.num_steps_per_env / tr["collect_s"]
         print(f"training / raw     : {tr['steps_per_s'] / tr['raw_steps_per_s']:10.3f}  (the same physics work;"

@@ -200,6 +200,7 @@ class GaitEnv(VecEnv):
             self._state_out[blown] = self.template
             self._sensor_out[blown] = 0.0
             self.state[blown] = self.template
+            self.physics.discard(blown)
         # eq. 23 per sub-step: sensor row k holds the torque applied from state k-1 to state k
         q = self._state_out[:, :, self.joint_qpos_slice]
         dq = self._dq

@@ -45,6 +45,10 @@ class Physics(Protocol):
         """The host MjModel's actuator parameters changed (a training schedule): use them from the
         next rollout on."""
 
+    def discard(self, worlds: np.ndarray) -> None:
+        """These worlds (a bool mask) diverged and go back to the stance: drop what the backend carries
+        for them beyond the state rows."""
+
     def close(self) -> None: ...
 
 
@@ -54,7 +58,6 @@ class MujocoPhysics:
     name = "mujoco.rollout"
 
     def __init__(self, model: mujoco.MjModel, num_envs: int, nthread: int) -> None:
-        self.model = model
         self.datas = [mujoco.MjData(model) for _ in range(nthread)]
         self.pool = mujoco.rollout.Rollout(nthread=nthread if nthread > 1 else 0)
         # skip_checks=True wants the model list and chunk size spelled out (rollout's own defaults)
@@ -67,6 +70,9 @@ class MujocoPhysics:
 
     def sync_model(self) -> None:
         pass  # the rollout reads the host model
+
+    def discard(self, worlds: np.ndarray) -> None:
+        pass  # C MuJoCo resets a diverged world's data itself
 
     def close(self) -> None:
         self.pool.close()
@@ -146,14 +152,15 @@ class WarpPhysics:
                 self._advance()
             state_out[:] = self._states.numpy().transpose(1, 0, 2)
             sensor_out[:] = self._sensors.numpy().transpose(1, 0, 2)
-            # the solver's warm start stays on the device between calls, outside the state rows: a world
-            # that went non-finite would start its next solve from NaN and diverge again, so it starts
-            # from zero, as a fresh MjData does
-            bad = ~np.isfinite(state_out[:, -1]).all(axis=1)
-            if bad.any():
-                warm = self.data.qacc_warmstart.numpy()
-                warm[bad] = 0.0
-                self.data.qacc_warmstart.assign(warm)
+
+    def discard(self, worlds: np.ndarray) -> None:
+        # the solver's warm start stays on the device between calls, outside the state rows: a world
+        # that went non-finite would start its next solve from NaN and diverge again, so it starts
+        # from zero, as a fresh MjData does
+        with self.wp.ScopedDevice(self.device):
+            warm = self.data.qacc_warmstart.numpy()
+            warm[worlds] = 0.0
+            self.data.qacc_warmstart.assign(warm)
 
     def sync_model(self) -> None:
         # a new device model: MuJoCo Warp derives launch-time flags from the actuator parameters

@@ -25,7 +25,7 @@ N = 4
 STEPS = 50
 # Largest differences measured on these 4 envs over 50 policy steps (docs/warp.md): PD targets qpos
 # 5.5e-6, qvel 5.1e-4, energy 5.4e-4 J of 578 J; torque output with the prior qpos 4.8e-5, qvel 2.9e-3
-# (rad/s, m/s), energy 5.3e-4 J; rewards below 1e-5. The bounds sit 2-10x above the larger of the two.
+# (rad/s, m/s), energy 5.3e-4 J; rewards below 1e-5. The bounds sit 3-10x above the larger of the two.
 TOL = {"qpos": 5e-4, "qvel": 1e-2, "reward": 1e-4, "obs": 1e-2, "energy": 5e-3}
 
 

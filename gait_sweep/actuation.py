@@ -14,12 +14,14 @@ from collections.abc import Callable
 import mujoco
 import numpy as np
 
+from gait_sweep.arrays import Array, Arrays, namespace
 from gait_sweep.config import Config
 from gait_sweep.robot import stance_qpos, stance_torques
 
 
 class Actuation:
-    def __init__(self, model: mujoco.MjModel, cfg: Config, on_change: Callable[[], None] = lambda: None) -> None:
+    def __init__(self, model: mujoco.MjModel, cfg: Config, on_change: Callable[[], None] = lambda: None,
+                 arrays: Arrays | None = None) -> None:
         self.model = model
         self.on_change = on_change  # called after a schedule changed the model's actuators
         self.control = cfg.control
@@ -32,6 +34,10 @@ class Actuation:
                                    if is_torque and cfg.control.feedforward == "stance" else np.zeros(12))
         self.prior = cfg.control.prior
         self.prior_weight = 0.0  # beta of the fading PD prior; 0: pure torque
+        # the per-joint constants in the kind of array the actions come in (the env's)
+        arrays = arrays or Arrays.host()
+        self._stance = arrays.asarray(self.stance_joints)
+        self._feedforward = arrays.asarray(self.torque_feedforward)
 
     def set_prior_weight(self, beta: float) -> None:
         """Weight of the fading PD prior (torque mode with control.prior): MuJoCo then adds
@@ -57,15 +63,16 @@ class Actuation:
             self.model.actuator_ctrlrange[:] = [-self.torque_limit, self.torque_limit]
         self.on_change()
 
-    def ctrl(self, actions: np.ndarray) -> np.ndarray:
+    def ctrl(self, actions: Array) -> Array:
         """The actuator inputs (N, 12) for clipped policy actions (N, 12), held over the policy step."""
         c = self.control
         if c.mode == "torque":
-            tau = np.clip(self.torque_feedforward + c.action_scale * actions, -self.torque_limit, self.torque_limit)
+            xp = namespace(actions)
+            tau = xp.clip(self._feedforward + c.action_scale * actions, -self.torque_limit, self.torque_limit)
             if self.prior_weight:  # the PD prior's constant part; its q and qdot parts are in the actuators
-                tau = tau + self.prior_weight * self.prior.kp * self.stance_joints
+                tau = tau + self.prior_weight * self.prior.kp * self._stance
             return tau
-        return self.stance_joints + c.action_scale * actions
+        return self._stance + c.action_scale * actions
 
     def log(self) -> dict[str, float]:
         """The schedules' current values, for TensorBoard (only those that are on)."""

@@ -43,37 +43,45 @@ from gait_sweep.robot import STATE_SPEC
 
 
 def record_env(env: GaitEnv, steps: int) -> tuple[float, list[tuple[np.ndarray, np.ndarray]]]:
-    """GaitEnv.step throughput under random actions; also records each step's start state and ctrl."""
+    """GaitEnv.step throughput under random actions; also records each step's start state and ctrl
+    (in the env's kind of array, outside the timed step: no observer hook runs inside it)."""
     gen = torch.Generator().manual_seed(0)
-    actions = [0.3 * torch.randn(env.num_envs, 12, generator=gen) for _ in range(8)]
+    actions = [0.3 * torch.randn(env.num_envs, 12, generator=gen).to(env.device) for _ in range(8)]
     record = []
-    ctrls = []
-    env.step_hooks.append(lambda rec: ctrls.append(rec.ctrl.copy()))  # the torques or targets held
     t_env = 0.0
     for i in range(steps):
-        start = env.state.copy()
+        start = env.arrays.copy(env.state)
+        _sync(env)
         t0 = time.perf_counter()
         env.step(actions[i % 8])
+        _sync(env)
         t_env += time.perf_counter() - t0
-        record.append((start, ctrls[-1]))
-    env.step_hooks.pop()
+        record.append((start, env.arrays.asarray(env.last_record.ctrl)))  # the torques or targets held
     return env.num_envs * steps / t_env, record
+
+
+def _sync(env: GaitEnv) -> None:
+    """Wait for the env's device (a CUDA device runs asynchronously; timers must not stop early)."""
+    if env.arrays.is_torch and env.arrays.device.type == "cuda":
+        torch.cuda.synchronize(env.arrays.device)
 
 
 def bench_raw(env: GaitEnv, record: list[tuple[np.ndarray, np.ndarray]]) -> float:
     """The env's physics backend alone (mujoco.rollout by default), replaying the env's recorded states
     and controls: the same physics work on the same model, N and thread pool, with nothing of ours
     around it."""
-    n, dec = env.num_envs, env.cfg.env.decimation
+    n, dec, a = env.num_envs, env.cfg.env.decimation, env.arrays
     m = env.model
-    out_s = np.zeros((n, dec, mujoco.mj_stateSize(m, STATE_SPEC)))
-    out_d = np.zeros((n, dec, m.nsensordata))
-    ctrl = np.zeros((n, dec, m.nu))
+    out_s = a.zeros((n, dec, mujoco.mj_stateSize(m, STATE_SPEC)))
+    out_d = a.zeros((n, dec, m.nsensordata))
+    ctrl = a.zeros((n, dec, m.nu))
     elapsed = 0.0
     for state, c in record:
         ctrl[:] = c[:, None, :]
+        _sync(env)
         t0 = time.perf_counter()
         env.physics.rollout(state, ctrl, out_s, out_d)
+        _sync(env)
         elapsed += time.perf_counter() - t0
     return n * len(record) / elapsed
 
@@ -128,9 +136,9 @@ def _keep_physics_inputs(env: GaitEnv, record: list) -> None:
     step = env.step
 
     def kept(actions):
-        start = env.state.copy()
+        start = env.arrays.copy(env.state)
         out = step(actions)
-        record.append((start, env.last_record.ctrl.copy()))
+        record.append((start, env.arrays.asarray(env.last_record.ctrl)))
         return out
 
     env.step = kept
@@ -250,12 +258,12 @@ def print_backends(overrides: list[str], backend: str, sizes: list[int], steps: 
         for part in base:
             print(f"{n:7d} {part:6s} {base[part]:12.0f} {other[part]:12.0f} {other[part] / base[part]:7.2f}x",
                   flush=True)
-        # the env's own work per step (observations, rewards, aborts, trackers, energy), which stays on the
-        # host whatever the backend: it caps the env's rate even with free physics
-        host_s = n / other["env"] - n / other["raw"]
-        print(f"{n:7d} host work outside the physics ({backend}): {1e3 * host_s:.1f} ms a step, so at most "
-              f"{n / host_s:.0f} env-steps/s whatever the physics" if host_s > 0 else
-              f"{n:7d} host work outside the physics ({backend}): below the timers' resolution", flush=True)
+        # the env's own work per step (observations, rewards, aborts, trackers, energy; on the backend's
+        # device with warp): it caps the env's rate even with free physics
+        env_s = n / other["env"] - n / other["raw"]
+        print(f"{n:7d} env work outside the physics ({backend}): {1e3 * env_s:.1f} ms a step, so at most "
+              f"{n / env_s:.0f} env-steps/s whatever the physics" if env_s > 0 else
+              f"{n:7d} env work outside the physics ({backend}): below the timers' resolution", flush=True)
 
 
 def main(argv: list[str] | None = None) -> None:

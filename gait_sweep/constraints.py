@@ -1,4 +1,4 @@
-"""Episode aborts (Section 3.4) as pure functions over batched arrays.
+"""Episode aborts (Section 3.4) as pure functions over batched arrays (numpy or torch, gait_sweep.arrays).
 
 Each abort is declared once, in ABORTS: its name (what configs list), its equation, its function and
 the thresholds it reads, each with its default (gait_sweep.config.ConstraintsConfig is built from these
@@ -17,52 +17,53 @@ training, `eval.aborts` for the final measurement), following the paper's footno
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Callable
 
-import numpy as np
+from gait_sweep.arrays import Array, namespace
 
 
 @dataclass
 class AbortState:
-    non_foot_contact: np.ndarray  # (N,) bool: a body other than a foot touched the floor in this step
-    base_height: np.ndarray  # (N,)
+    non_foot_contact: Array  # (N,) bool: a body other than a foot touched the floor in this step
+    base_height: Array  # (N,)
     base_height_init: float
-    base_xy: np.ndarray  # (N, 2) base position relative to where the episode started, start frame
-    yaw: np.ndarray  # (N,) rad, relative to the start heading
+    base_xy: Array  # (N, 2) base position relative to where the episode started, start frame
+    yaw: Array  # (N,) rad, relative to the start heading
 
 
-def wrong_contact(s: AbortState) -> np.ndarray:
+def wrong_contact(s: AbortState) -> Array:
     """Eq. 16: abort when an object outside the allowed set (the feet) touches the ground."""
     return s.non_foot_contact
 
 
-def exceeding_height(s: AbortState, height_below: float, height_above: float) -> np.ndarray:
+def exceeding_height(s: AbortState, height_below: float, height_above: float) -> Array:
     """Eq. 17: abort unless p_init - 0.2 < p_z < p_init + 0.1."""
     lo = s.base_height_init - height_below
     hi = s.base_height_init + height_above
     return ~((s.base_height > lo) & (s.base_height < hi))
 
 
-def exceeding_yaw(yaw: np.ndarray, limit_deg: float) -> np.ndarray:
+def exceeding_yaw(yaw: Array, limit_deg: float) -> Array:
     """Eq. 18/19: abort unless |theta_z| < limit."""
-    return ~(np.abs(yaw) < np.deg2rad(limit_deg))
+    return ~(namespace(yaw).abs(yaw) < math.radians(limit_deg))
 
 
-def exceeding_yaw_60(s: AbortState) -> np.ndarray:
+def exceeding_yaw_60(s: AbortState) -> Array:
     """Eq. 18 (soft training and the final evaluation): |yaw| must stay below 60 degrees."""
     return exceeding_yaw(s.yaw, 60.0)
 
 
-def exceeding_yaw_40(s: AbortState) -> np.ndarray:
+def exceeding_yaw_40(s: AbortState) -> Array:
     """Eq. 19 (hard training): |yaw| must stay below 40 degrees."""
     return exceeding_yaw(s.yaw, 40.0)
 
 
-def exceeding_xy(s: AbortState, corridor_x_min: float, corridor_y_max: float) -> np.ndarray:
+def exceeding_xy(s: AbortState, corridor_x_min: float, corridor_y_max: float) -> Array:
     """Eq. 20 (hard training): abort when x < -0.3 m (running backwards) or |y| > 0.1 m (leaving the
     straight-line corridor), both relative to the episode's start."""
-    return (s.base_xy[:, 0] < corridor_x_min) | (np.abs(s.base_xy[:, 1]) > corridor_y_max)
+    return (s.base_xy[:, 0] < corridor_x_min) | (namespace(s.base_xy).abs(s.base_xy[:, 1]) > corridor_y_max)
 
 
 @dataclass(frozen=True)
@@ -80,7 +81,7 @@ class Abort:
 
     name: str
     equation: int
-    fn: Callable[..., np.ndarray]  # fn(AbortState, **{threshold: value}) -> (N,) bool
+    fn: Callable[..., Array]  # fn(AbortState, **{threshold: value}) -> (N,) bool
     thresholds: tuple[Threshold, ...] = ()
 
 
@@ -96,7 +97,7 @@ ABORTS: dict[str, Abort] = {a.name: a for a in (
 )}
 
 
-def evaluate_aborts(cfg: Any, s: AbortState) -> dict[str, np.ndarray]:
+def evaluate_aborts(cfg: Any, s: AbortState) -> dict[str, Array]:
     """Each abort `cfg.aborts` lists (cfg: a ConstraintsConfig), with its thresholds read from cfg."""
     out = {}
     for name in cfg.aborts:

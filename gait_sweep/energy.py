@@ -26,6 +26,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from gait_sweep.arrays import namespace
+
 ENERGY_DEFINITIONS = ("signed", "positive", "absolute")
 GRAVITY = 9.81
 MIN_DISTANCE_M = 0.05  # below this a CoT would be a ratio of noise to noise
@@ -42,20 +44,24 @@ def actuator_energy(torque: np.ndarray, dq: np.ndarray, definition: str = "signe
     torque, dq: (..., joints) torques applied during each physics step and the joint displacement it
     produced; the result has shape (...). Sum over the step axis to accumulate E.
     """
+    xp = namespace(torque, dq)
     w = joint_work(torque, dq)
     if definition == "signed":
-        return w.sum(axis=-1)
+        return xp.sum(w, axis=-1)
     if definition == "positive":
-        return np.maximum(w, 0.0).sum(axis=-1)
+        return xp.sum(xp.maximum(w, 0.0), axis=-1)
     if definition == "absolute":
-        return np.abs(w).sum(axis=-1)
+        return xp.sum(xp.abs(w), axis=-1)
     raise ValueError(f"energy definition: one of {ENERGY_DEFINITIONS}, got {definition!r}")
 
 
 def actuator_energies(torque: np.ndarray, dq: np.ndarray) -> np.ndarray:
-    """All definitions at once: (..., len(ENERGY_DEFINITIONS)) in ENERGY_DEFINITIONS order."""
+    """All definitions at once: (..., len(ENERGY_DEFINITIONS)) in ENERGY_DEFINITIONS order (numpy
+    arrays or torch tensors)."""
+    xp = namespace(torque, dq)
     w = joint_work(torque, dq)
-    return np.stack([w.sum(axis=-1), np.maximum(w, 0.0).sum(axis=-1), np.abs(w).sum(axis=-1)], axis=-1)
+    return xp.stack([xp.sum(w, axis=-1), xp.sum(xp.maximum(w, 0.0), axis=-1), xp.sum(xp.abs(w), axis=-1)],
+                    axis=-1)
 
 
 def cost_of_transport(energy: float, mass: float, distance: float, gravity: float = GRAVITY,

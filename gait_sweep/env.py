@@ -1,9 +1,14 @@
 """The vectorised ANYmal C environment: rsl_rl's VecEnv over N MuJoCo worlds.
 
-All per-env state lives in (N, ...) numpy arrays; one call of the physics backend (gait_sweep.physics:
-mujoco.rollout's C++ thread pool, or MuJoCo Warp's batched worlds with env.backend=warp) advances every
-env by `decimation` physics steps; rewards, aborts, resets and observations are array operations over
-all envs (no Python loop over envs).
+All per-env state lives in (N, ...) arrays of one kind (gait_sweep.arrays): numpy on the host with the
+mujoco backend (mujoco.rollout's C++ thread pool reads and writes them in place), torch tensors on the
+env's device with env.backend=warp (MuJoCo Warp's batched worlds share them without a copy). One call of
+the physics backend advances every env by `decimation` physics steps; rewards, aborts, resets and
+observations are array operations over all envs (no Python loop over envs), the same code for both
+kinds. On a device the host still reads, per step: which envs ended (their resets draw on the host's
+random streams, so both kinds draw the same numbers) and the logged means.
+
+Observers (step and reset hooks, `last_record`, `host`) always see host numpy arrays.
 
 The observation is the table of terms in gait_sweep.observations (OBS_TERMS: name, width, function):
 base velocities, projected gravity, joint states, foot contacts, the command, the last action, the
@@ -17,6 +22,7 @@ the sensors (the torque is the one applied during the last sub-step).
 
 from __future__ import annotations
 
+import dataclasses
 from typing import NamedTuple
 
 import mujoco
@@ -27,6 +33,7 @@ from tensordict import TensorDict
 
 from gait_sweep import observations
 from gait_sweep.actuation import Actuation
+from gait_sweep.arrays import Array, Arrays
 from gait_sweep.commands import CommandSampler
 from gait_sweep.config import Config
 from gait_sweep.constraints import AbortState, evaluate_aborts
@@ -48,13 +55,19 @@ def _readonly(a: np.ndarray) -> np.ndarray:
     return v
 
 
+def env_device(cfg: Config) -> str:
+    """Where a GaitEnv of this config keeps its arrays: the host for the mujoco backend, the config's
+    device for the others (the physics runs there)."""
+    return "cpu" if cfg.env.backend == "mujoco" else cfg.device
+
+
 class _Events(NamedTuple):
     """What _advance_trackers found this step, for the pure reads after it."""
 
-    touchdown: np.ndarray  # (N, 4) feet that touched down this step
-    swing_time: np.ndarray  # (N, 4) the ended swing's air time at a touchdown, else 0
-    prev_torque: np.ndarray  # (N, 12) last step's joint torques
-    gait_live: np.ndarray  # (N,) the gait tracker pays r_gg this step
+    touchdown: Array  # (N, 4) feet that touched down this step
+    swing_time: Array  # (N, 4) the ended swing's air time at a touchdown, else 0
+    prev_torque: Array  # (N, 12) last step's joint torques
+    gait_live: Array  # (N,) the gait tracker pays r_gg this step
 
 
 class GaitEnv(VecEnv):
@@ -77,53 +90,59 @@ class GaitEnv(VecEnv):
         self.model = build_model(cfg.robot, cfg.control, cfg.env)
         self.layout = SensorLayout.of(self.model)
         self.nthread = cfg.env.nthread or cpu_share()  # 0: this process's CPUs (gait_sweep.resources)
-        self.physics = make_physics(cfg.env.backend, self.model, num_envs, cfg.env.decimation, self.nthread, cfg.device)
+        # the kind of every per-env array: numpy for mujoco.rollout, torch on the device for the others
+        self.arrays = a = Arrays.host() if cfg.env.backend == "mujoco" else Arrays.torch_on(device)
+        xp = a.xp
+        self.physics = make_physics(cfg.env.backend, self.model, num_envs, cfg.env.decimation, self.nthread,
+                                    str(a.device))
         self._init_state_template()
 
         n, m, dec = num_envs, self.model, cfg.env.decimation
         nstate = mujoco.mj_stateSize(m, STATE_SPEC)
-        self.state = np.tile(self.template, (n, 1))
-        self._state_out = np.zeros((n, dec, nstate))
-        self._sensor_out = np.zeros((n, dec, m.nsensordata))
-        self._control = np.zeros((n, dec, m.nu))
-        self._dq = np.zeros((n, dec, 12))  # joint displacement per physics sub-step (eq. 23)
-        self.sensors = np.zeros((n, m.nsensordata))
+        self._template = a.asarray(self.template)
+        self.state = a.asarray(np.tile(self.template, (n, 1)))
+        self._state_out = a.zeros((n, dec, nstate))
+        self._sensor_out = a.zeros((n, dec, m.nsensordata))
+        self._control = a.zeros((n, dec, m.nu))
+        self._dq = a.zeros((n, dec, 12))  # joint displacement per physics sub-step (eq. 23)
+        self.sensors = a.zeros((n, m.nsensordata))
 
-        self.stance_joints = stance_qpos(cfg.robot)[7:]
+        self.stance_joints = a.asarray(stance_qpos(cfg.robot)[7:])
         self.base_height_init = cfg.robot.standing_pose.base_height
         self.foot_radius = cfg.robot.foot.radius
         # actions -> torques, and the training-time schedules (which the backend must then see)
-        self.actuation = Actuation(m, cfg, on_change=self.physics.sync_model)
-        self.command = np.zeros((n, 3))
+        self.actuation = Actuation(m, cfg, on_change=self.physics.sync_model, arrays=a)
+        self.command = a.zeros((n, 3))
         # policy steps until each env redraws its command within the episode (env.command.resample_s);
         # its own random stream, so runs without it keep their numbers bit for bit
-        self.command_countdown = np.zeros(n, dtype=np.int64)
+        self.command_countdown = a.zeros(n, dtype=xp.int64)
         self._command_rng = np.random.default_rng([seed, 2])
-        self.actions = np.zeros((n, 12))
-        self.joint_torque = np.zeros((n, 12))
-        self.prev_joint_vel = np.zeros((n, 12))
-        self.prev_base_vz = np.zeros(n)
-        self.contact = np.zeros((n, 4), dtype=bool)
-        self.air_time = np.zeros((n, 4))
-        self.episode_sums = {name: np.zeros(n) for name in self.rewards.names}
+        self.actions = a.zeros((n, 12))
+        self.joint_torque = a.zeros((n, 12))
+        self.prev_joint_vel = a.zeros((n, 12))
+        self.prev_base_vz = a.zeros(n)
+        self.contact = a.zeros((n, 4), dtype=xp.bool)
+        self.air_time = a.zeros((n, 4))
+        self.episode_sums = {name: a.zeros(n) for name in self.rewards.names}
         # eq. 23 since the episode began, accumulated at physics rate; columns ENERGY_DEFINITIONS
-        self.energy = np.zeros((n, len(ENERGY_DEFINITIONS)))
+        self.energy = a.zeros((n, len(ENERGY_DEFINITIONS)))
         # a gait set's per-episode draw has its own stream, so single-gait runs keep theirs unchanged
-        self.gait = GaitTracker(cfg.gait, n, self.dt, rng=np.random.default_rng([seed, 1]))
+        self.gait = GaitTracker(cfg.gait, n, self.dt, rng=np.random.default_rng([seed, 1]), arrays=a)
         columns = observations.layout(cfg)
         self._obs_columns = [(t, columns[t.name]) for t in observations.OBS_TERMS if t.size(cfg)]
         self.obs_size = observations.size(cfg)
-        self.gait_match = np.zeros(n, dtype=bool)
-        self.fixed_command: np.ndarray | None = None  # (N, 3): evaluation pins each env's command
+        self.gait_match = a.zeros(n, dtype=xp.bool)
+        self.fixed_command: Array | None = None  # (N, 3): evaluation pins each env's command
         # observers (evaluation, MCAP logging): step hooks get a StepRecord of every env after its
         # step, before terminated envs are reset; reset hooks get the ids just reset
         self.step_hooks: list = []
         self.reset_hooks: list = []
-        self.last_record: StepRecord | None = None
-        self.blown = np.zeros(n, dtype=bool)  # worlds that diverged in the last step
+        self._record_parts: tuple | None = None  # what last_record is built from, on first read
+        self._last_record: StepRecord | None = None
+        self.blown = a.zeros(n, dtype=xp.bool)  # worlds that diverged in the last step
         self.blowups_total = 0
 
-        self._reset_envs(np.arange(n))
+        self._reset_envs(xp.arange(n, device=a.device))
         self._obs = self._compute_obs()
 
     # ------------------------------------------------------------------------------------ state
@@ -140,29 +159,32 @@ class GaitEnv(VecEnv):
         self.joint_qpos_slice = slice(qpos_at + 7, qpos_at + m.nq)
 
     @property
-    def qpos(self) -> np.ndarray:
+    def qpos(self) -> Array:
         return self.state[:, self.qpos_slice]
 
     @property
-    def qvel(self) -> np.ndarray:
+    def qvel(self) -> Array:
         return self.state[:, self.qvel_slice]
 
-    def _reset_envs(self, ids: np.ndarray) -> None:
-        if ids.size == 0:
+    def _reset_envs(self, ids: Array) -> None:
+        """New episodes for the envs `ids` (indices in the env's kind of array). The random draws come
+        from the host's streams whatever the kind, so both kinds of env start the same episodes."""
+        k = len(ids)
+        if k == 0:
             return
-        e, k = self.cfg.env, ids.size
+        a, e = self.arrays, self.cfg.env
         state = np.tile(self.template, (k, 1))
         qpos = state[:, self.qpos_slice]
         qvel = state[:, self.qvel_slice]
         qpos[:, 7:] += self.rng.uniform(-e.init_joint_noise, e.init_joint_noise, (k, 12))
         qvel[:, :6] = self.rng.uniform(-e.init_velocity_noise, e.init_velocity_noise, (k, 6))
-        self.state[ids] = state
+        self.state[ids] = a.asarray(state)
         if self.fixed_command is not None:
             self.command[ids] = self.fixed_command[ids]
         else:
-            self.command[ids] = self.commands.sample(self.rng, k)
+            self.command[ids] = a.asarray(self.commands.sample(self.rng, k))
             if self.commands.resamples:
-                self.command_countdown[ids] = self.commands.interval_steps(self._command_rng, k, self.dt)
+                self.command_countdown[ids] = a.asarray(self.commands.interval_steps(self._command_rng, k, self.dt))
         for buf in (self.actions, self.joint_torque, self.prev_joint_vel, self.air_time, self.energy):
             buf[ids] = 0.0
         self.prev_base_vz[ids] = 0.0
@@ -171,18 +193,26 @@ class GaitEnv(VecEnv):
         self.episode_length_buf[torch.as_tensor(ids, device=self.device)] = 0
         for s in self.episode_sums.values():
             s[ids] = 0.0
-        for hook in self.reset_hooks:
-            hook(ids)
+        if self.reset_hooks:
+            host_ids = a.to_numpy(ids)
+            for hook in self.reset_hooks:
+                hook(host_ids)
 
     def set_commands(self, command: np.ndarray) -> None:
         """Pin each env's command (vx, vy, yaw rate), now and across resets (evaluation)."""
-        self.fixed_command = np.broadcast_to(np.asarray(command, dtype=float), self.command.shape).copy()
+        pinned = np.broadcast_to(np.asarray(command, dtype=float), tuple(self.command.shape))
+        self.fixed_command = self.arrays.asarray(pinned)
         self.command[:] = self.fixed_command
         self._obs = self._compute_obs()
 
+    def host(self, x: Array) -> np.ndarray:
+        """A per-env array of this env as a read-only host numpy array (observers read state this way)."""
+        return _readonly(self.arrays.to_numpy(x))
+
     # ---------------------------------------------------------------------------------- stepping
-    def physics_step(self, ctrl: np.ndarray) -> None:
+    def physics_step(self, ctrl: Array) -> None:
         """Advance every env by `decimation` physics steps under constant ctrl (N, nu)."""
+        xp = self.arrays.xp
         self._control[:] = ctrl[:, None, :]
         t_expected = self.state[:, 0] + self._control.shape[1] * self.model.opt.timestep
         self.physics.rollout(self.state, self._control, self._state_out, self._sensor_out)
@@ -191,22 +221,23 @@ class GaitEnv(VecEnv):
         # through and velocities no robot reaches count too. Such a world goes back to the stance with
         # zero sensors, and step() ends its episode.
         final = self._state_out[:, -1]
-        blown = np.abs(final[:, 0] - t_expected) > 0.5 * self.model.opt.timestep
-        blown |= ~np.isfinite(final.sum(axis=1) + self._sensor_out[:, -1].sum(axis=1))  # NaN/inf propagate
-        blown |= np.abs(final[:, self.qvel_slice]).max(axis=1) > MAX_SPEED
+        blown = xp.abs(final[:, 0] - t_expected) > 0.5 * self.model.opt.timestep
+        # NaN/inf propagate through the sums
+        blown |= ~xp.isfinite(xp.sum(final, axis=1) + xp.sum(self._sensor_out[:, -1], axis=1))
+        blown |= xp.max(xp.abs(final[:, self.qvel_slice]), axis=1) > MAX_SPEED
         self.blown = blown
-        if blown.any():
-            self.blowups_total += int(blown.sum())
-            self._state_out[blown] = self.template
+        if xp.any(blown):
+            self.blowups_total += int(xp.sum(xp.astype(blown, xp.int64)))
+            self._state_out[blown] = self._template
             self._sensor_out[blown] = 0.0
-            self.state[blown] = self.template
+            self.state[blown] = self._template
             self.physics.discard(blown)
         # eq. 23 per sub-step: sensor row k holds the torque applied from state k-1 to state k
         q = self._state_out[:, :, self.joint_qpos_slice]
         dq = self._dq
-        np.subtract(q[:, 0], self.state[:, self.joint_qpos_slice], out=dq[:, 0])
-        np.subtract(q[:, 1:], q[:, :-1], out=dq[:, 1:])
-        self.energy += actuator_energies(self._sensor_out[:, :, self.layout.joint_torque], dq).sum(axis=1)
+        dq[:, 0] = q[:, 0] - self.state[:, self.joint_qpos_slice]
+        dq[:, 1:] = q[:, 1:] - q[:, :-1]
+        self.energy += xp.sum(actuator_energies(self._sensor_out[:, :, self.layout.joint_torque], dq), axis=1)
         self.state[:] = self._state_out[:, -1]
         self.sensors = self._sensor_out[:, -1]
 
@@ -214,16 +245,30 @@ class GaitEnv(VecEnv):
         """What the physics sub-steps of the last policy step applied and reached (observers' view)."""
         qvel_at = self.qvel_slice.start + 6
         return PhysicsRecord(
-            joint_torque=_readonly(self._sensor_out[:, :, self.layout.joint_torque]),
-            joint_position=_readonly(self._state_out[:, :, self.joint_qpos_slice]),
-            joint_velocity=_readonly(self._state_out[:, :, qvel_at:qvel_at + 12]),
+            joint_torque=self.host(self._sensor_out[:, :, self.layout.joint_torque]),
+            joint_position=self.host(self._state_out[:, :, self.joint_qpos_slice]),
+            joint_velocity=self.host(self._state_out[:, :, qvel_at:qvel_at + 12]),
         )
 
+    def _episode_steps(self) -> Array:
+        """(N,) policy steps since each episode began, in the env's kind of array."""
+        buf = self.episode_length_buf
+        return buf if self.arrays.is_torch else buf.cpu().numpy()
+
+    def _episode_time(self, steps: Array) -> Array:
+        """Episode steps in s, float64 (torch would take int64 x float to float32)."""
+        xp = self.arrays.xp
+        return xp.astype(steps, xp.float64) * self.dt
+
     def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
-        a = actions.detach().to("cpu", torch.float64).numpy()
-        a = np.clip(a, -self.cfg.control.action_clip, self.cfg.control.action_clip)
-        self.actions[:] = a
-        self.physics_step(self.actuation.ctrl(a))
+        ar, xp = self.arrays, self.arrays.xp
+        if ar.is_torch:
+            act = actions.detach().to(ar.device, torch.float64)
+        else:
+            act = actions.detach().to("cpu", torch.float64).numpy()
+        act = xp.clip(act, -self.cfg.control.action_clip, self.cfg.control.action_clip)
+        self.actions[:] = act
+        self.physics_step(self.actuation.ctrl(act))
         self.episode_length_buf += 1
 
         events = self._advance_trackers()
@@ -232,73 +277,85 @@ class GaitEnv(VecEnv):
         reward, terms = self.rewards.compute(signals)
         for name, value in terms.items():
             self.episode_sums[name] += value
-        ep_len = self.episode_length_buf.cpu().numpy()
+        ep_len = self._episode_steps()
         armed = ep_len > self.cfg.constraints.grace_steps
         hits = evaluate_aborts(self.cfg.constraints, self._abort_state(signals, yaw))
         aborts = {name: hit & armed for name, hit in hits.items()}
-        aborts["physics_blowup"] = self.blown.copy()  # always on, armed or not
-        if self.blown.any():
+        aborts["physics_blowup"] = ar.copy(self.blown)  # always on, armed or not
+        if xp.any(self.blown):
             reward[self.blown] = 0.0
-        terminated = np.zeros(self.num_envs, dtype=bool)
+        terminated = ar.zeros(self.num_envs, dtype=xp.bool)
         for hit in aborts.values():
             terminated |= hit
         time_out = ep_len >= self.max_episode_length
         done = terminated | time_out
         if self.cfg.env.command.curriculum.enabled and self.fixed_command is None:
-            self.commands.record(self.episode_sums["lin_vel"][done] / self.lin_vel_episode_best)
+            self.commands.record(ar.to_numpy(self.episode_sums["lin_vel"][done] / self.lin_vel_episode_best))
 
         extras = {"time_outs": torch.as_tensor(time_out & ~terminated, device=self.device),
                   "log": self._log(done, aborts, signals)}
         self.prev_joint_vel[:] = signals.joint_vel
         self.prev_base_vz[:] = signals.base_vz
-        self.last_record = self._record(ep_len, signals, terms, aborts)
-        for hook in self.step_hooks:
-            hook(self.last_record)
+        self._record_parts, self._last_record = (ep_len, signals, terms, aborts), None
+        if self.step_hooks:
+            record = self.last_record
+            for hook in self.step_hooks:
+                hook(record)
         self._redraw_commands(~done)
-        self._reset_envs(np.flatnonzero(done))
+        self._reset_envs(xp.nonzero(done)[0])
         self._obs = self._compute_obs()
-        return (self._obs, torch.from_numpy(reward.astype(np.float32)).to(self.device),
+        return (self._obs, ar.to_torch(xp.astype(reward, xp.float32), self.device),
                 torch.as_tensor(done, dtype=torch.long, device=self.device), extras)
 
-    def _redraw_commands(self, running: np.ndarray) -> None:
+    @property
+    def last_record(self) -> StepRecord | None:
+        """The last step's StepRecord (host arrays), built on first read: without observers a device
+        env copies nothing of it to the host."""
+        if self._last_record is None and self._record_parts is not None:
+            self._last_record = self._record(*self._record_parts)
+        return self._last_record
+
+    def _redraw_commands(self, running: Array) -> None:
         """Within-episode command changes: the running envs whose countdown ran out draw a new command
         and a new countdown. Pinned (evaluation) commands never change."""
         if not self.commands.resamples or self.fixed_command is not None:
             return
+        a = self.arrays
         self.command_countdown -= 1
-        ids = np.flatnonzero(running & (self.command_countdown <= 0))
-        if ids.size:
-            self.command[ids] = self.commands.sample(self._command_rng, ids.size)
-            self.command_countdown[ids] = self.commands.interval_steps(self._command_rng, ids.size, self.dt)
+        ids = a.xp.nonzero(running & (self.command_countdown <= 0))[0]
+        k = len(ids)
+        if k:
+            self.command[ids] = a.asarray(self.commands.sample(self._command_rng, k))
+            self.command_countdown[ids] = a.asarray(self.commands.interval_steps(self._command_rng, k, self.dt))
 
     def _advance_trackers(self) -> "_Events":
         """Advance what the step changes besides the physics: foot contacts and air times, the torque
         history and the gait tracker. Everything after this reads state without changing it."""
-        L, sens, n = self.layout, self.sensors, self.num_envs
+        L, sens, n, a = self.layout, self.sensors, self.num_envs, self.arrays
         contact = sens[:, L.foot_contact].reshape(n, 4, 4)[:, :, 0] > 0
         touchdown = contact & ~self.contact
         self.air_time += self.dt
-        swing_time = np.where(touchdown, self.air_time, 0.0)
+        swing_time = a.xp.where(touchdown, self.air_time, 0.0)
         self.air_time[contact] = 0.0
         self.contact = contact
-        prev_torque = self.joint_torque.copy()
-        self.joint_torque = sens[:, L.joint_torque].copy()
+        prev_torque = a.copy(self.joint_torque)
+        self.joint_torque = a.copy(sens[:, L.joint_torque])
         self.gait_match, gait_live = self.gait.update(contact)
         return _Events(touchdown, swing_time, prev_torque, gait_live)
 
-    def _signals(self, ev: "_Events", roll: np.ndarray, pitch: np.ndarray) -> Signals:
+    def _signals(self, ev: "_Events", roll: Array, pitch: Array) -> Signals:
         """The reward inputs of this step (a pure read of the state after _advance_trackers)."""
-        L, sens, n = self.layout, self.sensors, self.num_envs
+        L, sens, n, a = self.layout, self.sensors, self.num_envs, self.arrays
         quat = self.qpos[:, 3:7]
         lin_vel_w = self.qvel[:, :3]
         foot_pos = sens[:, L.foot_pos].reshape(n, 4, 3)
-        cmd = self.command
+        cmd, zero = self.command, a.zeros(n)
         return Signals(
             dt=self.dt,
             base_lin_vel=quat_rotate_inverse(quat, lin_vel_w),
-            lin_vel_cmd=np.stack([cmd[:, 0], cmd[:, 1], np.zeros(n)], axis=1),
+            lin_vel_cmd=a.xp.stack([cmd[:, 0], cmd[:, 1], zero], axis=1),
             base_ang_vel=self.qvel[:, 3:6],  # MuJoCo's free-joint angular velocity is in the body frame
-            ang_vel_cmd=np.stack([np.zeros(n), np.zeros(n), cmd[:, 2]], axis=1),
+            ang_vel_cmd=a.xp.stack([zero, zero, cmd[:, 2]], axis=1),
             joint_torque=self.joint_torque,
             prev_joint_torque=ev.prev_torque,
             joint_vel=self.qvel[:, 6:],
@@ -310,100 +367,111 @@ class GaitEnv(VecEnv):
             air_time=ev.swing_time,
             roll=roll,
             pitch=pitch,
-            base_height=self.qpos[:, 2].copy(),
+            base_height=a.copy(self.qpos[:, 2]),
             base_height_target=self.base_height_init,
-            base_vz=lin_vel_w[:, 2].copy(),
+            base_vz=a.copy(lin_vel_w[:, 2]),
             prev_base_vz=self.prev_base_vz,
-            gait_desired=self.gait.desired() if self.gait.enabled else np.zeros((n, 4), dtype=bool),
+            gait_desired=self.gait.desired() if self.gait.enabled else a.zeros((n, 4), dtype=a.xp.bool),
             gait_live=ev.gait_live,
         )
 
-    def _abort_state(self, s: Signals, yaw: np.ndarray) -> AbortState:
-        L, n, sub = self.layout, self.num_envs, self._sensor_out
+    def _abort_state(self, s: Signals, yaw: Array) -> AbortState:
+        L, n, sub, xp = self.layout, self.num_envs, self._sensor_out, self.arrays.xp
         # any sub-step in which the floor touched more than the feet
-        foot_found = sub[:, :, L.foot_contact].reshape(n, sub.shape[1], 4, 4)[..., 0].sum(axis=2)
-        non_foot = np.any(sub[:, :, L.floor_contacts.start] > foot_found, axis=1)
+        foot_found = xp.sum(sub[:, :, L.foot_contact].reshape(n, sub.shape[1], 4, 4)[..., 0], axis=2)
+        non_foot = xp.any(sub[:, :, L.floor_contacts.start] > foot_found, axis=1)
         return AbortState(non_foot_contact=non_foot, base_height=s.base_height,
-                          base_height_init=self.base_height_init, base_xy=self.qpos[:, :2].copy(), yaw=yaw)
+                          base_height_init=self.base_height_init, base_xy=self.arrays.copy(self.qpos[:, :2]), yaw=yaw)
 
-    def _record(self, ep_len: np.ndarray, s: Signals, terms: dict, aborts: dict) -> StepRecord:
-        L, n, sens = self.layout, self.num_envs, self.sensors
+    def _record(self, ep_len: Array, s: Signals, terms: dict, aborts: dict) -> StepRecord:
+        L, n, sens, h = self.layout, self.num_envs, self.sensors, self.host
+        if self.arrays.is_torch:  # the observers' signals on the host (the numpy kind hands them as they are)
+            s = dataclasses.replace(s, **{f.name: h(getattr(s, f.name)) for f in dataclasses.fields(s)
+                                          if isinstance(getattr(s, f.name), torch.Tensor)})
         return StepRecord(
-            step=_readonly(ep_len), time_s=_readonly(ep_len * self.dt), command=_readonly(self.command),
-            qpos=_readonly(self.qpos), qvel=_readonly(self.qvel), ctrl=_readonly(self._control[:, 0]), signals=s,
-            rewards=terms, gait_match=_readonly(self.gait_match), energy=_readonly(self.energy), aborts=aborts,
-            foot_force=_readonly(sens[:, L.foot_contact].reshape(n, 4, 4)[:, :, 1:]),
-            foot_position=_readonly(sens[:, L.foot_pos].reshape(n, 4, 3)), physics=self.physics_record(),
+            step=h(ep_len), time_s=h(self._episode_time(ep_len)), command=h(self.command),
+            qpos=h(self.qpos), qvel=h(self.qvel), ctrl=h(self._control[:, 0]), signals=s,
+            rewards={k: h(v) for k, v in terms.items()}, gait_match=h(self.gait_match), energy=h(self.energy),
+            aborts={k: h(v) for k, v in aborts.items()},
+            foot_force=h(sens[:, L.foot_contact].reshape(n, 4, 4)[:, :, 1:]),
+            foot_position=h(sens[:, L.foot_pos].reshape(n, 4, 3)), physics=self.physics_record(),
         )
 
-    def _log(self, done: np.ndarray, aborts: dict[str, np.ndarray], s: Signals) -> dict:
+    def _mean(self, x: Array) -> float:
+        xp = self.arrays.xp
+        return float(xp.mean(xp.astype(x, xp.float64)))
+
+    def _log(self, done: Array, aborts: dict[str, Array], s: Signals) -> dict:
+        xp, mean = self.arrays.xp, self._mean
         log: dict[str, float] = {
-            "Metrics/lin_vel_error": float(np.mean(np.sqrt(squared_norm((s.base_lin_vel - s.lin_vel_cmd)[:, :2])))),
-            "Metrics/forward_speed": float(np.mean(s.base_lin_vel[:, 0])),
+            "Metrics/lin_vel_error": mean(xp.sqrt(squared_norm((s.base_lin_vel - s.lin_vel_cmd)[:, :2]))),
+            "Metrics/forward_speed": mean(s.base_lin_vel[:, 0]),
         }
         if self.gait.enabled:
-            log["Metrics/gait_match"] = float(np.mean(self.gait_match))
+            log["Metrics/gait_match"] = mean(self.gait_match)
         if self.cfg.gait.is_set:
             log.update(self._log_per_gait(done, s))
         log["Metrics/physics_blowups_total"] = float(self.blowups_total)
         log.update(self.actuation.log())
         if self.cfg.env.command.curriculum.enabled:
             log["Curriculum/vx_max"] = float(self.commands.vx_max)
-        if done.any():
+        if xp.any(done):
             for name, sums in self.episode_sums.items():
-                log[f"Episode_Reward/{name}"] = float(np.mean(sums[done]))
+                log[f"Episode_Reward/{name}"] = mean(sums[done])
             for name, hit in aborts.items():
-                log[f"Episode_Termination/{name}"] = float(np.mean(hit[done]))
+                log[f"Episode_Termination/{name}"] = mean(hit[done])
         return log
 
-    def _log_per_gait(self, done: np.ndarray, s: Signals) -> dict[str, float]:
+    def _log_per_gait(self, done: Array, s: Signals) -> dict[str, float]:
         """A gait set's metrics per member, so that a gait that lags shows: gait match and velocity error
         over the envs on it this step, the length of its episodes that ended this step, and (adaptive
         draw) its probability at the next episode start."""
+        xp, mean = self.arrays.xp, self._mean
         member = self.gait.member
         share = self.gait.draw_probabilities() if self.gait.adaptive.enabled else None
-        err = np.sqrt(squared_norm((s.base_lin_vel - s.lin_vel_cmd)[:, :2]))
-        ep_s = self.episode_length_buf.cpu().numpy() * self.dt
+        err = xp.sqrt(squared_norm((s.base_lin_vel - s.lin_vel_cmd)[:, :2]))
+        ep_s = self._episode_time(self._episode_steps())
         log = {}
         for g, name in enumerate(self.gait.names):
             on = member == g
-            if not on.any():
+            if not xp.any(on):
                 continue
             if self.gait.lengths[g] > 0:
-                log[f"Gait/{name}/gait_match"] = float(np.mean(self.gait_match[on]))
-            log[f"Gait/{name}/lin_vel_error"] = float(np.mean(err[on]))
-            if (on & done).any():
-                log[f"Gait/{name}/episode_length_s"] = float(np.mean(ep_s[on & done]))
+                log[f"Gait/{name}/gait_match"] = mean(self.gait_match[on])
+            log[f"Gait/{name}/lin_vel_error"] = mean(err[on])
+            if xp.any(on & done):
+                log[f"Gait/{name}/episode_length_s"] = mean(ep_s[on & done])
             if share is not None:
                 log[f"Gait/{name}/draw_share"] = float(share[g])
         return log
 
     # ------------------------------------------------------------------------------ observations
-    def gait_reference(self) -> np.ndarray:
+    def gait_reference(self) -> Array:
         """The observation's gait-reference slot (N, gait.observation_dim); empty with gait=none."""
         return self.gait.observation()
 
-    def heading(self) -> np.ndarray:
+    def heading(self) -> Array:
         """The observation's heading slot (N, 2): sin, cos of the yaw since the start; (N, 0) when off.
         Every episode starts heading along +x, so the world yaw is the yaw relative to the start."""
         if not self.cfg.env.observe_heading:
-            return np.zeros((self.num_envs, 0))
+            return self.arrays.zeros((self.num_envs, 0))
         return yaw_sin_cos(self.qpos[:, 3:7])
 
     def _compute_obs(self) -> TensorDict:
         # each term is cast straight into a fresh float32 block (a new array each step: the policy and
         # rsl-rl's storage may still hold the last one)
-        obs = np.empty((self.num_envs, self.obs_size), dtype=np.float32)
+        a = self.arrays
+        obs = a.xp.empty((self.num_envs, self.obs_size), dtype=a.xp.float32, device=a.device)
         for term, cols in self._obs_columns:
             obs[:, cols] = term.fn(self)
-        policy = torch.from_numpy(obs).to(self.device)
+        policy = a.to_torch(obs, self.device)
         return TensorDict({"policy": policy}, batch_size=[self.num_envs], device=self.device)
 
     def get_observations(self) -> TensorDict:
         return self._obs
 
     def reset(self) -> TensorDict:
-        self._reset_envs(np.arange(self.num_envs))
+        self._reset_envs(self.arrays.xp.arange(self.num_envs, device=self.arrays.device))
         self._obs = self._compute_obs()
         return self._obs
 

@@ -63,9 +63,9 @@ class _EpisodeStats:
         self.stance_steps = np.zeros((n, 4))
         self.touchdowns = np.zeros((n, 4))
         self.contacts = np.zeros((steps, n, 4), dtype=bool)
-        self.start_xy = env.qpos[:, :2].copy()
-        self.end_xy = env.qpos[:, :2].copy()
-        self.energy = np.zeros_like(env.energy)
+        self.start_xy = np.array(env.host(env.qpos[:, :2]))
+        self.end_xy = self.start_xy.copy()
+        self.energy = np.zeros(tuple(env.energy.shape))
         self.dt = env.dt
         self.t = 0
 

@@ -14,6 +14,10 @@ free (the paper's timing-free mode, the default)
 clocked (for comparison)
     The desired state follows a fixed stride period: state k of K during phase [k/K, (k+1)/K).
 
+Per-env state lives in the env's kind of array (gait_sweep.arrays: numpy on the host, or torch on the
+warp backend's device); what is per member (a handful of gaits: their lengths, the draw) stays on the
+host.
+
 The observation's gait-reference slot (`observation()`) carries the desired set and the next one
 (4 + 4 values, 0/1) and, free: the fraction of `max_state_s` spent in the state; clocked: sin and cos
 of the stride phase.
@@ -23,6 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from gait_sweep.arrays import Array, Arrays
 from gait_sweep.config import LEGS, GaitConfig
 
 
@@ -57,18 +62,20 @@ class GaitTracker:
     `pin(member)` fixes each env's member (evaluation).
     """
 
-    def __init__(self, gait: GaitConfig, num_envs: int, dt: float, rng: np.random.Generator | None = None):
+    def __init__(self, gait: GaitConfig, num_envs: int, dt: float, rng: np.random.Generator | None = None,
+                 arrays: Arrays | None = None):
         self.cfg = gait
+        self.arrays = a = arrays or Arrays.host()
+        xp = a.xp
         self.members = list(gait.members) if gait.is_set else [gait]
         self.names = [m.name for m in self.members]
         lengths = [len(m.sequence) for m in self.members]
-        self.table = np.zeros((len(self.members), max(max(lengths), 1), len(LEGS)), dtype=bool)
+        table = np.zeros((len(self.members), max(max(lengths), 1), len(LEGS)), dtype=bool)
         for g, m in enumerate(self.members):
-            self.table[g, :lengths[g]] = contact_masks(m.sequence)
+            table[g, :lengths[g]] = contact_masks(m.sequence)
+        # per member, on the host (reports and the draw read them)
         self.lengths = np.asarray(lengths, dtype=np.int64)
         self.max_skip = np.asarray([m.max_skip for m in self.members], dtype=np.int64)
-        self.max_state_s = np.asarray([m.max_state_s for m in self.members])
-        self.period_s = np.asarray([m.period_s for m in self.members])
         self.mode = next((m.mode for m in self.members if m.sequence), gait.mode)
         self.weights = np.asarray(gait.draw_weights) if gait.is_set else np.ones(1)
         self.adaptive = gait.adaptive
@@ -76,14 +83,21 @@ class GaitTracker:
         self.running_match = np.full(len(self.members), np.nan)
         self.rng = rng or np.random.default_rng(0)
         self.dt = dt
+        # per member, where the per-env state is (indexed by each env's member every step)
+        self.table = a.asarray(table)
+        self._lengths = a.asarray(self.lengths)
+        self._max_skip = a.asarray(self.max_skip)
+        self._max_state_s = a.asarray([m.max_state_s for m in self.members], dtype=xp.float64)
+        self._period_s = a.asarray([m.period_s for m in self.members], dtype=xp.float64)
+        self._member_ids = a.asarray(np.arange(len(self.members)))
         # the observation's gait-slot width (0: no reference gait), fixed by the config (reference_width)
         self.observation_dim = reference_width(gait)
-        self.member = np.zeros(num_envs, dtype=np.int64)  # each env's gait (index into members)
-        self.pinned: np.ndarray | None = None
-        self.index = np.zeros(num_envs, dtype=np.int64)  # current (desired) state
-        self.time_in_state = np.zeros(num_envs)  # s since the tracker entered the current state (free)
-        self.steps = np.zeros(num_envs, dtype=np.int64)  # policy steps since reset (clocked phase)
-        self.advances = np.zeros(num_envs, dtype=np.int64)  # state changes since reset
+        self.member = a.zeros(num_envs, dtype=xp.int64)  # each env's gait (index into members)
+        self.pinned: Array | None = None
+        self.index = a.zeros(num_envs, dtype=xp.int64)  # current (desired) state
+        self.time_in_state = a.zeros(num_envs)  # s since the tracker entered the current state (free)
+        self.steps = a.zeros(num_envs, dtype=xp.int64)  # policy steps since reset (clocked phase)
+        self.advances = a.zeros(num_envs, dtype=xp.int64)  # state changes since reset
 
     @property
     def enabled(self) -> bool:
@@ -95,18 +109,20 @@ class GaitTracker:
         if self.cfg.is_set:
             self.weights = np.asarray(self.cfg.draw_weights_at(iteration))
 
-    def pin(self, member: np.ndarray) -> None:
+    def pin(self, member) -> None:
         """Fix each env's gait (N,) member indices, now and across resets (evaluation)."""
-        self.pinned = np.asarray(member, dtype=np.int64).copy()
+        self.pinned = self.arrays.asarray(self.arrays.to_numpy(member), dtype=self.arrays.xp.int64)
         self.member[:] = self.pinned
 
-    def reset(self, ids: np.ndarray) -> None:
+    def reset(self, ids: Array) -> None:
+        """Episode starts for the envs `ids` (indices, in the env's kind of array)."""
         for buf in (self.index, self.time_in_state, self.steps, self.advances):
             buf[ids] = 0
         if self.pinned is not None:
             self.member[ids] = self.pinned[ids]
         elif len(self.members) > 1:  # a set draws each new episode's gait; a single gait draws nothing
-            self.member[ids] = self.rng.choice(len(self.members), size=np.size(ids), p=self.draw_probabilities())
+            draw = self.rng.choice(len(self.members), size=len(ids), p=self.draw_probabilities())
+            self.member[ids] = self.arrays.asarray(draw, dtype=self.arrays.xp.int64)
 
     def draw_probabilities(self) -> np.ndarray:
         """(G,) each member's probability at an episode start: gait.weights, times each member's
@@ -121,78 +137,81 @@ class GaitTracker:
         w = self.weights * factor
         return w / w.sum()
 
-    def _follow(self, match: np.ndarray) -> None:
+    def _follow(self, match: Array) -> None:
         """Fold this step's match, per member, into the running match that the adaptive draw reads."""
         if not self.adaptive.enabled or self.pinned is not None:  # evaluation's pinned draw learns nothing
             return
-        g = len(self.members)
-        on = np.bincount(self.member, minlength=g)
-        hits = np.bincount(self.member, weights=match, minlength=g)
+        xp = self.arrays.xp
+        # envs per member and matches per member, as sums over a one-hot (N, G): G is a handful
+        on_member = self.member[:, None] == self._member_ids[None, :]
+        on = self.arrays.to_numpy(xp.sum(xp.astype(on_member, xp.float64), axis=0))
+        hits = self.arrays.to_numpy(xp.sum(xp.astype(on_member & match[:, None], xp.float64), axis=0))
         seen = on > 0
         mean = hits[seen] / on[seen]
         old = self.running_match[seen]
         self.running_match[seen] = np.where(np.isnan(old), mean, old + self.adaptive.rate * (mean - old))
 
-    def _length(self) -> np.ndarray:
-        return self.lengths[self.member]
+    def _length(self) -> Array:
+        return self._lengths[self.member]
 
-    def phase(self) -> np.ndarray:
+    def phase(self) -> Array:
         """Clocked mode's stride phase in [0, 1)."""
         # 1e-9: k dt / period is inexact
-        return np.mod(self.steps * self.dt / self.period_s[self.member] + 1e-9, 1.0)
+        xp = self.arrays.xp  # float64 before the product: torch would take int64 x float to float32
+        return xp.remainder(xp.astype(self.steps, xp.float64) * self.dt / self._period_s[self.member] + 1e-9, 1.0)
 
-    def desired(self) -> np.ndarray:
+    def desired(self) -> Array:
         """(N, 4) bool: each env's desired contact set (none for an env without a reference)."""
         return self.table[self.member, self.index]
 
-    def update(self, contact: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def update(self, contact: Array) -> tuple[Array, Array]:
         """Advance on the measured contact set (N, 4) bool (after one policy step).
 
         Returns (match, live), both (N,) bool: measured set = desired set, and r_gg may pay (the env
         has a gait and, free mode, its tracker has not been parked beyond max_state_s).
         """
-        n = contact.shape[0]
+        xp, n = self.arrays.xp, contact.shape[0]
         if not self.enabled:
-            no = np.zeros(n, dtype=bool)
-            return no, no
+            no = self.arrays.zeros(n, dtype=xp.bool)
+            return no, self.arrays.copy(no)
         self.steps += 1
         length = self._length()
         has = length > 0
-        k = np.maximum(length, 1)  # an env without a reference stays in its (empty) state 0
+        k = xp.maximum(length, 1)  # an env without a reference stays in its (empty) state 0
         if self.mode == "clocked":
-            new_index = np.floor(self.phase() * length).astype(np.int64) % k
-            self.advances += new_index != self.index
+            new_index = xp.astype(xp.floor(self.phase() * length), xp.int64) % k
+            self.advances += xp.astype(new_index != self.index, xp.int64)
             self.index = new_index
-            match = has & np.all(contact == self.desired(), axis=1)
+            match = has & xp.all(contact == self.desired(), axis=1)
             self._follow(match)
-            return match, has.copy()
-        advanced = np.zeros(n, dtype=bool)
-        skip = self.max_skip[self.member]
+            return match, self.arrays.copy(has)
+        advanced = self.arrays.zeros(n, dtype=xp.bool)
+        skip = self._max_skip[self.member]
         for j in range(1, 2 + int(self.max_skip.max())):  # a handful of candidates, each vectorised over envs
             candidate = (self.index + j) % k
-            hit = ~advanced & has & (j <= 1 + skip) & np.all(contact == self.table[self.member, candidate], axis=1)
+            hit = ~advanced & has & (j <= 1 + skip) & xp.all(contact == self.table[self.member, candidate], axis=1)
             self.index[hit] = candidate[hit]
             advanced |= hit
-        self.advances += advanced
-        self.time_in_state = np.where(advanced, 0.0, self.time_in_state + self.dt)
-        match = has & np.all(contact == self.desired(), axis=1)
-        live = has & (self.time_in_state <= self.max_state_s[self.member] + 1e-9)  # sums of dt are inexact
+        self.advances += xp.astype(advanced, xp.int64)
+        self.time_in_state = xp.where(advanced, 0.0, self.time_in_state + self.dt)
+        match = has & xp.all(contact == self.desired(), axis=1)
+        live = has & (self.time_in_state <= self._max_state_s[self.member] + 1e-9)  # sums of dt are inexact
         self._follow(match)
         return match, live
 
-    def observation(self) -> np.ndarray:
+    def observation(self) -> Array:
         """(N, observation_dim) float: the gait-reference slot of the policy observation (zero for an
         env without a reference)."""
-        n = self.index.shape[0]
+        xp, n = self.arrays.xp, self.index.shape[0]
         if not self.enabled:
-            return np.zeros((n, 0))
+            return self.arrays.zeros((n, 0))
         length = self._length()
-        now = self.desired()
-        nxt = self.table[self.member, (self.index + 1) % np.maximum(length, 1)]
+        now = xp.astype(self.desired(), xp.float64)
+        nxt = xp.astype(self.table[self.member, (self.index + 1) % xp.maximum(length, 1)], xp.float64)
         if self.mode == "clocked":
             angle = 2.0 * np.pi * self.phase()
-            extra = np.stack([np.sin(angle), np.cos(angle)], axis=1)
+            extra = xp.stack([xp.sin(angle), xp.cos(angle)], axis=1)
         else:
-            extra = np.minimum(self.time_in_state / self.max_state_s[self.member], 1.0)[:, None]
-        extra = np.where((length > 0)[:, None], extra, 0.0)
-        return np.concatenate([now, nxt, extra], axis=1).astype(float)
+            extra = xp.minimum(self.time_in_state / self._max_state_s[self.member], 1.0)[:, None]
+        extra = xp.where((length > 0)[:, None], extra, 0.0)
+        return xp.concat([now, nxt, extra], axis=1)

@@ -18,21 +18,27 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable
 
-import numpy as np
-
+from gait_sweep.arrays import namespace
 from gait_sweep.config import JOINTS, LEGS, Config
 from gait_sweep.gaits import reference_width
 from gait_sweep.geometry import quat_rotate_inverse
 
 N_JOINTS = len(LEGS) * len(JOINTS)  # 12: every leg's HAA, HFE, KFE
-DOWN = np.array([0.0, 0.0, -1.0])  # gravity's direction, world frame
+
+
+def _projected_gravity(e) -> Any:
+    """Gravity's direction (0, 0, -1 in the world) in the base frame."""
+    q = e.qpos[:, 3:7]
+    down = namespace(q).zeros_like(q[:, 1:])
+    down[:, 2] = -1.0
+    return quat_rotate_inverse(q, down)
 
 
 @dataclass(frozen=True)
 class ObsTerm:
     name: str
     width: int | Callable[[Config], int]  # values per env, or a function of the run's config
-    fn: Callable[[Any], np.ndarray]  # the env -> (N, width)
+    fn: Callable[[Any], Any]  # the env -> (N, width), in the env's kind of array (gait_sweep.arrays)
     doc: str  # what it is and what measures it on the robot
 
     def size(self, cfg: Config) -> int:
@@ -54,9 +60,7 @@ OBS_TERMS: tuple[ObsTerm, ...] = (
             "base linear velocity, base frame (state estimator)"),
     ObsTerm("base_ang_vel", 3, lambda e: e.qvel[:, 3:6],
             "base angular velocity, base frame (IMU gyro; MuJoCo's free joint gives it in the body frame)"),
-    ObsTerm("projected_gravity", 3,
-            lambda e: quat_rotate_inverse(e.qpos[:, 3:7], np.broadcast_to(DOWN, (e.num_envs, 3))),
-            "gravity's direction, base frame (IMU orientation)"),
+    ObsTerm("projected_gravity", 3, _projected_gravity, "gravity's direction, base frame (IMU orientation)"),
     ObsTerm("joint_pos", N_JOINTS, lambda e: e.qpos[:, 7:] - e.stance_joints,
             "joint positions - stance, LF RF LH RH x HAA HFE KFE (encoders)"),
     ObsTerm("joint_vel", N_JOINTS, lambda e: e.qvel[:, 6:], "joint velocities (encoders)"),

@@ -12,10 +12,11 @@ sensor_out[:, k] the sensors MuJoCo evaluated at its start (mj_step's order).
 - `mujoco` (the default): mujoco.rollout over one MjData per thread in MuJoCo's C++ thread pool,
   in float64.
 - `warp`: MuJoCo Warp (the mujoco_warp package), all N worlds batched in one Data on a Warp device
-  ("cpu", or "cuda:N" with the config's `device`), in float32. Per policy step the state and controls
-  go to the device in one copy each and the dec steps' states and sensors come back in one copy each;
-  on a CUDA device the dec steps run as one captured CUDA graph. On Warp's CPU device it is a
-  correctness path (kernels run one world after another), not a speed path.
+  ("cpu", or "cuda:N" with the config's `device`), in float32. The env's arrays are torch tensors on
+  that device (gait_sweep.arrays), which Warp reads and writes through warp.from_torch without a copy:
+  per policy step nothing crosses to the host. On a CUDA device the dec steps run as one captured CUDA
+  graph. On Warp's CPU device it is a correctness path (kernels run one world after another), not a
+  speed path.
 
 Model limits of `warp`, refused by name at config time (gait_sweep.config.environment): MuJoCo Warp has
 no PGS solver (env.solver.solver must be newton or cg). Anything else of a model it cannot run is refused
@@ -30,6 +31,7 @@ import mujoco
 import mujoco.rollout
 import numpy as np
 
+from gait_sweep.arrays import Array
 from gait_sweep.checks import ConfigError
 from gait_sweep.config.environment import BACKENDS
 from gait_sweep.robot import STATE_SPEC
@@ -38,14 +40,14 @@ from gait_sweep.robot import STATE_SPEC
 class Physics(Protocol):
     name: str  # the backend, as the profiler and benchmark label its time
 
-    def rollout(self, state: np.ndarray, control: np.ndarray, state_out: np.ndarray,
-                sensor_out: np.ndarray) -> None: ...
+    def rollout(self, state: Array, control: Array, state_out: Array, sensor_out: Array) -> None:
+        """The env's own kind of array (gait_sweep.arrays): numpy for mujoco, torch for warp."""
 
     def sync_model(self) -> None:
         """The host MjModel's actuator parameters changed (a training schedule): use them from the
         next rollout on."""
 
-    def discard(self, worlds: np.ndarray) -> None:
+    def discard(self, worlds: Array) -> None:
         """These worlds (a bool mask) diverged and go back to the stance: drop what the backend carries
         for them beyond the state rows."""
 
@@ -113,6 +115,9 @@ class WarpPhysics:
             self._ctrl = wp.zeros((decimation, num_envs, model.nu), dtype=float)
             self._states = wp.zeros((decimation, num_envs, nstate), dtype=float)
             self._sensors = wp.zeros((decimation, num_envs, model.nsensordata), dtype=float)
+        # torch views of the same memory: the env's tensors are copied in and out on the device
+        self._state_in_t, self._ctrl_t = wp.to_torch(self._state_in), wp.to_torch(self._ctrl)
+        self._states_t, self._sensors_t = wp.to_torch(self._states), wp.to_torch(self._sensors)
         self._graph = None
 
     def _put_model(self) -> None:
@@ -137,30 +142,31 @@ class WarpPhysics:
             wp.copy(self._sensors[k], d.sensordata)
 
     def rollout(self, state, control, state_out, sensor_out) -> None:
+        """state, control, state_out, sensor_out: torch tensors (float64) on this backend's device."""
         wp = self.wp
         with wp.ScopedDevice(self.device):
-            self._state_in.assign(np.ascontiguousarray(state, dtype=np.float32))
-            self._ctrl.assign(np.ascontiguousarray(control.transpose(1, 0, 2), dtype=np.float32))
+            # float64 -> float32 on the device, into the buffers the captured graph reads
+            self._state_in_t.copy_(state)
+            self._ctrl_t.copy_(control.transpose(0, 1))
             if self.device.is_cuda:
-                if self._graph is None:
-                    self._advance()  # loads every kernel module before the capture
-                    with wp.ScopedCapture() as capture:
-                        self._advance()
-                    self._graph = capture.graph
-                wp.capture_launch(self._graph)
+                # on torch's current stream, so the copies in and out are ordered with the steps
+                with wp.ScopedStream(wp.stream_from_torch(state.device)):
+                    if self._graph is None:
+                        self._advance()  # loads every kernel module before the capture
+                        with wp.ScopedCapture() as capture:
+                            self._advance()
+                        self._graph = capture.graph
+                    wp.capture_launch(self._graph)
             else:
                 self._advance()
-            state_out[:] = self._states.numpy().transpose(1, 0, 2)
-            sensor_out[:] = self._sensors.numpy().transpose(1, 0, 2)
+            state_out.copy_(self._states_t.transpose(0, 1))
+            sensor_out.copy_(self._sensors_t.transpose(0, 1))
 
-    def discard(self, worlds: np.ndarray) -> None:
+    def discard(self, worlds) -> None:
         # the solver's warm start stays on the device between calls, outside the state rows: a world
         # that went non-finite would start its next solve from NaN and diverge again, so it starts
         # from zero, as a fresh MjData does
-        with self.wp.ScopedDevice(self.device):
-            warm = self.data.qacc_warmstart.numpy()
-            warm[worlds] = 0.0
-            self.data.qacc_warmstart.assign(warm)
+        self.wp.to_torch(self.data.qacc_warmstart)[worlds] = 0.0
 
     def sync_model(self) -> None:
         # a new device model: MuJoCo Warp derives launch-time flags from the actuator parameters

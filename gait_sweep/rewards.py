@@ -1,9 +1,10 @@
-"""The paper's reward terms (eq. 3-15) as pure functions over batched numpy arrays, and the term table.
+"""The paper's reward terms (eq. 3-15) as pure functions over batched arrays, and the term table.
 
 Each term is declared once, in TERMS: its function, its eq. 4 weight as printed (the schema's default:
 gait_sweep.config.reward builds RewardWeights from TERMS) and its sign class (a reward's weight is
 >= 0, a cost's <= 0: eq. 4 adds rewards and subtracts costs). A function takes the step's `Signals`
-(all envs at once) and the per-step constants and returns one unweighted value per env. The paper's
+(all envs at once: numpy arrays or torch tensors, gait_sweep.arrays) and the per-step constants and
+returns one unweighted value per env, of the same kind. The paper's
 constants c_* carry a Delta t: `per_step` multiplies them by dt once, centrally, and the functions
 use them as they are. `RewardTable` pairs each term with its configured weight; a weight of 0 leaves
 the term out of the sum (its episode sum is still logged, at zero cost to learning). Adding a term is
@@ -20,6 +21,7 @@ from typing import Callable, Protocol
 
 import numpy as np
 
+from gait_sweep.arrays import Array, namespace
 from gait_sweep.checks import one_of
 from gait_sweep.geometry import squared_norm
 
@@ -76,46 +78,48 @@ class Signals:
     """What the reward terms see after one policy step, batched over N envs."""
 
     dt: float  # policy step (the paper's Delta t)
-    base_lin_vel: np.ndarray  # (N, 3) base frame
-    lin_vel_cmd: np.ndarray  # (N, 3) base frame (vx, vy, 0)
-    base_ang_vel: np.ndarray  # (N, 3) base frame
-    ang_vel_cmd: np.ndarray  # (N, 3) (0, 0, yaw rate)
-    joint_torque: np.ndarray  # (N, 12)
-    prev_joint_torque: np.ndarray  # (N, 12)
-    joint_vel: np.ndarray  # (N, 12)
-    prev_joint_vel: np.ndarray  # (N, 12)
-    foot_height: np.ndarray  # (N, 4) height of the foot sphere's lowest point above the floor
-    foot_vel: np.ndarray  # (N, 4, 3) world frame
-    contact: np.ndarray  # (N, 4) bool
-    touchdown: np.ndarray  # (N, 4) bool, foot made contact in this step
-    air_time: np.ndarray  # (N, 4) s, duration of the swing that ended at touchdown (0 elsewhere)
-    roll: np.ndarray  # (N,)
-    pitch: np.ndarray  # (N,)
-    base_height: np.ndarray  # (N,)
+    base_lin_vel: Array  # (N, 3) base frame
+    lin_vel_cmd: Array  # (N, 3) base frame (vx, vy, 0)
+    base_ang_vel: Array  # (N, 3) base frame
+    ang_vel_cmd: Array  # (N, 3) (0, 0, yaw rate)
+    joint_torque: Array  # (N, 12)
+    prev_joint_torque: Array  # (N, 12)
+    joint_vel: Array  # (N, 12)
+    prev_joint_vel: Array  # (N, 12)
+    foot_height: Array  # (N, 4) height of the foot sphere's lowest point above the floor
+    foot_vel: Array  # (N, 4, 3) world frame
+    contact: Array  # (N, 4) bool
+    touchdown: Array  # (N, 4) bool, foot made contact in this step
+    air_time: Array  # (N, 4) s, duration of the swing that ended at touchdown (0 elsewhere)
+    roll: Array  # (N,)
+    pitch: Array  # (N,)
+    base_height: Array  # (N,)
     base_height_target: float
-    base_vz: np.ndarray  # (N,) world frame
-    prev_base_vz: np.ndarray  # (N,)
-    gait_desired: np.ndarray  # (N, 4) bool: the tracker's desired contact set (all False without a gait)
-    gait_live: np.ndarray  # (N,) bool: a gait is set and the tracker is not parked (max_state_s)
+    base_vz: Array  # (N,) world frame
+    prev_base_vz: Array  # (N,)
+    gait_desired: Array  # (N, 4) bool: the tracker's desired contact set (all False without a gait)
+    gait_live: Array  # (N,) bool: a gait is set and the tracker is not parked (max_state_s)
 
 
-def logistic_kernel(x: np.ndarray) -> np.ndarray:
+def logistic_kernel(x: Array) -> Array:
     """Eq. 3: LK(x) = -1 / (e^x + 2 + e^-x), in [-0.25, 0), maximal (-0.25) at x = 0."""
-    x = np.clip(x, -50.0, 50.0)  # beyond this LK is 0 to double precision; avoids overflow warnings
-    return -1.0 / (np.exp(x) + 2.0 + np.exp(-x))
+    xp = namespace(x)
+    x = xp.clip(x, -50.0, 50.0)  # beyond this LK is 0 to double precision; avoids overflow warnings
+    return -1.0 / (xp.exp(x) + 2.0 + xp.exp(-x))
 
 
 LK_MAX = float(logistic_kernel(np.zeros(1))[0])  # eq. 3 at zero error, -0.25: the kernel's extreme
 
 
-def _lin_vel_kernel(s: Signals, k: RewardConstants) -> np.ndarray:
+def _lin_vel_kernel(s: Signals, k: RewardConstants) -> Array:
     """LK(|c_v2 (v - v_des)|) of eq. 5, in [-0.25, 0)."""
+    xp = namespace(s.base_lin_vel)
     scale = k.c_v2 * s.dt if k.v_scale_dt else k.c_v2
-    err = np.sqrt(squared_norm(s.base_lin_vel - s.lin_vel_cmd))
-    return logistic_kernel(np.abs(scale * err))
+    err = xp.sqrt(squared_norm(s.base_lin_vel - s.lin_vel_cmd))
+    return logistic_kernel(xp.abs(scale * err))
 
 
-def lin_vel_tracking(s: Signals, k: RewardConstants) -> np.ndarray:
+def lin_vel_tracking(s: Signals, k: RewardConstants) -> Array:
     """Eq. 5: r_bv = c_v1 LK(|c_v2 (v - v_des)|), v = [vx, vy, vz] (Euclidean norm of the error)."""
     return k.c_v1 * _lin_vel_kernel(s, k)
 
@@ -125,70 +129,73 @@ def lin_vel_best(cfg: RewardSettings, dt: float) -> float:
     return cfg.scale * cfg.weights.lin_vel * cfg.constants.c_v1 * dt * LK_MAX
 
 
-def ang_vel_tracking(s: Signals, k: RewardConstants) -> np.ndarray:
+def ang_vel_tracking(s: Signals, k: RewardConstants) -> Array:
     """Eq. 6: r_bw = c_w LK(|w - w_des|), w = [wx, wy, wz]."""
-    err = np.sqrt(squared_norm(s.base_ang_vel - s.ang_vel_cmd))
+    err = namespace(s.base_ang_vel).sqrt(squared_norm(s.base_ang_vel - s.ang_vel_cmd))
     return k.c_w * logistic_kernel(err)
 
 
-def joint_torque(s: Signals, k: RewardConstants) -> np.ndarray:
+def joint_torque(s: Signals, k: RewardConstants) -> Array:
     """Eq. 7: r_jt = c_tau sum tau_i^2."""
-    return k.c_tau * np.sum(s.joint_torque**2, axis=-1)
+    return k.c_tau * namespace(s.joint_torque).sum(s.joint_torque**2, axis=-1)
 
 
-def joint_speed(s: Signals, k: RewardConstants) -> np.ndarray:
+def joint_speed(s: Signals, k: RewardConstants) -> Array:
     """Eq. 8: r_jv = c_vj sum v_j^2."""
-    return k.c_vj * np.sum(s.joint_vel**2, axis=-1)
+    return k.c_vj * namespace(s.joint_vel).sum(s.joint_vel**2, axis=-1)
 
 
-def foot_clearance(s: Signals, k: RewardConstants) -> np.ndarray:
+def foot_clearance(s: Signals, k: RewardConstants) -> Array:
     """Eq. 9 over swing feet: c_fcc sum ((p_des - p)^2 - v^2) as printed, or the `product` form
     (p_des - p)^2 |v_xy| of Lee et al. 2020, which the text's intent ("penalize raising the foot too
     high") suggests. p is the foot's height, p_des `foot_clearance_height`."""
+    xp = namespace(s.foot_height)
     dz2 = (k.foot_clearance_height - s.foot_height) ** 2
     if k.foot_clearance_form == "printed":
         per_foot = dz2 - squared_norm(s.foot_vel)
     else:
-        per_foot = dz2 * np.sqrt(squared_norm(s.foot_vel[..., :2]))
-    return k.c_fcc * np.sum(per_foot * ~s.contact, axis=-1)
+        per_foot = dz2 * xp.sqrt(squared_norm(s.foot_vel[..., :2]))
+    return k.c_fcc * xp.sum(per_foot * ~s.contact, axis=-1)
 
 
-def foot_slip(s: Signals, k: RewardConstants) -> np.ndarray:
+def foot_slip(s: Signals, k: RewardConstants) -> Array:
     """Eq. 10 over stance feet: c_vf sum v_f^2."""
-    return k.c_vf * np.sum(squared_norm(s.foot_vel) * s.contact, axis=-1)
+    return k.c_vf * namespace(s.foot_vel).sum(squared_norm(s.foot_vel) * s.contact, axis=-1)
 
 
-def smoothness(s: Signals, k: RewardConstants) -> np.ndarray:
+def smoothness(s: Signals, k: RewardConstants) -> Array:
     """Eq. 11: c_sc sum ((tau_t - tau_t-1)^2 + (v_t - v_t-1)^2)."""
     d_tau = s.joint_torque - s.prev_joint_torque
     d_vel = s.joint_vel - s.prev_joint_vel
-    return k.c_sc * np.sum(d_tau**2 + d_vel**2, axis=-1)
+    return k.c_sc * namespace(d_tau).sum(d_tau**2 + d_vel**2, axis=-1)
 
 
-def body_orientation(s: Signals, k: RewardConstants) -> np.ndarray:
+def body_orientation(s: Signals, k: RewardConstants) -> Array:
     """Eq. 12: c_boc (theta_x + theta_y + (p_z - p_z_des)^2), the angles read as magnitudes |roll|,
     |pitch| (the text penalises deviations; signed angles would reward a tilt)."""
     dz2 = (s.base_height - s.base_height_target) ** 2
-    return k.c_boc * (np.abs(s.roll) + np.abs(s.pitch) + dz2)
+    xp = namespace(s.roll)
+    return k.c_boc * (xp.abs(s.roll) + xp.abs(s.pitch) + dz2)
 
 
-def air_time(s: Signals, k: RewardConstants) -> np.ndarray:
+def air_time(s: Signals, k: RewardConstants) -> Array:
     """Eq. 13, paid once per swing at touchdown (t_f the swing's duration): c_atc sum (t_f - 0.5),
     less e^t_f once t_f exceeds 1.5 s."""
     t = s.air_time
-    per_foot = t - k.air_time_offset - np.where(t > k.air_time_limit, np.exp(np.minimum(t, 50.0)), 0.0)
-    return k.c_atc * np.sum(per_foot * s.touchdown, axis=-1)
+    xp = namespace(t)
+    per_foot = t - k.air_time_offset - xp.where(t > k.air_time_limit, xp.exp(xp.minimum(t, 50.0)), 0.0)
+    return k.c_atc * xp.sum(per_foot * s.touchdown, axis=-1)
 
 
-def body_z_acceleration(s: Signals, k: RewardConstants) -> np.ndarray:
+def body_z_acceleration(s: Signals, k: RewardConstants) -> Array:
     """Eq. 14: (v_z,t - v_z,t-1) / dt, read as a magnitude (the text penalises the acceleration)."""
-    return np.abs(s.base_vz - s.prev_base_vz) / s.dt
+    return namespace(s.base_vz).abs(s.base_vz - s.prev_base_vz) / s.dt
 
 
-RewardFn = Callable[[Signals, RewardConstants], np.ndarray]
+RewardFn = Callable[[Signals, RewardConstants], Array]
 
 
-def gait_generation(s: Signals, k: RewardConstants) -> np.ndarray:
+def gait_generation(s: Signals, k: RewardConstants) -> Array:
     """Eq. 15: r_gg = 1 if the measured contact set C_f equals the desired one, else 0 (gait_form
     "exact"); "per_foot" pays the fraction of the four feet whose contact state matches; "signed" pays
     that fraction mapped to [-1, 1] (each foot +1/4 when right, -1/4 when wrong), so a four-foot stand
@@ -197,16 +204,17 @@ def gait_generation(s: Signals, k: RewardConstants) -> np.ndarray:
     velocity), so the gait pays only while the robot also moves as commanded: pacing in place earns
     little. Nothing is paid without a gait or while the tracker is parked beyond max_state_s
     (gait_sweep/gaits.py)."""
+    xp = namespace(s.contact)
     agree = s.contact == s.gait_desired
     if k.gait_form == "exact":
-        value = np.all(agree, axis=1).astype(float)
+        value = xp.astype(xp.all(agree, axis=1), xp.float64)
     elif k.gait_form == "per_foot":
-        value = np.mean(agree, axis=1)
+        value = xp.mean(xp.astype(agree, xp.float64), axis=1)
     else:
-        value = 2.0 * np.mean(agree, axis=1) - 1.0
+        value = 2.0 * xp.mean(xp.astype(agree, xp.float64), axis=1) - 1.0
     if k.gait_gate == "tracking":
         value = value * _lin_vel_kernel(s, k) / LK_MAX
-    return np.where(s.gait_live, value, 0.0)
+    return xp.where(s.gait_live, value, 0.0)
 
 
 REWARD, COST = "reward", "cost"
@@ -256,15 +264,16 @@ class RewardTable:
     def names(self) -> list[str]:
         return [t.name for t, _ in self.terms]
 
-    def compute(self, s: Signals) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    def compute(self, s: Signals) -> tuple[Array, dict[str, Array]]:
         """Total reward (N,) and each term's weighted contribution (N,)."""
+        xp = namespace(s.base_height)
         weighted = {}
-        total = np.zeros(s.base_height.shape[0])
+        total = xp.zeros_like(s.base_height)
         for t, weight in self.terms:
             w = self.scale * weight
-            value = w * t.fn(s, self.step_constants) if w != 0.0 else np.zeros_like(total)
+            value = w * t.fn(s, self.step_constants) if w != 0.0 else xp.zeros_like(total)
             weighted[t.name] = value
-            total += value
+            total = total + value
         if self.constants.only_positive:
-            total = np.maximum(total, 0.0)
+            total = xp.maximum(total, 0.0)
         return total, weighted

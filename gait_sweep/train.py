@@ -16,7 +16,7 @@ from rsl_rl.runners import OnPolicyRunner
 from rsl_rl.utils.logger import Logger
 
 from gait_sweep.config import Config, config_json
-from gait_sweep.env import GaitEnv
+from gait_sweep.env import GaitEnv, env_device
 from gait_sweep.mcap_log import KILLED_SUFFIX, PART_SUFFIX, McapLog, finalize_part
 from gait_sweep.resources import cpu_share
 from gait_sweep.rundir import checkpoints
@@ -185,7 +185,8 @@ def make_runner(cfg: Config, run_dir: Path | None, num_envs: int | None = None,
                 env_seed: int | None = None) -> tuple[GaitRunner, GaitEnv]:
     seed_everything(cfg.seed)
     torch.set_num_threads(cfg.torch_threads or cpu_share())
-    env = GaitEnv(cfg, num_envs or cfg.train.num_envs, device="cpu", seed=cfg.seed if env_seed is None else env_seed)
+    env = GaitEnv(cfg, num_envs or cfg.train.num_envs, device=env_device(cfg),
+                  seed=cfg.seed if env_seed is None else env_seed)
     with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints both networks in full
         runner = GaitRunner(env, runner_config(cfg), log_dir=str(run_dir) if run_dir else None,
                                 device=cfg.device)

@@ -47,8 +47,7 @@ def _run_side_by_side(envs: dict[str, GaitEnv], steps: int, on_step=None) -> dic
         for b, env in envs.items():
             obs, rew, done, _ = env.step(a)
             out[b] = {"obs": obs["policy"].numpy(), "reward": rew.numpy(), "done": done.numpy(),
-                      "qpos": env.qpos.copy(), "qvel": env.qvel.copy(), "contact": env.contact.copy(),
-                      "energy": env.energy.copy()}
+                      **{k: np.array(env.host(getattr(env, k))) for k in ("qpos", "qvel", "contact", "energy")}}
         m, w = out["mujoco"], out["warp"]
         np.testing.assert_array_equal(m["contact"], w["contact"], err_msg=f"contact sets at step {i}")
         np.testing.assert_array_equal(m["done"], w["done"], err_msg=f"episode ends at step {i}")
@@ -67,6 +66,32 @@ def test_warp_matches_mujoco_over_50_policy_steps(compose):
     for k, tol in TOL.items():
         assert worst[k] <= tol, f"{k}: warp differs from mujoco by {worst[k]:.2e} > {tol:.0e}"
     assert envs["mujoco"].energy.max() > 1.0  # the energy compared is real work, not zeros
+
+
+def test_the_warp_env_keeps_its_state_on_the_device(compose, monkeypatch):
+    """The warp env's per-env arrays are torch tensors on its device, shared with MuJoCo Warp, and a
+    step without observers converts none of them to a host numpy array; observers still get numpy."""
+    env = GaitEnv(compose(["gait=trot", "env.backend=warp"]), N, seed=0)
+    for name in ("state", "command", "actions", "contact", "energy", "air_time", "gait_match", "sensors"):
+        value = getattr(env, name)
+        assert isinstance(value, torch.Tensor) and value.device == torch.device("cpu"), name
+    assert isinstance(env.gait.index, torch.Tensor) and isinstance(env.gait.table, torch.Tensor)
+    env.step(torch.zeros(N, 12))  # warm-up
+    to_host = []
+    real = torch.Tensor.numpy
+    monkeypatch.setattr(torch.Tensor, "numpy", lambda self, *a, **k: to_host.append(tuple(self.shape)) or real(self))
+    for _ in range(3):
+        obs, rew, done, extras = env.step(torch.zeros(N, 12))
+    assert to_host == []  # nothing of the step's state went through numpy
+    assert isinstance(obs["policy"], torch.Tensor) and obs["policy"].dtype == torch.float32
+    monkeypatch.undo()
+    seen = []
+    env.step_hooks.append(lambda rec: seen.append(rec))
+    env.step(torch.zeros(N, 12))
+    rec = seen[0]
+    assert isinstance(rec.qpos, np.ndarray) and isinstance(rec.signals.contact, np.ndarray)
+    assert isinstance(rec.rewards["lin_vel"], np.ndarray) and isinstance(rec.physics.joint_torque, np.ndarray)
+    np.testing.assert_array_equal(rec.qpos, env.host(env.qpos))
 
 
 def test_a_schedule_reaches_the_warp_model(compose):
@@ -91,7 +116,7 @@ def test_a_schedule_reaches_the_warp_model(compose):
     gen = torch.Generator().manual_seed(0)
     for _ in range(10):
         ref.step(0.5 * torch.randn(N, 12, generator=gen))
-    assert np.abs(plain.qpos - ref.qpos).max() > 1e-2
+    assert np.abs(plain.host(plain.qpos) - ref.host(ref.qpos)).max() > 1e-2
 
 
 def test_a_diverged_warp_world_is_reset_once_and_steps_on(compose):
@@ -104,11 +129,11 @@ def test_a_diverged_warp_world_is_reset_once_and_steps_on(compose):
     blown = []
     for _ in range(6):
         _, rew, _, _ = env.step(torch.zeros(N, 12))
-        blown.append(env.blown.copy())
+        blown.append(np.array(env.host(env.blown)))
         assert torch.isfinite(rew).all()
     assert blown[0].tolist() == [False, True, False, False]
     assert not np.any(blown[1:]) and env.blowups_total == 1
-    assert np.isfinite(env.state).all()
+    assert np.isfinite(env.host(env.state)).all()
 
 
 def test_warp_backend_is_refused_where_mujoco_warp_has_no_support(compose):
@@ -164,8 +189,8 @@ def test_bench_compares_the_backends_at_each_n(capsys):
     bench.main(["--backend", "warp", "--backend-envs", "4,8", "--steps", "2", "--iterations", "1", "--threads", "1",
                 "train=smoke", "train.num_steps_per_env=4"])
     out = capsys.readouterr().out
-    assert out.count("host work outside the physics (warp)") == 2
-    rows = [line.split() for line in out.splitlines() if line.split()[:1] in (["4"], ["8"]) and "host" not in line]
+    assert out.count("env work outside the physics (warp)") == 2
+    rows = [line.split() for line in out.splitlines() if line.split()[:1] in (["4"], ["8"]) and "work" not in line]
     assert [(r[0], r[1]) for r in rows] == [(n, part) for n in ("4", "8") for part in ("raw", "env", "train")]
     for _, _, mujoco_rate, warp_rate, ratio in rows:
         assert float(mujoco_rate) > 0 and float(warp_rate) > 0

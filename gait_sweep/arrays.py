@@ -1,0 +1,67 @@
+"""Where a GaitEnv's per-env state lives, and the one namespace its stages compute in.
+
+The mujoco backend keeps every per-env array in numpy on the host: mujoco.rollout reads and writes them
+in place. The warp backend keeps them in torch tensors on the config's device, shared with MuJoCo Warp
+(warp.from_torch, no copy) and with the policy, so that on a GPU a policy step moves nothing through the
+host but what a decision there needs: which envs reset, and the random draws for them.
+
+The stages (geometry, eq. 23 energy, the reward terms, the aborts, the gait tracker, the observation
+terms) are written once against the Python array API standard, through array_api_compat's namespace
+of their inputs, and run unchanged on either kind of array. numpy results are the ones numpy itself
+computes: the compat namespace calls numpy's functions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import array_api_compat
+import array_api_compat.numpy
+import numpy as np
+import torch
+
+namespace = array_api_compat.array_namespace  # the stages' namespace of their input arrays
+Array = np.ndarray | torch.Tensor  # what the stages take and return: one kind per env, never mixed
+
+
+@dataclass(frozen=True)
+class Arrays:
+    """A kind of array and its device: numpy on the host, or torch on a device."""
+
+    xp: Any  # array_api_compat's numpy or torch namespace
+    device: Any  # "cpu" for numpy, a torch.device for torch
+
+    @classmethod
+    def host(cls) -> "Arrays":
+        return cls(array_api_compat.numpy, "cpu")
+
+    @classmethod
+    def torch_on(cls, device: str) -> "Arrays":
+        import array_api_compat.torch
+
+        return cls(array_api_compat.torch, torch.device(device))
+
+    @property
+    def is_torch(self) -> bool:
+        return self.xp is not array_api_compat.numpy
+
+    def zeros(self, shape, dtype=None):
+        return self.xp.zeros(shape, dtype=dtype or self.xp.float64, device=self.device)
+
+    def asarray(self, x, dtype=None):
+        """Host values (numpy, lists, scalars) as an array of this kind (a copy)."""
+        if self.is_torch:
+            return torch.from_numpy(np.array(x)).to(device=self.device, dtype=dtype)
+        return np.array(x, dtype=dtype)
+
+    def to_numpy(self, x) -> np.ndarray:
+        """An array of this kind on the host (a view where it already is one)."""
+        return x.detach().cpu().numpy() if isinstance(x, torch.Tensor) else np.asarray(x)
+
+    def to_torch(self, x, device) -> torch.Tensor:
+        """An array of this kind as a torch tensor on `device` (no copy where it is one already)."""
+        return x.to(device) if isinstance(x, torch.Tensor) else torch.from_numpy(x).to(device)
+
+    def copy(self, x):
+        return x.clone() if self.is_torch else x.copy()

@@ -42,21 +42,40 @@ from gait_sweep.env import GaitEnv
 from gait_sweep.robot import STATE_SPEC
 
 
-def record_env(env: GaitEnv, steps: int) -> tuple[float, list[tuple[np.ndarray, np.ndarray]]]:
+def record_env(env: GaitEnv, steps: int, timing: dict | None = None) -> tuple[float, list[tuple[np.ndarray, np.ndarray]]]:
     """GaitEnv.step throughput under random actions; also records each step's start state and ctrl
-    (in the env's kind of array, outside the timed step: no observer hook runs inside it)."""
+    (in the env's kind of array, outside the timed step: no observer hook runs inside it). With
+    `timing`, its "physics_s" gets the time the steps spent in the physics backend's rollout, so the
+    env's own work is measured directly, not as a difference of two rates."""
     gen = torch.Generator().manual_seed(0)
     actions = [0.3 * torch.randn(env.num_envs, 12, generator=gen).to(env.device) for _ in range(8)]
     record = []
-    t_env = 0.0
-    for i in range(steps):
-        start = env.arrays.copy(env.state)
+    t_env = t_physics = 0.0
+    rollout = env.physics.rollout
+
+    def timed(*args) -> None:
+        nonlocal t_physics
         _sync(env)
         t0 = time.perf_counter()
-        env.step(actions[i % 8])
+        rollout(*args)
         _sync(env)
-        t_env += time.perf_counter() - t0
-        record.append((start, env.arrays.asarray(env.last_record.ctrl)))  # the torques or targets held
+        t_physics += time.perf_counter() - t0
+
+    env.physics.rollout = timed
+    try:
+        for i in range(steps):
+            start = env.arrays.copy(env.state)
+            _sync(env)
+            t0 = time.perf_counter()
+            env.step(actions[i % 8])
+            _sync(env)
+            t_env += time.perf_counter() - t0
+            record.append((start, env.arrays.asarray(env.last_record.ctrl)))  # the torques or targets held
+    finally:
+        env.physics.rollout = rollout
+    if timing is not None:
+        timing["physics_s"] = t_physics
+        timing["env_s"] = t_env
     return env.num_envs * steps / t_env, record
 
 
@@ -238,8 +257,12 @@ def bench_backend(overrides: list[str], backend: str, num_envs: int, steps: int,
     cfg = compose_config(overrides + [f"env.backend={backend}", f"train.num_envs={num_envs}"])
     env = GaitEnv(cfg, num_envs, device=cfg.device)
     record_env(env, 3)
-    stepped, record = record_env(env, steps)
+    timing: dict = {}
+    stepped, record = record_env(env, steps, timing)
     out = {"raw": bench_raw(env, record), "env": stepped}
+    # the env's own work per step (observations, rewards, aborts, trackers, energy), timed around the
+    # physics inside the same steps
+    out["env_work_s"] = (timing["env_s"] - timing["physics_s"]) / steps
     env.close()
     if iterations > 0:
         out["train"] = bench_train(cfg, iterations)["steps_per_s"]
@@ -255,15 +278,16 @@ def print_backends(overrides: list[str], backend: str, sizes: list[int], steps: 
     for n in sizes:
         base = bench_backend(overrides, "mujoco", n, steps, iterations)
         other = bench_backend(overrides, backend, n, steps, iterations)
-        for part in base:
-            print(f"{n:7d} {part:6s} {base[part]:12.0f} {other[part]:12.0f} {other[part] / base[part]:7.2f}x",
-                  flush=True)
-        # the env's own work per step (observations, rewards, aborts, trackers, energy; on the backend's
-        # device with warp): it caps the env's rate even with free physics
-        env_s = n / other["env"] - n / other["raw"]
-        print(f"{n:7d} env work outside the physics ({backend}): {1e3 * env_s:.1f} ms a step, so at most "
-              f"{n / env_s:.0f} env-steps/s whatever the physics" if env_s > 0 else
-              f"{n:7d} env work outside the physics ({backend}): below the timers' resolution", flush=True)
+        for part in ("raw", "env", "train"):
+            if part in base:
+                print(f"{n:7d} {part:6s} {base[part]:12.0f} {other[part]:12.0f} {other[part] / base[part]:7.2f}x",
+                      flush=True)
+        # the env's own work per step (on the host with mujoco, on the backend's device with warp): it caps
+        # the env's rate even with free physics
+        for name, r in (("mujoco", base), (backend, other)):
+            w = r["env_work_s"]
+            print(f"{n:7d} env work outside the physics ({name}): {1e3 * w:.1f} ms a step, so at most "
+                  f"{n / w:.0f} env-steps/s whatever the physics", flush=True)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -189,7 +189,7 @@ def test_bench_compares_the_backends_at_each_n(capsys):
     bench.main(["--backend", "warp", "--backend-envs", "4,8", "--steps", "2", "--iterations", "1", "--threads", "1",
                 "train=smoke", "train.num_steps_per_env=4"])
     out = capsys.readouterr().out
-    assert out.count("env work outside the physics (warp)") == 2
+    assert out.count("env work outside the physics (warp)") == 2 and out.count("env work outside the physics (mujoco)") == 2
     rows = [line.split() for line in out.splitlines() if line.split()[:1] in (["4"], ["8"]) and "work" not in line]
     assert [(r[0], r[1]) for r in rows] == [(n, part) for n in ("4", "8") for part in ("raw", "env", "train")]
     for _, _, mujoco_rate, warp_rate, ratio in rows:

@@ -397,13 +397,16 @@ class GaitEnv(VecEnv):
             foot_position=h(sens[:, L.foot_pos].reshape(n, 4, 3)), physics=self.physics_record(),
         )
 
-    def _mean(self, x: Array) -> float:
+    def _mean(self, x: Array) -> float | torch.Tensor:
+        """A logged mean: a float on the host, a 0-d tensor on a device (rsl-rl's logger averages those
+        at the iteration's end, so a step does not wait for the device to log)."""
         xp = self.arrays.xp
-        return float(xp.mean(xp.astype(x, xp.float64)))
+        mean = xp.mean(xp.astype(x, xp.float64))
+        return mean if self.arrays.is_torch else float(mean)
 
     def _log(self, done: Array, aborts: dict[str, Array], s: Signals) -> dict:
         xp, mean = self.arrays.xp, self._mean
-        log: dict[str, float] = {
+        log: dict[str, float | torch.Tensor] = {
             "Metrics/lin_vel_error": mean(xp.sqrt(squared_norm((s.base_lin_vel - s.lin_vel_cmd)[:, :2]))),
             "Metrics/forward_speed": mean(s.base_lin_vel[:, 0]),
         }
@@ -422,7 +425,7 @@ class GaitEnv(VecEnv):
                 log[f"Episode_Termination/{name}"] = mean(hit[done])
         return log
 
-    def _log_per_gait(self, done: Array, s: Signals) -> dict[str, float]:
+    def _log_per_gait(self, done: Array, s: Signals) -> dict[str, float | torch.Tensor]:
         """A gait set's metrics per member, so that a gait that lags shows: gait match and velocity error
         over the envs on it this step, the length of its episodes that ended this step, and (adaptive
         draw) its probability at the next episode start."""
@@ -431,7 +434,7 @@ class GaitEnv(VecEnv):
         share = self.gait.draw_probabilities() if self.gait.adaptive.enabled else None
         err = xp.sqrt(squared_norm((s.base_lin_vel - s.lin_vel_cmd)[:, :2]))
         ep_s = self._episode_time(self._episode_steps())
-        log = {}
+        log: dict[str, float | torch.Tensor] = {}
         for g, name in enumerate(self.gait.names):
             on = member == g
             if not xp.any(on):

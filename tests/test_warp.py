@@ -83,6 +83,9 @@ def test_the_warp_env_keeps_its_state_on_the_device(compose, monkeypatch):
     for _ in range(3):
         obs, rew, done, extras = env.step(torch.zeros(N, 12))
     assert to_host == []  # nothing of the step's state went through numpy
+    # logged means stay 0-d tensors on the device (rsl-rl's logger averages them once per iteration)
+    assert all(isinstance(v, torch.Tensor) for k, v in extras["log"].items() if k.startswith("Metrics/") and
+               k != "Metrics/physics_blowups_total")
     assert isinstance(obs["policy"], torch.Tensor) and obs["policy"].dtype == torch.float32
     monkeypatch.undo()
     seen = []

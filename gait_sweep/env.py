@@ -8,7 +8,8 @@ observations are array operations over all envs (no Python loop over envs), the 
 kinds. On a device the host still reads, per step: which envs ended (their resets draw on the host's
 random streams, so both kinds draw the same numbers) and the logged means.
 
-Observers (step and reset hooks, `last_record`, `host`) always see host numpy arrays.
+Observers (step and reset hooks, `last_record`, `host`) always see host numpy arrays; a step hook that
+names the envs it reads gets only their rows.
 
 The observation is the table of terms in gait_sweep.observations (OBS_TERMS: name, width, function):
 base velocities, projected gravity, joint states, foot contacts, the command, the last action, the
@@ -23,7 +24,7 @@ the sensors (the torque is the one applied during the last sub-step).
 from __future__ import annotations
 
 import dataclasses
-from typing import NamedTuple
+from typing import Callable, NamedTuple
 
 import mujoco
 import numpy as np
@@ -133,9 +134,9 @@ class GaitEnv(VecEnv):
         self.obs_size = observations.size(cfg)
         self.gait_match = a.zeros(n, dtype=xp.bool)
         self.fixed_command: Array | None = None  # (N, 3): evaluation pins each env's command
-        # observers (evaluation, MCAP logging): step hooks get a StepRecord of every env after its
+        # observers (evaluation, MCAP logging): step hooks (add_step_hook) get a StepRecord after every
         # step, before terminated envs are reset; reset hooks get the ids just reset
-        self.step_hooks: list = []
+        self._step_hooks: list[tuple[Callable, np.ndarray | None]] = []
         self.reset_hooks: list = []
         self._record_parts: tuple | None = None  # what last_record is built from, on first read
         self._last_record: StepRecord | None = None
@@ -241,14 +242,23 @@ class GaitEnv(VecEnv):
         self.state[:] = self._state_out[:, -1]
         self.sensors = self._sensor_out[:, -1]
 
-    def physics_record(self) -> PhysicsRecord:
-        """What the physics sub-steps of the last policy step applied and reached (observers' view)."""
+    def physics_record(self, envs: np.ndarray | None = None) -> PhysicsRecord:
+        """What the physics sub-steps of the last policy step applied and reached (observers' view), of
+        every env or of the envs `envs`."""
         qvel_at = self.qvel_slice.start + 6
+        h = self._rows_on_host(envs)
         return PhysicsRecord(
-            joint_torque=self.host(self._sensor_out[:, :, self.layout.joint_torque]),
-            joint_position=self.host(self._state_out[:, :, self.joint_qpos_slice]),
-            joint_velocity=self.host(self._state_out[:, :, qvel_at:qvel_at + 12]),
+            joint_torque=h(self._sensor_out[:, :, self.layout.joint_torque]),
+            joint_position=h(self._state_out[:, :, self.joint_qpos_slice]),
+            joint_velocity=h(self._state_out[:, :, qvel_at:qvel_at + 12]),
         )
+
+    def _rows_on_host(self, envs: np.ndarray | None) -> Callable[[Array], np.ndarray]:
+        """x -> read-only host numpy of x's rows `envs` (None: of every row)."""
+        if envs is None:
+            return self.host
+        rows = self.arrays.asarray(envs)
+        return lambda x: self.host(x[rows])
 
     def _episode_steps(self) -> Array:
         """(N,) policy steps since each episode began, in the env's kind of array."""
@@ -297,15 +307,30 @@ class GaitEnv(VecEnv):
         self.prev_joint_vel[:] = signals.joint_vel
         self.prev_base_vz[:] = signals.base_vz
         self._record_parts, self._last_record = (ep_len, signals, terms, aborts), None
-        if self.step_hooks:
-            record = self.last_record
-            for hook in self.step_hooks:
+        if self._step_hooks:
+            rows = self._observed_envs()
+            record = self.last_record if rows is None else self._record(*self._record_parts, envs=rows)
+            for hook, _ in self._step_hooks:
                 hook(record)
         self._redraw_commands(~done)
         self._reset_envs(xp.nonzero(done)[0])
         self._obs = self._compute_obs()
         return (self._obs, ar.to_torch(xp.astype(reward, xp.float32), self.device),
                 torch.as_tensor(done, dtype=torch.long, device=self.device), extras)
+
+    def add_step_hook(self, hook: Callable[[StepRecord], None], envs=None) -> None:
+        """Call hook(record) after every step. `envs`: the env ids the hook reads; while every hook names
+        its envs, the record holds only their rows (on a device only those rows come to the host).
+        None: every env."""
+        self._step_hooks.append((hook, None if envs is None else np.asarray(envs, dtype=np.int64)))
+
+    def remove_step_hook(self, hook: Callable[[StepRecord], None]) -> None:
+        self._step_hooks = [(h, e) for h, e in self._step_hooks if h != hook]
+
+    def _observed_envs(self) -> np.ndarray | None:
+        """The env ids the step hooks read (sorted), or None when one of them reads every env."""
+        wanted = [envs for _, envs in self._step_hooks]
+        return None if any(e is None for e in wanted) else np.unique(np.concatenate(wanted))
 
     @property
     def last_record(self) -> StepRecord | None:
@@ -383,18 +408,21 @@ class GaitEnv(VecEnv):
         return AbortState(non_foot_contact=non_foot, base_height=s.base_height,
                           base_height_init=self.base_height_init, base_xy=self.arrays.copy(self.qpos[:, :2]), yaw=yaw)
 
-    def _record(self, ep_len: Array, s: Signals, terms: dict, aborts: dict) -> StepRecord:
-        L, n, sens, h = self.layout, self.num_envs, self.sensors, self.host
-        if self.arrays.is_torch:  # the observers' signals on the host (the numpy kind hands them as they are)
+    def _record(self, ep_len: Array, s: Signals, terms: dict, aborts: dict,
+                envs: np.ndarray | None = None) -> StepRecord:
+        """The observers' record of the last step: every env's rows, or those of the envs `envs`."""
+        L, n, sens, h = self.layout, self.num_envs, self.sensors, self._rows_on_host(envs)
+        if self.arrays.is_torch or envs is not None:  # the numpy kind hands every env's signals as they are
             s = dataclasses.replace(s, **{f.name: h(getattr(s, f.name)) for f in dataclasses.fields(s)
-                                          if isinstance(getattr(s, f.name), torch.Tensor)})
+                                          if isinstance(getattr(s, f.name), (np.ndarray, torch.Tensor))})
         return StepRecord(
+            envs=np.arange(n) if envs is None else envs,
             step=h(ep_len), time_s=h(self._episode_time(ep_len)), command=h(self.command),
             qpos=h(self.qpos), qvel=h(self.qvel), ctrl=h(self._control[:, 0]), signals=s,
             rewards={k: h(v) for k, v in terms.items()}, gait_match=h(self.gait_match), energy=h(self.energy),
             aborts={k: h(v) for k, v in aborts.items()},
             foot_force=h(sens[:, L.foot_contact].reshape(n, 4, 4)[:, :, 1:]),
-            foot_position=h(sens[:, L.foot_pos].reshape(n, 4, 3)), physics=self.physics_record(),
+            foot_position=h(sens[:, L.foot_pos].reshape(n, 4, 3)), physics=self.physics_record(envs),
         )
 
     def _mean(self, x: Array) -> float | torch.Tensor:

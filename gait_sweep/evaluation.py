@@ -125,7 +125,7 @@ def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None 
         log = McapLog(mcap_path, metadata=_mcap_metadata(cfg, checkpoint, duration, labels))
         logger = StepLogger(env, log, np.arange(n), labels, one_episode=True)
     stats = _EpisodeStats(env, steps)
-    env.step_hooks.append(stats.on_step)
+    env.add_step_hook(stats.on_step)  # every env
     obs = env.get_observations()
     try:
         with torch.inference_mode():

@@ -27,8 +27,11 @@ class PhysicsRecord:
 
 @dataclass(frozen=True)
 class StepRecord:
-    """One policy step of every env (N envs)."""
+    """One policy step of the observed envs: every env (R = N rows, row i is env i) unless all of the
+    env's step hooks named fewer (GaitEnv.add_step_hook); `envs` says whose rows they are. The shapes
+    below say N for R."""
 
+    envs: np.ndarray  # (R,) the env id of each row, ascending
     step: np.ndarray  # (N,) policy steps since the episode began, this one included
     time_s: np.ndarray  # (N,) episode time at the end of this step
     command: np.ndarray  # (N, 3) vx, vy, yaw rate
@@ -52,5 +55,13 @@ class StepRecord:
             out |= hit
         return out
 
+    def row(self, env: int) -> int:
+        """The row that holds env `env`."""
+        r = int(np.searchsorted(self.envs, env))
+        if r >= len(self.envs) or self.envs[r] != env:
+            raise KeyError(f"env {env} is not in this record (it holds envs {self.envs.tolist()})")
+        return r
+
     def abort_names(self, i: int) -> list[str]:
+        """The aborts that fired in row i."""
         return [name for name, hit in self.aborts.items() if hit[i]]

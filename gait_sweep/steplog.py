@@ -49,7 +49,7 @@ class StepLogger:
         self._bodies = [(b, m.body(b).name) for b in range(1, m.nbody)]
         self.mass = float(np.sum(m.body_mass))
         self._physics_dt = float(m.opt.timestep)
-        env.step_hooks.append(self.on_step)
+        env.add_step_hook(self.on_step, envs=self.ids)  # its record holds these envs' rows only
         env.reset_hooks.append(self.on_reset)
         self.log.write("/floor", "foxglove.SceneUpdate", scene_update([floor_entity(_stamp(self._now_ns()))]), self._now_ns())
         self.on_reset(self.ids)  # the episode in progress starts now, as far as this log knows
@@ -81,26 +81,27 @@ class StepLogger:
         s, ids, dt = rec.signals, self.ids, self.env.dt
         sub_tau, sub_q = rec.physics.joint_torque, rec.physics.joint_position
         for i in ids:
-            qpos, qvel = rec.qpos[i], rec.qvel[i]
+            r = rec.row(i)  # env i's row of the record
+            qpos, qvel = rec.qpos[r], rec.qvel[r]
             msg = {
-                "time": float(rec.step[i] * dt), "step": int(rec.step[i]), "command": rec.command[i].tolist(),
+                "time": float(rec.step[r] * dt), "step": int(rec.step[r]), "command": rec.command[r].tolist(),
                 "base": {"position": qpos[:3].tolist(), "orientation": _quat_xyzw(qpos[3:7]),
-                         "lin_vel": s.base_lin_vel[i].tolist(), "ang_vel": s.base_ang_vel[i].tolist()},
+                         "lin_vel": s.base_lin_vel[r].tolist(), "ang_vel": s.base_ang_vel[r].tolist()},
                 "joints": {"position": qpos[7:].tolist(), "velocity": qvel[6:].tolist(),
-                           "torque": s.joint_torque[i].tolist()},
-                "substeps": {"joint_torque": sub_tau[i].tolist(), "joint_position": sub_q[i].tolist()},
-                "feet": {"contact": s.contact[i].tolist(), "force": rec.foot_force[i].tolist(),
-                         "position": rec.foot_position[i].tolist()},
-                "desired_contact": s.gait_desired[i].tolist(),
-                "gait_match": bool(rec.gait_match[i]),
-                "rewards": {name: float(v[i]) for name, v in rec.rewards.items()},
-                "energy": dict(zip(ENERGY_DEFINITIONS, rec.energy[i].tolist())),
-                "aborts": rec.abort_names(i),
+                           "torque": s.joint_torque[r].tolist()},
+                "substeps": {"joint_torque": sub_tau[r].tolist(), "joint_position": sub_q[r].tolist()},
+                "feet": {"contact": s.contact[r].tolist(), "force": rec.foot_force[r].tolist(),
+                         "position": rec.foot_position[r].tolist()},
+                "desired_contact": s.gait_desired[r].tolist(),
+                "gait_match": bool(rec.gait_match[r]),
+                "rewards": {name: float(v[r]) for name, v in rec.rewards.items()},
+                "energy": dict(zip(ENERGY_DEFINITIONS, rec.energy[r].tolist())),
+                "aborts": rec.abort_names(r),
             }
             self.log.write(f"/env{int(i)}/step", "gait_sweep.Step", msg, now)
             self._write_transforms(int(i), qpos, now)
-            arrows = arrow_entities(f"env{int(i)}", _stamp(now), rec.foot_position[i],
-                                    rec.foot_force[i], s.contact[i], rec.command[i], s.base_lin_vel[i])
+            arrows = arrow_entities(f"env{int(i)}", _stamp(now), rec.foot_position[r],
+                                    rec.foot_force[r], s.contact[r], rec.command[r], s.base_lin_vel[r])
             self.log.write(f"/env{int(i)}/arrows", "foxglove.SceneUpdate", scene_update(arrows), now)
         self.seconds += time.perf_counter() - t0
 
@@ -118,5 +119,5 @@ class StepLogger:
             }, now)
 
     def detach(self) -> None:
-        self.env.step_hooks.remove(self.on_step)
+        self.env.remove_step_hook(self.on_step)
         self.env.reset_hooks.remove(self.on_reset)

@@ -89,12 +89,20 @@ def test_the_warp_env_keeps_its_state_on_the_device(compose, monkeypatch):
     assert isinstance(obs["policy"], torch.Tensor) and obs["policy"].dtype == torch.float32
     monkeypatch.undo()
     seen = []
-    env.step_hooks.append(lambda rec: seen.append(rec))
+    env.add_step_hook(seen.append)
     env.step(torch.zeros(N, 12))
     rec = seen[0]
     assert isinstance(rec.qpos, np.ndarray) and isinstance(rec.signals.contact, np.ndarray)
     assert isinstance(rec.rewards["lin_vel"], np.ndarray) and isinstance(rec.physics.joint_torque, np.ndarray)
     np.testing.assert_array_equal(rec.qpos, env.host(env.qpos))
+    # an observer that names its envs (the training MCAP logger) gets, and copies, only their rows
+    env.remove_step_hook(seen.append)
+    env.add_step_hook(seen.append, envs=[2])
+    env.step(torch.zeros(N, 12))
+    rec = seen[-1]
+    assert rec.envs.tolist() == [2] and rec.qpos.shape == (1, env.model.nq) and rec.physics.joint_torque.shape[0] == 1
+    np.testing.assert_array_equal(rec.qpos[rec.row(2)], env.host(env.qpos)[2])
+    assert rec.signals.contact.shape == (1, 4) and rec.rewards["lin_vel"].shape == (1,)
 
 
 def test_a_schedule_reaches_the_warp_model(compose):

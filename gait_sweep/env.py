@@ -5,8 +5,9 @@ mujoco backend (mujoco.rollout's C++ thread pool reads and writes them in place)
 env's device with env.backend=warp (MuJoCo Warp's batched worlds share them without a copy). One call of
 the physics backend advances every env by `decimation` physics steps; rewards, aborts, resets and
 observations are array operations over all envs (no Python loop over envs), the same code for both
-kinds. On a device the host still reads, per step: which envs ended (their resets draw on the host's
-random streams, so both kinds draw the same numbers) and the logged means.
+kinds. On a device the host still reads, per step, whether a world diverged and which envs ended
+(their resets draw on the host's random streams, so both kinds draw the same numbers); the logged
+means stay on the device.
 
 Observers (step and reset hooks, `last_record`, `host`) always see host numpy arrays; a step hook that
 names the envs it reads gets only their rows.

@@ -6,9 +6,10 @@ in place. The warp backend keeps them in torch tensors on the config's device, s
 host but what a decision there needs: which envs reset, and the random draws for them.
 
 The stages (geometry, eq. 23 energy, the reward terms, the aborts, the gait tracker, the observation
-terms) are written once against the Python array API standard, through array_api_compat's namespace
-of their inputs, and run unchanged on either kind of array. numpy results are the ones numpy itself
-computes: the compat namespace calls numpy's functions.
+terms) are written once against the Python array API standard, through the namespace of their inputs,
+and run unchanged on either kind of array: numpy itself for numpy arrays (numpy >= 2.1 implements the
+standard's names, and a wrapper's few microseconds a call add up over a step's hundred calls when N is
+small), array_api_compat's torch namespace for torch tensors.
 """
 
 from __future__ import annotations
@@ -17,24 +18,29 @@ from dataclasses import dataclass
 from typing import Any
 
 import array_api_compat
-import array_api_compat.numpy
 import numpy as np
 import torch
 
-namespace = array_api_compat.array_namespace  # the stages' namespace of their input arrays
 Array = np.ndarray | torch.Tensor  # what the stages take and return: one kind per env, never mixed
+
+
+def namespace(*arrays: Array):
+    """The array API namespace of the stages' inputs (one kind per call)."""
+    if isinstance(arrays[0], np.ndarray):
+        return np
+    return array_api_compat.array_namespace(*arrays)
 
 
 @dataclass(frozen=True)
 class Arrays:
     """A kind of array and its device: numpy on the host, or torch on a device."""
 
-    xp: Any  # array_api_compat's numpy or torch namespace
+    xp: Any  # numpy, or array_api_compat's torch namespace
     device: Any  # "cpu" for numpy, a torch.device for torch
 
     @classmethod
     def host(cls) -> "Arrays":
-        return cls(array_api_compat.numpy, "cpu")
+        return cls(np, "cpu")
 
     @classmethod
     def torch_on(cls, device: str) -> "Arrays":
@@ -44,7 +50,7 @@ class Arrays:
 
     @property
     def is_torch(self) -> bool:
-        return self.xp is not array_api_compat.numpy
+        return self.xp is not np
 
     def zeros(self, shape, dtype=None):
         return self.xp.zeros(shape, dtype=dtype or self.xp.float64, device=self.device)

@@ -309,7 +309,8 @@ class GaitEnv(VecEnv):
         self.prev_base_vz[:] = signals.base_vz
         self._record_parts, self._last_record = (ep_len, signals, terms, aborts), None
         if self._step_hooks:
-            rows = self._observed_envs()
+            # on the host a record of every env is views (free); on a device, rows cost copies
+            rows = self._observed_envs() if self.arrays.is_torch else None
             record = self.last_record if rows is None else self._record(*self._record_parts, envs=rows)
             for hook, _ in self._step_hooks:
                 hook(record)
@@ -320,9 +321,9 @@ class GaitEnv(VecEnv):
                 torch.as_tensor(done, dtype=torch.long, device=self.device), extras)
 
     def add_step_hook(self, hook: Callable[[StepRecord], None], envs=None) -> None:
-        """Call hook(record) after every step. `envs`: the env ids the hook reads; while every hook names
-        its envs, the record holds only their rows (on a device only those rows come to the host).
-        None: every env."""
+        """Call hook(record) after every step. `envs`: the env ids the hook reads; on a device, while every
+        hook names its envs, the record holds only their rows (only those rows come to the host; read
+        them with StepRecord.row). None: every env."""
         self._step_hooks.append((hook, None if envs is None else np.asarray(envs, dtype=np.int64)))
 
     def remove_step_hook(self, hook: Callable[[StepRecord], None]) -> None:

@@ -102,9 +102,11 @@ def profile_iteration(cfg: Config, iterations: int = 2) -> dict:
         env.close()
     physics = s[physics_label]
     env_parts = {"physics_step around the rollout (eq. 23 energy, blow-up check)": s["physics_step"] - physics}
-    env_parts.update({f"env {stage.strip('_')}": s[stage] for stage in ENV_STAGES})
+    # a stage that did not run (the observers' record, without observers) is left out
+    seen = [stage for stage in ENV_STAGES if stage in s]
+    env_parts.update({f"env {stage.strip('_')}": s[stage] for stage in seen})
     env_parts["env rewards (eq. 4-15)"] = s["rewards"]
-    env_parts["env step, the rest"] = s["env.step"] - s["physics_step"] - sum(s[x] for x in ENV_STAGES) - s["rewards"]
+    env_parts["env step, the rest"] = s["env.step"] - s["physics_step"] - sum(s[x] for x in seen) - s["rewards"]
     rl = {k: s[k] for k in ("policy act (actor + critic forward, sampling)", "rsl-rl storage (process_env_step)",
                             "rsl-rl logger bookkeeping")}
     collect_parts = {physics_label: physics, **env_parts, **rl}

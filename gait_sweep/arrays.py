@@ -1,9 +1,10 @@
 """Where a GaitEnv's per-env state lives, and the one namespace its stages compute in.
 
 The mujoco backend keeps every per-env array in numpy on the host: mujoco.rollout reads and writes them
-in place. The warp backend keeps them in torch tensors on the config's device, shared with MuJoCo Warp
-(warp.from_torch, no copy) and with the policy, so that on a GPU a policy step moves nothing through the
-host but what a decision there needs: which envs reset, and the random draws for them.
+in place. The warp backend keeps them in torch tensors on the config's device, where MuJoCo Warp's
+buffers are copied to and from them (gait_sweep.physics) and the policy reads them, so that on a GPU a
+policy step moves nothing through the host but what a decision there needs: which envs reset, and the
+random draws for them.
 
 The stages (geometry, eq. 23 energy, the reward terms, the aborts, the gait tracker, the observation
 terms) are written once against the Python array API standard, through the namespace of their inputs,

@@ -2,7 +2,7 @@
 
 All per-env state lives in (N, ...) arrays of one kind (gait_sweep.arrays): numpy on the host with the
 mujoco backend (mujoco.rollout's C++ thread pool reads and writes them in place), torch tensors on the
-env's device with env.backend=warp (MuJoCo Warp's batched worlds share them without a copy). One call of
+env's device with env.backend=warp (MuJoCo Warp's batched worlds copy to and from them there). One call of
 the physics backend advances every env by `decimation` physics steps; rewards, aborts, resets and
 observations are array operations over all envs (no Python loop over envs), the same code for both
 kinds. On a device the host still reads, per step, whether a world diverged and which envs ended
@@ -293,8 +293,7 @@ class GaitEnv(VecEnv):
         hits = evaluate_aborts(self.cfg.constraints, self._abort_state(signals, yaw))
         aborts = {name: hit & armed for name, hit in hits.items()}
         aborts["physics_blowup"] = ar.copy(self.blown)  # always on, armed or not
-        if xp.any(self.blown):
-            reward[self.blown] = 0.0
+        reward = xp.where(self.blown, 0.0, reward)  # no branch: on a device, no wait
         terminated = ar.zeros(self.num_envs, dtype=xp.bool)
         for hit in aborts.values():
             terminated |= hit

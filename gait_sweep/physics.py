@@ -13,8 +13,9 @@ sensor_out[:, k] the sensors MuJoCo evaluated at its start (mj_step's order).
   in float64.
 - `warp`: MuJoCo Warp (the mujoco_warp package), all N worlds batched in one Data on a Warp device
   ("cpu", or "cuda:N" with the config's `device`), in float32. The env's arrays are torch tensors on
-  that device (gait_sweep.arrays), which Warp reads and writes through warp.from_torch without a copy:
-  per policy step nothing crosses to the host. On a CUDA device the dec steps run as one captured CUDA
+  that device (gait_sweep.arrays); per policy step they are copied, float64 to float32 and back, into
+  and out of MuJoCo Warp's own buffers through torch views of them (warp.to_torch), on the device:
+  nothing crosses to the host. On a CUDA device the dec steps run as one captured CUDA
   graph. On Warp's CPU device it is a correctness path (kernels run one world after another), not a
   speed path.
 

@@ -69,8 +69,9 @@ def test_warp_matches_mujoco_over_50_policy_steps(compose):
 
 
 def test_the_warp_env_keeps_its_state_on_the_device(compose, monkeypatch):
-    """The warp env's per-env arrays are torch tensors on its device, shared with MuJoCo Warp, and a
-    step without observers converts none of them to a host numpy array; observers still get numpy."""
+    """The warp env's per-env arrays are torch tensors on its device (MuJoCo Warp copies to and from them
+    there), and a step without observers converts none of them to a host numpy array; observers still
+    get numpy."""
     env = GaitEnv(compose(["gait=trot", "env.backend=warp"]), N, seed=0)
     for name in ("state", "command", "actions", "contact", "energy", "air_time", "gait_match", "sensors"):
         value = getattr(env, name)

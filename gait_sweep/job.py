@@ -31,7 +31,8 @@ ADDED_FIELDS = {"control.torque_limit": lambda v: v["start_fraction"] >= 1.0, "e
                 "gait.gaits": lambda v: not v, "gait.weights": lambda v: not v, "gait.members": lambda v: not v,
                 "gait.adaptive": lambda v: v["goal"] == 0.0, "gait.members.*.adaptive": lambda v: v["goal"] == 0.0,
                 "gait.stages": lambda v: not v, "gait.members.*.stages": lambda v: not v,
-                "env.command.resample_s": lambda v: not v, "env.backend": lambda v: v == "mujoco"}
+                "env.command.resample_s": lambda v: not v, "env.backend": lambda v: v == "mujoco",
+                "reward.constants.gait_gate_from_iteration": lambda v: v == 0}
 
 
 def not_hashed() -> tuple[str, ...]:

@@ -22,7 +22,7 @@ from typing import Callable, Protocol
 import numpy as np
 
 from gait_sweep.arrays import Array, namespace
-from gait_sweep.checks import one_of
+from gait_sweep.checks import non_negative, one_of
 from gait_sweep.geometry import squared_norm
 
 
@@ -57,8 +57,13 @@ class RewardConstants:
     # tracking: r_gg is multiplied by eq. 5's kernel normalised to (0, 1], so a gait pays only while
     # the commanded velocity is tracked (without it a heavy gait weight learns to pace in place)
     gait_gate: str = "none"  # none | tracking
+    # with "tracking": training iterations before this one pay r_gg ungated, so that the gait is found
+    # before the gate asks for speed (a torque policy tracks its command late, and under the gate it
+    # has settled on another gait by then: docs/torque.md); selection and evaluation see the gate
+    gait_gate_from_iteration: int = 0
 
     def __post_init__(self) -> None:
+        non_negative("reward.constants", self, "gait_gate_from_iteration")
         one_of("reward.constants", self, "foot_clearance_form", ("printed", "product"))
         one_of("reward.constants", self, "gait_form", ("exact", "per_foot", "signed"))
         one_of("reward.constants", self, "gait_gate", ("none", "tracking"))
@@ -263,6 +268,13 @@ class RewardTable:
     @property
     def names(self) -> list[str]:
         return [t.name for t, _ in self.terms]
+
+    def set_iteration(self, iteration: int) -> None:
+        """Training iteration `iteration` begins: r_gg's tracking gate is off before
+        gait_gate_from_iteration, as configured from it on."""
+        on = iteration >= self.constants.gait_gate_from_iteration
+        self.step_constants = dataclasses.replace(self.step_constants,
+                                                  gait_gate=self.constants.gait_gate if on else "none")
 
     def compute(self, s: Signals) -> tuple[Array, dict[str, Array]]:
         """Total reward (N,) and each term's weighted contribution (N,)."""

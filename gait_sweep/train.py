@@ -263,14 +263,17 @@ def train(cfg: Config, run_dir: Path) -> None:
 def training_schedules(cfg: Config, env: GaitEnv) -> tuple:
     """The training-time schedules (config-checked), each a function of the iteration: the fading PD
     prior's weight and the torque-limit curriculum (torque mode), both ending before training does so
-    that late training, selection and evaluation run the plain action space; and a gait set's staged
-    draw (gait.stages)."""
+    that late training, selection and evaluation run the plain action space; r_gg's tracking gate,
+    switched on at reward.constants.gait_gate_from_iteration; and a gait set's staged draw
+    (gait.stages)."""
     prior, limit = cfg.control.prior, cfg.control.torque_limit
     hooks = []
     if prior.enabled:
         hooks.append(lambda it: env.actuation.set_prior_weight(prior.beta(it)))
     if limit.enabled:
         hooks.append(lambda it: env.actuation.set_torque_limit_fraction(limit.fraction(it)))
+    if cfg.reward.constants.gait_gate_from_iteration > 0:
+        hooks.append(env.rewards.set_iteration)
     if cfg.gait.stages:
         hooks.append(env.gait.set_iteration)
     return tuple(hooks)

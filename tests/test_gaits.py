@@ -320,6 +320,22 @@ def test_training_calls_the_staged_draw_each_iteration(compose):
     env.close()
 
 
+def test_training_switches_the_tracking_gate_on_at_its_iteration(compose):
+    from gait_sweep.env import GaitEnv
+    from gait_sweep.train import training_schedules
+
+    cfg = compose(["gait=trot", "reward.constants.gait_gate_from_iteration=3"])
+    assert cfg.reward.constants.gait_gate == "tracking"
+    env = GaitEnv(cfg, num_envs=4, seed=0)
+    (hook,) = training_schedules(cfg, env)
+    hook(2)
+    assert env.rewards.step_constants.gait_gate == "none"
+    hook(3)
+    assert env.rewards.step_constants.gait_gate == "tracking"
+    assert training_schedules(compose(["gait=trot"]), env) == ()  # from iteration 0: no schedule
+    env.close()
+
+
 @pytest.mark.parametrize("over, message", [
     (["gait=all", "gait.weights=[1,2]"], "gait.weights: one weight per entry"),
     (["gait=all", "gait.stages=[{from_iteration: 0, weights: [1]}]"], "gait.stages[0].weights: one weight per entry"),

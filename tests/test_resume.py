@@ -159,6 +159,9 @@ def test_config_hash_ignores_run_settings_and_switched_off_added_fields(compose)
     assert torque != base
     assert config_hash(compose(["control=torque", "control.torque_limit.start_fraction=0.5"])) != torque
     assert config_hash(compose(["seed=1"])) != base
+    # r_gg's tracking gate from iteration 0 (the default) is what every run before the field did
+    assert config_hash(compose(["reward.constants.gait_gate_from_iteration=0"])) == base
+    assert config_hash(compose(["reward.constants.gait_gate_from_iteration=300"])) != base
 
 
 def test_a_gait_set_hashes_as_before_its_adaptive_draw_existed(compose, monkeypatch):

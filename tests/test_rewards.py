@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from gait_sweep import rewards as R
-from gait_sweep.config import RewardConfig, RewardConstants
+from gait_sweep.config import ConfigError, RewardConfig, RewardConstants
 
 DT = 0.02
 K = R.per_step(RewardConstants(), DT)  # the paper's constants, as one policy step uses them
@@ -161,6 +161,24 @@ def test_tracking_gate_scales_the_gait_reward_by_the_normalised_kernel():
     assert r[1] == pytest.approx(R.logistic_kernel(np.array([1.0]))[0] / -0.25)  # 0.2 m/s slow: error scale 5
     assert r[2] < 0.03  # in the reference set but standing still at a 1 m/s command: next to nothing
     assert R.gait_generation(s, RewardConstants(c_v2=-5.0, v_scale_dt=False)).tolist() == [1.0, 1.0, 1.0]
+
+
+def test_the_tracking_gate_is_off_before_its_iteration_and_on_from_it():
+    desired = np.array([[True, False, False, True]] * 2)
+    s = signals(2, contact=desired.copy(), gait_desired=desired, gait_live=np.ones(2, dtype=bool),
+                base_lin_vel=np.array([[1.0, 0, 0], [0.0, 0, 0]]), lin_vel_cmd=np.array([[1.0, 0, 0]] * 2))
+    cfg = RewardConfig()
+    cfg.constants = RewardConstants(c_v2=-5.0, v_scale_dt=False, gait_gate="tracking", gait_gate_from_iteration=300)
+    table = R.RewardTable(cfg, DT)
+    gated = table.compute(s)[1]["gait"]
+    assert gated[0] > 0 and gated[1] < 0.03 * gated[0]  # as configured (selection, evaluation): gated
+    for it, standing_pays_fully in ((0, True), (299, True), (300, False), (650, False)):
+        table.set_iteration(it)
+        gait = table.compute(s)[1]["gait"]
+        assert gait[0] == pytest.approx(gated[0])  # on the reference at the commanded speed: the same either way
+        assert bool(gait[1] == pytest.approx(gait[0])) is standing_pays_fully, it
+    with pytest.raises(ConfigError, match="reward.constants.gait_gate_from_iteration: must be >= 0"):
+        RewardConstants(gait_gate="tracking", gait_gate_from_iteration=-1)
 
 
 def test_every_term_is_declared_once_with_a_sign_class_and_its_weight_field():

@@ -62,6 +62,14 @@ class Config:
                               f"train.max_iterations ({self.train.max_iterations}), so training ends pure torque "
                               f"(a shorter run: lower control.prior.end_iteration, or switch the prior off with "
                               f"control.prior.kp=0 control.prior.kd=0)")
+        gate = self.reward.constants
+        if gate.gait_gate_from_iteration > 0 and gate.gait_gate != "tracking":
+            raise ConfigError(f"reward.constants.gait_gate_from_iteration: {gate.gait_gate_from_iteration} delays "
+                              f"r_gg's tracking gate, but reward.constants.gait_gate is {gate.gait_gate!r}")
+        if gate.gait_gate == "tracking" and gate.gait_gate_from_iteration >= self.train.max_iterations:
+            raise ConfigError(f"reward.constants.gait_gate_from_iteration: {gate.gait_gate_from_iteration} must be "
+                              f"below train.max_iterations ({self.train.max_iterations}), so training ends under "
+                              f"the gate (ungated throughout: reward.constants.gait_gate=none)")
         limit = self.control.torque_limit
         if limit.enabled and limit.end_iteration >= self.train.max_iterations:
             raise ConfigError(f"control.torque_limit.end_iteration: {limit.end_iteration} must be below "

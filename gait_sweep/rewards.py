@@ -22,7 +22,7 @@ from typing import Callable, Protocol
 import numpy as np
 
 from gait_sweep.arrays import Array, namespace
-from gait_sweep.checks import non_negative, one_of
+from gait_sweep.checks import ConfigError, non_negative, one_of
 from gait_sweep.geometry import squared_norm
 
 
@@ -61,9 +61,16 @@ class RewardConstants:
     # before the gate asks for speed (a torque policy tracks its command late, and under the gate it
     # has settled on another gait by then: docs/torque.md); selection and evaluation see the gate
     gait_gate_from_iteration: int = 0
+    # with "tracking": the share of r_gg paid at any speed, the gate scaling only the rest
+    # (floor + (1 - floor) x kernel), so a gait is worth something before the policy tracks its
+    # command without paying as much as a gait run at the command (docs/torque.md); 0: the plain gate
+    gait_gate_floor: float = 0.0
 
     def __post_init__(self) -> None:
         non_negative("reward.constants", self, "gait_gate_from_iteration")
+        if not 0.0 <= self.gait_gate_floor < 1.0:
+            raise ConfigError(f"reward.constants.gait_gate_floor: must be in [0, 1) (1 pays r_gg ungated: "
+                              f"reward.constants.gait_gate=none), got {self.gait_gate_floor}")
         one_of("reward.constants", self, "foot_clearance_form", ("printed", "product"))
         one_of("reward.constants", self, "gait_form", ("exact", "per_foot", "signed"))
         one_of("reward.constants", self, "gait_gate", ("none", "tracking"))
@@ -207,7 +214,7 @@ def gait_generation(s: Signals, k: RewardConstants) -> Array:
     or a random stepping pattern earns about 0 and only the reference earns more. With gait_gate
     "tracking" the value is multiplied by eq. 5's kernel normalised to (0, 1] (1 at the commanded
     velocity), so the gait pays only while the robot also moves as commanded: pacing in place earns
-    little. Nothing is paid without a gait or while the tracker is parked beyond max_state_s
+    little (gait_gate_floor of it, with a floor). Nothing is paid without a gait or while the tracker is parked beyond max_state_s
     (gait_sweep/gaits.py)."""
     xp = namespace(s.contact)
     agree = s.contact == s.gait_desired
@@ -218,7 +225,8 @@ def gait_generation(s: Signals, k: RewardConstants) -> Array:
     else:
         value = 2.0 * xp.mean(xp.astype(agree, xp.float64), axis=1) - 1.0
     if k.gait_gate == "tracking":
-        value = value * _lin_vel_kernel(s, k) / LK_MAX
+        floor = k.gait_gate_floor
+        value = value * (floor + (1.0 - floor) * _lin_vel_kernel(s, k) / LK_MAX)
     return xp.where(s.gait_live, value, 0.0)
 
 

@@ -162,6 +162,8 @@ def test_config_hash_ignores_run_settings_and_switched_off_added_fields(compose)
     # r_gg's tracking gate from iteration 0 (the default) is what every run before the field did
     assert config_hash(compose(["reward.constants.gait_gate_from_iteration=0"])) == base
     assert config_hash(compose(["reward.constants.gait_gate_from_iteration=300"])) != base
+    assert config_hash(compose(["reward.constants.gait_gate_floor=0.0"])) == base
+    assert config_hash(compose(["reward.constants.gait_gate_floor=0.25"])) != base
 
 
 def test_a_gait_set_hashes_as_before_its_adaptive_draw_existed(compose, monkeypatch):

@@ -181,6 +181,26 @@ def test_the_tracking_gate_is_off_before_its_iteration_and_on_from_it():
         RewardConstants(gait_gate="tracking", gait_gate_from_iteration=-1)
 
 
+def test_a_floor_under_the_tracking_gate_pays_its_share_at_any_speed():
+    desired = np.array([[True, False, False, True]] * 4)
+    contact = desired.copy()
+    contact[3] = [True, True, False, True]  # one foot wrong: the exact form pays nothing, floor or not
+    s = signals(4, contact=contact, gait_desired=desired, gait_live=np.ones(4, dtype=bool),
+                base_lin_vel=np.array([[1.0, 0, 0], [0.8, 0, 0], [0.0, 0, 0], [1.0, 0, 0]]),
+                lin_vel_cmd=np.array([[1.0, 0, 0]] * 4))
+    plain = R.gait_generation(s, RewardConstants(c_v2=-5.0, v_scale_dt=False, gait_gate="tracking"))
+    floored = R.gait_generation(s, RewardConstants(c_v2=-5.0, v_scale_dt=False, gait_gate="tracking",
+                                                   gait_gate_floor=0.25))
+    assert floored[0] == pytest.approx(1.0)  # at the commanded speed the floor changes nothing
+    assert floored[1] == pytest.approx(0.25 + 0.75 * plain[1])  # 0.2 m/s slow: the floor plus the gate's share
+    assert 0.25 <= floored[2] < 0.25 + 0.03  # standing in the reference set: the floor, next to nothing more
+    assert floored[3] == 0.0
+    with pytest.raises(ConfigError, match=r"reward.constants.gait_gate_floor: must be in \[0, 1\)"):
+        RewardConstants(gait_gate="tracking", gait_gate_floor=1.0)
+    with pytest.raises(ConfigError, match="reward.constants.gait_gate_floor"):
+        RewardConstants(gait_gate="tracking", gait_gate_floor=float("nan"))
+
+
 def test_every_term_is_declared_once_with_a_sign_class_and_its_weight_field():
     import dataclasses
 

@@ -66,6 +66,9 @@ class Config:
         if gate.gait_gate_from_iteration > 0 and gate.gait_gate != "tracking":
             raise ConfigError(f"reward.constants.gait_gate_from_iteration: {gate.gait_gate_from_iteration} delays "
                               f"r_gg's tracking gate, but reward.constants.gait_gate is {gate.gait_gate!r}")
+        if gate.gait_gate_floor > 0 and gate.gait_gate != "tracking":
+            raise ConfigError(f"reward.constants.gait_gate_floor: {gate.gait_gate_floor} is a floor under r_gg's "
+                              f"tracking gate, but reward.constants.gait_gate is {gate.gait_gate!r}")
         if gate.gait_gate == "tracking" and gate.gait_gate_from_iteration >= self.train.max_iterations:
             raise ConfigError(f"reward.constants.gait_gate_from_iteration: {gate.gait_gate_from_iteration} must be "
                               f"below train.max_iterations ({self.train.max_iterations}), so training ends under "

@@ -55,13 +55,15 @@ class RewardConstants:
     # to [-1, 1] (a wrong foot costs what a right one pays). All obey the tracker's anti-parking guard.
     gait_form: str = "exact"
     # tracking: r_gg is multiplied by eq. 5's kernel normalised to (0, 1], so a gait pays only while
-    # the commanded velocity is tracked (without it a heavy gait weight learns to pace in place)
-    gait_gate: str = "none"  # none | tracking
-    # with "tracking": training iterations before this one pay r_gg ungated, so that the gait is found
+    # the commanded velocity is tracked (without it a heavy gait weight learns to pace in place);
+    # linear: by max(0, 1 - |v - v_des| / max(|v_des|, MIN_JUDGED_SPEED)), which pays a gait run at
+    # half the commanded speed half its reward where eq. 5's sharp kernel pays next to nothing
+    gait_gate: str = "none"  # none | tracking | linear
+    # with a gate: training iterations before this one pay r_gg ungated, so that the gait is found
     # before the gate asks for speed (a torque policy tracks its command late, and under the gate it
     # has settled on another gait by then: docs/torque.md); selection and evaluation see the gate
     gait_gate_from_iteration: int = 0
-    # with "tracking": the share of r_gg paid at any speed, the gate scaling only the rest
+    # with a gate: the share of r_gg paid at any speed, the gate scaling only the rest
     # (floor + (1 - floor) x kernel), so a gait is worth something before the policy tracks its
     # command without paying as much as a gait run at the command (docs/torque.md); 0: the plain gate
     gait_gate_floor: float = 0.0
@@ -73,7 +75,7 @@ class RewardConstants:
                               f"reward.constants.gait_gate=none), got {self.gait_gate_floor}")
         one_of("reward.constants", self, "foot_clearance_form", ("printed", "product"))
         one_of("reward.constants", self, "gait_form", ("exact", "per_foot", "signed"))
-        one_of("reward.constants", self, "gait_gate", ("none", "tracking"))
+        one_of("reward.constants", self, "gait_gate", ("none", "tracking", "linear"))
 
 
 class RewardSettings(Protocol):
@@ -121,6 +123,10 @@ def logistic_kernel(x: Array) -> Array:
 
 
 LK_MAX = float(logistic_kernel(np.zeros(1))[0])  # eq. 3 at zero error, -0.25: the kernel's extreme
+# m/s: a velocity error is judged relative to the commanded speed, or to this one when the command is
+# slower (a standstill command would otherwise make every error infinite); checkpoint selection's
+# tracking accuracy uses it too
+MIN_JUDGED_SPEED = 0.5
 
 
 def _lin_vel_kernel(s: Signals, k: RewardConstants) -> Array:
@@ -129,6 +135,15 @@ def _lin_vel_kernel(s: Signals, k: RewardConstants) -> Array:
     scale = k.c_v2 * s.dt if k.v_scale_dt else k.c_v2
     err = xp.sqrt(squared_norm(s.base_lin_vel - s.lin_vel_cmd))
     return logistic_kernel(xp.abs(scale * err))
+
+
+def linear_tracking(s: Signals) -> Array:
+    """max(0, 1 - |v - v_des| / max(|v_des|, MIN_JUDGED_SPEED)), in [0, 1]: 1 at the commanded
+    velocity, 0 at a standstill under a command of MIN_JUDGED_SPEED or more."""
+    xp = namespace(s.base_lin_vel)
+    err = xp.sqrt(squared_norm(s.base_lin_vel - s.lin_vel_cmd))
+    speed = xp.sqrt(squared_norm(s.lin_vel_cmd))
+    return xp.clip(1.0 - err / xp.maximum(speed, MIN_JUDGED_SPEED), 0.0, None)
 
 
 def lin_vel_tracking(s: Signals, k: RewardConstants) -> Array:
@@ -214,7 +229,8 @@ def gait_generation(s: Signals, k: RewardConstants) -> Array:
     or a random stepping pattern earns about 0 and only the reference earns more. With gait_gate
     "tracking" the value is multiplied by eq. 5's kernel normalised to (0, 1] (1 at the commanded
     velocity), so the gait pays only while the robot also moves as commanded: pacing in place earns
-    little (gait_gate_floor of it, with a floor). Nothing is paid without a gait or while the tracker is parked beyond max_state_s
+    little (gait_gate_floor of it, with a floor); "linear" multiplies it by linear_tracking instead.
+    Nothing is paid without a gait or while the tracker is parked beyond max_state_s
     (gait_sweep/gaits.py)."""
     xp = namespace(s.contact)
     agree = s.contact == s.gait_desired
@@ -224,9 +240,9 @@ def gait_generation(s: Signals, k: RewardConstants) -> Array:
         value = xp.mean(xp.astype(agree, xp.float64), axis=1)
     else:
         value = 2.0 * xp.mean(xp.astype(agree, xp.float64), axis=1) - 1.0
-    if k.gait_gate == "tracking":
-        floor = k.gait_gate_floor
-        value = value * (floor + (1.0 - floor) * _lin_vel_kernel(s, k) / LK_MAX)
+    if k.gait_gate != "none":
+        gate = _lin_vel_kernel(s, k) / LK_MAX if k.gait_gate == "tracking" else linear_tracking(s)
+        value = value * (k.gait_gate_floor + (1.0 - k.gait_gate_floor) * gate)
     return xp.where(s.gait_live, value, 0.0)
 
 
@@ -278,7 +294,7 @@ class RewardTable:
         return [t.name for t, _ in self.terms]
 
     def set_iteration(self, iteration: int) -> None:
-        """Training iteration `iteration` begins: r_gg's tracking gate is off before
+        """Training iteration `iteration` begins: r_gg's gate is off before
         gait_gate_from_iteration, as configured from it on."""
         on = iteration >= self.constants.gait_gate_from_iteration
         self.step_constants = dataclasses.replace(self.step_constants,

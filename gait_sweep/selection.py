@@ -19,10 +19,11 @@ from gait_sweep.config import Config, ConfigError
 from gait_sweep.evaluation import evaluate_checkpoint
 from gait_sweep.job import config_hash
 from gait_sweep.outcome import EvalResult, ScoredCheckpoint, ScoredCommand, Selection
+from gait_sweep.rewards import MIN_JUDGED_SPEED
 from gait_sweep.rundir import RunDirBusy, RunLock, checkpoints, load_run_config, write_selection
 from gait_sweep.train import CheckpointError
 
-SCORE_DOC = ("mean over eval commands of survived fraction x max(0, 1 - |v_x - v_cmd| / max(|v_cmd|, 0.5)) "
+SCORE_DOC = (f"mean over eval commands of survived fraction x max(0, 1 - |v_x - v_cmd| / max(|v_cmd|, {MIN_JUDGED_SPEED})) "
              "x gait-match fraction (runs with a reference gait, when eval.select.gait_weight)")
 
 
@@ -31,7 +32,7 @@ def checkpoint_score(result: EvalResult, gait_weight: bool) -> float:
     (and, with a gait, always in the desired contact set)."""
     per_command = []
     for r in result.commands:
-        accuracy = max(0.0, 1.0 - abs(r.mean_forward_speed - r.vx) / max(abs(r.vx), 0.5))
+        accuracy = max(0.0, 1.0 - abs(r.mean_forward_speed - r.vx) / max(abs(r.vx), MIN_JUDGED_SPEED))
         value = r.survived_fraction * accuracy
         if gait_weight and r.gait_match is not None:
             value *= r.gait_match

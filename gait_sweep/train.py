@@ -263,7 +263,7 @@ def train(cfg: Config, run_dir: Path) -> None:
 def training_schedules(cfg: Config, env: GaitEnv) -> tuple:
     """The training-time schedules (config-checked), each a function of the iteration: the fading PD
     prior's weight and the torque-limit curriculum (torque mode), both ending before training does so
-    that late training, selection and evaluation run the plain action space; r_gg's tracking gate,
+    that late training, selection and evaluation run the plain action space; r_gg's gate,
     switched on at reward.constants.gait_gate_from_iteration; and a gait set's staged draw
     (gait.stages)."""
     prior, limit = cfg.control.prior, cfg.control.torque_limit

@@ -201,6 +201,24 @@ def test_a_floor_under_the_tracking_gate_pays_its_share_at_any_speed():
         RewardConstants(gait_gate="tracking", gait_gate_floor=float("nan"))
 
 
+def test_the_linear_gate_pays_the_gait_in_proportion_to_the_share_of_the_command_run():
+    desired = np.array([[True, False, False, True]] * 6)
+    vel = np.array([[2.0, 0, 0], [1.0, 0, 0], [0.0, 0, 0], [3.0, 0, 0], [0.1, 0, 0], [0.0, 0, 0]])
+    cmd = np.array([[2.0, 0, 0], [2.0, 0, 0], [2.0, 0, 0], [2.0, 0, 0], [0.0, 0, 0], [0.2, 0, 0]])
+    s = signals(6, contact=desired.copy(), gait_desired=desired, gait_live=np.ones(6, dtype=bool),
+                base_lin_vel=vel, lin_vel_cmd=cmd)
+    r = R.gait_generation(s, RewardConstants(gait_gate="linear"))
+    # at the command: all of it; half the command: half; standing or 50% too fast: a share of the error
+    assert r[:4].tolist() == pytest.approx([1.0, 0.5, 0.0, 0.5])
+    # slow commands are judged against MIN_JUDGED_SPEED: 0.1 m/s off a standstill command costs 0.2
+    assert r[4] == pytest.approx(1.0 - 0.1 / R.MIN_JUDGED_SPEED)
+    assert r[5] == pytest.approx(1.0 - 0.2 / R.MIN_JUDGED_SPEED)
+    tracking = R.gait_generation(s, RewardConstants(c_v2=-8.0, v_scale_dt=False, gait_gate="tracking"))
+    assert tracking[1] < 0.002  # eq. 5's sharp kernel pays next to nothing at half the command
+    floored = R.gait_generation(s, RewardConstants(gait_gate="linear", gait_gate_floor=0.2))
+    assert floored[:4].tolist() == pytest.approx([1.0, 0.6, 0.2, 0.6])
+
+
 def test_every_term_is_declared_once_with_a_sign_class_and_its_weight_field():
     import dataclasses
 

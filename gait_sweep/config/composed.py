@@ -63,13 +63,13 @@ class Config:
                               f"(a shorter run: lower control.prior.end_iteration, or switch the prior off with "
                               f"control.prior.kp=0 control.prior.kd=0)")
         gate = self.reward.constants
-        if gate.gait_gate_from_iteration > 0 and gate.gait_gate != "tracking":
+        if gate.gait_gate_from_iteration > 0 and gate.gait_gate == "none":
             raise ConfigError(f"reward.constants.gait_gate_from_iteration: {gate.gait_gate_from_iteration} delays "
-                              f"r_gg's tracking gate, but reward.constants.gait_gate is {gate.gait_gate!r}")
-        if gate.gait_gate_floor > 0 and gate.gait_gate != "tracking":
+                              f"r_gg's gate, but reward.constants.gait_gate is 'none'")
+        if gate.gait_gate_floor > 0 and gate.gait_gate == "none":
             raise ConfigError(f"reward.constants.gait_gate_floor: {gate.gait_gate_floor} is a floor under r_gg's "
-                              f"tracking gate, but reward.constants.gait_gate is {gate.gait_gate!r}")
-        if gate.gait_gate == "tracking" and gate.gait_gate_from_iteration >= self.train.max_iterations:
+                              f"gate, but reward.constants.gait_gate is 'none'")
+        if gate.gait_gate != "none" and gate.gait_gate_from_iteration >= self.train.max_iterations:
             raise ConfigError(f"reward.constants.gait_gate_from_iteration: {gate.gait_gate_from_iteration} must be "
                               f"below train.max_iterations ({self.train.max_iterations}), so training ends under "
                               f"the gate (ungated throughout: reward.constants.gait_gate=none)")

@@ -64,7 +64,7 @@ class RewardConstants:
     # has settled on another gait by then: docs/torque.md); selection and evaluation see the gate
     gait_gate_from_iteration: int = 0
     # with a gate: the share of r_gg paid at any speed, the gate scaling only the rest
-    # (floor + (1 - floor) x kernel), so a gait is worth something before the policy tracks its
+    # (floor + (1 - floor) x gate), so a gait is worth something before the policy tracks its
     # command without paying as much as a gait run at the command (docs/torque.md); 0: the plain gate
     gait_gate_floor: float = 0.0
 

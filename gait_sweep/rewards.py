@@ -129,21 +129,23 @@ LK_MAX = float(logistic_kernel(np.zeros(1))[0])  # eq. 3 at zero error, -0.25: t
 MIN_JUDGED_SPEED = 0.5
 
 
+def _lin_vel_error(s: Signals) -> Array:
+    """|v - v_des| (m/s), the Euclidean norm that eq. 5's kernel and the linear gate both judge."""
+    return namespace(s.base_lin_vel).sqrt(squared_norm(s.base_lin_vel - s.lin_vel_cmd))
+
+
 def _lin_vel_kernel(s: Signals, k: RewardConstants) -> Array:
     """LK(|c_v2 (v - v_des)|) of eq. 5, in [-0.25, 0)."""
-    xp = namespace(s.base_lin_vel)
     scale = k.c_v2 * s.dt if k.v_scale_dt else k.c_v2
-    err = xp.sqrt(squared_norm(s.base_lin_vel - s.lin_vel_cmd))
-    return logistic_kernel(xp.abs(scale * err))
+    return logistic_kernel(namespace(s.base_lin_vel).abs(scale * _lin_vel_error(s)))
 
 
 def linear_tracking(s: Signals) -> Array:
     """max(0, 1 - |v - v_des| / max(|v_des|, MIN_JUDGED_SPEED)), in [0, 1]: 1 at the commanded
     velocity, 0 at a standstill under a command of MIN_JUDGED_SPEED or more."""
     xp = namespace(s.base_lin_vel)
-    err = xp.sqrt(squared_norm(s.base_lin_vel - s.lin_vel_cmd))
     speed = xp.sqrt(squared_norm(s.lin_vel_cmd))
-    return xp.clip(1.0 - err / xp.maximum(speed, MIN_JUDGED_SPEED), 0.0, None)
+    return xp.clip(1.0 - _lin_vel_error(s) / xp.maximum(speed, MIN_JUDGED_SPEED), 0.0, None)
 
 
 def lin_vel_tracking(s: Signals, k: RewardConstants) -> Array:

@@ -33,7 +33,8 @@ ADDED_FIELDS = {"control.torque_limit": lambda v: v["start_fraction"] >= 1.0, "e
                 "gait.stages": lambda v: not v, "gait.members.*.stages": lambda v: not v,
                 "env.command.resample_s": lambda v: not v, "env.backend": lambda v: v == "mujoco",
                 "reward.constants.gait_gate_from_iteration": lambda v: v == 0,
-                "reward.constants.gait_gate_floor": lambda v: v == 0.0}
+                "reward.constants.gait_gate_floor": lambda v: v == 0.0,
+                "reward.constants.gait_gate_ramp_iterations": lambda v: v == 0}
 
 
 def not_hashed() -> tuple[str, ...]:

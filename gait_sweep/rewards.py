@@ -67,9 +67,14 @@ class RewardConstants:
     # (floor + (1 - floor) x gate), so a gait is worth something before the policy tracks its
     # command without paying as much as a gait run at the command (docs/torque.md); 0: the plain gate
     gait_gate_floor: float = 0.0
+    # with a gate: over this many iterations from gait_gate_from_iteration on, the share of r_gg paid
+    # at any speed falls linearly from all of it to gait_gate_floor, so that a gait found ungated is
+    # asked for speed gradually rather than at once (docs/torque.md); 0: the gate is on at once
+    gait_gate_ramp_iterations: int = 0
 
     def __post_init__(self) -> None:
         non_negative("reward.constants", self, "gait_gate_from_iteration")
+        non_negative("reward.constants", self, "gait_gate_ramp_iterations")
         if not 0.0 <= self.gait_gate_floor < 1.0:
             raise ConfigError(f"reward.constants.gait_gate_floor: must be in [0, 1) (1 pays r_gg ungated: "
                               f"reward.constants.gait_gate=none), got {self.gait_gate_floor}")
@@ -296,11 +301,16 @@ class RewardTable:
         return [t.name for t, _ in self.terms]
 
     def set_iteration(self, iteration: int) -> None:
-        """Training iteration `iteration` begins: r_gg's gate is off before
-        gait_gate_from_iteration, as configured from it on."""
-        on = iteration >= self.constants.gait_gate_from_iteration
-        self.step_constants = dataclasses.replace(self.step_constants,
-                                                  gait_gate=self.constants.gait_gate if on else "none")
+        """Training iteration `iteration` begins: r_gg's gate is off before gait_gate_from_iteration;
+        from it on the share paid at any speed falls linearly over gait_gate_ramp_iterations from 1 to
+        gait_gate_floor, and is the configured floor after that."""
+        k = self.constants
+        ramp = max(k.gait_gate_ramp_iterations, 1)
+        done = min(max(iteration - k.gait_gate_from_iteration + 1, 0) / ramp, 1.0)
+        floor = 1.0 - done * (1.0 - k.gait_gate_floor)
+        on = floor < 1.0
+        self.step_constants = dataclasses.replace(self.step_constants, gait_gate=k.gait_gate if on else "none",
+                                                  gait_gate_floor=floor if on else k.gait_gate_floor)
 
     def compute(self, s: Signals) -> tuple[Array, dict[str, Array]]:
         """Total reward (N,) and each term's weighted contribution (N,)."""

@@ -264,7 +264,7 @@ def training_schedules(cfg: Config, env: GaitEnv) -> tuple:
     """The training-time schedules (config-checked), each a function of the iteration: the fading PD
     prior's weight and the torque-limit curriculum (torque mode), both ending before training does so
     that late training, selection and evaluation run the plain action space; r_gg's gate,
-    switched on at reward.constants.gait_gate_from_iteration; and a gait set's staged draw
+    switched on at reward.constants.gait_gate_from_iteration (over gait_gate_ramp_iterations); and a gait set's staged draw
     (gait.stages)."""
     prior, limit = cfg.control.prior, cfg.control.torque_limit
     hooks = []
@@ -272,7 +272,7 @@ def training_schedules(cfg: Config, env: GaitEnv) -> tuple:
         hooks.append(lambda it: env.actuation.set_prior_weight(prior.beta(it)))
     if limit.enabled:
         hooks.append(lambda it: env.actuation.set_torque_limit_fraction(limit.fraction(it)))
-    if cfg.reward.constants.gait_gate_from_iteration > 0:
+    if cfg.reward.constants.gait_gate_from_iteration > 0 or cfg.reward.constants.gait_gate_ramp_iterations > 0:
         hooks.append(env.rewards.set_iteration)
     if cfg.gait.stages:
         hooks.append(env.gait.set_iteration)

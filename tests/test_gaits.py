@@ -334,6 +334,13 @@ def test_training_switches_the_tracking_gate_on_at_its_iteration(compose):
     assert env.rewards.step_constants.gait_gate == "tracking"
     assert training_schedules(compose(["gait=trot"]), env) == ()  # from iteration 0: no schedule
     env.close()
+    ramped = compose(["gait=trot", "reward.constants.gait_gate_ramp_iterations=2"])
+    env = GaitEnv(ramped, num_envs=4, seed=0)
+    (hook,) = training_schedules(ramped, env)
+    for it, floor in ((0, 0.5), (1, 0.0), (2, 0.0)):  # ramped in from iteration 0 over two iterations
+        hook(it)
+        assert (env.rewards.step_constants.gait_gate, env.rewards.step_constants.gait_gate_floor) == ("tracking", floor)
+    env.close()
 
 
 @pytest.mark.parametrize("over, message", [

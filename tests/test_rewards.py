@@ -181,6 +181,29 @@ def test_the_tracking_gate_is_off_before_its_iteration_and_on_from_it():
         RewardConstants(gait_gate="tracking", gait_gate_from_iteration=-1)
 
 
+def test_a_ramped_gate_lowers_the_ungated_share_linearly_to_its_floor():
+    desired = np.array([[True, False, False, True]] * 2)
+    s = signals(2, contact=desired.copy(), gait_desired=desired, gait_live=np.ones(2, dtype=bool),
+                base_lin_vel=np.array([[1.0, 0, 0], [0.0, 0, 0]]), lin_vel_cmd=np.array([[1.0, 0, 0]] * 2))
+    cfg = RewardConfig()
+    cfg.constants = RewardConstants(c_v2=-5.0, v_scale_dt=False, gait_gate="tracking", gait_gate_from_iteration=100,
+                                    gait_gate_ramp_iterations=4, gait_gate_floor=0.2)
+    table = R.RewardTable(cfg, DT)
+    running = table.compute(s)[1]["gait"][0]
+    standing_gated = (table.compute(s)[1]["gait"][1] / running - 0.2) / 0.8  # as configured: the gate's own share
+    assert standing_gated < 0.03
+    # standing in the reference set: all of r_gg before iteration 100, then 1 - (j + 1) / 4 of the
+    # way down to the floor at iteration 100 + j, the floor (plus the gate's bit) from iteration 103 on
+    for it, ungated in ((0, 1.0), (99, 1.0), (100, 0.8), (101, 0.6), (102, 0.4), (103, 0.2), (650, 0.2)):
+        table.set_iteration(it)
+        gait = table.compute(s)[1]["gait"]
+        assert gait[0] == pytest.approx(running), it  # at the commanded speed: the same at every iteration
+        expected = 1.0 if ungated == 1.0 else ungated + (1.0 - ungated) * standing_gated
+        assert gait[1] / running == pytest.approx(expected), it
+    with pytest.raises(ConfigError, match="reward.constants.gait_gate_ramp_iterations: must be >= 0"):
+        RewardConstants(gait_gate="tracking", gait_gate_ramp_iterations=-1)
+
+
 def test_a_floor_under_the_tracking_gate_pays_its_share_at_any_speed():
     desired = np.array([[True, False, False, True]] * 4)
     contact = desired.copy()

@@ -69,10 +69,17 @@ class Config:
         if gate.gait_gate_floor > 0 and gate.gait_gate == "none":
             raise ConfigError(f"reward.constants.gait_gate_floor: {gate.gait_gate_floor} is a floor under r_gg's "
                               f"gate, but reward.constants.gait_gate is 'none'")
-        if gate.gait_gate != "none" and gate.gait_gate_from_iteration >= self.train.max_iterations:
-            raise ConfigError(f"reward.constants.gait_gate_from_iteration: {gate.gait_gate_from_iteration} must be "
-                              f"below train.max_iterations ({self.train.max_iterations}), so training ends under "
-                              f"the gate (ungated throughout: reward.constants.gait_gate=none)")
+        if gate.gait_gate_ramp_iterations > 0 and gate.gait_gate == "none":
+            raise ConfigError(f"reward.constants.gait_gate_ramp_iterations: {gate.gait_gate_ramp_iterations} ramps "
+                              f"r_gg's gate in, but reward.constants.gait_gate is 'none'")
+        gated_from = gate.gait_gate_from_iteration + gate.gait_gate_ramp_iterations
+        if gate.gait_gate != "none" and gated_from >= self.train.max_iterations:
+            field = "gait_gate_ramp_iterations" if gate.gait_gate_ramp_iterations else "gait_gate_from_iteration"
+            raise ConfigError(f"reward.constants.{field}: the gate is fully on from iteration {gated_from} "
+                              f"(gait_gate_from_iteration {gate.gait_gate_from_iteration} + "
+                              f"gait_gate_ramp_iterations {gate.gait_gate_ramp_iterations}), which must be below "
+                              f"train.max_iterations ({self.train.max_iterations}), so training ends under the gate "
+                              f"(ungated throughout: reward.constants.gait_gate=none)")
         limit = self.control.torque_limit
         if limit.enabled and limit.end_iteration >= self.train.max_iterations:
             raise ConfigError(f"control.torque_limit.end_iteration: {limit.end_iteration} must be below "

@@ -305,7 +305,7 @@ class RewardTable:
         from it on the share paid at any speed falls linearly over gait_gate_ramp_iterations from 1 to
         gait_gate_floor, and is the configured floor after that."""
         k = self.constants
-        ramp = max(k.gait_gate_ramp_iterations, 1)
+        ramp = max(k.gait_gate_ramp_iterations, 1)  # no ramp is a one-iteration one: the floor from `from` on
         done = min(max(iteration - k.gait_gate_from_iteration + 1, 0) / ramp, 1.0)
         floor = 1.0 - done * (1.0 - k.gait_gate_floor)
         on = floor < 1.0

@@ -263,9 +263,9 @@ def train(cfg: Config, run_dir: Path) -> None:
 def training_schedules(cfg: Config, env: GaitEnv) -> tuple:
     """The training-time schedules (config-checked), each a function of the iteration: the fading PD
     prior's weight and the torque-limit curriculum (torque mode), both ending before training does so
-    that late training, selection and evaluation run the plain action space; r_gg's gate,
-    switched on at reward.constants.gait_gate_from_iteration (over gait_gate_ramp_iterations); and a gait set's staged draw
-    (gait.stages)."""
+    that late training, selection and evaluation run the plain action space; r_gg's gate, switched on
+    at reward.constants.gait_gate_from_iteration (over gait_gate_ramp_iterations); and a gait set's
+    staged draw (gait.stages)."""
     prior, limit = cfg.control.prior, cfg.control.torque_limit
     hooks = []
     if prior.enabled:

@@ -11,7 +11,7 @@ from pathlib import Path
 from analysis import animation, figures, speedcurve, targets
 from analysis.page import markdown_page
 from analysis.paper import GAIT_LABELS, GAITS
-from analysis.results import episodes
+from analysis.results import episodes, read_episodes
 from analysis.sweep import Sweep, load_sweep, setting_order
 from analysis.tables import (
     cells,
@@ -163,22 +163,35 @@ def html_from_markdown(md_path: Path, inline: bool = False) -> Path:
     return out
 
 
-def tables_from_episodes(csv: Path, out_dir: Path | None = None, energy: str = "signed") -> dict[str, Path]:
-    """Tables 2-3 (every format) and the per-seed tables rebuilt from a report's episodes.csv alone, for
-    a sweep whose run directories are not at hand; `energy` names the definition the CSV was made with."""
-    import pandas as pd
-
-    df = pd.read_csv(csv)
-    missing = {"mode", "action", "gait", "seed", "command", "vx_cmd", "success", "aborted", "cot", "gait_match"} - set(df)
-    if missing:
-        raise ValueError(f"{csv}: not a report's episodes.csv (no column {', '.join(sorted(missing))})")
-    if "runs_gait" not in df:
-        df["runs_gait"] = None  # written before footfalls were named
-    out_dir = Path(out_dir) if out_dir is not None else Path(csv).parent
-    files = write_tables(cells(None, df), out_dir, energy)
-    for name, table in (("gait_match_by_seed", gait_match_by_seed(df)), ("named_gaits", named_gaits(df))):
-        table.to_csv(out_dir / f"{name}.csv", index=False)
+def tables_from_episodes(csvs: list[Path], out_dir: Path | None = None, energy: str = "signed") -> dict[str, Path]:
+    """Tables 2-3 (every format), the per-seed tables and the quality targets rebuilt from reports'
+    episodes.csv alone, for a sweep whose run directories are not at hand: one file, or several that
+    together hold a grid (merged into out_dir's episodes.csv; then out_dir is required). summary.md
+    holds it all in one page, beside (never over) a report.md. `energy` names the definition the CSVs
+    were made with."""
+    csvs = [Path(c) for c in csvs]
+    if out_dir is None and len(csvs) > 1:
+        raise ValueError(f"{len(csvs)} episodes.csv to merge: name the directory they go to (--out)")
+    df = read_episodes(csvs)  # every file checked before anything is written
+    out_dir = Path(out_dir) if out_dir is not None else csvs[0].parent
+    table = cells(None, df)
+    files = write_tables(table, out_dir, energy)
+    if any(c.resolve() != (out_dir / "episodes.csv").resolve() for c in csvs):
+        df.to_csv(out_dir / "episodes.csv", index=False)
+        files["episodes"] = out_dir / "episodes.csv"
+    by_seed, named = gait_match_by_seed(df), named_gaits(df)
+    for name, per_seed in (("gait_match_by_seed", by_seed), ("named_gaits", named)):
+        per_seed.to_csv(out_dir / f"{name}.csv", index=False)
         files[name] = out_dir / f"{name}.csv"
+    jobs = df.groupby("job", sort=False).size()
+    md = ["# gait_sweep tables from episodes", "",
+          f"{len(jobs)} jobs, {len(df)} episodes, from: " + ", ".join(shown_path(c) for c in csvs), "",
+          f"energy definition: {energy}; numbers from: the episodes as their reports wrote them "
+          "(figures and animations: each source's own report)", "",
+          render_markdown(table, energy), render_gait_match_markdown(by_seed),
+          render_named_gaits_markdown(named), targets.render_markdown(targets.check_all(df))]
+    (out_dir / "summary.md").write_text("\n".join(md) + "\n")
+    files["summary"] = out_dir / "summary.md"
     return files
 
 

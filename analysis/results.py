@@ -13,6 +13,8 @@ Success rules:
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 
@@ -136,3 +138,35 @@ def episodes(sweep: Sweep, energy: str | None = None, success: str = "no_abort",
             r["success"] = bool(is_success(r))
             rows.append(r)
     return pd.DataFrame(rows, columns=COLUMNS)
+
+
+# the columns a table needs; runs_gait and flag came later and are filled in when absent
+_REQUIRED = ("mode", "action", "gait", "seed", "job", "command", "vx_cmd", "episode", "success", "aborted", "cot",
+             "gait_match")
+
+
+def read_episodes(paths: list[Path]) -> pd.DataFrame:
+    """The episodes of one or more reports' episodes.csv as one table, for a grid whose jobs were
+    analysed in parts (sweeps on two machines, a job rerun after its sweep's directories were gone).
+    Every file is checked before any is used: a file that is not a report's episodes, or a job that
+    two files both hold (its cells would average two runs of one seed), is an error naming them."""
+    frames, owner = [], {}
+    for path in map(Path, paths):
+        try:
+            df = pd.read_csv(path)
+        except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+            raise ValueError(f"{path}: not readable as a report's episodes.csv ({exc})") from None
+        missing = [c for c in _REQUIRED if c not in df]
+        if missing:
+            raise ValueError(f"{path}: not a report's episodes.csv (no column {', '.join(missing)})")
+        for job in dict.fromkeys(df["job"]):
+            if job in owner:
+                raise ValueError(f"{path}: job {job} is also in {owner[job]}; drop it from one of them")
+            owner[job] = path
+        frames.append(df)
+    out = pd.concat(frames, ignore_index=True)
+    for col in ("runs_gait", "flag"):
+        if col not in out:
+            out[col] = None
+        out[col] = out[col].where(out[col].notna(), None)
+    return out[[c for c in COLUMNS if c in out] + [c for c in out if c not in COLUMNS]]

@@ -17,6 +17,7 @@ import yaml
 from analysis.paper import ACTIONS, GAIT_LABELS, MODES
 from gait_sweep import rundir
 from gait_sweep.config import Config, ConfigError, compose_config
+from gait_sweep.job import not_hashed
 from gait_sweep.mcap_log import McapContents, read_mcap
 from gait_sweep.outcome import EvalResult, OutcomeError
 from gait_sweep.sweepcheck import sweep_overrides
@@ -307,16 +308,18 @@ def _record_mismatch(d: Path, config: Config) -> str:
 
 
 def expected_jobs(multirun_yaml: dict) -> tuple[list[tuple[dict[str, str], list[str]]], list[str]]:
-    """The jobs a multirun asked for (command-line sweeps and hydra.sweeper.params): per job its
-    overrides as its directory would record them (key -> value, the experiment left out) and the full
-    override list it would run with."""
+    """The jobs a multirun asked for (command-line sweeps and hydra.sweeper.params): per job the
+    overrides that identify it, as its directory would record them (key -> value; the experiment and
+    the settings that name no job, job.not_hashed, left out: `analysis_report=false` is recorded as
+    False, and a thread count never makes two jobs), and the full override list it would run with."""
     hydra_cfg = (multirun_yaml or {}).get("hydra", {})
     task = list(hydra_cfg.get("overrides", {}).get("task", []) or [])
     params = hydra_cfg.get("sweeper", {}).get("params", {}) or {}
+    unnamed = {"experiment", *not_hashed()}
     jobs = []
     for job in sweep_overrides(task, params):
         pairs = dict(item.partition("=")[::2] for item in job)
-        jobs.append(({k.lstrip("+~"): v for k, v in pairs.items() if k.lstrip("+~") != "experiment"}, job))
+        jobs.append(({k.lstrip("+~"): v for k, v in pairs.items() if k.lstrip("+~") not in unnamed}, job))
     return jobs, task
 
 

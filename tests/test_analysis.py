@@ -16,6 +16,7 @@ import matplotlib.image as mpimg
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 
 from analysis.__main__ import main as analysis_main
 from analysis.report import build_report
@@ -545,6 +546,24 @@ def test_a_missing_job_is_named_by_the_config_it_would_have_run_with():
     assert missing.config.env.command.resample_s == [3.0, 7.0] and missing.config.seed == 1
     bare = Missing({"gait": "pace", "constraints": "hard"}, "job directory absent")
     assert (bare.gait, bare.mode, bare.action) == ("pace", "hard", "pd")  # conf/config.yaml's defaults
+
+
+def test_settings_that_name_no_job_never_make_a_finished_job_missing(tmp_path):
+    """A job rerun with its own thread counts and without the sweep's report (settings left out of
+    its directory's name) is the job its multirun asked for, though its overrides.yaml records
+    `analysis_report=false` as False."""
+    from analysis.sweep import expected_jobs, load_sweep
+
+    task = ["+experiment=laptop", "control=torque", "constraints=hard", "seed=2", "gait=none", "torch_threads=2",
+            "env.nthread=2", "analysis_report=false"]
+    (tmp_path / "multirun.yaml").write_text(yaml.safe_dump({"hydra": {"overrides": {"task": task}}}))
+    job = tmp_path / "constraints=hard,control=torque,gait=none,seed=2" / ".hydra"
+    job.mkdir(parents=True)
+    (job / "config.yaml").write_text("seed: 2\n")
+    (job / "overrides.yaml").write_text(yaml.safe_dump([*task[1:-1], "analysis_report=False"]))
+    [(combo, composed)] = expected_jobs({"hydra": {"overrides": {"task": task}}})[0]
+    assert combo == {"control": "torque", "constraints": "hard", "seed": "2", "gait": "none"} and composed == task
+    assert load_sweep(tmp_path).missing == []
 
 
 def test_an_evaluations_file_stem_names_what_differs_from_the_official_one():

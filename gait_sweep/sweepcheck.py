@@ -20,14 +20,16 @@ from gait_sweep.progress import announce_sweep
 
 def sweep_overrides(task: list[str], params: dict | None = None) -> list[list[str]]:
     """Every job's overrides of a sweep: the command line's `task` overrides and hydra.sweeper.params
-    (a command-line value wins over the param of the same key), sweeps expanded: one list per job."""
+    (a command-line value wins over the param of the same key), sweeps expanded: one list per job,
+    each value written as Hydra's sweeper passes it to the job (`3e-4` as 0.0003, `false` as False),
+    so that a job's recorded overrides.yaml and directory name read the same."""
     items = [f"{k}={v}" for k, v in (params or {}).items()] + [str(t) for t in task]
     axes: dict[str, list[str]] = {}
     for o in OverridesParser.create().parse_overrides(items):
         if o.is_sweep_override():
             values = list(o.sweep_string_iterator())
         elif "=" in o.input_line:
-            values = [o.input_line.split("=", 1)[1]]
+            values = [o.get_value_element_as_str()]
         else:
             values = [None]  # a deletion, e.g. ~key
         axes[o.get_key_element()] = values

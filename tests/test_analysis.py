@@ -29,7 +29,7 @@ GAITS = ("pace", "trot")
 def sweep(tmp_path_factory) -> Path:
     root = tmp_path_factory.mktemp("sweep") / "grid"
     r = subprocess.run([sys.executable, "-m", "gait_sweep", "-m", f"gait={','.join(GAITS)}", "constraints=soft",
-                        "train=smoke", "eval.duration_s=1.0", "eval.select.duration_s=0.2", "eval.min_distance_m=0.001",
+                        "train=smoke", "eval.duration_s=1.0", "eval.select.duration_s=0.2", "eval.min_distance_m=1e-3",
                         f"hydra.sweep.dir={root}"], cwd=root.parent, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     return root
@@ -47,6 +47,8 @@ def test_multirun_end_builds_the_report_and_every_file_parses(sweep):
                  "tables.html", "episodes.csv", "training_soft_pd.png", "cot_vs_speed.png", "training_reward.png",
                  "gait_soft_pd_trot_s0.png", "gait_soft_pd_pace_s0.png"):
         assert (rep / name).is_file(), name
+    # Hydra records 1e-3 as 0.001: the finished jobs are the ones the multirun asked for, none missing
+    assert not any("job directory absent" in p for p in json.loads((rep / "report.json").read_text())["problems"])
     cells = pd.read_csv(rep / "tables.csv")
     assert set(cells["gait"]) == set(GAITS) and set(cells["command"]) == {"{3, 0, 0}", "{2, 0, 0}", "{1, 0, 0}"}
     assert set(cells["paper_cot"]) <= {1.42, 1.47, 1.57, 1.36, 1.41}
@@ -549,9 +551,9 @@ def test_a_missing_job_is_named_by_the_config_it_would_have_run_with():
 
 
 def test_settings_that_name_no_job_never_make_a_finished_job_missing(tmp_path):
-    """A job rerun with its own thread counts and without the sweep's report (settings left out of
-    its directory's name) is the job its multirun asked for, though its overrides.yaml records
-    `analysis_report=false` as False."""
+    """Jobs run before a sweep was resumed with its own thread counts (settings left out of a job
+    directory's name) are still the jobs its multirun.yaml now asks for, and a value is expected as
+    Hydra's sweeper records it (`analysis_report=false` as False)."""
     from analysis.sweep import expected_jobs, load_sweep
 
     task = ["+experiment=laptop", "control=torque", "constraints=hard", "seed=2", "gait=none", "torch_threads=2",
@@ -560,10 +562,15 @@ def test_settings_that_name_no_job_never_make_a_finished_job_missing(tmp_path):
     job = tmp_path / "constraints=hard,control=torque,gait=none,seed=2" / ".hydra"
     job.mkdir(parents=True)
     (job / "config.yaml").write_text("seed: 2\n")
-    (job / "overrides.yaml").write_text(yaml.safe_dump([*task[1:-1], "analysis_report=False"]))
+    (job / "overrides.yaml").write_text(yaml.safe_dump(task[1:5]))  # run before the resume's thread counts
     [(combo, composed)] = expected_jobs({"hydra": {"overrides": {"task": task}}})[0]
-    assert combo == {"control": "torque", "constraints": "hard", "seed": "2", "gait": "none"} and composed == task
+    assert combo == {"control": "torque", "constraints": "hard", "seed": "2", "gait": "none"}
+    assert composed == [*task[:-1], "analysis_report=False"]
     assert load_sweep(tmp_path).missing == []
+    # a value Hydra's sweeper rewrites is expected as the job records it
+    [(combo, _), _] = expected_jobs({"hydra": {"overrides": {"task": ["eval.min_distance_m=1e-3",
+                                                                       "ppo.mixed_precision=true", "seed=0,1"]}}})[0]
+    assert combo == {"eval.min_distance_m": "0.001", "ppo.mixed_precision": "True", "seed": "0"}
 
 
 def test_an_evaluations_file_stem_names_what_differs_from_the_official_one():

@@ -310,8 +310,8 @@ def _record_mismatch(d: Path, config: Config) -> str:
 def expected_jobs(multirun_yaml: dict) -> tuple[list[tuple[dict[str, str], list[str]]], list[str]]:
     """The jobs a multirun asked for (command-line sweeps and hydra.sweeper.params): per job the
     overrides that identify it, as its directory would record them (key -> value; the experiment and
-    the settings that name no job, job.not_hashed, left out: `analysis_report=false` is recorded as
-    False, and a thread count never makes two jobs), and the full override list it would run with."""
+    the settings that name no job, job.not_hashed, left out, so that a sweep resumed with other thread
+    counts still finds the jobs it ran before), and the full override list it would run with."""
     hydra_cfg = (multirun_yaml or {}).get("hydra", {})
     task = list(hydra_cfg.get("overrides", {}).get("task", []) or [])
     params = hydra_cfg.get("sweeper", {}).get("params", {}) or {}

@@ -183,9 +183,8 @@ def tables_from_episodes(csvs: list[Path], out_dir: Path | None = None, energy: 
     for name, per_seed in (("gait_match_by_seed", by_seed), ("named_gaits", named)):
         per_seed.to_csv(out_dir / f"{name}.csv", index=False)
         files[name] = out_dir / f"{name}.csv"
-    jobs = df.groupby("job", sort=False).size()
     md = ["# gait_sweep tables from episodes", "",
-          f"{len(jobs)} jobs, {len(df)} episodes, from: " + ", ".join(shown_path(c) for c in csvs), "",
+          f"{df['job'].nunique()} jobs, {len(df)} episodes, from: " + ", ".join(shown_path(c) for c in csvs), "",
           f"energy definition: {energy}; numbers from: the episodes as their reports wrote them "
           "(figures and animations: each source's own report)", "",
           render_markdown(table, energy), render_gait_match_markdown(by_seed),

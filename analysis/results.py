@@ -168,5 +168,4 @@ def read_episodes(paths: list[Path]) -> pd.DataFrame:
     for col in ("runs_gait", "flag"):
         if col not in out:
             out[col] = None
-        out[col] = out[col].where(out[col].notna(), None)
     return out[[c for c in COLUMNS if c in out] + [c for c in out if c not in COLUMNS]]

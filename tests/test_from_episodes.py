@@ -46,6 +46,7 @@ def two_parts(tmp_path):
 def test_two_parts_merge_into_one_grid_with_its_targets(two_parts, tmp_path):
     first, second = two_parts
     out = tmp_path / "all"
+    source = Path(first).read_text()
     assert analysis_main([first, second, "--out", str(out)]) == 0
     eps = pd.read_csv(out / "episodes.csv")
     assert len(eps) == 9 and sorted(set(eps["seed"])) == [0, 1, 2]
@@ -64,7 +65,7 @@ def test_two_parts_merge_into_one_grid_with_its_targets(two_parts, tmp_path):
     assert not checks["gait"].passed and "trot s2 0.60 < 0.70 (by 0.10)" == checks["gait"].shortfall
     assert checks["success"].measured == "8/9 (89%)" and checks["success"].passed
     assert "trot s2 0.60 < 0.70 (by 0.10)" in summary and "8/9 (89%)" in summary
-    assert (tmp_path / "grid" / "episodes.csv").read_text() == pd.read_csv(first).to_csv(index=False)
+    assert Path(first).read_text() == source  # a source is read, never rewritten
 
 
 def test_one_file_rebuilds_beside_itself_and_leaves_its_report_alone(two_parts):

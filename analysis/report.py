@@ -12,6 +12,7 @@ from analysis import animation, figures, speedcurve, targets
 from analysis.page import markdown_page
 from analysis.paper import GAIT_LABELS, GAITS
 from analysis.results import episodes, read_episodes
+from analysis.stats import separation_table
 from analysis.sweep import Sweep, load_sweep, setting_order
 from analysis.tables import (
     cells,
@@ -21,6 +22,7 @@ from analysis.tables import (
     render_gait_match_markdown,
     render_markdown,
     render_named_gaits_markdown,
+    render_separation_markdown,
     write_tables,
 )
 from gait_sweep import rundir
@@ -179,8 +181,8 @@ def tables_from_episodes(csvs: list[Path], out_dir: Path | None = None, energy: 
     if any(c.resolve() != (out_dir / "episodes.csv").resolve() for c in csvs):
         df.to_csv(out_dir / "episodes.csv", index=False)
         files["episodes"] = out_dir / "episodes.csv"
-    by_seed, named = gait_match_by_seed(df), named_gaits(df)
-    for name, per_seed in (("gait_match_by_seed", by_seed), ("named_gaits", named)):
+    by_seed, named, sep = gait_match_by_seed(df), named_gaits(df), separation_table(df)
+    for name, per_seed in (("gait_match_by_seed", by_seed), ("named_gaits", named), ("separation", sep)):
         per_seed.to_csv(out_dir / f"{name}.csv", index=False)
         files[name] = out_dir / f"{name}.csv"
     md = ["# gait_sweep tables from episodes", "",
@@ -188,7 +190,8 @@ def tables_from_episodes(csvs: list[Path], out_dir: Path | None = None, energy: 
           f"energy definition: {energy}; numbers from: the episodes as their reports wrote them "
           "(figures and animations: each source's own report)", "",
           render_markdown(table, energy), render_gait_match_markdown(by_seed),
-          render_named_gaits_markdown(named), targets.render_markdown(targets.check_all(df))]
+          render_named_gaits_markdown(named), render_separation_markdown(sep),
+          targets.render_markdown(targets.check_all(df))]
     (out_dir / "summary.md").write_text("\n".join(md) + "\n")
     files["summary"] = out_dir / "summary.md"
     return files
@@ -216,6 +219,9 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
     named = named_gaits(df)
     named.to_csv(out_dir / "named_gaits.csv", index=False)
     rep.files["named_gaits"] = out_dir / "named_gaits.csv"
+    sep = separation_table(df)
+    sep.to_csv(out_dir / "separation.csv", index=False)
+    rep.files["separation"] = out_dir / "separation.csv"
     # positive mechanical work beside the paper's signed estimate (braking credited back): the measure
     # the literature reports for real robots (e.g. Lee et al. 2020)
     extra_energy = "positive" if energy_name != "positive" else None
@@ -271,7 +277,8 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
     config = _sweep_config(sweep)
     checks = targets.check_all(df)
     # everything below the main tables, in both formats
-    sections = [render_gait_match_markdown(by_seed), render_named_gaits_markdown(named), targets.render_markdown(checks)]
+    sections = [render_gait_match_markdown(by_seed), render_named_gaits_markdown(named),
+                render_separation_markdown(sep), targets.render_markdown(checks)]
     if extra_table is not None:
         sections += [f"## The same cells under {extra_energy} work", "", render_markdown(extra_table, extra_energy)]
     sections += speed_md

@@ -1,7 +1,7 @@
 """Tables 2 and 3: CoT per gait (rows) and command (columns), one table per constraint mode.
 
 Each cell aggregates the episodes of that gait, mode and command over all seeds: the mean CoT (with
-its standard deviation over episodes when there are several), the success count (k/n episodes), a
+its 95% Student-t interval over seeds x episodes, analysis.stats), the success count (k/n episodes), a
 status (success: all succeeded, the paper's green; abort: none did, the paper's orange; partial;
 missing, with its reason), the paper's value and our difference to it. The CSV is the canonical
 form (one row per cell); Markdown, LaTeX and HTML are renderings of it.
@@ -17,13 +17,14 @@ import pandas as pd
 
 from analysis import markdown as md
 from analysis.paper import ACTIONS, GAITS, PAPER_COMMANDS, PAPER_COT, PAPER_NONE_GAIT
+from analysis.stats import LEVEL, mean_interval
 from analysis.sweep import Setting, Sweep, setting_order
 from analysis.targets import MATCH_FLOOR
 from gait_sweep.outcome import command_label
 
 CELL_COLUMNS = ["table", "mode", "action", "gait", "gait_label", "command", "n", "successes", "cot_mean", "cot_std",
-                "n_cot", "falls", "fall_times", "gait_match", "runs_gait", "not_gait", "status", "paper_cot", "diff",
-                "note"]
+                "cot_ci_low", "cot_ci_high", "n_cot", "n_seeds", "falls", "fall_times", "gait_match", "runs_gait",
+                "not_gait", "status", "paper_cot", "diff", "note"]
 STATUS_COLOUR = {"success": "#c6efce", "abort": "#f8cbad", "partial": "#ffeb9c", "missing": "#d9d9d9"}
 
 
@@ -66,7 +67,8 @@ def cells(sweep: Sweep | None, df: pd.DataFrame) -> pd.DataFrame:
                 if len(sel) == 0:
                     if not asked:
                         continue  # not in this sweep at all: no row
-                    row.update(cot_mean=None, cot_std=None, n_cot=0, falls=0, fall_times="", gait_match=None,
+                    row.update(cot_mean=None, cot_std=None, cot_ci_low=None, cot_ci_high=None, n_cot=0, n_seeds=0, falls=0,
+                               fall_times="", gait_match=None,
                                runs_gait=None, not_gait=False, status="missing", diff=None)
                 else:
                     row.update(_measured(sel, gait))
@@ -98,12 +100,14 @@ def _measured(sel: pd.DataFrame, gait: str) -> dict:
     not performing its gait, with the gait its footfalls name."""
     ok = sel[sel["success"]]
     cot = ok["cot"].dropna().astype(float)
+    ci = mean_interval(cot)
     falls = sel[sel["aborted"]]
     match = sel["gait_match"].dropna()
     match = float(match.mean()) if gait != "none" and len(match) else None
     named = commonest(sel["runs_gait"]) if "runs_gait" in sel else None
     return {"cot_mean": float(cot.mean()) if len(cot) else None, "cot_std": float(cot.std(ddof=1)) if len(cot) > 1 else None,
-            "n_cot": len(cot), "falls": len(falls),
+            "cot_ci_low": ci.low, "cot_ci_high": ci.high, "n_cot": len(cot),
+            "n_seeds": int(ok.loc[ok["cot"].notna(), "seed"].nunique()) if "seed" in ok else None, "falls": len(falls),
             "fall_times": ", ".join(f"{t:.2f}" for t in sorted(falls["abort_time_s"].dropna())),
             "gait_match": match, "runs_gait": named[0] if named else None,
             "not_gait": bool(match is not None and match < MATCH_FLOOR)}
@@ -114,13 +118,15 @@ def _ov(ov: dict) -> str:
 
 
 def _cell_text(r) -> str:
-    """'0.73 ± 0.05 (partial 1/3; falls at 0.42, 1.73 s) [not pace: match 0.13, runs canter]'."""
+    """'0.73 [0.68, 0.78] (partial 14/15; falls at 0.42 s) [not pace: match 0.13, runs canter]': the mean
+    and its 95% interval over the episodes of the full duration (analysis.stats)."""
     if r["status"] == "missing":
         return "missing"
     if not _num(r["cot_mean"]):
         cot = "n/d"
     else:
-        cot = f"{r['cot_mean']:.2f}" + (f" ± {r['cot_std']:.2f}" if _num(r["cot_std"]) else "")
+        ci = f" [{r['cot_ci_low']:.2f}, {r['cot_ci_high']:.2f}]" if _num(r["cot_ci_low"]) else ""
+        cot = f"{r['cot_mean']:.2f}{ci}"
     falls = f"; falls at {r['fall_times']} s" if r["falls"] and r["fall_times"] else ""
     text = f"{cot} ({r['status']} {r['successes']}/{r['n']}{falls})"
     if r["not_gait"]:
@@ -184,8 +190,8 @@ def _layout(cells_df: pd.DataFrame):
 def render_markdown(cells_df: pd.DataFrame, energy: str) -> str:
     out = []
     for table, commands, rows, t in _layout(cells_df):
-        out.append(f"### {table}: CoT ({energy} energy) over the runs of the full duration, ours (status k/n "
-                   "ran; the falls' times) | paper (ours - paper)\n")
+        out.append(f"### {table}: CoT ({energy} energy) over the runs of the full duration, ours [{LEVEL:.0%} interval "
+                   "over seeds x episodes] (status k/n ran; the falls' times) | paper (ours - paper)\n")
         out += md.head(["gait", *(f"{c} {side}" for c in commands for side in ("ours", "paper"))])
         for gait_label, cells_of_row in rows:
             cells_txt = []
@@ -216,8 +222,8 @@ def render_latex(cells_df: pd.DataFrame, energy: str) -> str:
     colour = {"success": "green!25", "abort": "orange!40", "partial": "yellow!40", "missing": "gray!25"}
     out = ["% requires \\usepackage[table]{xcolor}"]
     for table, commands, rows, _ in _layout(cells_df):
-        out.append(f"% {latex_escape(table)}: CoT ({energy} energy) over the runs of the full duration; paper value "
-                   "in parentheses")
+        out.append(f"% {latex_escape(table)}: CoT ({energy} energy) over the runs of the full duration, "
+                   f"[{LEVEL:.0%} interval over seeds x episodes]; paper value in parentheses")
         out.append("\\begin{tabular}{l" + "c" * len(commands) + "}")
         out.append("\\hline")
         out.append("Command & " + " & ".join(f"$\\{c[:-1]}\\}}$" for c in commands) + " \\\\")
@@ -243,7 +249,7 @@ def render_html(cells_df: pd.DataFrame, energy: str) -> str:
     out = []
     for table, commands, rows, t in _layout(cells_df):
         out.append(f"<h3>{html.escape(table)}: CoT ({html.escape(energy)} energy) over the runs of the full "
-                   "duration; falls counted and timed beside it</h3>")
+                   f"duration [{LEVEL:.0%} interval over seeds x episodes]; falls counted and timed beside it</h3>")
         out.append("<table class='cot'><tr><th>Command</th>" +
                    "".join(f"<th>{html.escape(c)}</th><th>paper</th>" for c in commands) + "</tr>")
         for gait_label, cells_of_row in rows:
@@ -346,3 +352,30 @@ def render_named_gaits_markdown(named: pd.DataFrame) -> str:
         named, ["### The gait each policy runs (its footfalls named by Hildebrand's scheme; k/n episodes)\n",
                 "The paper's policies without a gait reference settle into a trot (soft) or a canter (hard).\n"],
         lambda r: f"s{int(r.seed)} {r.runs_gait.replace('_', ' ')} {r.k}/{r.n}", paper)
+
+
+def render_separation_markdown(sep: pd.DataFrame) -> str:
+    """Per setting, one row per pair of gait rows, one column per command: the seeds per row that a t-test
+    would need to tell the two CoTs apart (analysis.stats.separation_table)."""
+    if sep.empty:
+        return ""
+    from analysis.stats import ALPHA, MAX_SEEDS, POWER
+
+    out = [f"### Seeds needed to tell two rows' CoT apart (two-sided t-test at {ALPHA:.0%}, power {POWER:.0%}, "
+           "from the spread of the seeds' mean CoT; the difference in parentheses)\n"]
+    commands = [c for c in (command_label(p) for p in PAPER_COMMANDS) if c in set(sep["command"])]
+    commands += sorted(set(sep["command"]) - set(commands))
+    out += md.head(["constraints", "actions", "rows", *commands])
+    labels = dict(GAITS)
+    for (mode, action, a, b), g in sep.groupby(["mode", "action", "gait_a", "gait_b"], sort=False):
+        by_cmd = {r.command: r for r in g.itertuples()}
+        texts = []
+        for c in commands:
+            r = by_cmd.get(c)
+            if r is None or not _num(r.seeds_needed):
+                texts.append("-" if r is None else f"n/a ({r.cot_diff:+.2f})")
+                continue
+            n = int(r.seeds_needed)
+            texts.append((f">{MAX_SEEDS}" if n > MAX_SEEDS else str(n)) + f" ({r.cot_diff:+.2f})")
+        out.append(md.row([mode, ACTIONS.get(action, action), f"{labels.get(a, a)} - {labels.get(b, b)}", *texts]))
+    return "\n".join(out) + "\n"

@@ -135,6 +135,9 @@ class GaitEnv(VecEnv):
         self.obs_size = observations.size(cfg)
         self.gait_match = a.zeros(n, dtype=xp.bool)
         self.fixed_command: Array | None = None  # (N, 3): evaluation pins each env's command
+        # per env, a factor on the reset noise: evaluation starts some envs from the exact stance (0);
+        # the draws are made whatever the factor, so the other envs' starts do not change
+        self.start_noise = np.ones(n)
         # observers (evaluation, MCAP logging): step hooks (add_step_hook) get a StepRecord after every
         # step, before terminated envs are reset; reset hooks get the ids just reset
         self._step_hooks: list[tuple[Callable, np.ndarray | None]] = []
@@ -178,8 +181,9 @@ class GaitEnv(VecEnv):
         state = np.tile(self.template, (k, 1))
         qpos = state[:, self.qpos_slice]
         qvel = state[:, self.qvel_slice]
-        qpos[:, 7:] += self.rng.uniform(-e.init_joint_noise, e.init_joint_noise, (k, 12))
-        qvel[:, :6] = self.rng.uniform(-e.init_velocity_noise, e.init_velocity_noise, (k, 6))
+        scale = self.start_noise[a.to_numpy(ids)][:, None]
+        qpos[:, 7:] += scale * self.rng.uniform(-e.init_joint_noise, e.init_joint_noise, (k, 12))
+        qvel[:, :6] = scale * self.rng.uniform(-e.init_velocity_noise, e.init_velocity_noise, (k, 6))
         self.state[ids] = a.asarray(state)
         if self.fixed_command is not None:
             self.command[ids] = self.fixed_command[ids]

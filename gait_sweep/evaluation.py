@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from gait_sweep.config import LEGS, Config, config_json
+from gait_sweep.config import LEGS, Config, config_json, eval_decimation
 from gait_sweep.energy import ENERGY_DEFINITIONS, cost_of_transport
 from gait_sweep.footfall import classify
 from gait_sweep.mcap_log import McapLog
@@ -105,8 +105,9 @@ def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None 
     commands = np.tile(grid, (len(members), 1))
     gait_of = [members[c // len(grid)] for c in range(len(commands))]
     per = ev.num_envs
+    timestep, decimation = eval_decimation(cfg)
     # episodes must outlast the evaluation so that only aborts end them
-    env_cfg = dataclasses.replace(cfg.env, episode_length_s=duration + 1.0)
+    env_cfg = dataclasses.replace(cfg.env, episode_length_s=duration + 1.0, timestep=timestep, decimation=decimation)
     cfg = dataclasses.replace(cfg, env=env_cfg, constraints=ev.aborts)
     runner, env = make_runner(cfg, run_dir=None, num_envs=len(commands) * per, env_seed=ev.seed)
     runner.load(str(checkpoint), load_cfg={"actor": True}, strict=True)
@@ -114,6 +115,8 @@ def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None 
     env.set_commands(np.repeat(commands, per, axis=0))
     if cfg.gait.is_set:
         env.gait.pin(np.repeat(np.arange(len(commands)) // len(grid), per))
+    if ev.standstill_first:
+        env.start_noise[::per] = 0.0
     env.reset()
 
     n, steps = env.num_envs, int(round(duration / env.dt))
@@ -168,7 +171,8 @@ def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None 
             gait=gait_of[c],
         ))
     return EvalResult(
-        checkpoint=str(checkpoint), duration_s=duration, aborts=list(ev.aborts.aborts), gait=cfg.gait.name,
+        checkpoint=str(checkpoint), duration_s=duration, physics_timestep=timestep, decimation=decimation,
+        standstill_first=ev.standstill_first, aborts=list(ev.aborts.aborts), gait=cfg.gait.name,
         gait_sequence=[list(x) for x in cfg.gait.sequence], mass_kg=mass, energy_definitions=list(ENERGY_DEFINITIONS),
         energy_default=ev.energy, min_distance_m=ev.min_distance_m,
         mcap=mcap_path.name if mcap_path is not None else None, commands=per_command,

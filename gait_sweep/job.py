@@ -27,6 +27,7 @@ from gait_sweep.rundir import DONE, FAILED, HYDRA_DIR, RUN_RECORD, timestamp, wr
 # what it computed before the field existed, so the field is hashed as absent and old run directories
 # stay resumable; switched on, it is hashed and the run is another config.
 ADDED_FIELDS = {"control.torque_limit": lambda v: v["start_fraction"] >= 1.0, "eval.speeds": lambda v: v is None,
+                "eval.physics_timestep": lambda v: v is None, "eval.standstill_first": lambda v: v is False,
                 "ppo.mixed_precision": lambda v: v is False, "ppo.compile_mode": lambda v: v is None,
                 "gait.gaits": lambda v: not v, "gait.weights": lambda v: not v, "gait.members": lambda v: not v,
                 "gait.adaptive": lambda v: v["goal"] == 0.0, "gait.members.*.adaptive": lambda v: v["goal"] == 0.0,

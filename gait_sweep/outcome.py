@@ -99,6 +99,10 @@ class EvalResult:
     commands: list[CommandResult]
     mcap_messages: int | None = None
     mcap_logging_s: float | None = None
+    # the physics the episodes ran at (eval.physics_timestep, or the training's); None in older files
+    physics_timestep: float | None = None
+    decimation: int | None = None
+    standstill_first: bool | None = None  # each command's first episode started from the exact stance
 
     def at(self, vx: float, gait: str | None = None) -> CommandResult | None:
         """The result at forward command vx (the first such command; of that member of a gait set), if

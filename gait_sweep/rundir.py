@@ -21,7 +21,7 @@ from typing import Sequence
 
 from omegaconf import OmegaConf
 
-from gait_sweep.config import Config, ConfigError, validate
+from gait_sweep.config import Config, ConfigError, validate, with_former_defaults
 from gait_sweep.outcome import EvalResult, OutcomeError, Selection, from_json, to_json
 
 CONFIG = Path(".hydra") / "config.yaml"
@@ -93,7 +93,7 @@ def load_run_config(run_dir: Path) -> Config:
     path = Path(run_dir) / CONFIG
     if not path.is_file():
         raise FileNotFoundError(f"{path}: not a gait_sweep run directory (no .hydra/config.yaml)")
-    merged = OmegaConf.merge(OmegaConf.structured(Config), OmegaConf.load(path))
+    merged = OmegaConf.merge(OmegaConf.structured(Config), with_former_defaults(OmegaConf.load(path)))
     try:
         return validate(merged)
     except ConfigError as exc:

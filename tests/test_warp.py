@@ -206,5 +206,8 @@ def test_bench_compares_the_backends_at_each_n(capsys):
     assert [(r[0], r[1]) for r in rows] == [(n, part) for n in ("4", "8") for part in ("raw", "env", "train")]
     for _, _, mujoco_rate, warp_rate, ratio in rows:
         assert float(mujoco_rate) > 0 and float(warp_rate) > 0
-        # the printed rates are rounded to whole steps/s, the ratio to 2 decimals
-        assert ratio.endswith("x") and abs(float(ratio[:-1]) - float(warp_rate) / float(mujoco_rate)) < 0.006
+        # the printed rates are rounded to whole steps/s, the ratio to 2 decimals: the ratio of the rounded
+        # rates is off by up to half a unit in each rate's relative terms, plus the ratio's own rounding
+        w, m = float(warp_rate), float(mujoco_rate)
+        slack = 0.005 + (w / m) * (0.5 / w + 0.5 / m) + 1e-9
+        assert ratio.endswith("x") and abs(float(ratio[:-1]) - w / m) <= slack

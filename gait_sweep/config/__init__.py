@@ -18,11 +18,13 @@ from gait_sweep.config.composed import (
     compose_config,
     config_json,
     discover_gaits,
+    eval_decimation,
     load_gait,
     load_group_file,
     load_robot,
     register_schemas,
     validate,
+    with_former_defaults,
 )
 from gait_sweep.config.control import ControlConfig, PriorConfig, TorqueLimitConfig
 from gait_sweep.config.environment import CommandConfig, ContactConfig, CurriculumConfig, EnvConfig, SolverConfig
@@ -35,6 +37,6 @@ __all__ = [
     "ABORT_NAMES", "CONF_DIR", "GROUPS", "JOINTS", "LEGS", "CommandConfig", "Config", "ConfigError", "ConstraintsConfig",
     "ContactConfig", "ControlConfig", "CurriculumConfig", "EnvConfig", "EvalConfig", "GaitConfig", "PPOConfig",
     "PriorConfig", "RewardConfig", "RewardConstants", "RewardWeights", "RobotConfig", "SelectConfig", "SolverConfig",
-    "TorqueLimitConfig", "TrainConfig", "compose_config", "config_json", "discover_gaits", "load_gait",
-    "joint_names", "load_group_file", "load_robot", "register_schemas", "validate",
+    "TorqueLimitConfig", "TrainConfig", "compose_config", "config_json", "discover_gaits", "eval_decimation", "load_gait",
+    "joint_names", "load_group_file", "load_robot", "register_schemas", "validate", "with_former_defaults",
 ]

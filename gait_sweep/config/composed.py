@@ -80,6 +80,7 @@ class Config:
                               f"gait_gate_ramp_iterations {gate.gait_gate_ramp_iterations}), which must be below "
                               f"train.max_iterations ({self.train.max_iterations}), so training ends under the gate "
                               f"(ungated throughout: reward.constants.gait_gate=none)")
+        eval_decimation(self)
         limit = self.control.torque_limit
         if limit.enabled and limit.end_iteration >= self.train.max_iterations:
             raise ConfigError(f"control.torque_limit.end_iteration: {limit.end_iteration} must be below "
@@ -87,6 +88,34 @@ class Config:
 
 
 GROUPS = ("robot", "env", "control", "reward", "constraints", "gait", "ppo", "train", "eval")
+
+
+# Fields whose schema default is not what runs computed before the field existed: a run's config file
+# without the field is read with the value it ran with, so its config hash stays the same
+FORMER_DEFAULTS = {"eval.standstill_first": False}
+
+
+def with_former_defaults(file_cfg: DictConfig) -> DictConfig:
+    """A run's stored config with FORMER_DEFAULTS filled in where the file has no such field."""
+    out = file_cfg.copy()
+    for key, value in FORMER_DEFAULTS.items():
+        if OmegaConf.select(out, key, default=MISSING) is MISSING:
+            with open_dict(out):
+                OmegaConf.update(out, key, value, force_add=True)
+    return out
+
+
+def eval_decimation(cfg: Config) -> tuple[float, int]:
+    """The evaluation's physics step and physics steps per policy step: eval.physics_timestep, which
+    must split the policy step env.dt into whole steps, else the training's own."""
+    ts = cfg.eval.physics_timestep
+    if ts is None:
+        return cfg.env.timestep, cfg.env.decimation
+    ratio = cfg.env.dt / ts
+    if abs(ratio - round(ratio)) > 1e-6 * ratio or round(ratio) < 1:
+        raise ConfigError(f"eval.physics_timestep: {ts:g} s does not split the policy step env.dt = {cfg.env.dt:g} s "
+                          f"(env.timestep x env.decimation) into whole physics steps")
+    return ts, int(round(ratio))
 
 
 def register_schemas() -> None:

@@ -98,8 +98,14 @@ class EvalConfig:
     # `commands`; None: evaluate `commands`
     speeds: Optional[List[float]] = None
     duration_s: float = 10.0
-    num_envs: int = 1  # per command: episodes per command, each from its own randomised start
+    num_envs: int = 5  # per command: episodes per command, each from its own start (standstill_first)
     seed: int = 0  # seeds the start perturbations of the evaluation envs
+    # the first episode of each command starts from the exact stance at rest (the paper's standstill),
+    # the others from env.init_*_noise perturbations of it; false: every episode perturbed
+    standstill_first: bool = True
+    # s, the physics step of the evaluation (the policy keeps its rate, env.dt): finer than training's
+    # to measure a CoT that no longer moves with the step; None: the training's env.timestep
+    physics_timestep: Optional[float] = None
     energy: str = "signed"  # the tables' CoT: signed (eq. 23, the paper) | positive | absolute
     mcap: bool = True  # write every evaluation step to RUN_DIR/eval.mcap
     min_distance_m: float = MIN_DISTANCE_M  # a run that travels less has no CoT ("not defined")
@@ -120,6 +126,8 @@ class EvalConfig:
                 if not math.isfinite(v) or v <= 0:
                     raise ConfigError(f"eval.speeds[{i}]: a forward speed must be a finite number > 0 m/s, got {v}")
         positive("eval", self, "duration_s")
+        if self.physics_timestep is not None:
+            positive("eval", self, "physics_timestep")
         non_negative("eval", self, "min_distance_m")
         at_least_one("eval", self, "num_envs")
         one_of("eval", self, "energy", ENERGY_DEFINITIONS)

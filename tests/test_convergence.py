@@ -1,0 +1,141 @@
+"""The settings a converged number needs: the evaluation's own physics step, several episodes per cell
+with the paper's standstill start among them, and the interval arithmetic of a cell."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+from omegaconf import OmegaConf
+
+from analysis.stats import mean_interval, seeds_to_separate, separation_table
+from analysis.tables import _cell_text, _measured
+from gait_sweep.config import ConfigError, eval_decimation
+
+
+@pytest.mark.parametrize("override, message", [
+    ("eval.physics_timestep=0.003", "eval.physics_timestep: 0.003 s does not split the policy step env.dt = 0.02 s"),
+    ("eval.physics_timestep=0.03", "eval.physics_timestep: 0.03 s does not split the policy step"),
+    ("eval.physics_timestep=-0.001", "eval.physics_timestep: must be > 0"),
+    ("eval.physics_timestep=0", "eval.physics_timestep: must be > 0"),
+])
+def test_a_physics_step_that_does_not_split_the_policy_step_is_refused(compose, override, message):
+    with pytest.raises(ConfigError) as err:
+        compose([override])
+    assert f"command-line override {override}" in str(err.value) and message in str(err.value)
+
+
+def test_the_evaluation_keeps_the_policy_rate_at_any_physics_step(compose):
+    assert eval_decimation(compose([])) == (0.01, 2)  # the training's own
+    assert eval_decimation(compose(["eval.physics_timestep=0.0005"])) == (0.0005, 40)
+    assert eval_decimation(compose(["env.timestep=0.005", "env.decimation=4", "eval.physics_timestep=0.001"])) == (0.001, 20)
+
+
+def test_a_stored_config_without_the_standstill_start_reads_as_it_ran(compose, tmp_path):
+    """Runs from before eval.standstill_first perturbed every episode: read back, they say so, and their
+    config hash is the one they were claimed with (the field hashed as absent)."""
+    from gait_sweep.job import config_hash
+    from gait_sweep.rundir import load_run_config
+
+    cfg = compose([])
+    assert cfg.eval.standstill_first is True and cfg.eval.num_envs == 5
+    stored = OmegaConf.create(json.loads(__import__("gait_sweep.config", fromlist=["x"]).config_json(cfg)))
+    del stored.eval["standstill_first"], stored.eval["physics_timestep"]
+    (tmp_path / ".hydra").mkdir()
+    OmegaConf.save(stored, tmp_path / ".hydra" / "config.yaml")
+    old = load_run_config(tmp_path)
+    assert old.eval.standstill_first is False and old.eval.physics_timestep is None
+    old_flagged = dataclasses.replace(cfg, eval=dataclasses.replace(cfg.eval, standstill_first=False))
+    assert config_hash(old) == config_hash(old_flagged) != config_hash(cfg)
+    assert config_hash(compose(["eval.physics_timestep=0.0005"])) != config_hash(cfg)
+
+
+def test_a_standstill_env_starts_at_the_exact_stance_and_the_others_keep_their_draws(compose):
+    from gait_sweep.env import GaitEnv
+    from gait_sweep.robot import stance_qpos
+
+    cfg = compose([])
+    plain = GaitEnv(cfg, num_envs=3, seed=4)
+    pinned = GaitEnv(cfg, num_envs=3, seed=4)
+    pinned.start_noise[0] = 0.0
+    plain.reset(), pinned.reset()
+    stance = stance_qpos(cfg.robot)
+    np.testing.assert_array_equal(pinned.qpos[0, 7:], stance[7:])
+    assert np.all(pinned.qvel[0] == 0.0)
+    assert not np.allclose(plain.qpos[0, 7:], stance[7:])
+    np.testing.assert_array_equal(pinned.state[1:], plain.state[1:])
+    plain.close(), pinned.close()
+
+
+def _checkpoint(cfg, path):
+    from gait_sweep.train import make_runner
+
+    runner, env = make_runner(cfg, run_dir=None, num_envs=4)
+    runner.save(str(path))
+    env.close()
+    return path
+
+
+def test_an_evaluation_at_a_finer_step_records_it_and_the_training_step_changes_nothing(compose, tmp_path):
+    from gait_sweep.evaluation import evaluate_checkpoint
+    from gait_sweep.outcome import EvalResult, from_json, to_json
+
+    base = ["train=smoke", "gait=trot", "eval.duration_s=0.3", "eval.num_envs=2"]
+    ckpt = _checkpoint(compose(base), tmp_path / "model_0.pt")
+    own = evaluate_checkpoint(compose(base), ckpt)
+    same = evaluate_checkpoint(compose(base + ["eval.physics_timestep=0.01"]), ckpt)
+    fine = evaluate_checkpoint(compose(base + ["eval.physics_timestep=0.0025"]), ckpt)
+    assert (own.physics_timestep, own.decimation, own.standstill_first) == (0.01, 2, True)
+    assert (fine.physics_timestep, fine.decimation) == (0.0025, 8)
+    assert [c.runs for c in same.commands] == [c.runs for c in own.commands]
+    assert [c.energy_j for c in fine.commands] != [c.energy_j for c in own.commands]
+    assert all(c.episodes == 2 and len(c.runs) == 2 for c in fine.commands)
+    back = from_json(EvalResult, json.loads(json.dumps(to_json(fine))))
+    assert (back.physics_timestep, back.decimation) == (0.0025, 8)
+
+
+def test_a_cells_interval_is_students_t_over_its_episodes():
+    iv = mean_interval([1.0, 2.0, 3.0, 4.0])
+    # mean 2.5, s = sqrt(5/3), t(0.975, 3) = 3.182446
+    half = 3.182446305284263 * math.sqrt(5 / 3) / 2
+    assert iv.mean == 2.5 and iv.n == 4
+    assert iv.low == pytest.approx(2.5 - half, abs=1e-9) and iv.high == pytest.approx(2.5 + half, abs=1e-9)
+    one = mean_interval([0.7, None, float("nan")])
+    assert (one.mean, one.low, one.high, one.n) == (0.7, None, None, 1)
+    assert mean_interval([]).mean is None
+
+
+def test_the_seeds_needed_to_tell_two_cells_apart():
+    # Cohen's tables for a two-sided t-test at 5% and power 80%: 17 per group at d = 1, 64 at d = 0.5
+    assert seeds_to_separate(1.0, 1.0) == 17
+    assert seeds_to_separate(0.5, 1.0) == 64
+    assert seeds_to_separate(-0.5, 1.0) == 64
+    assert seeds_to_separate(0.0, 1.0) is None
+    assert seeds_to_separate(1e-4, 1.0) == 1001  # more than the search goes
+
+
+def test_the_separation_table_uses_the_spread_of_the_seeds_means():
+    rows = []
+    for gait, means in (("trot", [0.5, 0.6, 0.7]), ("pace", [1.0, 1.1, 1.2])):
+        for seed, m in enumerate(means):
+            for e in (-0.05, 0.05):  # two episodes per seed around the seed's mean
+                rows.append(dict(mode="soft", action="torque", gait=gait, command="{1, 0, 0}", seed=seed,
+                                 success=True, cot=m + e))
+    sep = separation_table(pd.DataFrame(rows))
+    r = sep.iloc[0]
+    assert (r.gait_a, r.gait_b) == ("pace", "trot")  # the paper's row order
+    assert r.cot_diff == pytest.approx(0.5) and r.pooled_sd == pytest.approx(0.1)
+    assert r.seeds_needed == seeds_to_separate(0.5, 0.1) == 3
+
+
+def test_a_cell_shows_its_interval_and_seed_count():
+    sel = pd.DataFrame([dict(success=True, aborted=False, abort_time_s=None, cot=c, gait_match=0.9, runs_gait="trot",
+                             seed=s) for s, c in ((0, 1.0), (0, 2.0), (1, 3.0), (1, 4.0))])
+    m = _measured(sel, "trot")
+    assert m["n_cot"] == 4 and m["n_seeds"] == 2
+    row = {**m, "status": "success", "successes": 4, "n": 4, "gait_label": "Trot"}
+    assert _cell_text(row) == "2.50 [0.45, 4.55] (success 4/4)"

@@ -107,9 +107,30 @@ def evaluate_run(run_dir: Path, cfg: Config, stem: str, checkpoint: Path | None 
     return run_dir / json_name
 
 
+def evaluate_exported(sidecars: list[Path], args) -> None:
+    """Each exported policy (gait_sweep.export) under the eval overrides, its results beside its sidecar."""
+    from gait_sweep.export import load_exported
+
+    for k, side in enumerate(sidecars, start=1):
+        try:
+            cfg, onnx_path = load_exported(side)
+            cfg = apply_eval_overrides(cfg, args.overrides, args.config_dir)
+            duration = args.duration if args.duration != cfg.eval.duration_s else None
+            stem = evaluation_stem(None, duration, args.overrides)
+            mcap = side.parent / f"{stem}.mcap" if cfg.eval.mcap and not args.no_mcap else None
+            result = evaluate_checkpoint(cfg, onnx_path, duration, mcap_path=mcap)
+        except (ConfigError, FileNotFoundError, OutcomeError) as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            sys.exit(2)
+        write_eval(side.parent / f"{stem}.json", result)
+        print_report(result)
+        print(f"[{k}/{len(sidecars)}] {side.parent.name}: {stem}.json", flush=True)
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m gait_sweep.evaluate", description=__doc__.splitlines()[0])
-    ap.add_argument("run_dir", type=Path, help="a run directory, or a sweep directory (every finished job)")
+    ap.add_argument("run_dir", type=Path, help="a run directory, a sweep directory (every finished job), or an "
+                    "exported policy (its policy.json, its folder, or a folder of them)")
     ap.add_argument("overrides", nargs="*", help="eval=<preset> and eval.<field>=<value>, e.g. eval=speed_sweep")
     ap.add_argument("--checkpoint", type=Path, default=None,
                     help="default: the run's chosen checkpoint (selection.json), else its last")
@@ -119,9 +140,15 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     root = args.run_dir
     single = (root / CONFIG).is_file()
-    runs = run_dirs(root)
+    runs = run_dirs(root) if root.is_dir() else []
     if not runs:
-        print(f"error: {root}: not a gait_sweep run or sweep directory (no {CONFIG})", file=sys.stderr)
+        from gait_sweep.export import exported_policies
+
+        sidecars = exported_policies(root)
+        if sidecars:
+            return evaluate_exported(sidecars, args)
+        print(f"error: {root}: not a gait_sweep run or sweep directory (no {CONFIG}) nor an exported policy "
+              "(no policy.json)", file=sys.stderr)
         sys.exit(2)
     t0, done = time.time(), 0
     for k, run in enumerate(runs, start=1):

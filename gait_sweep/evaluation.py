@@ -93,6 +93,29 @@ def _mean_defined(values: list) -> float | None:
     return float(np.mean(defined)) if defined else None
 
 
+class OnnxPolicy:
+    """An exported policy (gait_sweep.export's policy.onnx) as the env's policy: observations in, actions out."""
+
+    def __init__(self, path: Path):
+        import onnxruntime as ort
+
+        self.session = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+        self.input = self.session.get_inputs()[0].name
+
+    def __call__(self, obs) -> torch.Tensor:
+        x = obs["policy"].detach().cpu().numpy().astype(np.float32)
+        return torch.from_numpy(self.session.run(None, {self.input: x})[0])
+
+
+def load_policy(runner, checkpoint: Path):
+    """The deterministic policy of a checkpoint (model_N.pt, through the runner) or of an exported
+    policy.onnx (through onnxruntime, the runner unused)."""
+    if checkpoint.suffix == ".onnx":
+        return OnnxPolicy(checkpoint)
+    runner.load(str(checkpoint), load_cfg={"actor": True}, strict=True)
+    return runner.get_inference_policy()
+
+
 def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None = None,
                         mcap_path: Path | None = None) -> EvalResult:
     """Roll the deterministic policy out at every eval command at once (eval.num_envs per command),
@@ -110,8 +133,7 @@ def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None 
     env_cfg = dataclasses.replace(cfg.env, episode_length_s=duration + 1.0, timestep=timestep, decimation=decimation)
     cfg = dataclasses.replace(cfg, env=env_cfg, constraints=ev.aborts)
     runner, env = make_runner(cfg, run_dir=None, num_envs=len(commands) * per, env_seed=ev.seed)
-    runner.load(str(checkpoint), load_cfg={"actor": True}, strict=True)
-    policy = runner.get_inference_policy()
+    policy = load_policy(runner, Path(checkpoint))
     env.set_commands(np.repeat(commands, per, axis=0))
     if cfg.gait.is_set:
         env.gait.pin(np.repeat(np.arange(len(commands)) // len(grid), per))

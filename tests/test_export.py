@@ -1,0 +1,145 @@
+"""Exported policies: the ONNX graph equals the torch policy, the standalone runner (gait_sweep/replay.py)
+reproduces the env's evaluation, a bad sidecar is refused with its field named, and `evaluate` takes an
+exported policy with no run directory."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import onnxruntime as ort
+import pytest
+import torch
+from tensordict import TensorDict
+
+from gait_sweep.export import export_policy, exported_policies, load_exported, torch_actions
+from gait_sweep.replay import Replay, SidecarError, load_sidecar
+
+REPO = Path(__file__).resolve().parents[1]
+REPLAY = REPO / "gait_sweep" / "replay.py"
+
+
+def _checkpoint(cfg, path: Path) -> Path:
+    """A checkpoint whose normaliser has seen data (so the graph's normalisation is not the identity)."""
+    from gait_sweep.train import make_runner
+
+    runner, env = make_runner(cfg, run_dir=None, num_envs=4)
+    obs = torch.randn(256, env.obs_size) * 3 + 1
+    runner.alg.get_policy().update_normalization(TensorDict({"policy": obs}, batch_size=[256]))
+    runner.save(str(path))
+    env.close()
+    return path
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory):
+    from gait_sweep.config import compose_config
+
+    out = tmp_path_factory.mktemp("export")
+    cfg = compose_config(["train=smoke", "gait=trot", "control=torque", "control.prior.end_iteration=1"])
+    ckpt = _checkpoint(cfg, out / "model_0.pt")
+    files = export_policy(cfg, ckpt, out / "export")
+    return cfg, ckpt, files
+
+
+def test_the_onnx_policy_equals_the_torch_policy(exported):
+    cfg, ckpt, files = exported
+    side = json.loads(files["sidecar"].read_text())
+    rng = np.random.default_rng(0)
+    obs = (rng.normal(size=(64, side["observation"]["size"])) * 2).astype(np.float32)
+    session = ort.InferenceSession(str(files["onnx"]), providers=["CPUExecutionProvider"])
+    ours = session.run(None, {session.get_inputs()[0].name: obs})[0]
+    np.testing.assert_allclose(ours, torch_actions(cfg, ckpt, obs), atol=1e-5, rtol=0)
+    assert side["observation"]["normaliser"]["in_graph"] and len(side["observation"]["normaliser"]["mean"]) == obs.shape[1]
+    assert not list(files["onnx"].parent.glob("*.data"))  # one self-contained file
+
+
+def test_the_sidecar_says_what_a_runner_needs(exported):
+    cfg, _, files = exported
+    side = load_sidecar(files["sidecar"])
+    assert [t["name"] for t in side["observation"]["terms"]] == [
+        "base_lin_vel", "base_ang_vel", "projected_gravity", "joint_pos", "joint_vel", "foot_contact", "command",
+        "last_action", "heading", "gait_reference"]
+    assert side["action"]["mode"] == "torque" and side["action"]["torque_limit"] == 80.0
+    assert side["action"]["scale"] == 20.0 and side["action"]["clip"] == 4.0
+    assert (side["policy_dt"], side["physics_timestep"], side["decimation"]) == (0.02, 0.01, 2)
+    assert side["gait"]["members"][0]["sequence"] == [["LF", "RH"], ["RF", "LH"]]
+    assert side["joints"][:3] == ["LF_HAA", "LF_HFE", "LF_KFE"] and len(side["robot_config_hash"]) == 16
+    total = sum(p.stat().st_size for p in files.values())
+    assert total < 500_000
+
+
+def test_the_runner_reproduces_the_envs_episode_from_the_standstill(exported):
+    """Same model, same start, same policy: the runner's episode is the env's standstill episode."""
+    from gait_sweep.evaluation import evaluate_checkpoint
+
+    _, _, files = exported
+    cfg, onnx_path = load_exported(files["sidecar"])
+    import dataclasses
+
+    cfg = dataclasses.replace(cfg, eval=dataclasses.replace(cfg.eval, num_envs=2, duration_s=1.0, commands=[[1.0, 0, 0]]))
+    env_run = evaluate_checkpoint(cfg, onnx_path).commands[0].runs[0]
+    ours = Replay(files["sidecar"]).run((1.0, 0.0, 0.0), 1.0)
+    assert ours["time_s"] == env_run.time_s and ours["abort_reason"] == env_run.abort_reason
+    assert ours["mean_forward_speed"] == pytest.approx(env_run.mean_forward_speed, rel=1e-4, abs=1e-6)
+    for k, e in env_run.energy_j.items():
+        assert ours["energy_j"][k] == pytest.approx(e, rel=1e-4)
+    assert ours["gait_match"] == pytest.approx(env_run.gait_match, abs=1e-9)
+
+
+@pytest.mark.parametrize("edit, field", [
+    (lambda s: s.pop("action"), "action: missing"),
+    (lambda s: s.pop("decimation"), "decimation: missing"),
+    (lambda s: s["observation"]["terms"][3].update(width=11), "observation.terms[3].width: joint_pos takes 12, got 11"),
+    (lambda s: s["observation"].update(size=70), "observation.size: 70, but its terms add up to 63"),
+    (lambda s: s["observation"]["terms"][0].update(name="lidar"), "observation.terms[0].name: unknown term 'lidar'"),
+    (lambda s: s["action"].update(mode="velocity"), "action.mode: torque or pd, got 'velocity'"),
+    (lambda s: s.update(decimation=3), "decimation: 3 physics steps of 0.01 s do not make the policy step 0.02 s"),
+])
+def test_a_bad_sidecar_is_refused_with_its_field_named(exported, tmp_path, edit, field):
+    side = json.loads(exported[2]["sidecar"].read_text())
+    edit(side)
+    bad = tmp_path / "policy.json"
+    bad.write_text(json.dumps(side))
+    with pytest.raises(SidecarError) as err:
+        load_sidecar(bad)
+    assert str(err.value) == f"{bad}: {field}"
+
+
+def test_a_sidecar_from_elsewhere_is_refused_before_evaluation(tmp_path):
+    from gait_sweep.config import ConfigError
+
+    bad = tmp_path / "policy.json"
+    bad.write_text(json.dumps({"format": "another/1"}))
+    with pytest.raises(ConfigError, match=r"policy\.json: format: expected 'gait_sweep.policy/1'"):
+        load_exported(bad)
+    assert exported_policies(tmp_path) == [bad] and exported_policies(bad) == [bad]
+
+
+def test_evaluate_takes_an_exported_policy_at_another_physics_step(exported, capsys):
+    from gait_sweep import evaluate
+
+    folder = exported[2]["sidecar"].parent
+    evaluate.main([str(folder), "eval.duration_s=0.3", "eval.num_envs=1", "eval.physics_timestep=0.005", "--no-mcap"])
+    out = json.loads((folder / "eval_duration_s=0.3_num_envs=1_physics_timestep=0.005.json").read_text())
+    assert (out["physics_timestep"], out["decimation"]) == (0.005, 4)
+    assert out["checkpoint"].endswith("policy.onnx") and len(out["commands"]) == 3
+
+
+@pytest.mark.slow
+def test_the_runner_needs_neither_torch_nor_rsl_rl_nor_gait_sweep(exported):
+    """Run as a copied file would be: those modules cannot even be imported."""
+    block = ("import sys, runpy\n"
+             "class Block:\n"
+             "    def find_spec(self, name, path=None, target=None):\n"
+             "        if name.split('.')[0] in ('torch', 'rsl_rl', 'gait_sweep', 'tensordict'):\n"
+             "            raise ImportError('blocked: ' + name)\n"
+             "sys.meta_path.insert(0, Block())\n"
+             f"sys.argv = ['replay.py', {str(exported[2]['sidecar'])!r}, '--duration', '0.2']\n"
+             f"runpy.run_path({str(REPLAY)!r}, run_name='__main__')\n")
+    r = subprocess.run([sys.executable, "-c", block], capture_output=True, text=True, timeout=120, cwd="/")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["physics_timestep"] == 0.01

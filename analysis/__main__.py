@@ -32,6 +32,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--source", choices=["eval", "mcap"], default=None,
                     help="eval.json, or recompute from eval.mcap (default: mcap if --energy/--success given)")
     ap.add_argument("--diagram-speed", type=float, default=1.0, help="command (m/s) of the gait diagrams")
+    ap.add_argument("--no-policies", action="store_true",
+                    help="leave out the jobs' exported policies (REPORT/policies/<job>/, about 0.3 MB a job)")
     args = ap.parse_args(argv)
     source = args.source or ("mcap" if (args.energy or args.success != "no_abort") else "eval")
     csvs = [p for p in args.sweep_dir if p.suffix == ".csv"]
@@ -65,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     try:
         rep = build_report(args.sweep_dir, args.out, energy=args.energy, success=args.success, source=source,
-                           diagram_speed=args.diagram_speed)
+                           diagram_speed=args.diagram_speed, policies=not args.no_policies)
     except (SweepError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -14,6 +14,7 @@ while it is on the ground, let the floor slide by, play 25 frames/s in real time
 strip (each leg's stance over the clip, a cursor at the frame) under the picture.
 
     python -m analysis.animation RUN_DIR/eval.mcap OUT.gif [--speed 1] [--renderer mujoco|matplotlib]
+    python -m analysis.animation RUN_DIR_OR_POLICY OUT.mp4 --speed 2 --duration 5   # evaluated first
 
 A report animates all its jobs with one child process (`animate_all`), so MuJoCo's start-up is paid once.
 """
@@ -108,15 +109,44 @@ def read_clip(mcap: Path | McapContents, speed: float = 1.0, clip_s: float = CLI
                 frame_s=FRAME_STEPS * float(start["policy_dt"]))
 
 
+PALETTE_COLOURS = 64
+PALETTE_SAMPLES = 12  # frames that make the one palette of a GIF
+
+
 def write_gif(frames: list[np.ndarray], path: Path, frame_s: float) -> None:
+    """A GIF in one palette made from frames across the clip, so colours do not flicker frame to frame."""
     from PIL import Image
 
-    images = [Image.fromarray(f).quantize(colors=32, method=Image.Quantize.MEDIANCUT) for f in frames]
+    sample = frames[:: max(1, len(frames) // PALETTE_SAMPLES)]
+    palette = Image.fromarray(np.concatenate(sample, axis=0)).quantize(colors=PALETTE_COLOURS,
+                                                                        method=Image.Quantize.MEDIANCUT)
+    images = [Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE) for f in frames]
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".part")
     images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], duration=round(1000 * frame_s),
                    loop=0, optimize=True)
     tmp.replace(path)
+
+
+def write_mp4(frames: list[np.ndarray], path: Path, frame_s: float) -> None:
+    """An H.264 MP4 through imageio's ffmpeg plugin (its ffmpeg binary comes with the imageio-ffmpeg wheel)."""
+    import imageio.v2 as imageio
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".part.mp4")
+    with imageio.get_writer(tmp, fps=1.0 / frame_s, codec="libx264", quality=7, macro_block_size=2,
+                            ffmpeg_log_level="error") as writer:
+        for f in frames:
+            writer.append_data(f)
+    tmp.replace(path)
+
+
+def write_animation(frames: list[np.ndarray], path: Path, frame_s: float) -> None:
+    """The frames as a GIF or an MP4, by the file's suffix."""
+    if Path(path).suffix.lower() == ".mp4":
+        write_mp4(frames, Path(path), frame_s)
+    else:
+        write_gif(frames, Path(path), frame_s)
 
 
 def render_matplotlib(clip: Clip) -> list[np.ndarray]:
@@ -239,7 +269,8 @@ class Animation:
     seconds: float  # of the episode shown
 
 
-def animate_all(items: list[tuple], speed: float = 1.0, renderer: str = "mujoco") -> dict[Path, Animation]:
+def animate_all(items: list[tuple], speed: float = 1.0, renderer: str = "mujoco",
+                clip_s: float = CLIP_S) -> dict[Path, Animation]:
     """Write an animation per (log, out.gif) or (log, out.gif, gait set member); returns out -> what was
     written. "mujoco" runs in one child process with an OpenGL backend; whatever it did not write (no GL,
     any failure) is drawn by matplotlib here. A log without an episode at `speed` is left out."""
@@ -251,7 +282,8 @@ def animate_all(items: list[tuple], speed: float = 1.0, renderer: str = "mujoco"
         env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL") or "egl"}
         args = [str(x) for triple in triples for x in triple]
         try:
-            r = subprocess.run([sys.executable, "-m", "analysis.animation", "--child", "--speed", str(speed), *args],
+            r = subprocess.run([sys.executable, "-m", "analysis.animation", "--child", "--speed", str(speed),
+                                "--duration", str(clip_s), *args],
                                env=env, capture_output=True, text=True, timeout=60 + 30 * len(items))
             for line in r.stdout.splitlines():
                 if line.startswith("{"):
@@ -263,10 +295,10 @@ def animate_all(items: list[tuple], speed: float = 1.0, renderer: str = "mujoco"
     for log, out, gait in items:
         if Path(out) not in done:
             try:
-                clip = read_clip(log, speed, gait=gait)
+                clip = read_clip(log, speed, clip_s=clip_s, gait=gait)
             except ValueError:
                 continue
-            write_gif(render_matplotlib(clip), Path(out), clip.frame_s)
+            write_animation(render_matplotlib(clip), Path(out), clip.frame_s)
             done[Path(out)] = Animation(Path(out), "matplotlib", len(clip.time_s), len(clip.time_s) * clip.frame_s)
     return done
 
@@ -274,13 +306,13 @@ def animate_all(items: list[tuple], speed: float = 1.0, renderer: str = "mujoco"
 NO_GAIT = "-"  # the child's placeholder for "the log's one gait"
 
 
-def _child(triples: list[str], speed: float) -> None:
+def _child(triples: list[str], speed: float, clip_s: float) -> None:
     """In a process whose MuJoCo has an OpenGL backend: render each (mcap, out, gait) triple, one JSON
     line each."""
     for mcap, out, gait in zip(triples[::3], triples[1::3], triples[2::3]):
         try:
-            clip = read_clip(Path(mcap), speed, gait=None if gait == NO_GAIT else gait)
-            write_gif(render_mujoco(clip), Path(out), clip.frame_s)
+            clip = read_clip(Path(mcap), speed, clip_s=clip_s, gait=None if gait == NO_GAIT else gait)
+            write_animation(render_mujoco(clip), Path(out), clip.frame_s)
         except Exception as exc:  # noqa: BLE001 - the parent draws this one with matplotlib
             print(f"{mcap}: {type(exc).__name__}: {exc}", file=sys.stderr)
             continue
@@ -288,22 +320,69 @@ def _child(triples: list[str], speed: float) -> None:
               flush=True)
 
 
+def episode_log(source: Path, speed: float, duration_s: float, out_dir: Path, gait: str | None = None) -> Path:
+    """An eval.mcap holding one episode at `speed` for `duration_s`: `source` itself if it is a log, else
+    evaluated for it from a run directory's chosen checkpoint or an exported policy (gait_sweep.export)."""
+    import dataclasses
+
+    from gait_sweep.evaluation import evaluate_checkpoint
+    from gait_sweep.export import exported_policies, load_exported
+    from gait_sweep.rundir import CONFIG, chosen_checkpoint, load_run_config
+
+    source = Path(source)
+    if source.suffix == ".mcap":
+        return source
+    if (source / CONFIG).is_file():
+        cfg, policy = load_run_config(source), chosen_checkpoint(source)
+    else:
+        sidecars = exported_policies(source)
+        if len(sidecars) != 1:
+            raise ValueError(f"{source}: not an eval.mcap, a run directory or one exported policy (policy.json)")
+        cfg, policy = load_exported(sidecars[0])
+    if gait is not None:
+        from gait_sweep.evaluate import apply_gait_override
+
+        cfg = apply_gait_override(cfg, gait)
+    ev = dataclasses.replace(cfg.eval, commands=[[speed, 0.0, 0.0]], speeds=None, num_envs=1, duration_s=duration_s,
+                             mcap=True)
+    log = Path(out_dir) / "episode.mcap"
+    evaluate_checkpoint(dataclasses.replace(cfg, eval=ev), policy, mcap_path=log)
+    return log
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m analysis.animation", description=__doc__.split("\n")[0])
-    ap.add_argument("paths", nargs="+", type=str, help="MCAP OUT.gif")
+    ap.add_argument("paths", nargs="+", type=str, help="SOURCE OUT: SOURCE an eval.mcap, a run directory or an "
+                    "exported policy (policy.json or its folder); OUT a .gif or .mp4")
     ap.add_argument("--speed", type=float, default=1.0, help="the commanded forward speed of the episode shown")
+    ap.add_argument("--duration", type=float, default=None,
+                    help=f"seconds shown (default: a log's last {CLIP_S:g} s; a policy's 10 s episode)")
+    ap.add_argument("--gait", default=None, help="a policy run on this gait (conf/gait/<name>.yaml)")
     ap.add_argument("--renderer", choices=RENDERERS, default="mujoco")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)  # animate_all's renderer process
     args = ap.parse_args(argv)
     if args.child:
-        _child(args.paths, args.speed)
+        _child(args.paths, args.speed, args.duration or CLIP_S)
         return
     if len(args.paths) != 2:
-        ap.error("give one MCAP file and one output GIF")
-    mcap, out = Path(args.paths[0]), Path(args.paths[1])
-    a = animate_all([(mcap, out)], args.speed, args.renderer).get(out)
+        ap.error("give one SOURCE and one output .gif or .mp4")
+    source, out = Path(args.paths[0]), Path(args.paths[1])
+    if out.suffix.lower() not in (".gif", ".mp4"):
+        sys.exit(f"error: {out}: the output is a .gif or an .mp4")
+    import tempfile
+
+    from gait_sweep.config import ConfigError
+    from gait_sweep.outcome import OutcomeError
+
+    with tempfile.TemporaryDirectory() as tmp:
+        try:
+            duration = args.duration or (CLIP_S if source.suffix == ".mcap" else 10.0)
+            log = episode_log(source, args.speed, duration, Path(tmp), args.gait)
+        except (ConfigError, OutcomeError, FileNotFoundError, ValueError) as exc:
+            sys.exit(f"error: {exc}")
+        a = animate_all([(log, out)], args.speed, args.renderer, clip_s=duration).get(out)
     if a is None:
-        sys.exit(f"{mcap}: no logged episode at {args.speed:g} m/s")
+        sys.exit(f"error: {source}: no logged episode at {args.speed:g} m/s")
     print(f"{out}: {a.frames} frames ({a.seconds:g} s), {a.renderer} renderer, {out.stat().st_size / 1024:.0f} KiB")
 
 

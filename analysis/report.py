@@ -4,6 +4,7 @@ self-contained HTML file (figures embedded) and a Markdown summary beside PNG fi
 from __future__ import annotations
 
 import json
+import shutil
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -11,7 +12,7 @@ from pathlib import Path
 from analysis import animation, figures, speedcurve, targets
 from analysis.page import markdown_page
 from analysis.paper import GAIT_LABELS, GAITS
-from analysis.results import episodes, read_episodes
+from analysis.results import episodes, read_episodes, with_energy
 from analysis.stats import separation_table
 from analysis.sweep import Sweep, load_sweep, setting_order
 from analysis.tables import (
@@ -175,6 +176,8 @@ def tables_from_episodes(csvs: list[Path], out_dir: Path | None = None, energy: 
     if out_dir is None and len(csvs) > 1:
         raise ValueError(f"{len(csvs)} episodes.csv to merge: name the directory they go to (--out)")
     df = read_episodes(csvs)  # every file checked before anything is written
+    if energy != "signed" or f"cot_{energy}" in df:
+        df = with_energy(df, energy, ", ".join(str(c) for c in csvs))
     out_dir = Path(out_dir) if out_dir is not None else csvs[0].parent
     table = cells(None, df)
     files = write_tables(table, out_dir, energy)
@@ -197,8 +200,34 @@ def tables_from_episodes(csvs: list[Path], out_dir: Path | None = None, energy: 
     return files
 
 
+def keep_policies(sweep: Sweep, out_dir: Path) -> tuple[dict[str, Path], list[str]]:
+    """Each evaluated job's policy exported (gait_sweep.export) into out_dir/policies/<job>/, with the
+    evaluation it made (eval.json), so the report's numbers can be evaluated again, rendered again or
+    taught from with no run directory; returns the folders by job and the jobs that could not be."""
+    from gait_sweep.export import export_policy
+    from gait_sweep.rundir import chosen_checkpoint
+
+    kept, problems = {}, []
+    for job in sweep.jobs:
+        if job.config is None or job.eval is None:
+            continue
+        folder = out_dir / "policies" / job.name
+        try:
+            ckpt = chosen_checkpoint(job.dir)
+            export_policy(job.config, ckpt, folder)
+        except (OSError, ValueError, RuntimeError) as exc:
+            problems.append(f"{job.name}: policy not kept ({type(exc).__name__}: {exc})")
+            continue
+        src = job.dir / f"{job.evaluation}.json"
+        if src.is_file():
+            shutil.copyfile(src, folder / src.name)
+        kept[job.name] = folder
+    return kept, problems
+
+
 def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | None = None,
-                 success: str = "no_abort", source: str = "eval", diagram_speed: float = 1.0) -> Report:
+                 success: str = "no_abort", source: str = "eval", diagram_speed: float = 1.0,
+                 policies: bool = True) -> Report:
     sweep = load_sweep(sweep_dir)
     if out_dir is None:
         default = energy is None and success == "no_abort" and source == "eval"
@@ -250,6 +279,11 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
             elif note:
                 rep.problems.append(f"{job.name}: gait diagram not drawn: {note}")
 
+    if policies:
+        kept, policy_problems = keep_policies(sweep, out_dir)
+        rep.problems += policy_problems
+        if kept:
+            rep.files["policies"] = out_dir / "policies"
     speed_md = _speed_sweep(Path(sweep_dir), rep, energy_name, success, source)
     rep.animations, renderers = _animations(sweep, out_dir, diagram_speed)
 
@@ -289,6 +323,12 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
     if rep.animations:
         md += ["## Animations", "", _renderer_note(renderers, diagram_speed), ""]
         md += [f"- [{cap}]({p.name})" for cap, p in rep.animations] + [""]
+    if "policies" in rep.files:
+        md += ["## Policies", "", "Each evaluated job's chosen policy, exported (policy.onnx, its policy.json sidecar, the "
+               "MuJoCo model policy.xml) beside the evaluation it made: [policies/](policies/). Evaluate them again "
+               "at any command, physics step or gait with `python -m gait_sweep.evaluate REPORT/policies "
+               "[eval.<field>=<value>]`, or run one with no training code: `python gait_sweep/replay.py "
+               "REPORT/policies/<job>/policy.json --vx 1`.", ""]
     md += ["## Sweep configuration", "", "```", *config, "```", "", "## Missing or damaged", ""]
     md += [f"- {p}" for p in rep.problems] or ["- nothing"]
     (out_dir / "report.md").write_text("\n".join(md) + "\n")

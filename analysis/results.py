@@ -27,7 +27,8 @@ from gait_sweep.outcome import command_label
 
 COLUMNS = ["mode", "action", "gait", "seed", "job", "command", "vx_cmd", "episode", "success", "aborted", "abort_reason",
            "abort_time_s", "time_s", "mean_forward_speed", "distance_m", "energy_j", "cot", "gait_match",
-           "runs_gait", "source", "flag"]
+           "runs_gait", "source", "flag", *(f"energy_{k}_j" for k in ENERGY_DEFINITIONS),
+           *(f"cot_{k}" for k in ENERGY_DEFINITIONS)]
 
 
 def parse_success(rule: str):
@@ -54,6 +55,8 @@ def _rows_from_eval(job: Job, energy: str) -> list[dict]:
                 "time_s": r.time_s, "mean_forward_speed": r.mean_forward_speed, "distance_m": r.distance_m,
                 "energy_j": r.energy_j[energy], "cot": r.cot[energy], "gait_match": r.gait_match,
                 "runs_gait": r.runs_gait, "source": f"{job.evaluation}.json", "flag": "", "gait": c.gait or job.gait,
+                **{f"energy_{k}_j": r.energy_j[k] for k in ENERGY_DEFINITIONS},
+                **{f"cot_{k}": r.cot[k] for k in ENERGY_DEFINITIONS},
             })
     return rows
 
@@ -88,7 +91,8 @@ def _rows_from_mcap(job: Job, energy: str) -> list[dict]:
         per_command[(gait, label)] = k + 1
         tau = np.concatenate([s["substeps"]["joint_torque"] for s in steps])
         q = np.concatenate([s["substeps"]["joint_position"] for s in steps])
-        e = logged_energy(start["start_joint_position"], tau, q, energy)
+        every = {k: logged_energy(start["start_joint_position"], tau, q, k) for k in ENERGY_DEFINITIONS}
+        e = every[energy]
         d = float(np.linalg.norm(np.subtract(steps[-1]["base"]["position"][:2], start["start_position"][:2])))
         time_s = steps[-1]["time"]
         aborted = cut is not None
@@ -108,6 +112,8 @@ def _rows_from_mcap(job: Job, energy: str) -> list[dict]:
             "gait_match": float(np.mean([s["gait_match"] for s in steps])),
             "runs_gait": classify(np.array([s["feet"]["contact"] for s in steps], dtype=bool), start["policy_dt"]).gait,
             "source": job.mcap.name, "flag": row_flag, "gait": gait,
+            **{f"energy_{k}_j": v for k, v in every.items()},
+            **{f"cot_{k}": cost_of_transport(v, start["mass"], d, min_distance=min_d) for k, v in every.items()},
         })
     return rows
 
@@ -143,6 +149,17 @@ def episodes(sweep: Sweep, energy: str | None = None, success: str = "no_abort",
 # the columns a table needs; runs_gait and flag came later and are filled in when absent
 _REQUIRED = ("mode", "action", "gait", "seed", "job", "command", "vx_cmd", "episode", "success", "aborted", "cot",
              "gait_match")
+
+
+def with_energy(df: pd.DataFrame, energy: str, where: str) -> pd.DataFrame:
+    """The episodes with `energy` and `cot` under another energy definition, from the columns every report
+    writes since it carried them all (energy_<definition>_j, cot_<definition>); `where` names the files."""
+    cols = [f"energy_{energy}_j", f"cot_{energy}"]
+    missing = [c for c in cols if c not in df]
+    if missing:
+        raise ValueError(f"{where}: no column {', '.join(missing)} (a report from before every energy definition was "
+                         f"kept); rebuild it from its sweep with --energy {energy}")
+    return df.assign(energy_j=df[cols[0]], cot=df[cols[1]])
 
 
 def read_episodes(paths: list[Path]) -> pd.DataFrame:

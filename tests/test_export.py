@@ -143,3 +143,35 @@ def test_the_runner_needs_neither_torch_nor_rsl_rl_nor_gait_sweep(exported):
     r = subprocess.run([sys.executable, "-c", block], capture_output=True, text=True, timeout=120, cwd="/")
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["physics_timestep"] == 0.01
+
+
+def test_an_animation_is_written_as_a_real_mp4_and_a_gif_in_one_palette(tmp_path):
+    import imageio.v3 as iio
+    from PIL import Image
+
+    from analysis.animation import PALETTE_COLOURS, write_animation
+
+    rng = np.random.default_rng(1)
+    frames = [np.clip(rng.normal(128, 60, (270, 320, 3)), 0, 255).astype(np.uint8) for _ in range(10)]
+    write_animation(frames, tmp_path / "clip.mp4", 0.04)
+    back = iio.imread(tmp_path / "clip.mp4")
+    assert back.shape == (10, 270, 320, 3)
+    assert abs(iio.immeta(tmp_path / "clip.mp4")["fps"] - 25.0) < 1e-6
+    write_animation(frames, tmp_path / "clip.gif", 0.04)
+    gif = Image.open(tmp_path / "clip.gif")
+    colours = set()
+    for k in range(gif.n_frames):
+        gif.seek(k)
+        colours |= set(map(tuple, np.asarray(gif.convert("RGB")).reshape(-1, 3)))
+    # one palette for the clip: every frame's colours come from the same PALETTE_COLOURS
+    assert gif.n_frames == 10 and len(colours) <= PALETTE_COLOURS
+
+
+def test_a_policy_is_animated_at_any_command_and_duration(exported, tmp_path):
+    from analysis.animation import animate_all, episode_log, read_clip
+
+    log = episode_log(exported[2]["sidecar"].parent, 2.0, 0.5, tmp_path)
+    clip = read_clip(log, 2.0, clip_s=0.5)
+    assert clip.label.startswith("{2, 0, 0}") and len(clip.time_s) >= 1
+    done = animate_all([(log, tmp_path / "a.mp4")], 2.0, "matplotlib", clip_s=0.5)
+    assert done[tmp_path / "a.mp4"].frames == len(clip.time_s)

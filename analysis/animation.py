@@ -14,7 +14,7 @@ while it is on the ground, let the floor slide by, play 25 frames/s in real time
 strip (each leg's stance over the clip, a cursor at the frame) under the picture.
 
     python -m analysis.animation RUN_DIR/eval.mcap OUT.gif [--speed 1] [--renderer mujoco|matplotlib]
-    python -m analysis.animation RUN_DIR_OR_POLICY OUT.mp4 --speed 2 --duration 5   # evaluated first
+    python -m gait_sweep.animate RUN_DIR_OR_POLICY OUT.mp4 --speed 2 --duration 5   # a policy, evaluated first
 
 A report animates all its jobs with one child process (`animate_all`), so MuJoCo's start-up is paid once.
 """
@@ -320,69 +320,31 @@ def _child(triples: list[str], speed: float, clip_s: float) -> None:
               flush=True)
 
 
-def episode_log(source: Path, speed: float, duration_s: float, out_dir: Path, gait: str | None = None) -> Path:
-    """An eval.mcap holding one episode at `speed` for `duration_s`: `source` itself if it is a log, else
-    evaluated for it from a run directory's chosen checkpoint or an exported policy (gait_sweep.export)."""
-    import dataclasses
-
-    from gait_sweep.evaluation import evaluate_checkpoint
-    from gait_sweep.export import exported_policies, load_exported
-    from gait_sweep.rundir import CONFIG, chosen_checkpoint, load_run_config
-
-    source = Path(source)
-    if source.suffix == ".mcap":
-        return source
-    if (source / CONFIG).is_file():
-        cfg, policy = load_run_config(source), chosen_checkpoint(source)
-    else:
-        sidecars = exported_policies(source)
-        if len(sidecars) != 1:
-            raise ValueError(f"{source}: not an eval.mcap, a run directory or one exported policy (policy.json)")
-        cfg, policy = load_exported(sidecars[0])
-    if gait is not None:
-        from gait_sweep.evaluate import apply_gait_override
-
-        cfg = apply_gait_override(cfg, gait)
-    ev = dataclasses.replace(cfg.eval, commands=[[speed, 0.0, 0.0]], speeds=None, num_envs=1, duration_s=duration_s,
-                             mcap=True)
-    log = Path(out_dir) / "episode.mcap"
-    evaluate_checkpoint(dataclasses.replace(cfg, eval=ev), policy, mcap_path=log)
-    return log
-
-
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m analysis.animation", description=__doc__.split("\n")[0])
-    ap.add_argument("paths", nargs="+", type=str, help="SOURCE OUT: SOURCE an eval.mcap, a run directory or an "
-                    "exported policy (policy.json or its folder); OUT a .gif or .mp4")
+    ap.add_argument("paths", nargs="+", type=str, help="MCAP OUT (.gif or .mp4)")
     ap.add_argument("--speed", type=float, default=1.0, help="the commanded forward speed of the episode shown")
-    ap.add_argument("--duration", type=float, default=None,
-                    help=f"seconds shown (default: a log's last {CLIP_S:g} s; a policy's 10 s episode)")
-    ap.add_argument("--gait", default=None, help="a policy run on this gait (conf/gait/<name>.yaml)")
+    ap.add_argument("--duration", type=float, default=CLIP_S, help="seconds shown: the episode's last (default %(default)s)")
     ap.add_argument("--renderer", choices=RENDERERS, default="mujoco")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)  # animate_all's renderer process
     args = ap.parse_args(argv)
     if args.child:
-        _child(args.paths, args.speed, args.duration or CLIP_S)
+        _child(args.paths, args.speed, args.duration)
         return
     if len(args.paths) != 2:
-        ap.error("give one SOURCE and one output .gif or .mp4")
-    source, out = Path(args.paths[0]), Path(args.paths[1])
+        ap.error("give one MCAP file and one output .gif or .mp4")
+    mcap, out = Path(args.paths[0]), Path(args.paths[1])
+    animate_one(mcap, out, args.speed, args.duration, args.renderer)
+
+
+def animate_one(mcap: Path, out: Path, speed: float, duration: float, renderer: str) -> None:
+    """One animation of a log's episode at `speed`, its last `duration` s, with a line saying what was
+    written (or one line of error, exit 2)."""
     if out.suffix.lower() not in (".gif", ".mp4"):
         sys.exit(f"error: {out}: the output is a .gif or an .mp4")
-    import tempfile
-
-    from gait_sweep.config import ConfigError
-    from gait_sweep.outcome import OutcomeError
-
-    with tempfile.TemporaryDirectory() as tmp:
-        try:
-            duration = args.duration or (CLIP_S if source.suffix == ".mcap" else 10.0)
-            log = episode_log(source, args.speed, duration, Path(tmp), args.gait)
-        except (ConfigError, OutcomeError, FileNotFoundError, ValueError) as exc:
-            sys.exit(f"error: {exc}")
-        a = animate_all([(log, out)], args.speed, args.renderer, clip_s=duration).get(out)
+    a = animate_all([(mcap, out)], speed, renderer, clip_s=duration).get(out)
     if a is None:
-        sys.exit(f"error: {source}: no logged episode at {args.speed:g} m/s")
+        sys.exit(f"error: {mcap}: no logged episode at {speed:g} m/s")
     print(f"{out}: {a.frames} frames ({a.seconds:g} s), {a.renderer} renderer, {out.stat().st_size / 1024:.0f} KiB")
 
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from analysis import animation, figures, speedcurve, targets
 from analysis.page import markdown_page
-from analysis.paper import GAIT_LABELS, GAITS
+from analysis.paper import GAIT_LABELS, GAITS, PAPER_COMMANDS
 from analysis.results import episodes, read_episodes, with_energy
 from analysis.stats import separation_table
 from analysis.sweep import Sweep, load_sweep, setting_order
@@ -60,20 +60,24 @@ def _sweep_config(sweep: Sweep) -> list[str]:
     return lines
 
 
-def _animations(sweep: Sweep, out_dir: Path, speed: float) -> tuple[list[tuple[str, Path]], dict[str, int]]:
-    """Each job's evaluation episode at `speed`, animated from its eval.mcap (analysis.animation);
-    the captions and files, and how many each renderer drew."""
+ANIMATION_SPEEDS = tuple(sorted(float(c[0]) for c in PAPER_COMMANDS))  # 1, 2, 3 m/s
+
+
+def _animations(sweep: Sweep, out_dir: Path) -> tuple[list[tuple[str, Path]], dict[str, int]]:
+    """Each job's evaluation episode at each of the paper's speeds it has, animated from its eval.mcap
+    (analysis.animation); the captions and files, and how many each renderer drew."""
     jobs = [(j, g) for j in figures.gait_order(sweep.jobs) if j.mcap is not None for g in j.gaits]
-    items = [(j.log, out_dir / f"anim_{j.setting.slug}_{g}_s{j.seed}.gif", g if j.is_gait_set else None)
-             for j, g in jobs]
-    done = animation.animate_all(items, speed)
     out, renderers = [], {}
-    for (job, gait), (_, gif, _) in zip(jobs, items):
-        a = done.get(gif)
-        if a is not None:
-            renderers[a.renderer] = renderers.get(a.renderer, 0) + 1
-            out.append((f"{GAIT_LABELS.get(gait, gait)} ({job.setting.caption}, seed {job.seed}) at "
-                        f"{speed:g} m/s, the episode's last {a.seconds:.1f} s", gif))
+    for speed in ANIMATION_SPEEDS:
+        items = [(j.log, out_dir / f"anim_{j.setting.slug}_{g}_s{j.seed}_{speed:g}ms.gif", g if j.is_gait_set else None)
+                 for j, g in jobs]
+        done = animation.animate_all(items, speed)
+        for (job, gait), (_, gif, _) in zip(jobs, items):
+            a = done.get(gif)
+            if a is not None:
+                renderers[a.renderer] = renderers.get(a.renderer, 0) + 1
+                out.append((f"{GAIT_LABELS.get(gait, gait)} ({job.setting.caption}, seed {job.seed}) at "
+                            f"{speed:g} m/s, the episode's last {a.seconds:.1f} s", gif))
     return out, renderers
 
 
@@ -146,8 +150,9 @@ def _hip_height(job) -> float | None:
     return hip_height(cfg.robot, cfg.env)
 
 
-def _renderer_note(renderers: dict[str, int], speed: float) -> str:
-    return (f"Each job's evaluation episode at {speed:g} m/s, rendered from its eval.mcap alone: "
+def _renderer_note(renderers: dict[str, int]) -> str:
+    speeds = ", ".join(f"{v:g}" for v in ANIMATION_SPEEDS)
+    return (f"Each job's evaluation episode at {speeds} m/s, rendered from its eval.mcap alone: "
             f"{renderers.get('mujoco', 0)} by MuJoCo's offscreen renderer on the logged poses, "
             f"{renderers.get('matplotlib', 0)} by the fallback, a matplotlib side view of the logged link frames "
             "(used where no OpenGL backend works). Front legs blue, hind legs red, left dark, right light; a foot "
@@ -176,7 +181,7 @@ def tables_from_episodes(csvs: list[Path], out_dir: Path | None = None, energy: 
     if out_dir is None and len(csvs) > 1:
         raise ValueError(f"{len(csvs)} episodes.csv to merge: name the directory they go to (--out)")
     df = read_episodes(csvs)  # every file checked before anything is written
-    if energy != "signed" or f"cot_{energy}" in df:
+    if energy != "signed" or f"cot_{energy}" in df and df[f"cot_{energy}"].notna().any():
         df = with_energy(df, energy, ", ".join(str(c) for c in csvs))
     out_dir = Path(out_dir) if out_dir is not None else csvs[0].parent
     table = cells(None, df)
@@ -200,27 +205,29 @@ def tables_from_episodes(csvs: list[Path], out_dir: Path | None = None, energy: 
     return files
 
 
-def keep_policies(sweep: Sweep, out_dir: Path) -> tuple[dict[str, Path], list[str]]:
-    """Each evaluated job's policy exported (gait_sweep.export) into out_dir/policies/<job>/, with the
-    evaluation it made (eval.json), so the report's numbers can be evaluated again, rendered again or
-    taught from with no run directory; returns the folders by job and the jobs that could not be."""
-    from gait_sweep.export import export_policy
-    from gait_sweep.rundir import chosen_checkpoint
+POLICY_FILES = ("policy.onnx", "policy.json", "policy.xml")  # what gait_sweep.export writes to RUN_DIR/export
 
+
+def keep_policies(sweep: Sweep, out_dir: Path) -> tuple[dict[str, Path], list[str]]:
+    """Each evaluated job's exported policy (RUN_DIR/export, written when the job finished) copied into
+    out_dir/policies/<job>/ with the evaluation it made (eval.json), so the report's numbers can be
+    evaluated again, rendered again or taught from with no run directory; returns the folders by job and
+    the jobs that have none."""
     kept, problems = {}, []
     for job in sweep.jobs:
-        if job.config is None or job.eval is None:
+        if job.eval is None:
+            continue
+        src = job.dir / "export"
+        if not all((src / name).is_file() for name in POLICY_FILES):
+            problems.append(f"{job.name}: no exported policy in {src.name}/ (python -m gait_sweep.export {job.dir})")
             continue
         folder = out_dir / "policies" / job.name
-        try:
-            ckpt = chosen_checkpoint(job.dir)
-            export_policy(job.config, ckpt, folder)
-        except (OSError, ValueError, RuntimeError) as exc:
-            problems.append(f"{job.name}: policy not kept ({type(exc).__name__}: {exc})")
-            continue
-        src = job.dir / f"{job.evaluation}.json"
-        if src.is_file():
-            shutil.copyfile(src, folder / src.name)
+        folder.mkdir(parents=True, exist_ok=True)
+        for name in POLICY_FILES:
+            shutil.copyfile(src / name, folder / name)
+        evaluation = job.dir / f"{job.evaluation}.json"
+        if evaluation.is_file():
+            shutil.copyfile(evaluation, folder / evaluation.name)
         kept[job.name] = folder
     return kept, problems
 
@@ -285,7 +292,7 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
         if kept:
             rep.files["policies"] = out_dir / "policies"
     speed_md = _speed_sweep(Path(sweep_dir), rep, energy_name, success, source)
-    rep.animations, renderers = _animations(sweep, out_dir, diagram_speed)
+    rep.animations, renderers = _animations(sweep, out_dir)
 
     for job in sweep.jobs:
         if job.problem:
@@ -321,7 +328,7 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
     md += ["## Figures", ""]
     md += [f"![{cap}]({p.name})\n\n*{cap}*\n" for cap, p in rep.figures]
     if rep.animations:
-        md += ["## Animations", "", _renderer_note(renderers, diagram_speed), ""]
+        md += ["## Animations", "", _renderer_note(renderers), ""]
         md += [f"- [{cap}]({p.name})" for cap, p in rep.animations] + [""]
     if "policies" in rep.files:
         md += ["## Policies", "", "Each evaluated job's chosen policy, exported (policy.onnx, its policy.json sidecar, the "

@@ -155,7 +155,7 @@ def with_energy(df: pd.DataFrame, energy: str, where: str) -> pd.DataFrame:
     """The episodes with `energy` and `cot` under another energy definition, from the columns every report
     writes since it carried them all (energy_<definition>_j, cot_<definition>); `where` names the files."""
     cols = [f"energy_{energy}_j", f"cot_{energy}"]
-    missing = [c for c in cols if c not in df]
+    missing = [c for c in cols if c not in df or df[c].isna().all()]
     if missing:
         raise ValueError(f"{where}: no column {', '.join(missing)} (a report from before every energy definition was "
                          f"kept); rebuild it from its sweep with --energy {energy}")

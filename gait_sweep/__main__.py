@@ -141,6 +141,7 @@ def _drop_if_empty(run_dir: Path) -> None:
 
 def _train_select_evaluate(cfg, run_dir: Path) -> None:
     from gait_sweep.evaluation import evaluate_checkpoint, print_report
+    from gait_sweep.export import EXPORT_DIR, export_policy
     from gait_sweep.rundir import EVAL_JSON, EVAL_MCAP, write_eval
     from gait_sweep.selection import print_selection, select_checkpoint
     from gait_sweep.tb_summary import write_run_summary
@@ -155,6 +156,8 @@ def _train_select_evaluate(cfg, run_dir: Path) -> None:
         write_eval(run_dir / EVAL_JSON, result)
         print_report(result)
         write_run_summary(run_dir, cfg, result, step=cfg.train.max_iterations - 1)
+        # the chosen policy as files that need no training code and outlive the run directory
+        export_policy(cfg, run_dir / selection.chosen, run_dir / EXPORT_DIR)
 
 
 def _refuse_file_as_directory(argv: list[str]) -> None:

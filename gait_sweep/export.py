@@ -39,6 +39,7 @@ from gait_sweep.train import CheckpointError, make_runner
 
 FORMAT = "gait_sweep.policy/1"
 ONNX, XML, SIDECAR = "policy.onnx", "policy.xml", "policy.json"
+EXPORT_DIR = "export"  # RUN_DIR/export: where a finished job, and `export RUN_DIR`, put its policy
 OBS_SCALE = 1.0  # every term enters unscaled; the normaliser in the graph standardises them
 
 
@@ -209,7 +210,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         cfg = load_run_config(args.run_dir)
         ckpt = args.checkpoint or chosen_checkpoint(args.run_dir)
-        files = export_policy(cfg, ckpt, args.out or args.run_dir / "export")
+        files = export_policy(cfg, ckpt, args.out or args.run_dir / EXPORT_DIR)
     except (ConfigError, OutcomeError, CheckpointError, FileNotFoundError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -261,14 +261,16 @@ def test_report_animates_each_jobs_episode_and_says_which_renderer(sweep):
 
     rep = sweep / "report"
     info = json.loads((rep / "report.json").read_text())
-    assert len(info["animations"]) == len(GAITS) and sum(info["animation_renderers"].values()) == len(GAITS)
+    # every job at each of the paper's speeds (its eval.json holds 1, 2 and 3 m/s)
+    n = 3 * len(GAITS)
+    assert len(info["animations"]) == n and sum(info["animation_renderers"].values()) == n
     page, md = (rep / "report.html").read_text(), (rep / "report.md").read_text()
-    assert page.count("data:image/gif;base64,") == len(GAITS) and "rendered from its eval.mcap" in page
-    for gait in GAITS:
-        gif = rep / f"anim_soft_pd_{gait}_s0.gif"
+    assert page.count("data:image/gif;base64,") == n and "rendered from its eval.mcap" in page
+    for gait, speed in ((g, v) for g in GAITS for v in (1, 2, 3)):
+        gif = rep / f"anim_soft_pd_{gait}_s0_{speed}ms.gif"
         job = next(p for p in sweep.iterdir() if f"gait={gait}" in p.name)
         with Image.open(gif) as im:
-            assert im.n_frames == _expected_frames(job / "eval.mcap") and im.size == (320, 240 + 4 * 7 + 2)
+            assert im.n_frames == _expected_frames(job / "eval.mcap", speed) and im.size == (320, 240 + 4 * 7 + 2)
         assert f"]({gif.name})" in md and gif.stat().st_size < 400_000
 
 

@@ -114,3 +114,20 @@ def test_a_file_from_before_footfalls_were_named_still_reads(tmp_path):
     pd.DataFrame(job_rows("hard", "pace", 0, 0.8)).drop(columns=["runs_gait", "flag"]).to_csv(old, index=False)
     eps = read_episodes([old])
     assert eps["runs_gait"].isna().all() and eps["flag"].isna().all() and len(eps) == 3
+
+
+def test_another_energy_definition_comes_from_the_csvs_own_columns(tmp_path, capsys):
+    rows = job_rows("soft", "trot", 0, 0.9)
+    for r in rows:
+        r.update(energy_signed_j=r["energy_j"], cot_signed=r["cot"], energy_positive_j=2 * r["energy_j"],
+                 cot_positive=2 * r["cot"], energy_absolute_j=3 * r["energy_j"], cot_absolute=3 * r["cot"])
+    path = write(tmp_path / "r" / "episodes.csv", rows)
+    assert analysis_main([path, "--energy", "positive", "--out", str(tmp_path / "pos")]) == 0
+    cells = pd.read_csv(tmp_path / "pos" / "tables.csv")
+    at1 = cells[cells["command"] == "{1, 0, 0}"].iloc[0]
+    assert at1["cot_mean"] == pytest.approx(2 * (0.4 + 0.2))
+    # a report from before the columns: refused, the file and the column named, nothing written
+    old = write(tmp_path / "old" / "episodes.csv", job_rows("soft", "trot", 0, 0.9))
+    assert analysis_main([old, "--energy", "positive", "--out", str(tmp_path / "none")]) == 2
+    assert f"{old}: no column energy_positive_j, cot_positive" in capsys.readouterr().err
+    assert not (tmp_path / "none").exists()

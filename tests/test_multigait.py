@@ -66,4 +66,4 @@ def test_gait_set_trains_evaluates_every_member_and_a_held_out_gait(tmp_path):
     report = tmp_path / "sweep" / "report"
     for gait in MEMBERS:  # Figure 2 and the animation, one per member, from the one job's eval.mcap
         assert (report / f"gait_soft_pd_set_{gait}_s0.png").is_file(), gait
-        assert (report / f"anim_soft_pd_set_{gait}_s0.gif").is_file(), gait
+        assert (report / f"anim_soft_pd_set_{gait}_s0_1ms.gif").is_file(), gait

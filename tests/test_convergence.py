@@ -139,3 +139,22 @@ def test_a_cell_shows_its_interval_and_seed_count():
     assert m["n_cot"] == 4 and m["n_seeds"] == 2
     row = {**m, "status": "success", "successes": 4, "n": 4, "gait_label": "Trot"}
     assert _cell_text(row) == "2.50 [0.45, 4.55] (success 4/4)"
+
+
+def test_the_convergence_study_names_a_bad_variant_and_shifts_against_the_finest_step(compose):
+    from studies.convergence import settings, with_env, with_shifts
+
+    cfg = compose(["env.timestep=0.005", "env.decimation=4"])
+    assert with_env(cfg, "solver.iterations=4").env.solver.iterations == 4
+    assert with_env(cfg, "contact.solref=[0.01, 1]").env.contact.solref == [0.01, 1]
+    with pytest.raises(ConfigError, match=r"--variants solver\.iters=4: env\.solver has no field 'iters'"):
+        with_env(cfg, "solver.iters=4")
+    with pytest.raises(ConfigError, match=r"--variants reward\.x=1: solver\.<field>=<value> or contact"):
+        with_env(cfg, "reward.x=1")
+    names = [n for n, _ in settings(cfg, [0.01, 0.005, 0.001, 0.0005], ["contact.noslip_iterations=0"])]
+    assert names == ["dt=0.005", "dt=0.001", "dt=0.0005", "contact.noslip_iterations=0"]  # none coarser than its own
+    df = pd.DataFrame([dict(policy="p", vx=1.0, setting="dt=0.005", cot=1.1, speed=0.98),
+                       dict(policy="p", vx=1.0, setting="dt=0.0005", cot=1.0, speed=1.0)])
+    out = with_shifts(df)
+    assert out["cot_shift_pct"].tolist() == pytest.approx([10.0, 0.0])
+    assert out["speed_shift_pct"].tolist() == pytest.approx([-2.0, 0.0])

@@ -1,0 +1,155 @@
+"""Would our number move? Each policy evaluated unchanged under finer physics and other solver or
+contact settings, against the finest step as the reference.
+
+    python -m studies.convergence POLICY [POLICY ...] --out DIR [--steps 0.01,0.005,0.0025,0.001,0.0005]
+                                  [--variants solver.iterations=4 contact.noslip_iterations=0 ...]
+
+POLICY is a run directory or an exported policy (gait_sweep.export: policy.json or its folder). Each is
+evaluated at every physics step of --steps no coarser than its own (its policy rate kept), then, at its
+own step, with each --variant applied alone (an env field: solver.iterations, solver.ls_iterations,
+contact.noslip_iterations, contact.solref, ...). Every evaluation runs eval.num_envs episodes per
+command (the standstill first) at 1, 2 and 3 m/s; results are cached in DIR/<policy>/<setting>.json,
+so a rerun only adds what is missing. DIR/convergence.csv holds one row per (policy, setting, command):
+CoT (signed) with its 95% interval over the episodes that ran 10 s, speed, episodes run, and the shift
+of CoT and speed against the finest step; DIR/convergence.md renders it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+from pathlib import Path
+
+import pandas as pd
+import yaml
+
+from analysis import markdown as md
+from analysis.stats import mean_interval
+from gait_sweep.config import Config, ConfigError
+from gait_sweep.evaluation import evaluate_checkpoint
+from gait_sweep.export import EXPORT_DIR, exported_policies, load_exported
+from gait_sweep.outcome import EvalResult, from_json, to_json
+from gait_sweep.rundir import CONFIG, chosen_checkpoint, load_run_config, write_json
+
+STEPS = (0.01, 0.005, 0.0025, 0.001, 0.0005)  # s: 100 Hz to 2 kHz
+REFERENCE = min(STEPS)
+
+
+def load_policy(source: Path) -> tuple[str, Config, Path]:
+    """(name, config, checkpoint or policy.onnx) of a run directory or an exported policy."""
+    source = Path(source)
+    if (source / CONFIG).is_file():
+        return source.name, load_run_config(source), chosen_checkpoint(source)
+    sidecars = exported_policies(source)
+    if len(sidecars) != 1:
+        raise ConfigError(f"{source}: not a run directory or one exported policy (policy.json)")
+    cfg, onnx = load_exported(sidecars[0])
+    folder = sidecars[0].parent
+    return (folder.parent.name if folder.name == EXPORT_DIR else folder.name), cfg, onnx
+
+
+def with_env(cfg: Config, assignment: str) -> Config:
+    """cfg with one env field set, e.g. solver.iterations=4 or contact.solref=[0.01,1]."""
+    key, _, raw = assignment.partition("=")
+    parts = key.split(".")
+    if len(parts) != 2 or parts[0] not in ("solver", "contact") or not raw:
+        raise ConfigError(f"--variants {assignment}: solver.<field>=<value> or contact.<field>=<value>")
+    group = getattr(cfg.env, parts[0])
+    if not hasattr(group, parts[1]):
+        raise ConfigError(f"--variants {assignment}: env.{parts[0]} has no field {parts[1]!r}")
+    value = yaml.safe_load(raw)
+    env = dataclasses.replace(cfg.env, **{parts[0]: dataclasses.replace(group, **{parts[1]: value})})
+    return dataclasses.replace(cfg, env=env)
+
+
+def settings(cfg: Config, steps: list[float], variants: list[str]) -> list[tuple[str, Config]]:
+    """(name, config) of every evaluation of one policy: each step no coarser than its own, then each
+    variant at its own step."""
+    own = cfg.env.timestep
+    out = []
+    for ts in sorted({own, *(s for s in steps if s <= own + 1e-12)}, reverse=True):
+        ev = dataclasses.replace(cfg.eval, physics_timestep=ts, mcap=False, speeds=None)
+        out.append((f"dt={ts:g}", dataclasses.replace(cfg, eval=ev)))
+    for v in variants:
+        c = with_env(cfg, v)
+        out.append((v, dataclasses.replace(c, eval=dataclasses.replace(c.eval, mcap=False, speeds=None))))
+    return out
+
+
+def evaluate_cached(cfg: Config, policy: Path, path: Path) -> EvalResult:
+    if path.is_file():
+        return from_json(EvalResult, json.loads(path.read_text()), str(path))
+    result = evaluate_checkpoint(cfg, policy)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_json(path, to_json(result))
+    return result
+
+
+def rows_of(name: str, cfg: Config, setting: str, result: EvalResult) -> list[dict]:
+    rows = []
+    for c in result.commands:
+        full = [r for r in c.runs if not r.aborted]
+        iv = mean_interval([r.cot["signed"] for r in full])
+        rows.append({"policy": name, "gait": cfg.gait.name, "control": cfg.control.mode,
+                     "train_hz": round(1 / cfg.env.timestep), "setting": setting,
+                     "eval_hz": round(1 / result.physics_timestep) if result.physics_timestep else None,
+                     "vx": c.vx, "episodes": c.episodes, "ran": len(full), "cot": iv.mean, "cot_low": iv.low,
+                     "cot_high": iv.high, "speed": sum(r.mean_forward_speed for r in full) / len(full) if full else None})
+    return rows
+
+
+def with_shifts(df: pd.DataFrame) -> pd.DataFrame:
+    """Each row's CoT and speed against the same policy's at the finest step, in percent."""
+    ref = df.loc[df["setting"] == f"dt={REFERENCE:g}", ["policy", "vx", "cot", "speed"]]
+    joined = df.merge(ref, on=["policy", "vx"], how="left", suffixes=("", "_ref"))
+    return joined.assign(cot_shift_pct=100 * (joined["cot"] / joined["cot_ref"] - 1),
+                         speed_shift_pct=100 * (joined["speed"] / joined["speed_ref"] - 1)).drop(
+        columns=["cot_ref", "speed_ref"])
+
+
+def render(df: pd.DataFrame) -> str:
+    out = [f"CoT (signed; 95% interval over the episodes that ran 10 s) and speed per policy and setting; shifts "
+           f"against the same policy at {1 / REFERENCE:g} Hz physics.\n"]
+    out += md.head(["policy", "setting", "vx", "ran", "CoT", "shift", "speed", "shift"])
+    for r in df.itertuples():
+        ci = "" if pd.isna(r.cot_low) else f" [{r.cot_low:.3f}, {r.cot_high:.3f}]"
+        cot = "n/d" if pd.isna(r.cot) else f"{r.cot:.3f}{ci}"
+        pct = lambda x: "-" if pd.isna(x) else f"{x:+.1f}%"  # noqa: E731
+        speed = "-" if pd.isna(r.speed) else f"{r.speed:.3f}"
+        out.append(md.row([r.policy, r.setting, f"{r.vx:g}", f"{r.ran}/{r.episodes}", cot, pct(r.cot_shift_pct), speed,
+                           pct(r.speed_shift_pct)]))
+    return "\n".join(out) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m studies.convergence", description=__doc__.split("\n\n")[0])
+    ap.add_argument("policies", nargs="+", type=Path)
+    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--steps", default=",".join(f"{s:g}" for s in STEPS), help="physics steps, s")
+    ap.add_argument("--variants", nargs="*", default=[], help="env settings applied one at a time at the own step")
+    args = ap.parse_args(argv)
+    try:
+        steps = [float(s) for s in args.steps.split(",")]
+        policies = [load_policy(p) for p in args.policies]
+        plans = [(name, cfg, policy, settings(cfg, steps, args.variants)) for name, cfg, policy in policies]
+    except (ConfigError, ValueError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    rows = []
+    for name, cfg, policy, plan in plans:
+        for setting, c in plan:
+            result = evaluate_cached(c, policy, args.out / name / f"{setting.replace('/', '_')}.json")
+            rows += rows_of(name, cfg, setting, result)
+            print(f"{name} {setting}: " + ", ".join(f"{r['vx']:g} m/s CoT {r['cot'] if r['cot'] is None else round(r['cot'], 3)}"
+                                                   for r in rows[-3:]), flush=True)
+    df = with_shifts(pd.DataFrame(rows))
+    df.to_csv(args.out / "convergence.csv", index=False)
+    (args.out / "convergence.md").write_text(render(df))
+    print(f"{args.out / 'convergence.csv'}, {args.out / 'convergence.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

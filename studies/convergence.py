@@ -7,8 +7,8 @@ contact settings, against the finest step as the reference.
 POLICY is a run directory or an exported policy (gait_sweep.export: policy.json or its folder). Each is
 evaluated at every physics step of --steps no coarser than its own (its policy rate kept), then, at its
 own step, with each --variant applied alone (an env field: solver.iterations, solver.ls_iterations,
-contact.noslip_iterations, contact.solref, ...). Every evaluation runs eval.num_envs episodes per
-command (the standstill first) at 1, 2 and 3 m/s; results are cached in DIR/<policy>/<setting>.json,
+contact.noslip_iterations, contact.solref, ...). Every evaluation runs EPISODES episodes per command
+(the standstill first, whatever the run's own eval settings) at 1, 2 and 3 m/s; results are cached in DIR/<policy>/<setting>.json,
 so a rerun only adds what is missing. DIR/convergence.csv holds one row per (policy, setting, command):
 CoT (signed) with its 95% interval over the episodes that ran 10 s, speed, episodes run, and the shift
 of CoT and speed against the finest step; DIR/convergence.md renders it.
@@ -34,6 +34,7 @@ from gait_sweep.outcome import EvalResult, from_json, to_json
 from gait_sweep.rundir import CONFIG, chosen_checkpoint, load_run_config, write_json
 
 STEPS = (0.01, 0.005, 0.0025, 0.001, 0.0005)  # s: 100 Hz to 2 kHz
+EPISODES = 5  # per command, the standstill first, whatever the run's own eval settings
 REFERENCE = min(STEPS)
 
 
@@ -68,13 +69,14 @@ def settings(cfg: Config, steps: list[float], variants: list[str]) -> list[tuple
     """(name, config) of every evaluation of one policy: each step no coarser than its own, then each
     variant at its own step."""
     own = cfg.env.timestep
+    protocol = {"mcap": False, "speeds": None, "num_envs": EPISODES, "standstill_first": True}
     out = []
     for ts in sorted({own, *(s for s in steps if s <= own + 1e-12)}, reverse=True):
-        ev = dataclasses.replace(cfg.eval, physics_timestep=ts, mcap=False, speeds=None)
+        ev = dataclasses.replace(cfg.eval, physics_timestep=ts, **protocol)
         out.append((f"dt={ts:g}", dataclasses.replace(cfg, eval=ev)))
     for v in variants:
         c = with_env(cfg, v)
-        out.append((v, dataclasses.replace(c, eval=dataclasses.replace(c.eval, mcap=False, speeds=None))))
+        out.append((v, dataclasses.replace(c, eval=dataclasses.replace(c.eval, **protocol))))
     return out
 
 

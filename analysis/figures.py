@@ -161,28 +161,46 @@ def training_reward(sweep: Sweep, path: Path) -> Path | None:
     return path if drew else None
 
 
-def cot_vs_speed(df: pd.DataFrame, path: Path, energy: str) -> Path | None:
-    if df.empty or df["cot"].dropna().empty:
+def cot_lines(cells: pd.DataFrame, df: pd.DataFrame) -> pd.DataFrame:
+    """The CoT figure's lines: the table cells (analysis.tables.cells) that have a CoT, each at its
+    commanded speed, with the cell's mean and interval exactly as the tables print them."""
+    vx_of = dict(zip(df["command"], df["vx_cmd"]))
+    lines = cells[cells["cot_mean"].notna()].copy()
+    lines["vx"] = lines["command"].map(vx_of)
+    numeric = ["vx", "cot_mean", "cot_ci_low", "cot_ci_high"]
+    lines[numeric] = lines[numeric].astype(float)
+    return lines[["mode", "action", "gait", "gait_label", "vx", "cot_mean", "cot_ci_low", "cot_ci_high", "n_cot"]]
+
+
+def cot_vs_speed(cells: pd.DataFrame, df: pd.DataFrame, path: Path, energy: str) -> Path | None:
+    """CoT against commanded speed per setting: each row's table cells joined (mean and 95% interval over
+    the runs of the full duration), and each such run as a dot. Aborted runs have no CoT in the tables
+    and none here."""
+    lines = cot_lines(cells, df)
+    if lines.empty:
         return None
     settings = setting_order({Setting(m, a) for m, a in zip(df["mode"], df["action"])})
     fig, axes = plt.subplots(1, len(settings), figsize=(5.5 * len(settings), 4), squeeze=False, sharey=True)
     for ax, setting in zip(axes[0], settings):
-        d = df[(df["mode"] == setting.mode) & (df["action"] == setting.action)].dropna(subset=["cot"])
-        for gait, _ in GAITS + [(g, g) for g in sorted(set(d["gait"]) - set(GAIT_LABELS))]:
-            g = d[d["gait"] == gait]
+        ls = lines[(lines["mode"] == setting.mode) & (lines["action"] == setting.action)]
+        runs = df[(df["mode"] == setting.mode) & (df["action"] == setting.action) & df["success"].astype(bool)]
+        for gait, _ in GAITS + [(g, g) for g in sorted(set(ls["gait"]) - set(GAIT_LABELS))]:
+            g = ls[ls["gait"] == gait].sort_values("vx")
             if g.empty:
                 continue
-            agg = g.groupby("vx_cmd")["cot"].mean().sort_index()
-            line, = ax.plot(agg.index, agg.values, lw=1.2, label=GAIT_LABELS.get(gait, gait), color=gait_colour(gait))
-            good, bad = g[g["success"]], g[~g["success"]]  # episodes: filled succeeded, hollow did not
-            ax.scatter(good["vx_cmd"], good["cot"], color=line.get_color(), s=45, zorder=3)
-            ax.scatter(bad["vx_cmd"], bad["cot"], facecolors="white", edgecolors=line.get_color(), s=60,
-                       linewidths=1.5, zorder=3)
+            colour = gait_colour(gait)
+            err = np.vstack([g["cot_mean"] - g["cot_ci_low"].fillna(g["cot_mean"]),
+                             g["cot_ci_high"].fillna(g["cot_mean"]) - g["cot_mean"]])
+            ax.errorbar(g["vx"], g["cot_mean"], yerr=err, lw=1.2, capsize=3, color=colour,
+                        label=GAIT_LABELS.get(gait, gait), zorder=2)
+            dots = runs[(runs["gait"] == gait) & runs["cot"].notna()]
+            ax.scatter(dots["vx_cmd"], dots["cot"], color=colour, s=12, alpha=0.5, zorder=3)
         ax.set_title(setting.caption, fontsize=10)
         ax.set_xlabel("commanded forward speed (m/s)")
         ax.grid(alpha=0.3)
     axes[0, 0].set_ylabel(f"CoT ({energy} energy), dimensionless")
-    suptitle(fig, "Cost of Transport against speed (filled: a successful episode; hollow: aborted, CoT up to the abort)")
+    suptitle(fig, "Cost of Transport against speed: the tables' cells (mean, 95% interval); dots: each run of the "
+                  "full duration")
     fig.tight_layout()
     legend_outside(fig, axes, "gait")
     save_figure(fig, path)

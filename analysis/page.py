@@ -22,7 +22,7 @@ img{max-width:100%}figure{margin:1.5em 0}figure.anim{display:inline-block;width:
 figcaption{font-size:90%;color:#333}pre{background:#f4f4f4;padding:8px;overflow:auto}code{background:#f4f4f4}"""
 IMAGE = re.compile(r"^!\[(?P<cap>[^\]]*)\]\((?P<src>[^)]+)\)$")
 LINKED_GIF = re.compile(r"^- \[(?P<cap>[^\]]*)\]\((?P<src>[^)]+\.gif)\)$")
-STATUS = re.compile(r"\((success|partial|abort) \d+/\d+")
+STATUS = re.compile(r"\((" + "|".join(k for k in STATUS_COLOUR if k != "missing") + r") \d+/\d+")
 
 
 def _inline(text: str) -> str:

@@ -269,7 +269,7 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
         if p:
             fig_no = {"soft": "Figure 3", "hard": "Figure 4"}.get(setting.mode, "Training")
             rep.figures.append((f"{fig_no}: PPO metrics, {setting.caption}", p))
-    p = figures.cot_vs_speed(df, out_dir / "cot_vs_speed.png", energy_name)
+    p = figures.cot_vs_speed(table, df, out_dir / "cot_vs_speed.png", energy_name)
     if p:
         rep.figures.append((f"CoT ({energy_name}) against commanded speed", p))
     p = figures.training_reward(sweep, out_dir / "training_reward.png")

@@ -9,6 +9,8 @@ its rows are flagged.
 Success rules:
   no_abort      the episode ran its full duration without an abort (the paper's green cells)
   speed:<tol>   no abort and the mean forward speed within tol (a fraction) of the command
+Under either, an episode that ran its full duration at less than STOOD_FRACTION of its command "stood":
+it did not track the command, so it is no success and has no CoT in the tables.
 """
 
 from __future__ import annotations
@@ -25,10 +27,18 @@ from gait_sweep.footfall import classify
 from gait_sweep.mcap_log import logged_episodes
 from gait_sweep.outcome import command_label
 
+STOOD_FRACTION = 0.5  # a run slower than this fraction of its command stood rather than tracked it
+
 COLUMNS = ["mode", "action", "gait", "seed", "job", "command", "vx_cmd", "episode", "success", "aborted", "abort_reason",
            "abort_time_s", "time_s", "mean_forward_speed", "distance_m", "energy_j", "cot", "gait_match",
-           "runs_gait", "source", "flag", *(f"energy_{k}_j" for k in ENERGY_DEFINITIONS),
+           "runs_gait", "source", "flag", "stood", *(f"energy_{k}_j" for k in ENERGY_DEFINITIONS),
            *(f"cot_{k}" for k in ENERGY_DEFINITIONS)]
+
+
+def stood(aborted, speed, command):
+    """Ran the full duration but at less than STOOD_FRACTION of a forward command (elementwise too)."""
+    slow = np.asarray(speed, dtype=float) < STOOD_FRACTION * np.asarray(command, dtype=float)
+    return ~np.asarray(aborted, dtype=bool) & slow
 
 
 def parse_success(rule: str):
@@ -141,7 +151,8 @@ def episodes(sweep: Sweep, energy: str | None = None, success: str = "no_abort",
             continue
         for r in job_rows:
             r.update(mode=job.mode, action=job.action, seed=job.seed, job=job.name)
-            r["success"] = bool(is_success(r))
+            r["stood"] = stood(r["aborted"], r["mean_forward_speed"], r["vx_cmd"])
+            r["success"] = bool(is_success(r)) and not r["stood"]
             rows.append(r)
     return pd.DataFrame(rows, columns=COLUMNS)
 
@@ -185,4 +196,7 @@ def read_episodes(paths: list[Path]) -> pd.DataFrame:
     for col in ("runs_gait", "flag"):
         if col not in out:
             out[col] = None
+    if "mean_forward_speed" in out:  # reports from before "stood" counted such runs as successes
+        out["stood"] = stood(out["aborted"], out["mean_forward_speed"], out["vx_cmd"])
+        out["success"] = out["success"].astype(bool) & ~out["stood"]
     return out[[c for c in COLUMNS if c in out] + [c for c in out if c not in COLUMNS]]

@@ -23,9 +23,10 @@ from analysis.targets import MATCH_FLOOR
 from gait_sweep.outcome import command_label
 
 CELL_COLUMNS = ["table", "mode", "action", "gait", "gait_label", "command", "n", "successes", "cot_mean", "cot_std",
-                "cot_ci_low", "cot_ci_high", "n_cot", "n_seeds", "falls", "fall_times", "gait_match", "runs_gait",
-                "not_gait", "status", "paper_cot", "diff", "note"]
-STATUS_COLOUR = {"success": "#c6efce", "abort": "#f8cbad", "partial": "#ffeb9c", "missing": "#d9d9d9"}
+                "cot_ci_low", "cot_ci_high", "n_cot", "n_seeds", "falls", "stood", "fall_times", "gait_match",
+                "runs_gait", "not_gait", "status", "paper_cot", "diff", "note"]
+STATUS_COLOUR = {"success": "#c6efce", "abort": "#f8cbad", "partial": "#ffeb9c", "stood": "#bdd7ee",
+                 "missing": "#d9d9d9"}
 
 
 def _commands(df: pd.DataFrame) -> list[str]:
@@ -68,13 +69,14 @@ def cells(sweep: Sweep | None, df: pd.DataFrame) -> pd.DataFrame:
                     if not asked:
                         continue  # not in this sweep at all: no row
                     row.update(cot_mean=None, cot_std=None, cot_ci_low=None, cot_ci_high=None, n_cot=0, n_seeds=0, falls=0,
-                               fall_times="", gait_match=None,
+                               stood=0, fall_times="", gait_match=None,
                                runs_gait=None, not_gait=False, status="missing", diff=None)
                 else:
                     row.update(_measured(sel, gait))
                     row["diff"] = (row["cot_mean"] - paper) if (row["cot_mean"] is not None and paper is not None) else None
                     k, n = row["successes"], row["n"]
-                    row["status"] = "success" if k == n else "abort" if k == 0 else "partial"
+                    row["status"] = ("success" if k == n else "stood" if k == 0 and row["falls"] == 0
+                                     else "abort" if k == 0 else "partial")
                     undefined = int(sel["success"].sum()) - row["n_cot"]
                     if undefined:
                         notes.append(f"CoT not defined for {undefined} of the {k} successful episodes (travelled < threshold)")
@@ -84,12 +86,16 @@ def cells(sweep: Sweep | None, df: pd.DataFrame) -> pd.DataFrame:
 
 
 def commonest(names: pd.Series) -> tuple[str, int] | None:
-    """The name given most often (ties: the first alphabetically) and how often; None if none given."""
+    """The name given most often and how often; a tie is named as one, "mixed: trot 1, canter 1" (most
+    first, then alphabetically), with the tied count; None if none given."""
     counts = names.dropna().value_counts()
     if counts.empty:
         return None
-    top = sorted(counts.index, key=lambda g: (-counts[g], g))[0]
-    return top, int(counts[top])
+    order = sorted(counts.index, key=lambda g: (-counts[g], g))
+    top = [g for g in order if counts[g] == counts[order[0]]]
+    if len(top) == 1:
+        return top[0], int(counts[top[0]])
+    return "mixed: " + ", ".join(f"{g} {int(counts[g])}" for g in order), int(counts[top[0]])
 
 
 def _measured(sel: pd.DataFrame, gait: str) -> dict:
@@ -108,6 +114,7 @@ def _measured(sel: pd.DataFrame, gait: str) -> dict:
     return {"cot_mean": float(cot.mean()) if len(cot) else None, "cot_std": float(cot.std(ddof=1)) if len(cot) > 1 else None,
             "cot_ci_low": ci.low, "cot_ci_high": ci.high, "n_cot": len(cot),
             "n_seeds": int(ok.loc[ok["cot"].notna(), "seed"].nunique()) if "seed" in ok else None, "falls": len(falls),
+            "stood": int(sel["stood"].astype(bool).sum()) if "stood" in sel else 0,
             "fall_times": ", ".join(f"{t:.2f}" for t in sorted(falls["abort_time_s"].dropna())),
             "gait_match": match, "runs_gait": named[0] if named else None,
             "not_gait": bool(match is not None and match < MATCH_FLOOR)}
@@ -128,11 +135,27 @@ def _cell_text(r) -> str:
         ci = f" [{r['cot_ci_low']:.2f}, {r['cot_ci_high']:.2f}]" if _num(r["cot_ci_low"]) else ""
         cot = f"{r['cot_mean']:.2f}{ci}"
     falls = f"; falls at {r['fall_times']} s" if r["falls"] and r["fall_times"] else ""
-    text = f"{cot} ({r['status']} {r['successes']}/{r['n']}{falls})"
+    stood = int(r.get("stood") or 0)
+    if r["status"] == "stood":
+        text = f"{cot} (stood {stood}/{r['n']}{falls})"
+    else:
+        text = f"{cot} ({r['status']} {r['successes']}/{r['n']}{falls}{f'; stood {stood}' if stood else ''})"
     if r["not_gait"]:
-        runs = f", runs {str(r['runs_gait']).replace('_', ' ')}" if isinstance(r["runs_gait"], str) else ""
-        text += f" [not {r['gait_label'].lower()}: match {r['gait_match']:.3f}{runs}]"
+        text += f" [{not_gait_text(r['gait'], r['gait_label'], r['runs_gait'], r['gait_match'])}]"
     return text
+
+
+def not_gait_text(gait: str, label: str, runs: str | None, match: float) -> str:
+    """What the classifier saw in a cell whose match is below the floor, in words that cannot contradict
+    each other: its own gait's footfalls off the reference's timing, another gait, or a tie."""
+    named = str(runs).replace("_", " ") if isinstance(runs, str) else None
+    if runs == gait:
+        return f"{named} footfalls, off the reference's timing (match {match:.2f})"
+    if named is None:
+        return f"not {label.lower()}: no gait named (match {match:.2f})"
+    if named.startswith("mixed: "):
+        return f"not {label.lower()}: footfalls {named} (match {match:.2f})"
+    return f"not {label.lower()}: {named} footfalls (match {match:.2f})"
 
 
 def _num(x) -> bool:
@@ -219,7 +242,8 @@ def latex_escape(text: str) -> str:
 
 def render_latex(cells_df: pd.DataFrame, energy: str) -> str:
     """A tabular per table; needs \\usepackage[table]{xcolor} for the cell colours."""
-    colour = {"success": "green!25", "abort": "orange!40", "partial": "yellow!40", "missing": "gray!25"}
+    colour = {"success": "green!25", "abort": "orange!40", "partial": "yellow!40", "stood": "cyan!20",
+              "missing": "gray!25"}
     out = ["% requires \\usepackage[table]{xcolor}"]
     for table, commands, rows, _ in _layout(cells_df):
         out.append(f"% {latex_escape(table)}: CoT ({energy} energy) over the runs of the full duration, "

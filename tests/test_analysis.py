@@ -324,8 +324,11 @@ def test_figure_titles_fit_their_canvas_with_a_single_panel(sweep, tmp_path, mon
     drawn = []
     real_close = figures.plt.close
     monkeypatch.setattr(figures.plt, "close", lambda fig: (drawn.append(fig), real_close(fig)))
+    from analysis.tables import cells
+
     df = episodes(load_sweep(sweep))
-    assert figures.cot_vs_speed(df.assign(cot=df["cot"].fillna(1.0)), tmp_path / "c.png", "signed") is not None
+    df = df.assign(cot=df["cot"].fillna(1.0), success=True, aborted=False)
+    assert figures.cot_vs_speed(cells(None, df), df, tmp_path / "c.png", "signed") is not None
     fig = drawn[-1]
     fig.canvas.draw()
     titles = [t for t in fig.texts if t.get_text().startswith("Cost of Transport")]

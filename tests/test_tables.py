@@ -22,8 +22,29 @@ def test_a_cell_averages_its_full_runs_and_times_its_falls():
     assert m["cot_mean"] == 0.73 and m["cot_std"] is None and m["n_cot"] == 1
     assert m["falls"] == 2 and m["fall_times"] == "0.42, 0.61"
     assert abs(m["gait_match"] - 0.6333) < 1e-3 and m["not_gait"] and m["runs_gait"] == "canter"
-    row = {**m, "status": "partial", "successes": 1, "n": 3, "gait_label": "Rotary gallop"}
-    assert _cell_text(row) == "0.73 (partial 1/3; falls at 0.42, 0.61 s) [not rotary gallop: match 0.633, runs canter]"
+    row = {**m, "status": "partial", "successes": 1, "n": 3, "gait": "rotary_gallop", "gait_label": "Rotary gallop"}
+    assert _cell_text(row) == "0.73 (partial 1/3; falls at 0.42, 0.61 s) [not rotary gallop: canter footfalls (match 0.63)]"
+
+
+def test_a_marker_never_contradicts_itself_and_a_tie_is_shown_as_one():
+    from analysis.tables import commonest, not_gait_text
+
+    assert not_gait_text("pace", "Pace", "pace", 0.611) == "pace footfalls, off the reference's timing (match 0.61)"
+    assert commonest(pd.Series(["trot", "irregular", "canter"])) == ("mixed: canter 1, irregular 1, trot 1", 1)
+    assert commonest(pd.Series(["trot", "trot", "canter"])) == ("trot", 2)
+    assert not_gait_text("trot", "Trot", "mixed: canter 1, trot 1", 0.5) == (
+        "not trot: footfalls mixed: canter 1, trot 1 (match 0.50)")
+
+
+def test_a_run_that_stood_is_no_success_and_has_no_cot():
+    from analysis.results import stood
+
+    assert stood([False, False, True], [0.006, 0.9, 0.0], [1.0, 1.0, 1.0]).tolist() == [True, False, False]
+    sel = episodes([(False, None, -0.43, 0.2, "irregular")] * 2).assign(success=False, stood=True)
+    m = _measured(sel, "trot")
+    assert m["cot_mean"] is None and m["stood"] == 2 and m["falls"] == 0
+    row = {**m, "status": "stood", "successes": 0, "n": 2, "gait": "trot", "gait_label": "Trot"}
+    assert _cell_text(row).startswith("n/d (stood 2/2)")
 
 
 def test_a_cell_of_falls_has_no_cot_and_the_row_without_a_reference_is_never_marked():
@@ -45,3 +66,31 @@ def test_speed_trends_name_each_rows_direction_against_the_papers():
     text = speed_trends(cells[cells["mode"] == "soft"])
     assert "Trot: ours rises (0.39 -> 0.56 -> 0.72), the paper's falls (1.41 -> 1.36 -> 1.36)" in text
     assert "Pace: ours not comparable (no 10 s run at 2 m/s)" in text
+
+
+def test_the_cot_figure_draws_the_tables_cells(tmp_path, monkeypatch):
+    """Hand-made episodes with a fall: the figure's line points are the table's cells, the fall left out."""
+    import numpy as np
+
+    from analysis import figures
+    from analysis.tables import cells
+
+    rows = []
+    for seed, (c1, c2, c3) in enumerate(((0.40, 0.60, 0.90), (0.50, 0.70, None), (0.45, 0.65, 1.10))):
+        for v, c in ((1.0, c1), (2.0, c2), (3.0, c3)):
+            fell = c is None
+            rows.append(dict(mode="soft", action="torque", gait="trot", seed=seed, job=f"s{seed}", command=f"{{{v:g}, 0, 0}}",
+                             vx_cmd=v, episode=0, success=not fell, aborted=fell, abort_time_s=0.4 if fell else None,
+                             cot=4.7 if fell else c, gait_match=0.9, runs_gait="trot", flag=""))
+    df = pd.DataFrame(rows)
+    table = cells(None, df)
+    drawn = []
+    real_close = figures.plt.close
+    monkeypatch.setattr(figures.plt, "close", lambda fig: (drawn.append(fig), real_close(fig)))
+    assert figures.cot_vs_speed(table, df, tmp_path / "c.png", "signed") is not None
+    line = drawn[-1].axes[0].lines[0]
+    trot = table[table["gait"] == "trot"].set_index("command")
+    want = [trot.loc[f"{{{v:g}, 0, 0}}", "cot_mean"] for v in (1.0, 2.0, 3.0)]
+    np.testing.assert_allclose(np.asarray(line.get_ydata(), float), np.asarray(want, float))
+    assert want[2] == 1.0  # the 3 m/s cell: the two 10 s runs, not the fall's 4.7
+    np.testing.assert_allclose(np.asarray(line.get_xdata(), float), [1.0, 2.0, 3.0])

@@ -169,7 +169,8 @@ def cot_lines(cells: pd.DataFrame, df: pd.DataFrame) -> pd.DataFrame:
     lines["vx"] = lines["command"].map(vx_of)
     numeric = ["vx", "cot_mean", "cot_ci_low", "cot_ci_high"]
     lines[numeric] = lines[numeric].astype(float)
-    return lines[["mode", "action", "gait", "gait_label", "vx", "cot_mean", "cot_ci_low", "cot_ci_high", "n_cot"]]
+    return lines[["mode", "action", "gait", "gait_label", "vx", "cot_mean", "cot_ci_low", "cot_ci_high", "n_cot",
+                  "not_gait"]]
 
 
 def cot_vs_speed(cells: pd.DataFrame, df: pd.DataFrame, path: Path, energy: str) -> Path | None:
@@ -195,12 +196,14 @@ def cot_vs_speed(cells: pd.DataFrame, df: pd.DataFrame, path: Path, energy: str)
                         label=GAIT_LABELS.get(gait, gait), zorder=2)
             dots = runs[(runs["gait"] == gait) & runs["cot"].notna()]
             ax.scatter(dots["vx_cmd"], dots["cot"], color=colour, s=12, alpha=0.5, zorder=3)
+            off = g[g["not_gait"].astype(bool)]
+            ax.scatter(off["vx"], off["cot_mean"], facecolors="white", edgecolors=colour, s=70, linewidths=1.5, zorder=4)
         ax.set_title(setting.caption, fontsize=10)
         ax.set_xlabel("commanded forward speed (m/s)")
         ax.grid(alpha=0.3)
     axes[0, 0].set_ylabel(f"CoT ({energy} energy), dimensionless")
-    suptitle(fig, "Cost of Transport against speed: the tables' cells (mean, 95% interval); dots: each run of the "
-                  "full duration")
+    suptitle(fig, "Cost of Transport against speed: the tables' cells (mean, 95% interval; hollow: the policy does not "
+                  "run the row's gait); dots: each run of the full duration")
     fig.tight_layout()
     legend_outside(fig, axes, "gait")
     save_figure(fig, path)

@@ -14,7 +14,7 @@ import html
 import re
 from pathlib import Path
 
-from analysis.tables import STATUS_COLOUR
+from analysis.tables import NOT_GAIT_MARK, NOT_GAIT_STYLE, STATUS_COLOUR
 
 STYLE = """body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em}
 table{border-collapse:collapse;margin:0.5em 0 1em}td,th{border:1px solid #999;padding:3px 8px;text-align:center;font-size:90%}
@@ -46,7 +46,8 @@ def _cell(text: str, head: bool) -> str:
         return f"<th>{_inline(text)}</th>"
     m = STATUS.search(text)
     status = m.group(1) if m else "missing" if text == "missing" else None
-    style = f" style='background:{STATUS_COLOUR[status]}'" if status else ""
+    hatch = f";{NOT_GAIT_STYLE}" if NOT_GAIT_MARK.search(text) else ""
+    style = f" style='background-color:{STATUS_COLOUR[status]}{hatch}'" if status else ""
     return f"<td{style}>{_inline(text)}</td>"
 
 

@@ -10,6 +10,7 @@ form (one row per cell); Markdown, LaTeX and HTML are renderings of it.
 from __future__ import annotations
 
 import html
+import re
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +26,9 @@ from gait_sweep.outcome import command_label
 CELL_COLUMNS = ["table", "mode", "action", "gait", "gait_label", "command", "n", "successes", "cot_mean", "cot_std",
                 "cot_ci_low", "cot_ci_high", "n_cot", "n_seeds", "falls", "stood", "fall_times", "gait_match",
                 "runs_gait", "not_gait", "status", "paper_cot", "diff", "note"]
+# a cell whose policy does not run its gait: hatched over its status colour (HTML), hollow markers (figures)
+NOT_GAIT_STYLE = "background-image:repeating-linear-gradient(45deg,transparent 0 6px,rgba(0,0,0,.22) 6px 8px)"
+NOT_GAIT_MARK = re.compile(r"\[(not [^\]]*|[a-z ]+ footfalls, off the reference's timing[^\]]*)\]")
 STATUS_COLOUR = {"success": "#c6efce", "abort": "#f8cbad", "partial": "#ffeb9c", "stood": "#bdd7ee",
                  "missing": "#d9d9d9"}
 
@@ -283,7 +287,8 @@ def render_html(cells_df: pd.DataFrame, energy: str) -> str:
                     tds.append("<td></td><td></td>")
                     continue
                 title = html.escape(r["note"] or r["status"], quote=True)
-                tds.append(f"<td style='background:{STATUS_COLOUR[r['status']]}' title='{title}'>"
+                hatch = f";{NOT_GAIT_STYLE}" if r["not_gait"] else ""
+                tds.append(f"<td style='background-color:{STATUS_COLOUR[r['status']]}{hatch}' title='{title}'>"
                            f"{html.escape(_cell_text(r))}</td><td>{html.escape(_paper_text(r))}</td>")
             out.append(f"<tr><th>{html.escape(gait_label)}</th>{''.join(tds)}</tr>")
         out.append("</table>")
@@ -295,7 +300,8 @@ def render_html(cells_df: pd.DataFrame, energy: str) -> str:
             out.append("<ul class='notes'>" + "".join(
                 f"<li>{html.escape(g)} {html.escape(c)}: {html.escape(n)}</li>" for g, c, n in notes) + "</ul>")
     legend = " ".join(f"<span style='background:{c};padding:0 6px'>{s}</span>" for s, c in STATUS_COLOUR.items())
-    out.append(f"<p>Cell colours: {legend}. Paper column: its Tables 2-3 value (ours - paper).</p>")
+    out.append(f"<p>Cell colours: {legend}; <span style='{NOT_GAIT_STYLE};padding:0 6px'>hatched</span>: the policy "
+               "does not run the row's gait (its marker in brackets). Paper column: its Tables 2-3 value (ours - paper).</p>")
     return "\n".join(out)
 
 

@@ -94,3 +94,17 @@ def test_the_cot_figure_draws_the_tables_cells(tmp_path, monkeypatch):
     np.testing.assert_allclose(np.asarray(line.get_ydata(), float), np.asarray(want, float))
     assert want[2] == 1.0  # the 3 m/s cell: the two 10 s runs, not the fall's 4.7
     np.testing.assert_allclose(np.asarray(line.get_xdata(), float), [1.0, 2.0, 3.0])
+
+
+def test_a_cell_that_does_not_run_its_gait_is_hatched_in_both_html_pages(tmp_path):
+    from analysis.page import markdown_page
+    from analysis.tables import NOT_GAIT_STYLE, cells, render_html, render_markdown
+
+    rows = [dict(mode="soft", action="torque", gait=g, seed=0, job=g, command="{1, 0, 0}", vx_cmd=1.0, episode=0,
+                 success=True, aborted=False, abort_time_s=None, cot=0.5, gait_match=m, runs_gait=r, flag="",
+                 mean_forward_speed=1.0)
+            for g, m, r in (("trot", 0.9, "trot"), ("pace", 0.2, "trot"))]
+    table = cells(None, pd.DataFrame(rows))
+    assert render_html(table, "signed").count(NOT_GAIT_STYLE) == 2  # the pace cell and the legend
+    page = markdown_page(render_markdown(table, "signed"), "t", tmp_path)
+    assert page.count(NOT_GAIT_STYLE) == 1 and "[not pace: trot footfalls (match 0.20)]" in page

@@ -14,6 +14,7 @@ import html
 import re
 from pathlib import Path
 
+from analysis import markdown as md
 from analysis.tables import NOT_GAIT_MARK, NOT_GAIT_STYLE, STATUS_COLOUR
 
 STYLE = """body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em}
@@ -85,7 +86,7 @@ def markdown_page(markdown: str, title: str, base: Path, inline: bool = True) ->
             if items:
                 flush()
             if not set(line) <= set("|-: "):
-                table.append([c.strip() for c in line.strip().strip("|").split("|")])
+                table.append(md.cells(line))
             continue
         gif, image = LINKED_GIF.match(line), IMAGE.match(line)
         if gif:

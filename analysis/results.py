@@ -173,6 +173,32 @@ def with_energy(df: pd.DataFrame, energy: str, where: str) -> pd.DataFrame:
     return df.assign(energy_j=df[cols[0]], cot=df[cols[1]])
 
 
+_NUMERIC = ("seed", "vx_cmd", "episode", "abort_time_s", "time_s", "mean_forward_speed", "distance_m", "energy_j", "cot",
+            "gait_match", *(f"energy_{k}_j" for k in ENERGY_DEFINITIONS), *(f"cot_{k}" for k in ENERGY_DEFINITIONS))
+_BOOLEAN = ("success", "aborted")
+
+
+def _checked_types(df: pd.DataFrame, path: Path) -> pd.DataFrame:
+    """The file's number and true/false columns as such; the first cell that is neither names the file,
+    its column and its line."""
+    out = df.copy()
+    for col in (c for c in _NUMERIC if c in df):
+        values = pd.to_numeric(df[col], errors="coerce")
+        bad = values.isna() & df[col].notna()
+        if bad.any():
+            i = int(bad.to_numpy().nonzero()[0][0])
+            raise ValueError(f"{path}: column {col}, line {i + 2}: {df[col].iloc[i]!r} is not a number")
+        out[col] = values
+    for col in (c for c in _BOOLEAN if c in df):
+        text = df[col].astype(str).str.strip().str.lower()
+        bad = ~text.isin(["true", "false", "1", "0", "1.0", "0.0"])
+        if bad.any():
+            i = int(bad.to_numpy().nonzero()[0][0])
+            raise ValueError(f"{path}: column {col}, line {i + 2}: {df[col].iloc[i]!r} is not True or False")
+        out[col] = text.isin(["true", "1", "1.0"])
+    return out
+
+
 def read_episodes(paths: list[Path]) -> pd.DataFrame:
     """The episodes of one or more reports' episodes.csv as one table, for a grid whose jobs were
     analysed in parts (sweeps on two machines, a job rerun after its sweep's directories were gone).
@@ -187,6 +213,7 @@ def read_episodes(paths: list[Path]) -> pd.DataFrame:
         missing = [c for c in _REQUIRED if c not in df]
         if missing:
             raise ValueError(f"{path}: not a report's episodes.csv (no column {', '.join(missing)})")
+        df = _checked_types(df, path)
         for job in dict.fromkeys(df["job"]):
             if job in owner:
                 raise ValueError(f"{path}: job {job} is also in {owner[job]}; drop it from one of them")

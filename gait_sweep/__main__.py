@@ -4,6 +4,7 @@ evaluate it, all in one run directory (a multirun job's directory is named after
 from __future__ import annotations
 
 import os
+import shlex
 import signal
 import sys
 import time
@@ -88,7 +89,7 @@ def _interrupted_line(exc: BaseException | None, run_dir: Path, cfg) -> str:
     at = (f"last checkpoint {found[-1].name} of {cfg.train.max_iterations} iterations" if found
           else "before its first checkpoint")
     return (f"interrupted ({name}): {run_dir}, {at}; the same command resumes it "
-            f"({' '.join(['python -m gait_sweep', *sys.argv[1:]])})")
+            f"({shlex.join(['python', '-m', 'gait_sweep', *sys.argv[1:]])})")
 
 
 def _run_claimed(cfg, dcfg: DictConfig, hc, run_dir: Path, multirun: bool) -> str:

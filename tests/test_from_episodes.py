@@ -131,3 +131,21 @@ def test_another_energy_definition_comes_from_the_csvs_own_columns(tmp_path, cap
     assert analysis_main([old, "--energy", "positive", "--out", str(tmp_path / "none")]) == 2
     assert f"{old}: no column energy_positive_j, cot_positive" in capsys.readouterr().err
     assert not (tmp_path / "none").exists()
+
+
+@pytest.mark.parametrize("column, value, says", [
+    ("vx_cmd", "fast", "'fast' is not a number"),
+    ("cot", "abc", "'abc' is not a number"),
+    ("success", "maybe", "'maybe' is not True or False"),
+])
+def test_a_cell_of_the_wrong_kind_is_one_line_naming_file_column_and_line(tmp_path, capsys, column, value, says):
+    rows = job_rows("soft", "trot", 0, 0.9)
+    path = tmp_path / "r" / "episodes.csv"
+    write(path, rows)
+    df = pd.read_csv(path, dtype=str)
+    df.loc[1, column] = value
+    df.to_csv(path, index=False)
+    assert analysis_main([str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"error: {path}: column {column}, line 3: {says}"]
+    assert not (tmp_path / "out").exists()

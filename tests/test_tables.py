@@ -108,3 +108,13 @@ def test_a_cell_that_does_not_run_its_gait_is_hatched_in_both_html_pages(tmp_pat
     assert render_html(table, "signed").count(NOT_GAIT_STYLE) == 2  # the pace cell and the legend
     page = markdown_page(render_markdown(table, "signed"), "t", tmp_path)
     assert page.count(NOT_GAIT_STYLE) == 1 and "[not pace: trot footfalls (match 0.20)]" in page
+
+
+def test_a_pipe_in_a_gait_label_keeps_every_table_and_page_cell_in_place(tmp_path):
+    from analysis import markdown as md
+    from analysis.page import markdown_page
+
+    line = md.row(["trot | fast", "0.50"])
+    assert md.cells(line) == ["trot | fast", "0.50"]
+    page = markdown_page("\n".join([*md.head(["gait", "CoT"]), line]), "t", tmp_path)
+    assert "<td>trot | fast</td><td>0.50</td>" in page

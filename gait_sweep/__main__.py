@@ -3,6 +3,7 @@ evaluate it, all in one run directory (a multirun job's directory is named after
 
 from __future__ import annotations
 
+import errno
 import os
 import shlex
 import signal
@@ -162,12 +163,31 @@ def _train_select_evaluate(cfg, run_dir: Path) -> None:
 
 
 def _refuse_file_as_directory(argv: list[str]) -> None:
-    """hydra.run.dir / hydra.sweep.dir naming an existing file: one line, before Hydra's own traceback."""
+    """hydra.run.dir / hydra.sweep.dir that cannot become a directory (a file, or a path through a file,
+    a dangling symlink or a symlink loop): one line, before Hydra's own traceback."""
     for item in argv:
         key, _, value = item.partition("=")
-        if key.lstrip("+") in ("hydra.run.dir", "hydra.sweep.dir") and value and Path(value).is_file():
-            print(f"error: {key}={value}: a file, not a directory; name a directory for the run", file=sys.stderr)
+        if key.lstrip("+") not in ("hydra.run.dir", "hydra.sweep.dir") or not value:
+            continue
+        problem = _not_a_directory(Path(value))
+        if problem:
+            print(f"error: {key}={value}: {problem}; name a directory for the run", file=sys.stderr)
             sys.exit(2)
+
+
+def _not_a_directory(path: Path) -> str | None:
+    """Why `path` cannot be (or become) a directory, or None."""
+    for p in [path, *path.parents]:
+        if p.is_symlink():
+            try:
+                os.stat(p)
+            except OSError as exc:
+                if exc.errno == errno.ELOOP:
+                    return f"{p} is a symlink loop"
+                return f"{p} is a symlink to {os.readlink(p)}, which does not exist"
+        if p.exists():
+            return None if p.is_dir() else f"{p} is a file, not a directory"
+    return None
 
 
 def main() -> None:

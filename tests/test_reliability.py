@@ -420,3 +420,23 @@ def test_a_run_directory_that_is_a_file_is_refused_in_one_line(tmp_path):
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "a file, not a directory" in r.stderr and "Traceback" not in r.stderr
     assert f.read_text() == "mine"
+
+
+def test_a_run_directory_that_cannot_be_made_is_named_with_why(tmp_path, capsys):
+    import os
+
+    from gait_sweep.__main__ import _not_a_directory, _refuse_file_as_directory
+
+    (tmp_path / "f").write_text("mine")
+    os.symlink(tmp_path / "nowhere", tmp_path / "dangling")
+    os.symlink(tmp_path / "loop_b", tmp_path / "loop_a")
+    os.symlink(tmp_path / "loop_a", tmp_path / "loop_b")
+    assert _not_a_directory(tmp_path / "f" / "sub") == f"{tmp_path / 'f'} is a file, not a directory"
+    assert _not_a_directory(tmp_path / "dangling" / "run") == (
+        f"{tmp_path / 'dangling'} is a symlink to {tmp_path / 'nowhere'}, which does not exist")
+    assert _not_a_directory(tmp_path / "loop_a" / "run") == f"{tmp_path / 'loop_a'} is a symlink loop"
+    assert _not_a_directory(tmp_path / "new" / "run") is None
+    with pytest.raises(SystemExit) as ex:
+        _refuse_file_as_directory([f"hydra.sweep.dir={tmp_path / 'f' / 'sub'}"])
+    assert ex.value.code == 2
+    assert capsys.readouterr().err.count("\n") == 1 and (tmp_path / "f").read_text() == "mine"

@@ -190,10 +190,42 @@ def _not_a_directory(path: Path) -> str | None:
     return None
 
 
+def _config_dirs(argv: list[str]) -> list[Path]:
+    """The --config-dir / -cd directories on Hydra's command line."""
+    out = []
+    for i, item in enumerate(argv):
+        if item in ("--config-dir", "-cd") and i + 1 < len(argv):
+            out.append(Path(argv[i + 1]))
+        elif item.startswith("--config-dir="):
+            out.append(Path(item.split("=", 1)[1]))
+    return out
+
+
+def _refuse_unreadable_yaml(argv: list[str]) -> None:
+    """A --config-dir YAML that is not plain YAML (a !!python/... tag, a syntax error): one line naming
+    the file and the line, before Hydra's loader would end in a traceback. Nothing in it is run."""
+    import yaml
+
+    for root in _config_dirs(argv):
+        for path in sorted(root.rglob("*.yaml")) if root.is_dir() else []:
+            try:
+                yaml.safe_load(path.read_text())
+            except yaml.MarkedYAMLError as exc:
+                mark = exc.problem_mark
+                where = f", line {mark.line + 1}" if mark is not None else ""
+                print(f"error: {path}{where}: {exc.problem} (config files are plain YAML; no tags run)",
+                      file=sys.stderr)
+                sys.exit(2)
+            except (yaml.YAMLError, OSError, UnicodeDecodeError) as exc:
+                print(f"error: {path}: not readable as YAML ({exc})", file=sys.stderr)
+                sys.exit(2)
+
+
 def main() -> None:
     from gait_sweep.progress import sweep_verdict, this_sitting
 
     _refuse_file_as_directory(sys.argv[1:])
+    _refuse_unreadable_yaml(sys.argv[1:])
     run()
     code, line = sweep_verdict(this_sitting())  # a multirun's jobs each returned; say if any did not run
     if code:

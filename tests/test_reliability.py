@@ -440,3 +440,17 @@ def test_a_run_directory_that_cannot_be_made_is_named_with_why(tmp_path, capsys)
         _refuse_file_as_directory([f"hydra.sweep.dir={tmp_path / 'f' / 'sub'}"])
     assert ex.value.code == 2
     assert capsys.readouterr().err.count("\n") == 1 and (tmp_path / "f").read_text() == "mine"
+
+
+def test_a_python_tag_in_a_config_dir_is_one_line_naming_file_and_line(tmp_path, capsys):
+    from gait_sweep.__main__ import _refuse_unreadable_yaml
+
+    (tmp_path / "gait").mkdir()
+    bad = tmp_path / "gait" / "x.yaml"
+    bad.write_text("name: x\nsequence: !!python/object/apply:os.system ['touch pwned']\n")
+    with pytest.raises(SystemExit) as ex:
+        _refuse_unreadable_yaml(["--config-dir", str(tmp_path), "gait=x"])
+    err = capsys.readouterr().err
+    assert ex.value.code == 2 and err.startswith(f"error: {bad}, line 2: could not determine a constructor")
+    assert err.count("\n") == 1 and not (tmp_path / "pwned").exists()
+    _refuse_unreadable_yaml(["gait=x"])  # no config dir: nothing to read, no exit

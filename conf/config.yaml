@@ -30,6 +30,9 @@ hydra:
       == The other commands (each takes --help) ==
       python -m gait_sweep.evaluate RUN_OR_SWEEP [eval=speed_sweep] [gait=NAME]   evaluate again: another checkpoint, speed grid or gait
       python -m gait_sweep.selection RUN_DIR         re-score the checkpoints and choose one (selection.json)
+      python -m gait_sweep.export RUN_DIR            the chosen policy as policy.onnx, policy.json, policy.xml
+      python gait_sweep/replay.py POLICY.json        run an exported policy in plain MuJoCo (no training code)
+      python -m gait_sweep.animate RUN_OR_POLICY OUT.mp4 [--speed V --duration S]   a video of a policy
       python -m gait_sweep.bench                     throughput: env and training against raw mujoco.rollout
       python -m gait_sweep.tb_summary RUN_OR_SWEEP   a finished run's config and metrics for TensorBoard's HParams
       python -m gait_sweep.foxglove_layout           the Foxglove layout for the MCAP logs
@@ -43,6 +46,7 @@ hydra:
       python -m analysis.studycurves ...             training curves of study rows
       python -m studies.study ROOT --suite S [--seeds 0,1,2]   the learning-quality studies (run in a queue, tabulate)
       python -m studies.selection_check RUN_OR_SWEEP re-score every checkpoint at full length
+      python -m studies.convergence POLICY ... --out DIR   CoT at finer physics steps and solver settings
 
       == Configuration groups (choose one with GROUP=OPTION) ==
       $APP_CONFIG_GROUPS

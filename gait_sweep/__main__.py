@@ -1,5 +1,7 @@
-"""`python -m gait_sweep [overrides]`: compose the config, train, select the best checkpoint and
-evaluate it, all in one run directory (a multirun job's directory is named after its overrides)."""
+"""`python -m gait_sweep [overrides]` (or `gait-sweep [train] [overrides]`): compose the config, train,
+select the best checkpoint, evaluate it and export its policy, all in one run directory (a multirun
+job's directory is named after its overrides). `gait-sweep COMMAND ...` runs the tool's other commands
+(gait_sweep.cli)."""
 
 from __future__ import annotations
 
@@ -222,8 +224,14 @@ def _refuse_unreadable_yaml(argv: list[str]) -> None:
 
 
 def main() -> None:
+    from gait_sweep import cli
     from gait_sweep.progress import sweep_verdict, this_sitting
 
+    code = cli.dispatch(sys.argv[1:])
+    if code is not None:
+        sys.exit(code)
+    if sys.argv[1:2] == ["train"]:  # `gait-sweep train [overrides]`: the overrides are Hydra's
+        sys.argv = [sys.argv[0], *sys.argv[2:]]
     _refuse_file_as_directory(sys.argv[1:])
     _refuse_unreadable_yaml(sys.argv[1:])
     run()

@@ -189,25 +189,36 @@ def test_schema_defaults_are_the_group_file_they_describe(group, name):
     assert load_group_file(CONF_DIR / group / f"{name}.yaml", schema, group) == schema()
 
 
-@pytest.mark.slow
-def test_gait_sweep_help_lists_every_command():
-    """Every module with a command line (`python -m ...`) is named by `gait-sweep --help`, and every
-    command it names exists."""
-    import re
-    import subprocess
-    import sys
+def test_gait_sweep_names_every_command_line_in_one_screen(capsys):
+    """Every module with a command line is a command of `gait-sweep` (but the animation's renderer
+    process, which the report starts), every command has a main, and the help fits a screen."""
+    import importlib
     from pathlib import Path
 
+    from gait_sweep.cli import COMMANDS, dispatch
+
     root = Path(__file__).resolve().parent.parent
-    r = subprocess.run([sys.executable, "-m", "gait_sweep", "--help"], cwd=root, capture_output=True, text=True, timeout=60)
+    modules = {f"{p.parent.name}.{p.stem}" for pkg in ("gait_sweep", "analysis", "studies") for p in (root / pkg).glob("*.py")
+               if 'if __name__ == "__main__"' in p.read_text()}
+    named = {c.module for c in COMMANDS.values()}
+    assert modules - {"analysis.animation", "gait_sweep.__main__", "analysis.__main__"} <= named, sorted(modules - named)
+    assert all(callable(importlib.import_module(c.module).main) for c in COMMANDS.values())
+    assert dispatch(["--help"]) == 0
+    out = capsys.readouterr().out
+    assert len(out.splitlines()) < 60 and "--cfg job" in out and "--hydra-help" in out
+    assert all(f"  {name} " in out for name in COMMANDS)
+    assert dispatch(["gait=trot"]) is None and dispatch(["train", "gait=trot"]) is None  # training: Hydra's
+
+
+@pytest.mark.slow
+def test_the_training_commands_help_lists_its_config_groups():
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-m", "gait_sweep", "train", "--help"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr[-2000:]
-    listed = set(re.findall(r"python -m ([a-z_.]+)", r.stdout))
-    modules = {f"{p.parent.name}.{p.stem}" if p.stem != "__main__" else p.parent.name
-               for pkg in ("gait_sweep", "analysis", "studies") for p in (root / pkg).glob("*.py")
-               if 'if __name__ == "__main__"' in p.read_text() or p.stem == "__main__"}
-    assert modules <= listed, sorted(modules - listed)
-    assert listed <= modules, sorted(listed - modules)
     assert "gait: all, canter, half_bound, none, pace, rotary_gallop, trot" in r.stdout
+    assert len(r.stdout.splitlines()) < 60
 
 
 def test_the_laptop_grids_share_the_papers_rows_and_the_torque_grid_its_budget():

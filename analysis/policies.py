@@ -26,7 +26,7 @@ from analysis.sweep import load_sweep, mode_order
 
 MATCH_SPEED = 1.0  # m/s: where the gait match is judged (soft constraints), as analysis.targets does
 MATCH_MARGIN = 0.05  # the one policy's match may lie this far below the per-gait row's mean...
-MATCH_FLOOR = 0.80  # ...or above this
+STUDENT_MATCH = 0.80  # ...or at least this (a student's own target, not the tables' floor)
 SPEED_COMMANDS = (1.0, 2.0)
 SPEED_TOLERANCE = 0.10
 
@@ -83,11 +83,11 @@ def targets(per_gait: pd.DataFrame, one: pd.DataFrame) -> list[Verdict]:
     ref = soft1(per_gait).groupby("gait")["gait_match"].mean()
     short = []
     for r in soft1(one).sort_values(["gait", "seed"]).itertuples():
-        need = min(ref.get(r.gait, MATCH_FLOOR) - MATCH_MARGIN, MATCH_FLOOR)
+        need = min(ref.get(r.gait, STUDENT_MATCH) - MATCH_MARGIN, STUDENT_MATCH)
         if not r.gait_match >= need:
             short.append(f"{r.gait} s{int(r.seed)} {r.gait_match:.3f} < {need:.3f}")
     out.append(Verdict("gait match at 1 m/s, soft, every seed",
-                       f"within {MATCH_MARGIN} of the per-gait row's mean, or >= {MATCH_FLOOR}",
+                       f"within {MATCH_MARGIN} of the per-gait row's mean, or >= {STUDENT_MATCH}",
                        "; ".join(short) or "all rows", not short and not soft1(one).empty))
     for mode in mode_order(set(one["mode"])):
         k_ref = int(per_gait[per_gait["mode"] == mode]["success"].astype(bool).sum())

@@ -42,6 +42,7 @@ from gait_sweep.constraints import AbortState, evaluate_aborts
 from gait_sweep.energy import ENERGY_DEFINITIONS, actuator_energies
 from gait_sweep.gaits import GaitTracker
 from gait_sweep.geometry import quat_rotate_inverse, quat_to_rpy, squared_norm, yaw_sin_cos
+from gait_sweep.observations import N_JOINTS
 from gait_sweep.physics import make_physics
 from gait_sweep.records import PhysicsRecord, StepRecord
 from gait_sweep.resources import cpu_share
@@ -78,7 +79,7 @@ class GaitEnv(VecEnv):
     def __init__(self, cfg: Config, num_envs: int, device: str = "cpu", seed: int = 0):
         self.cfg = cfg
         self.num_envs = num_envs
-        self.num_actions = 12
+        self.num_actions = N_JOINTS
         self.device = device
         self.dt = cfg.env.dt
         self.max_episode_length = int(round(cfg.env.episode_length_s / self.dt))
@@ -106,7 +107,7 @@ class GaitEnv(VecEnv):
         self._state_out = a.zeros((n, dec, nstate))
         self._sensor_out = a.zeros((n, dec, m.nsensordata))
         self._control = a.zeros((n, dec, m.nu))
-        self._dq = a.zeros((n, dec, 12))  # joint displacement per physics sub-step (eq. 23)
+        self._dq = a.zeros((n, dec, N_JOINTS))  # joint displacement per physics sub-step (eq. 23)
         self.sensors = a.zeros((n, m.nsensordata))
 
         self.stance_joints = a.asarray(stance_qpos(cfg.robot)[7:])
@@ -119,9 +120,9 @@ class GaitEnv(VecEnv):
         # its own random stream, so runs without it keep their numbers bit for bit
         self.command_countdown = a.zeros(n, dtype=xp.int64)
         self._command_rng = np.random.default_rng([seed, 2])
-        self.actions = a.zeros((n, 12))
-        self.joint_torque = a.zeros((n, 12))
-        self.prev_joint_vel = a.zeros((n, 12))
+        self.actions = a.zeros((n, N_JOINTS))
+        self.joint_torque = a.zeros((n, N_JOINTS))
+        self.prev_joint_vel = a.zeros((n, N_JOINTS))
         self.prev_base_vz = a.zeros(n)
         self.contact = a.zeros((n, 4), dtype=xp.bool)
         self.air_time = a.zeros((n, 4))
@@ -182,7 +183,7 @@ class GaitEnv(VecEnv):
         qpos = state[:, self.qpos_slice]
         qvel = state[:, self.qvel_slice]
         scale = self.start_noise[a.to_numpy(ids)][:, None]
-        qpos[:, 7:] += scale * self.rng.uniform(-e.init_joint_noise, e.init_joint_noise, (k, 12))
+        qpos[:, 7:] += scale * self.rng.uniform(-e.init_joint_noise, e.init_joint_noise, (k, N_JOINTS))
         qvel[:, :6] = scale * self.rng.uniform(-e.init_velocity_noise, e.init_velocity_noise, (k, 6))
         self.state[ids] = a.asarray(state)
         if self.fixed_command is not None:
@@ -255,7 +256,7 @@ class GaitEnv(VecEnv):
         return PhysicsRecord(
             joint_torque=h(self._sensor_out[:, :, self.layout.joint_torque]),
             joint_position=h(self._state_out[:, :, self.joint_qpos_slice]),
-            joint_velocity=h(self._state_out[:, :, qvel_at:qvel_at + 12]),
+            joint_velocity=h(self._state_out[:, :, qvel_at:qvel_at + N_JOINTS]),
         )
 
     def _rows_on_host(self, envs: np.ndarray | None) -> Callable[[Array], np.ndarray]:

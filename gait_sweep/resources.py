@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import dataclasses
 import os
-from pathlib import Path
+
+import psutil
 
 from gait_sweep.config import Config, ConfigError
 from gait_sweep.progress import SWEEP_JOBS_ENV
@@ -90,20 +91,15 @@ def memory_estimate_bytes(cfg: Config) -> int:
     return cfg.train.num_envs * (per_env_physics + per_env_storage)
 
 
-def available_memory_bytes() -> int | None:
-    try:
-        for line in Path("/proc/meminfo").read_text().splitlines():
-            if line.startswith("MemAvailable:"):
-                return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    return None
+def available_memory_bytes() -> int:
+    """What the OS can give a new process without swapping (psutil's available memory)."""
+    return int(psutil.virtual_memory().available)
 
 
 def check_memory(cfg: Config) -> None:
     """Refuse, before the run directory is claimed, a budget whose buffers cannot fit in memory."""
     need, have = memory_estimate_bytes(cfg), available_memory_bytes()
-    if have is not None and need > have:
+    if need > have:
         raise ConfigError(f"train.num_envs: {cfg.train.num_envs} envs x {cfg.train.num_steps_per_env} steps need about "
                           f"{need / 2**30:.1f} GiB, and {have / 2**30:.1f} GiB are available; lower train.num_envs")
 

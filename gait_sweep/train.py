@@ -231,12 +231,14 @@ def train(cfg: Config, run_dir: Path) -> None:
     for set_for in schedules:  # the schedules follow the iteration, resumes included
         set_for(start)
     runner.logger.iteration_hooks = schedules
+    # an earlier segment that was killed, or whose log failed to close: made whole, even when training
+    # itself is complete (a failure at the log's close must not leave the .part for good)
+    unfinished = sorted(run_dir.glob("*.mcap" + PART_SUFFIX)) + sorted(run_dir.glob(f"*.mcap{PART_SUFFIX}{KILLED_SUFFIX}"))
+    for part in unfinished:
+        print(f"finalised {finalize_part(part).name} from the earlier run's {part.name}", flush=True)
     if remaining <= 0:
         env.close()
         return
-    unfinished = sorted(run_dir.glob("*.mcap" + PART_SUFFIX)) + sorted(run_dir.glob(f"*.mcap{PART_SUFFIX}{KILLED_SUFFIX}"))
-    for part in unfinished:  # an earlier, killed segment: made whole
-        print(f"finalised {finalize_part(part).name} from the killed run's {part.name}", flush=True)
     log = steps = None
     if cfg.train.log_envs > 0:
         name = "train.mcap" if start == 0 else f"train_from_{start}.mcap"

@@ -237,3 +237,19 @@ def test_a_device_this_machine_lacks_is_refused_before_any_directory(tmp_path):
     r = subprocess.run([sys.executable, "-m", "gait_sweep", "train=smoke", "device=gpu", f"hydra.run.dir={single}"],
                        cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert r.returncode == 2 and "device: cpu, cuda or cuda:N, got 'gpu'" in r.stderr and not single.exists()
+
+
+@pytest.mark.slow
+def test_a_complete_training_still_finalises_a_log_left_unfinished(compose, tmp_path, capsys):
+    """A run whose training log failed to close (its train.mcap.part left behind) and whose training is
+    complete: the rerun finalises the log before it says there is nothing to train."""
+    from gait_sweep.mcap_log import read_mcap
+    from gait_sweep.train import train
+
+    cfg = compose(["train=smoke", "train.log_envs=1"])
+    train(cfg, tmp_path)
+    (tmp_path / "train.mcap").rename(tmp_path / "train.mcap.part")
+    train(cfg, tmp_path)
+    out = capsys.readouterr().out
+    assert "training already complete" in out and "finalised train.mcap" in out
+    assert not (tmp_path / "train.mcap.part").exists() and read_mcap(tmp_path / "train.mcap").messages

@@ -114,9 +114,11 @@ def _run_claimed(cfg, dcfg: DictConfig, hc, run_dir: Path, multirun: bool) -> st
             try:
                 _train_select_evaluate(cfg, run_dir)
             except Exception:  # noqa: BLE001 - recorded in the run directory; a sweep's other jobs go on
-                trace = job.mark_failed(run_dir)
-                print(f"job failed, traceback in {run_dir / job.FAILED}:\n{trace}", file=sys.stderr, flush=True)
-                print(f"error: {run_dir}: {job.failure_cause()}", file=sys.stderr, flush=True)
+                unrecorded = job.mark_failed(run_dir)
+                if unrecorded:  # failed.txt could not be written: the traceback goes nowhere else
+                    print(unrecorded, file=sys.stderr, end="", flush=True)
+                where = "" if unrecorded else f"; traceback in {run_dir / job.FAILED}"
+                print(f"error: {job.failure_cause()} (job {run_dir}{where})", file=sys.stderr, flush=True)
                 if not multirun:
                     sys.exit(1)
                 return "failed"

@@ -161,17 +161,17 @@ def mark_done(run_dir: Path, cfg: Config, summary: dict | None = None) -> None:
                                        "finished": timestamp(), **(summary or {})}, indent=2))
 
 
-def mark_failed(run_dir: Path) -> str:
-    """Record the exception being handled in RUN_DIR/failed.txt and return its traceback. Where the
-    directory cannot be written (read-only, disk full) the traceback is still returned, with the
-    cause in one line at its end, and no half-written file is left."""
+def mark_failed(run_dir: Path) -> str | None:
+    """Record the exception being handled in RUN_DIR/failed.txt; None when it is recorded there, else
+    (the directory read-only, the disk full) its traceback, with why it is not recorded at its end, and
+    no half-written file is left."""
     text = traceback.format_exc()
     try:
         write_text(run_dir / FAILED, text)
     except OSError as exc:
         (run_dir / (FAILED + ".part")).unlink(missing_ok=True)
-        text += f"(not recorded in {run_dir / FAILED}: {exc.strerror or exc})\n"
-    return text
+        return text + f"(not recorded in {run_dir / FAILED}: {exc.strerror or exc})\n"
+    return None
 
 
 def failure_cause() -> str:

@@ -278,7 +278,7 @@ def test_a_full_disk_fails_the_run_in_one_line_naming_the_file_and_leaves_no_hal
     r = _run(tmp_path, out, "train=smoke")
     assert r.returncode == 1
     last = r.stderr.strip().splitlines()[-1]
-    assert last.startswith(f"error: {out}: No space left on device: {out}/"), last
+    assert last.startswith(f"error: No space left on device: {out}/") and last.endswith(f"(job {out})"), last
     assert (out / "run.json").is_file()  # it got past the claim and failed while training
     assert not list(out.glob("*.pt.part")) and not list(out.glob("failed.txt*")) and not (out / "__main__.log").exists()
 

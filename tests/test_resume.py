@@ -114,6 +114,11 @@ def test_a_failing_job_is_recorded_and_the_sweep_goes_on(tmp_path):
                        cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert r.returncode == 1, r.stderr[-3000:]  # the sweep went on, and says at its end that jobs failed
     assert "sweep ended with 2 failed" in r.stderr
+    # each failure one line that names the checkpoint; the traceback only in failed.txt
+    assert "Traceback" not in r.stderr
+    for gait in ("trot", "pace"):
+        ckpt = root / f"gait={gait},train=smoke" / "model_0.pt"
+        assert any(line.startswith("error: CheckpointError: ") and str(ckpt) in line for line in r.stderr.splitlines())
     for gait in ("trot", "pace"):
         job = _job(root, gait)
         assert (job / "failed.txt").is_file() and not (job / "done.json").is_file()

@@ -200,8 +200,14 @@ def tables_from_episodes(csvs: list[Path], out_dir: Path | None = None, energy: 
           render_markdown(table, energy), render_gait_match_markdown(by_seed),
           render_named_gaits_markdown(named), render_separation_markdown(sep),
           targets.render_markdown(targets.check_all(df))]
+    figure = figures.cot_vs_speed(table, df, out_dir / "cot_vs_speed.png", energy)
+    if figure:
+        files["cot_vs_speed"] = figure
+        cap = f"CoT ({energy}) against commanded speed: the cells of the tables above"
+        md += ["## Figures", "", f"![{cap}]({figure.name})", "", f"*{cap}*", ""]
     (out_dir / "summary.md").write_text("\n".join(md) + "\n")
     files["summary"] = out_dir / "summary.md"
+    files["summary.html"] = html_from_markdown(out_dir / "summary.md", inline=False)
     return files
 
 

@@ -156,7 +156,7 @@ def not_gait_text(gait: str, label: str, runs: str | None, match: float) -> str:
     if runs == gait:
         return f"{named} footfalls, off the reference's timing (match {match:.2f})"
     if named is None:
-        return f"not {label.lower()}: no gait named (match {match:.2f})"
+        return f"not {label.lower()}: match {match:.2f}, footfalls not classified in this record"
     if named.startswith("mixed: "):
         return f"not {label.lower()}: footfalls {named} (match {match:.2f})"
     return f"not {label.lower()}: {named} footfalls (match {match:.2f})"

@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gait_sweep.config import LEGS
+from gait_sweep.config import DIAGRAM_LEGS, LEGS
 from gait_sweep.mcap_log import McapContents, episode_at, read_mcap
 
 CLIP_S = 2.0  # the episode's last 2 s: 2-9 strides of the steady gait, or all of it if it ran less
@@ -43,7 +43,7 @@ SKY = (236, 241, 248)
 LEG_COLOURS = {"LF": (31, 70, 160), "RF": (120, 165, 235), "LH": (165, 30, 30), "RH": (240, 140, 120)}
 CONTACT = (250, 205, 20)  # a foot on the ground
 STRIP_ROW = 7  # px per leg in the footfall strip under the picture
-STRIP_LEGS = ("LH", "RH", "LF", "RF")  # the strip's rows, top to bottom (the paper's Figure 2 order)
+STRIP_LEGS = DIAGRAM_LEGS  # the strip's rows, top to bottom (the paper's Figure 2 order)
 
 
 def footfall_strip(contact: np.ndarray, frame: int, width: int = WIDTH) -> np.ndarray:

@@ -23,10 +23,10 @@ import pandas as pd  # noqa: E402
 from analysis.paper import GAIT_LABELS, GAITS
 from analysis.sweep import Job, Setting, Sweep, setting_order
 from analysis.trainlog import resume_points, scalars  # noqa: E402
-from gait_sweep.config import LEGS  # noqa: E402
+from gait_sweep.config import DIAGRAM_LEGS, LEGS  # noqa: E402
 from gait_sweep.mcap_log import episode_at  # noqa: E402
 
-LEG_ROWS = ["LH", "RH", "LF", "RF"]  # the paper's row order (top to bottom)
+LEG_ROWS = list(DIAGRAM_LEGS)  # the paper's row order (top to bottom), as every diagram
 LEG_INDEX = {leg: k for k, leg in enumerate(LEGS)}  # column in logged contact arrays
 TRAINING_PANELS = [("Loss/learning_rate", "learning rate", True), ("Policy/mean_std", "mean action-noise std", True),
                    ("Loss/surrogate", "surrogate loss", False), ("Loss/value", "value-function loss", False)]

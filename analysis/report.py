@@ -270,17 +270,7 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
     extra_table = (cells(sweep, episodes(sweep, energy=extra_energy, success=success, source=source))
                    if extra_energy else None)
 
-    for setting in setting_order({j.setting for j in sweep.jobs}):
-        p = figures.training_curves(sweep, setting, out_dir / f"training_{setting.slug}.png")
-        if p:
-            fig_no = {"soft": "Figure 3", "hard": "Figure 4"}.get(setting.mode, "Training")
-            rep.figures.append((f"{fig_no}: PPO metrics, {setting.caption}", p))
-    p = figures.cot_vs_speed(table, df, out_dir / "cot_vs_speed.png", energy_name)
-    if p:
-        rep.figures.append((f"CoT ({energy_name}) against commanded speed", p))
-    p = figures.training_reward(sweep, out_dir / "training_reward.png")
-    if p:
-        rep.figures.append(("Mean episode reward during training", p))
+    # in the paper's order: Figure 2 (footfalls), Figures 3-4 (training), then ours
     for job in figures.gait_order(sweep.jobs):
         for gait in job.gaits:  # a gait set's job: one diagram per member
             p, note = figures.gait_diagram(job, out_dir / f"gait_{job.setting.slug}_{gait}_s{job.seed}.png",
@@ -292,6 +282,17 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
             elif note:
                 rep.problems.append(f"{job.name}: gait diagram not drawn: {note}")
 
+    for setting in setting_order({j.setting for j in sweep.jobs}):
+        p = figures.training_curves(sweep, setting, out_dir / f"training_{setting.slug}.png")
+        if p:
+            fig_no = {"soft": "Figure 3", "hard": "Figure 4"}.get(setting.mode, "Training")
+            rep.figures.append((f"{fig_no}: PPO metrics, {setting.caption}", p))
+    p = figures.cot_vs_speed(table, df, out_dir / "cot_vs_speed.png", energy_name)
+    if p:
+        rep.figures.append((f"CoT ({energy_name}) against commanded speed", p))
+    p = figures.training_reward(sweep, out_dir / "training_reward.png")
+    if p:
+        rep.figures.append(("Mean episode reward during training", p))
     if policies:
         kept, policy_problems = keep_policies(sweep, out_dir)
         rep.problems += policy_problems

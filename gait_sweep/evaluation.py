@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from gait_sweep.config import LEGS, Config, config_json, eval_decimation
+from gait_sweep.config import DIAGRAM_LEGS, LEGS, Config, config_json, eval_decimation
 from gait_sweep.energy import ENERGY_DEFINITIONS, cost_of_transport
 from gait_sweep.footfall import classify
 from gait_sweep.mcap_log import McapLog
@@ -46,8 +46,9 @@ def footfall_order(contacts: np.ndarray, max_sets: int = 12) -> list[str]:
 
 
 def contact_diagram(contacts: np.ndarray) -> list[str]:
-    """One text row per leg: '#' in contact, '.' in the air, one character per policy step."""
-    return [f"{leg} " + "".join("#" if on else "." for on in contacts[:, i]) for i, leg in enumerate(LEGS)]
+    """One text row per leg in DIAGRAM_LEGS order: '#' in contact, '.' in the air, one character per
+    policy step."""
+    return [f"{leg} " + "".join("#" if on else "." for on in contacts[:, LEGS.index(leg)]) for leg in DIAGRAM_LEGS]
 
 
 class _EpisodeStats:

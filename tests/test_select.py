@@ -34,7 +34,7 @@ def test_footfall_order_and_diagram():
     lf_rh, rf_lh = [True, False, False, True], [False, True, True, False]
     history = np.array([lf_rh, lf_rh, [True] * 4, rf_lh, rf_lh, lf_rh])
     assert footfall_order(history) == ["LF+RH", "LF+RF+LH+RH", "RF+LH", "LF+RH"]
-    assert contact_diagram(history) == ["LF ###..#", "RF ..###.", "LH ..###.", "RH ###..#"]
+    assert contact_diagram(history) == ["LH ..###.", "RH ###..#", "LF ###..#", "RF ..###."]  # the paper's rows
 
 
 @pytest.mark.slow

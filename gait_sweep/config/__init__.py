@@ -31,10 +31,11 @@ from gait_sweep.config.environment import CommandConfig, ContactConfig, Curricul
 from gait_sweep.config.gait import GaitConfig
 from gait_sweep.config.learning import EvalConfig, PPOConfig, SelectConfig, TrainConfig
 from gait_sweep.config.reward import ABORT_NAMES, ConstraintsConfig, RewardConfig, RewardConstants, RewardWeights
-from gait_sweep.config.robot import JOINTS, LEGS, RobotConfig, joint_names
+from gait_sweep.config.robot import DIAGRAM_LEGS, JOINTS, LEGS, RobotConfig, joint_names
 
 __all__ = [
-    "ABORT_NAMES", "CONF_DIR", "GROUPS", "JOINTS", "LEGS", "CommandConfig", "Config", "ConfigError", "ConstraintsConfig",
+    "ABORT_NAMES", "CONF_DIR", "DIAGRAM_LEGS", "GROUPS", "JOINTS", "LEGS", "CommandConfig", "Config", "ConfigError",
+    "ConstraintsConfig",
     "ContactConfig", "ControlConfig", "CurriculumConfig", "EnvConfig", "EvalConfig", "GaitConfig", "PPOConfig",
     "PriorConfig", "RewardConfig", "RewardConstants", "RewardWeights", "RobotConfig", "SelectConfig", "SolverConfig",
     "TorqueLimitConfig", "TrainConfig", "compose_config", "config_json", "discover_gaits", "eval_decimation", "load_gait",

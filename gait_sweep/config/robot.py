@@ -11,6 +11,7 @@ from omegaconf import MISSING
 from gait_sweep.checks import ConfigError, finite_tree, positive, vector
 
 LEGS = ("LF", "RF", "LH", "RH")
+DIAGRAM_LEGS = ("LH", "RH", "LF", "RF")  # every footfall diagram's rows, top to bottom (the paper's Figure 2)
 JOINTS = ("HAA", "HFE", "KFE")
 
 

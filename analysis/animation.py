@@ -60,8 +60,34 @@ def footfall_strip(contact: np.ndarray, frame: int, width: int = WIDTH) -> np.nd
     return strip
 
 
-def _with_strip(image: np.ndarray, contact: np.ndarray, frame: int) -> np.ndarray:
-    return np.concatenate([image[:, :, :3], footfall_strip(contact, frame, image.shape[1])], axis=0)
+def _with_strip(image: np.ndarray, contact: np.ndarray, frame: int, caption: str = "") -> np.ndarray:
+    picture = _with_caption(np.ascontiguousarray(image[:, :, :3]), caption) if caption else image[:, :, :3]
+    return np.concatenate([picture, footfall_strip(contact, frame, image.shape[1])], axis=0)
+
+
+def _with_caption(image: np.ndarray, text: str) -> np.ndarray:
+    """The caption in the frame's top left, dark on a light band, so it reads on any background."""
+    from PIL import Image, ImageDraw
+
+    im = Image.fromarray(image)
+    draw = ImageDraw.Draw(im)
+    box = draw.textbbox((4, 3), text)
+    draw.rectangle((box[0] - 2, box[1] - 2, box[2] + 2, box[3] + 2), fill=(255, 255, 255))
+    draw.text((4, 3), text, fill=(20, 20, 20))
+    return np.asarray(im)
+
+
+def caption(clip: "Clip") -> str:
+    """What a frame says: the gait commanded and the command, what the footfall classifier names the
+    clip, and the speed the base moved at over it."""
+    from gait_sweep.footfall import classify
+
+    gait = json.loads(clip.config_json or "{}").get("gait", {}).get("name", "?")
+    span = float(clip.time_s[-1] - clip.time_s[0]) if len(clip.time_s) > 1 else 0.0
+    speed = float(np.linalg.norm(clip.qpos[-1, :2] - clip.qpos[0, :2]) / span) if span > 0 else 0.0
+    named = classify(clip.contact, clip.frame_s, transient_s=0.0).gait.replace("_", " ")
+    command = clip.label.split(" #")[0]
+    return f"{gait.replace('_', ' ')} at {command} | footfalls: {named} | {speed:.2f} m/s"
 
 
 @dataclass(frozen=True)
@@ -153,6 +179,7 @@ def render_matplotlib(clip: Clip) -> list[np.ndarray]:
     """Side view from the logged link frames: per leg hip -> thigh -> shank -> foot in its LEG_COLOURS
     colour, a foot yellow while it is in contact, ticks on the floor that slide by as the robot moves
     (the view follows the base), the footfall strip underneath."""
+    text = caption(clip)
     import matplotlib
 
     matplotlib.use("Agg")
@@ -184,7 +211,7 @@ def render_matplotlib(clip: Clip) -> list[np.ndarray]:
         ax.set_title(f"{clip.label}  t = {clip.time_s[f]:.2f} s", fontsize=8)
         fig.tight_layout(pad=0.3)
         fig.canvas.draw()
-        out.append(_with_strip(np.asarray(fig.canvas.buffer_rgba()), clip.contact, f))
+        out.append(_with_strip(np.asarray(fig.canvas.buffer_rgba()), clip.contact, f, text))
     plt.close(fig)
     return out
 
@@ -232,6 +259,7 @@ def _visual_spec(cfg):
 def render_mujoco(clip: Clip) -> list[np.ndarray]:
     """MuJoCo's renderer on the logged config's model dressed by _visual_spec, posed frame by frame
     (kinematics only), a foot yellow while in contact, the footfall strip underneath."""
+    text = caption(clip)
     import mujoco
     from omegaconf import OmegaConf
 
@@ -257,7 +285,7 @@ def render_mujoco(clip: Clip) -> list[np.ndarray]:
             renderer.update_scene(d, camera=cam)
             frame = renderer.render().copy()
             frame[frame.sum(axis=-1) == 0] = SKY  # no skybox in the model: the background is black
-            out.append(_with_strip(frame, clip.contact, f))
+            out.append(_with_strip(frame, clip.contact, f, text))
     return out
 
 

@@ -168,11 +168,13 @@ def test_an_animation_is_written_as_a_real_mp4_and_a_gif_in_one_palette(tmp_path
 
 
 def test_a_policy_is_animated_at_any_command_and_duration(exported, tmp_path):
-    from analysis.animation import animate_all, read_clip
+    from analysis.animation import animate_all, caption, read_clip
     from gait_sweep.animate import episode_log
 
     log = episode_log(exported[2]["sidecar"].parent, 2.0, 0.5, tmp_path)
     clip = read_clip(log, 2.0, clip_s=0.5)
     assert clip.label.startswith("{2, 0, 0}") and len(clip.time_s) >= 1
+    text = caption(clip)  # in every frame: the gait commanded, the command, what the classifier saw, the speed
+    assert text.startswith("trot at {2, 0, 0} | footfalls: ") and text.endswith(" m/s")
     done = animate_all([(log, tmp_path / "a.mp4")], 2.0, "matplotlib", clip_s=0.5)
     assert done[tmp_path / "a.mp4"].frames == len(clip.time_s)

@@ -1,5 +1,3 @@
-# Laptop budget: a walking policy on a 2-core CPU (its measured wall times: docs/results.md).
-num_envs: 1024
-num_steps_per_env: 24
-max_iterations: 650
-save_interval: 50
+# Laptop budget, a walking policy on a 2-core CPU: the schema's defaults (gait_sweep/config/learning.py,
+# TrainConfig: 1024 envs x 24 steps x 650 iterations, a checkpoint every 50).
+{}

@@ -1,5 +1,2 @@
-# A grid budget: half the default, for the 36-job grid on a 2-core CPU (measured times: docs/gaits.md).
-num_envs: 1024
-num_steps_per_env: 24
+# A grid budget: half the default's iterations, for the 36-job grid on a 2-core CPU.
 max_iterations: 350
-save_interval: 50

@@ -1,5 +1,4 @@
-# The paper's scale: 25,000 iterations ("epochs"); for a GPU box or a long night.
+# The paper's scale: 25,000 iterations ("epochs") of 4096 envs; for a GPU box or a long night.
 num_envs: 4096
-num_steps_per_env: 24
 max_iterations: 25000
 save_interval: 500

@@ -89,7 +89,7 @@ def evaluate_cached(cfg: Config, policy: Path, path: Path) -> EvalResult:
     return result
 
 
-def rows_of(name: str, cfg: Config, setting: str, result: EvalResult) -> list[dict]:
+def rows_of(name: str, cfg: Config, setting: str, result: EvalResult, it_s: float | None = None) -> list[dict]:
     rows = []
     for c in result.commands:
         full = [r for r in c.runs if not r.aborted]
@@ -98,7 +98,9 @@ def rows_of(name: str, cfg: Config, setting: str, result: EvalResult) -> list[di
                      "train_hz": round(1 / cfg.env.timestep), "setting": setting,
                      "eval_hz": round(1 / result.physics_timestep) if result.physics_timestep else None,
                      "vx": c.vx, "episodes": c.episodes, "ran": len(full), "cot": iv.mean, "cot_low": iv.low,
-                     "cot_high": iv.high, "speed": sum(r.mean_forward_speed for r in full) / len(full) if full else None})
+                     "cot_high": iv.high, "speed": sum(r.mean_forward_speed for r in full) / len(full) if full else None,
+                     "iteration_s": it_s,
+                     "job_min": it_s * cfg.train.max_iterations / 60 if it_s else None})
     return rows
 
 
@@ -109,6 +111,17 @@ def with_shifts(df: pd.DataFrame) -> pd.DataFrame:
     return joined.assign(cot_shift_pct=100 * (joined["cot"] / joined["cot_ref"] - 1),
                          speed_shift_pct=100 * (joined["speed"] / joined["speed_ref"] - 1)).drop(
         columns=["cot_ref", "speed_ref"])
+
+
+def iteration_seconds(run_dir: Path) -> float | None:
+    """The median seconds of one training iteration (collection + update, from TensorBoard): a job's
+    price without the stalls of a paused or shared machine."""
+    from analysis.trainlog import scalars
+
+    s = scalars(run_dir)
+    if "Perf/collection_time" not in s or "Perf/learning_time" not in s:
+        return None
+    return float((s["Perf/collection_time"] + s["Perf/learning_time"]).median())
 
 
 def render(df: pd.DataFrame) -> str:
@@ -136,6 +149,8 @@ def main(argv: list[str] | None = None) -> int:
         steps = [float(s) for s in args.steps.split(",")]
         policies = [load_policy(p) for p in args.policies]
         plans = [(name, cfg, policy, settings(cfg, steps, args.variants)) for name, cfg, policy in policies]
+        prices = {name: iteration_seconds(src) if (src / CONFIG).is_file() else None
+                  for src, (name, _, _) in zip(args.policies, policies)}
     except (ConfigError, ValueError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -143,7 +158,7 @@ def main(argv: list[str] | None = None) -> int:
     for name, cfg, policy, plan in plans:
         for setting, c in plan:
             result = evaluate_cached(c, policy, args.out / name / f"{setting.replace('/', '_')}.json")
-            rows += rows_of(name, cfg, setting, result)
+            rows += rows_of(name, cfg, setting, result, prices[name])
             print(f"{name} {setting}: " + ", ".join(f"{r['vx']:g} m/s CoT {r['cot'] if r['cot'] is None else round(r['cot'], 3)}"
                                                    for r in rows[-3:]), flush=True)
     df = with_shifts(pd.DataFrame(rows))

@@ -30,7 +30,17 @@ from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from gait_sweep import observations
-from gait_sweep.config import JOINTS, LEGS, Config, ConfigError, config_json, joint_names, validate, with_former_defaults
+from gait_sweep.config import (
+    JOINTS,
+    LEGS,
+    Config,
+    ConfigError,
+    config_json,
+    eval_decimation,
+    joint_names,
+    validate,
+    with_former_defaults,
+)
 from gait_sweep.job import config_hash
 from gait_sweep.outcome import OutcomeError
 from gait_sweep.robot import build_spec, stance_qpos, stance_torques
@@ -91,6 +101,8 @@ def sidecar(cfg: Config, checkpoint: Path, normaliser: tuple[np.ndarray, np.ndar
                             "in_graph": True, "mean": normaliser[0].tolist(), "std": normaliser[1].tolist()}},
         "action": _action(cfg),
         "policy_dt": cfg.env.dt, "physics_timestep": cfg.env.timestep, "decimation": cfg.env.decimation,
+        # the evaluation's step (eval.physics_timestep): where eval.json's numbers were measured
+        "eval_physics_timestep": eval_decimation(cfg)[0],
         "joints": joint_names(), "legs": list(LEGS), "joint_kinds": list(JOINTS),
         "start": {"qpos": stance_qpos(cfg.robot).tolist(), "qvel": "zeros"},
         "gait": _gait(cfg),

@@ -157,7 +157,8 @@ class Replay:
         folder = self.path.parent
         self.model = mujoco.MjModel.from_xml_path(str(folder / side["model_xml"]))
         self.dt = side["policy_dt"]
-        self.timestep = physics_timestep or side["physics_timestep"]
+        # the evaluation's step by default, where eval.json was measured (older sidecars: the training's)
+        self.timestep = physics_timestep or side.get("eval_physics_timestep") or side["physics_timestep"]
         self.decimation = int(round(self.dt / self.timestep))
         if abs(self.decimation * self.timestep - self.dt) > 1e-9 or self.decimation < 1:
             raise SidecarError(f"--physics-timestep {self.timestep}: does not split the policy step {self.dt} s")
@@ -273,7 +274,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--vy", type=float, default=0.0)
     ap.add_argument("--yaw-rate", type=float, default=0.0)
     ap.add_argument("--duration", type=float, default=10.0, help="s")
-    ap.add_argument("--physics-timestep", type=float, default=None, help="s (default: the sidecar's)")
+    ap.add_argument("--physics-timestep", type=float, default=None,
+                    help="s (default: the sidecar's eval_physics_timestep, where its eval.json was measured)")
     ap.add_argument("--gait", default=None, help="a gait set's member (default: its first)")
     args = ap.parse_args(argv)
     try:

@@ -19,7 +19,7 @@ from gait_sweep.config import ConfigError, eval_decimation
 
 @pytest.mark.parametrize("override, message", [
     ("eval.physics_timestep=0.003", "eval.physics_timestep: 0.003 s does not split the policy step env.dt = 0.02 s"),
-    ("eval.physics_timestep=0.03", "eval.physics_timestep: 0.03 s does not split the policy step"),
+    ("eval.physics_timestep=0.0015", "eval.physics_timestep: 0.0015 s does not split the policy step"),
     ("eval.physics_timestep=-0.001", "eval.physics_timestep: must be > 0"),
     ("eval.physics_timestep=0", "eval.physics_timestep: must be > 0"),
 ])
@@ -30,7 +30,10 @@ def test_a_physics_step_that_does_not_split_the_policy_step_is_refused(compose, 
 
 
 def test_the_evaluation_keeps_the_policy_rate_at_any_physics_step(compose):
-    assert eval_decimation(compose([])) == (0.01, 2)  # the training's own
+    assert eval_decimation(compose([])) == (0.001, 20)  # the default: 1 kHz
+    assert eval_decimation(compose(["eval.physics_timestep=null"])) == (0.01, 2)  # the training's own
+    assert eval_decimation(compose(["eval.physics_timestep=0.03"])) == (0.01, 2)  # never coarser than training's
+    assert eval_decimation(compose(["env.timestep=0.0005", "env.decimation=40"])) == (0.0005, 40)
     assert eval_decimation(compose(["eval.physics_timestep=0.0005"])) == (0.0005, 40)
     assert eval_decimation(compose(["env.timestep=0.005", "env.decimation=4", "eval.physics_timestep=0.001"])) == (0.001, 20)
 
@@ -49,9 +52,21 @@ def test_a_stored_config_without_the_standstill_start_reads_as_it_ran(compose, t
     OmegaConf.save(stored, tmp_path / ".hydra" / "config.yaml")
     old = load_run_config(tmp_path)
     assert old.eval.standstill_first is False and old.eval.physics_timestep is None
-    old_flagged = dataclasses.replace(cfg, eval=dataclasses.replace(cfg.eval, standstill_first=False))
+    old_flagged = dataclasses.replace(cfg, eval=dataclasses.replace(cfg.eval, standstill_first=False,
+                                                                   physics_timestep=None))
     assert config_hash(old) == config_hash(old_flagged) != config_hash(cfg)
     assert config_hash(compose(["eval.physics_timestep=0.0005"])) != config_hash(cfg)
+    # as absent: the hash such a run was claimed with before either field existed
+    before = json.loads(__import__("gait_sweep.config", fromlist=["x"]).config_json(old_flagged))
+    del before["eval"]["standstill_first"], before["eval"]["physics_timestep"]
+    import gait_sweep.job as job
+
+    real = job.config_json
+    job.config_json = lambda _: json.dumps(before)
+    try:
+        assert job.config_hash(old_flagged) == config_hash(old)
+    finally:
+        job.config_json = real
 
 
 def test_a_standstill_env_starts_at_the_exact_stance_and_the_others_keep_their_draws(compose):
@@ -84,7 +99,7 @@ def test_an_evaluation_at_a_finer_step_records_it_and_the_training_step_changes_
     from gait_sweep.evaluation import evaluate_checkpoint
     from gait_sweep.outcome import EvalResult, from_json, to_json
 
-    base = ["train=smoke", "gait=trot", "eval.duration_s=0.3", "eval.num_envs=2"]
+    base = ["train=smoke", "gait=trot", "eval.duration_s=0.3", "eval.num_envs=2", "eval.physics_timestep=null"]
     ckpt = _checkpoint(compose(base), tmp_path / "model_0.pt")
     own = evaluate_checkpoint(compose(base), ckpt)
     same = evaluate_checkpoint(compose(base + ["eval.physics_timestep=0.01"]), ckpt)

@@ -66,6 +66,7 @@ def test_the_sidecar_says_what_a_runner_needs(exported):
     assert side["action"]["mode"] == "torque" and side["action"]["torque_limit"] == 80.0
     assert side["action"]["scale"] == 20.0 and side["action"]["clip"] == 4.0
     assert (side["policy_dt"], side["physics_timestep"], side["decimation"]) == (0.02, 0.01, 2)
+    assert side["eval_physics_timestep"] == 0.001
     assert side["gait"]["members"][0]["sequence"] == [["LF", "RH"], ["RF", "LH"]]
     assert side["joints"][:3] == ["LF_HAA", "LF_HFE", "LF_KFE"] and len(side["robot_config_hash"]) == 16
     total = sum(p.stat().st_size for p in files.values())
@@ -142,7 +143,7 @@ def test_the_runner_needs_neither_torch_nor_rsl_rl_nor_gait_sweep(exported):
              f"runpy.run_path({str(REPLAY)!r}, run_name='__main__')\n")
     r = subprocess.run([sys.executable, "-c", block], capture_output=True, text=True, timeout=120, cwd="/")
     assert r.returncode == 0, r.stderr
-    assert json.loads(r.stdout)["physics_timestep"] == 0.01
+    assert json.loads(r.stdout)["physics_timestep"] == 0.001  # the evaluation's step
 
 
 def test_an_animation_is_written_as_a_real_mp4_and_a_gif_in_one_palette(tmp_path):

@@ -92,7 +92,7 @@ GROUPS = ("robot", "env", "control", "reward", "constraints", "gait", "ppo", "tr
 
 # Fields whose schema default is not what runs computed before the field existed: a run's config file
 # without the field is read with the value it ran with, so its config hash stays the same
-FORMER_DEFAULTS = {"eval.standstill_first": False}
+FORMER_DEFAULTS = {"eval.standstill_first": False, "eval.physics_timestep": None}
 
 
 def with_former_defaults(file_cfg: DictConfig) -> DictConfig:
@@ -107,14 +107,16 @@ def with_former_defaults(file_cfg: DictConfig) -> DictConfig:
 
 def eval_decimation(cfg: Config) -> tuple[float, int]:
     """The evaluation's physics step and physics steps per policy step: eval.physics_timestep, which
-    must split the policy step env.dt into whole steps, else the training's own."""
+    must split the policy step env.dt into whole steps, or the training's own where that is finer
+    (or eval.physics_timestep is None)."""
     ts = cfg.eval.physics_timestep
-    if ts is None:
+    if ts is None or ts >= cfg.env.timestep:
         return cfg.env.timestep, cfg.env.decimation
     ratio = cfg.env.dt / ts
     if abs(ratio - round(ratio)) > 1e-6 * ratio or round(ratio) < 1:
         raise ConfigError(f"eval.physics_timestep: {ts:g} s does not split the policy step env.dt = {cfg.env.dt:g} s "
-                          f"(env.timestep x env.decimation) into whole physics steps")
+                          f"(env.timestep x env.decimation) into whole physics steps (eval.physics_timestep=null "
+                          f"evaluates at the training's step)")
     return ts, int(round(ratio))
 
 

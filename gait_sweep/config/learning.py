@@ -103,9 +103,10 @@ class EvalConfig:
     # the first episode of each command starts from the exact stance at rest (the paper's standstill),
     # the others from env.init_*_noise perturbations of it; false: every episode perturbed
     standstill_first: bool = True
-    # s, the physics step of the evaluation (the policy keeps its rate, env.dt): finer than training's
-    # to measure a CoT that no longer moves with the step; None: the training's env.timestep
-    physics_timestep: Optional[float] = None
+    # s, the physics step of the evaluation and the checkpoint selection (the policy keeps its rate,
+    # env.dt), never coarser than the training's: 1 kHz, where the CoT of 100-200 Hz-trained policies
+    # stays within about 3% of its 2 kHz value at 1-3 m/s; None: the training's env.timestep
+    physics_timestep: Optional[float] = 0.001
     energy: str = "signed"  # the tables' CoT: signed (eq. 23, the paper) | positive | absolute
     mcap: bool = True  # write every evaluation step to RUN_DIR/eval.mcap
     min_distance_m: float = MIN_DISTANCE_M  # a run that travels less has no CoT ("not defined")

@@ -5,8 +5,8 @@ contact settings, against the finest step as the reference.
                                   [--variants solver.iterations=4 contact.noslip_iterations=0 ...]
 
 POLICY is a run directory or an exported policy (gait_sweep.export: policy.json or its folder). Each is
-evaluated at every physics step of --steps no coarser than its own (its policy rate kept), then, at its
-own step, with each --variant applied alone (an env field: solver.iterations, solver.ls_iterations,
+evaluated at every physics step of --steps no coarser than its own (its policy rate kept), then, at
+--variant-step (default: the evaluation's default step), with each --variant applied alone (an env field: solver.iterations, solver.ls_iterations,
 contact.noslip_iterations, contact.solref, ...). Every evaluation runs EPISODES episodes per command
 (the standstill first, whatever the run's own eval settings) at 1, 2 and 3 m/s; results are cached in DIR/<policy>/<setting>.json,
 so a rerun only adds what is missing. DIR/convergence.csv holds one row per (policy, setting, command):
@@ -27,13 +27,14 @@ import yaml
 
 from analysis import markdown as md
 from analysis.stats import mean_interval
-from gait_sweep.config import Config, ConfigError
+from gait_sweep.config import Config, ConfigError, EvalConfig
 from gait_sweep.evaluation import evaluate_checkpoint
 from gait_sweep.export import EXPORT_DIR, exported_policies, load_exported
 from gait_sweep.outcome import EvalResult, from_json, to_json
 from gait_sweep.rundir import CONFIG, chosen_checkpoint, load_run_config, write_json
 
 STEPS = (0.01, 0.005, 0.0025, 0.001, 0.0005)  # s: 100 Hz to 2 kHz
+VARIANT_STEP = EvalConfig().physics_timestep  # where the solver and contact variants are measured
 EPISODES = 5  # per command, the standstill first, whatever the run's own eval settings
 REFERENCE = min(STEPS)
 
@@ -65,9 +66,10 @@ def with_env(cfg: Config, assignment: str) -> Config:
     return dataclasses.replace(cfg, env=env)
 
 
-def settings(cfg: Config, steps: list[float], variants: list[str]) -> list[tuple[str, Config]]:
+def settings(cfg: Config, steps: list[float], variants: list[str],
+             variant_step: float = VARIANT_STEP) -> list[tuple[str, Config]]:
     """(name, config) of every evaluation of one policy: each step no coarser than its own, then each
-    variant at its own step."""
+    variant at `variant_step` (the evaluation's default step; its own if that is finer)."""
     own = cfg.env.timestep
     protocol = {"mcap": False, "speeds": None, "num_envs": EPISODES, "standstill_first": True}
     out = []
@@ -76,7 +78,8 @@ def settings(cfg: Config, steps: list[float], variants: list[str]) -> list[tuple
         out.append((f"dt={ts:g}", dataclasses.replace(cfg, eval=ev)))
     for v in variants:
         c = with_env(cfg, v)
-        out.append((v, dataclasses.replace(c, eval=dataclasses.replace(c.eval, **protocol))))
+        ev = dataclasses.replace(c.eval, physics_timestep=min(variant_step, own), **protocol)
+        out.append((f"{v} @ dt={min(variant_step, own):g}", dataclasses.replace(c, eval=ev)))
     return out
 
 
@@ -143,12 +146,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("policies", nargs="+", type=Path)
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--steps", default=",".join(f"{s:g}" for s in STEPS), help="physics steps, s")
-    ap.add_argument("--variants", nargs="*", default=[], help="env settings applied one at a time at the own step")
+    ap.add_argument("--variants", nargs="*", default=[], help="env settings applied one at a time")
+    ap.add_argument("--variant-step", type=float, default=VARIANT_STEP, help="the physics step of the variants, s")
     args = ap.parse_args(argv)
     try:
         steps = [float(s) for s in args.steps.split(",")]
         policies = [load_policy(p) for p in args.policies]
-        plans = [(name, cfg, policy, settings(cfg, steps, args.variants)) for name, cfg, policy in policies]
+        plans = [(name, cfg, policy, settings(cfg, steps, args.variants, args.variant_step))
+                 for name, cfg, policy in policies]
         prices = {name: iteration_seconds(src) if (src / CONFIG).is_file() else None
                   for src, (name, _, _) in zip(args.policies, policies)}
     except (ConfigError, ValueError, OSError) as exc:

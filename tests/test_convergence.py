@@ -166,8 +166,12 @@ def test_the_convergence_study_names_a_bad_variant_and_shifts_against_the_finest
         with_env(cfg, "solver.iters=4")
     with pytest.raises(ConfigError, match=r"--variants reward\.x=1: solver\.<field>=<value> or contact"):
         with_env(cfg, "reward.x=1")
-    names = [n for n, _ in settings(cfg, [0.01, 0.005, 0.001, 0.0005], ["contact.noslip_iterations=0"])]
-    assert names == ["dt=0.005", "dt=0.001", "dt=0.0005", "contact.noslip_iterations=0"]  # none coarser than its own
+    plan = settings(cfg, [0.01, 0.005, 0.001, 0.0005], ["contact.noslip_iterations=0"])
+    names = [n for n, _ in plan]
+    assert names == ["dt=0.005", "dt=0.001", "dt=0.0005", "contact.noslip_iterations=0 @ dt=0.001"]  # none coarser
+    variant = plan[-1][1]
+    assert variant.env.contact.noslip_iterations == 0 and variant.eval.physics_timestep == 0.001
+    assert all(c.eval.num_envs == 5 and c.eval.standstill_first for _, c in plan)
     df = pd.DataFrame([dict(policy="p", vx=1.0, setting="dt=0.005", cot=1.1, speed=0.98),
                        dict(policy="p", vx=1.0, setting="dt=0.0005", cot=1.0, speed=1.0)])
     out = with_shifts(df)

@@ -4,14 +4,16 @@ contact settings, against the finest step as the reference.
     python -m studies.convergence POLICY [POLICY ...] --out DIR [--steps 0.01,0.005,0.0025,0.001,0.0005]
                                   [--variants solver.iterations=4 contact.noslip_iterations=0 ...]
 
-POLICY is a run directory or an exported policy (gait_sweep.export: policy.json or its folder). Each is
-evaluated at every physics step of --steps no coarser than its own (its policy rate kept), then, at
---variant-step (default: the evaluation's default step), with each --variant applied alone (an env field: solver.iterations, solver.ls_iterations,
-contact.noslip_iterations, contact.solref, ...). Every evaluation runs EPISODES episodes per command
-(the standstill first, whatever the run's own eval settings) at 1, 2 and 3 m/s; results are cached in DIR/<policy>/<setting>.json,
-so a rerun only adds what is missing. DIR/convergence.csv holds one row per (policy, setting, command):
-CoT (signed) with its 95% interval over the episodes that ran 10 s, speed, episodes run, and the shift
-of CoT and speed against the finest step; DIR/convergence.md renders it.
+POLICY is a run directory or an exported policy (gait_sweep.export: policy.json or its folder). Each
+is evaluated at every physics step of --steps no coarser than its own (its policy rate kept), then at
+--variant-step (default: the evaluation's default step) with each --variant applied alone (an env
+field: solver.iterations, solver.ls_iterations, contact.noslip_iterations, contact.solref, ...). Every
+evaluation runs EPISODES episodes per command (the standstill first, whatever the run's own eval
+settings) at 1, 2 and 3 m/s; results are cached in DIR/<policy>/<setting>.json, so a rerun only adds
+what is missing. DIR/convergence.csv holds one row per (policy, setting, command): CoT (signed) with
+its 95% interval over the episodes that ran 10 s, speed, episodes run, the shift of CoT and speed
+against the finest step, and the policy's price (median training iteration, minutes per job);
+DIR/convergence.md renders it.
 """
 
 from __future__ import annotations

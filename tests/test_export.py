@@ -39,7 +39,9 @@ def exported(tmp_path_factory):
     from gait_sweep.config import compose_config
 
     out = tmp_path_factory.mktemp("export")
-    cfg = compose_config(["train=smoke", "gait=trot", "control=torque", "control.prior.end_iteration=1"])
+    # the evaluation at the default 1 kHz (train=smoke alone evaluates at the training step)
+    cfg = compose_config(["train=smoke", "gait=trot", "control=torque", "control.prior.end_iteration=1",
+                          "eval.physics_timestep=0.001", "eval.num_envs=5"])
     ckpt = _checkpoint(cfg, out / "model_0.pt")
     files = export_policy(cfg, ckpt, out / "export")
     return cfg, ckpt, files

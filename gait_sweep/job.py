@@ -94,6 +94,33 @@ def code_version() -> str:
     return f"{v}+{commit}{'.dirty' if dirty else ''}" if commit else v
 
 
+def _differences(run_dir: Path, cfg: Config, most: int = 4) -> str:
+    """'; it differs in eval.num_envs=1, ...': the stored config's values where this one's differ, as the
+    overrides that would resume it (the directory's .hydra/config.yaml, read as it ran); '' if unreadable."""
+    from gait_sweep.rundir import load_run_config
+
+    try:
+        stored = json.loads(config_json(load_run_config(run_dir)))
+    except (ConfigError, OSError, ValueError):
+        return ""
+    now = json.loads(config_json(cfg))
+    skip = set(not_hashed())
+
+    def flat(d: dict, prefix: str = "") -> dict:
+        out = {}
+        for k, v in d.items():
+            key = f"{prefix}{k}"
+            out.update(flat(v, key + ".") if isinstance(v, dict) else {key: v})
+        return out
+
+    a, b = flat(stored), flat(now)
+    diff = [f"{k}={json.dumps(a.get(k))}" for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k) and k not in skip]
+    if not diff:
+        return ""
+    more = f" and {len(diff) - most} more" if len(diff) > most else ""
+    return "; the stored run has " + " ".join(diff[:most]) + more
+
+
 def claim(run_dir: Path, cfg: Config) -> bool:
     """Check the run directory against this config; False if the job is already done (skip it).
 
@@ -109,7 +136,8 @@ def claim(run_dir: Path, cfg: Config) -> bool:
                               "hydra.run.dir / hydra.sweep.dir")
         if old.get("config_hash") != h:
             raise ConfigError(f"{run_dir}: holds a run of another config (hash {old.get('config_hash')}, this "
-                              f"one {h}); use another hydra.run.dir / hydra.sweep.dir, or delete that directory")
+                              f"one {h}{_differences(run_dir, cfg)}); use another hydra.run.dir / hydra.sweep.dir, "
+                              "or delete that directory")
         why_not = incomplete(run_dir, cfg, h)
         if why_not is None:
             return False

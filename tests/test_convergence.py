@@ -177,3 +177,19 @@ def test_the_convergence_study_names_a_bad_variant_and_shifts_against_the_finest
     out = with_shifts(df)
     assert out["cot_shift_pct"].tolist() == pytest.approx([10.0, 0.0])
     assert out["speed_shift_pct"].tolist() == pytest.approx([-2.0, 0.0])
+
+
+def test_a_run_of_the_old_defaults_is_refused_with_the_overrides_that_resume_it(compose, tmp_path):
+    """A sweep command composed at new defaults meets a directory of the old ones: the refusal names the
+    stored values, so the command that resumes it can be written down."""
+    from gait_sweep.config import config_json
+    from gait_sweep.job import claim
+
+    old = compose(["train=smoke", "eval.num_envs=1", "eval.standstill_first=false"])
+    assert claim(tmp_path, old)
+    (tmp_path / ".hydra").mkdir()
+    OmegaConf.save(OmegaConf.create(json.loads(config_json(old))), tmp_path / ".hydra" / "config.yaml")
+    with pytest.raises(ConfigError) as err:
+        claim(tmp_path, compose(["train=smoke"]))
+    assert "the stored run has eval.num_envs=1 eval.standstill_first=false;" in str(err.value)
+    assert claim(tmp_path, compose(["train=smoke", "eval.num_envs=1", "eval.standstill_first=false"]))

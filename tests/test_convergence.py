@@ -185,11 +185,11 @@ def test_a_run_of_the_old_defaults_is_refused_with_the_overrides_that_resume_it(
     from gait_sweep.config import config_json
     from gait_sweep.job import claim
 
-    old = compose(["train=smoke", "eval.num_envs=1", "eval.standstill_first=false"])
+    old = compose(["train=smoke", "eval.num_envs=3", "eval.standstill_first=false"])
     assert claim(tmp_path, old)
     (tmp_path / ".hydra").mkdir()
     OmegaConf.save(OmegaConf.create(json.loads(config_json(old))), tmp_path / ".hydra" / "config.yaml")
     with pytest.raises(ConfigError) as err:
         claim(tmp_path, compose(["train=smoke"]))
-    assert "the stored run has eval.num_envs=1 eval.standstill_first=false;" in str(err.value)
-    assert claim(tmp_path, compose(["train=smoke", "eval.num_envs=1", "eval.standstill_first=false"]))
+    assert "the stored run has eval.num_envs=3 eval.standstill_first=false)" in str(err.value)
+    assert claim(tmp_path, compose(["train=smoke", "eval.num_envs=3", "eval.standstill_first=false"]))

@@ -9,8 +9,9 @@ its rows are flagged.
 Success rules:
   no_abort      the episode ran its full duration without an abort (the paper's green cells)
   speed:<tol>   no abort and the mean forward speed within tol (a fraction) of the command
-Under either, an episode that ran its full duration at less than STOOD_FRACTION of its command "stood":
-it did not track the command, so it is no success and has no CoT in the tables.
+Under either, an episode that ran its full duration at less than eval.min_speed_fraction of its command
+(recorded in eval.json; STOOD_FRACTION for older files) "stood": it did not track the command, so it is
+no success and has no CoT in the tables.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from gait_sweep.footfall import classify
 from gait_sweep.mcap_log import logged_episodes
 from gait_sweep.outcome import command_label
 
-STOOD_FRACTION = 0.5  # a run slower than this fraction of its command stood rather than tracked it
+STOOD_FRACTION = EvalConfig().min_speed_fraction  # runs whose eval.json predates eval.min_speed_fraction
 
 COLUMNS = ["mode", "action", "gait", "seed", "job", "command", "vx_cmd", "episode", "success", "aborted", "abort_reason",
            "abort_time_s", "time_s", "mean_forward_speed", "distance_m", "energy_j", "cot", "gait_match",
@@ -35,9 +36,9 @@ COLUMNS = ["mode", "action", "gait", "seed", "job", "command", "vx_cmd", "episod
            *(f"cot_{k}" for k in ENERGY_DEFINITIONS)]
 
 
-def stood(aborted, speed, command):
-    """Ran the full duration but at less than STOOD_FRACTION of a forward command (elementwise too)."""
-    slow = np.asarray(speed, dtype=float) < STOOD_FRACTION * np.asarray(command, dtype=float)
+def stood(aborted, speed, command, fraction: float = STOOD_FRACTION):
+    """Ran the full duration but at less than `fraction` of a forward command (elementwise too); 0: never."""
+    slow = (np.asarray(speed, dtype=float) < fraction * np.asarray(command, dtype=float)) & (fraction > 0)
     return ~np.asarray(aborted, dtype=bool) & slow
 
 
@@ -128,6 +129,13 @@ def _rows_from_mcap(job: Job, energy: str) -> list[dict]:
     return rows
 
 
+def _speed_fraction(job: Job) -> float:
+    """The job's own eval.min_speed_fraction: its eval.json's, its config's, else STOOD_FRACTION."""
+    if job.eval is not None and job.eval.min_speed_fraction is not None:
+        return job.eval.min_speed_fraction
+    return job.config.eval.min_speed_fraction if job.config else STOOD_FRACTION
+
+
 def episodes(sweep: Sweep, energy: str | None = None, success: str = "no_abort", source: str = "eval") -> pd.DataFrame:
     """One row per evaluated episode of every job (COLUMNS). source: eval (eval.json) or mcap (recompute);
     energy: a gait_sweep.energy definition (default: each run's eval.energy, the paper's signed)."""
@@ -151,7 +159,7 @@ def episodes(sweep: Sweep, energy: str | None = None, success: str = "no_abort",
             continue
         for r in job_rows:
             r.update(mode=job.mode, action=job.action, seed=job.seed, job=job.name)
-            r["stood"] = stood(r["aborted"], r["mean_forward_speed"], r["vx_cmd"])
+            r["stood"] = bool(stood(r["aborted"], r["mean_forward_speed"], r["vx_cmd"], _speed_fraction(job)))
             r["success"] = bool(is_success(r)) and not r["stood"]
             rows.append(r)
     return pd.DataFrame(rows, columns=COLUMNS)
@@ -175,7 +183,7 @@ def with_energy(df: pd.DataFrame, energy: str, where: str) -> pd.DataFrame:
 
 _NUMERIC = ("seed", "vx_cmd", "episode", "abort_time_s", "time_s", "mean_forward_speed", "distance_m", "energy_j", "cot",
             "gait_match", *(f"energy_{k}_j" for k in ENERGY_DEFINITIONS), *(f"cot_{k}" for k in ENERGY_DEFINITIONS))
-_BOOLEAN = ("success", "aborted")
+_BOOLEAN = ("success", "aborted", "stood")
 
 
 def _checked_types(df: pd.DataFrame, path: Path) -> pd.DataFrame:
@@ -191,11 +199,12 @@ def _checked_types(df: pd.DataFrame, path: Path) -> pd.DataFrame:
         out[col] = values
     for col in (c for c in _BOOLEAN if c in df):
         text = df[col].astype(str).str.strip().str.lower()
-        bad = ~text.isin(["true", "false", "1", "0", "1.0", "0.0"])
+        bad = ~text.isin(["true", "false", "1", "0", "1.0", "0.0"]) & (df[col].notna() | (col != "stood"))
         if bad.any():
             i = int(bad.to_numpy().nonzero()[0][0])
             raise ValueError(f"{path}: column {col}, line {i + 2}: {df[col].iloc[i]!r} is not True or False")
-        out[col] = text.isin(["true", "1", "1.0"])
+        out[col] = text.isin(["true", "1", "1.0"]).where(df[col].notna(), None) if col == "stood" else \
+            text.isin(["true", "1", "1.0"])
     return out
 
 
@@ -223,7 +232,9 @@ def read_episodes(paths: list[Path]) -> pd.DataFrame:
     for col in ("runs_gait", "flag"):
         if col not in out:
             out[col] = None
-    if "mean_forward_speed" in out:  # reports from before "stood" counted such runs as successes
-        out["stood"] = stood(out["aborted"], out["mean_forward_speed"], out["vx_cmd"])
-        out["success"] = out["success"].astype(bool) & ~out["stood"]
+    if "mean_forward_speed" in out:  # rows of older reports, which counted a run that stood as a success
+        missing = out["stood"].isna() if "stood" in out else pd.Series(True, index=out.index)
+        calc = pd.Series(stood(out["aborted"], out["mean_forward_speed"], out["vx_cmd"]), index=out.index)
+        out["stood"] = calc.where(missing, out.get("stood", calc)).astype(bool)
+        out["success"] = out["success"].astype(bool) & ~(missing & calc)
     return out[[c for c in COLUMNS if c in out] + [c for c in out if c not in COLUMNS]]

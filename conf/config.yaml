@@ -56,4 +56,5 @@ hydra:
         # ...less those that change how a job runs, not what it computes: a sweep re-run with other
         # threads or another launcher finds (and skips or resumes) the same directories
         # (gait_sweep.job leaves the same keys out of the config hash)
-        exclude_keys: [experiment, analysis_report, evaluate_after_training, torch_threads, env.nthread, gait.label]
+        exclude_keys: [experiment, analysis_report, evaluate_after_training, torch_threads, env.nthread, gait.label,
+                       eval.min_speed_fraction]

@@ -195,7 +195,8 @@ def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None 
         ))
     return EvalResult(
         checkpoint=str(checkpoint), duration_s=duration, physics_timestep=timestep, decimation=decimation,
-        standstill_first=ev.standstill_first, aborts=list(ev.aborts.aborts), gait=cfg.gait.name,
+        standstill_first=ev.standstill_first, min_speed_fraction=ev.min_speed_fraction,
+        aborts=list(ev.aborts.aborts), gait=cfg.gait.name,
         gait_sequence=[list(x) for x in cfg.gait.sequence], mass_kg=mass, energy_definitions=list(ENERGY_DEFINITIONS),
         energy_default=ev.energy, min_distance_m=ev.min_distance_m,
         mcap=mcap_path.name if mcap_path is not None else None, commands=per_command,

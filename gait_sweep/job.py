@@ -211,7 +211,8 @@ def failure_cause() -> str:
     exc = sys.exc_info()[1]
     while exc is not None and exc not in chain:
         chain.append(exc)
-        exc = exc.__cause__ or exc.__context__
+        # `raise ... from None` says the context is not the cause (a CheckpointError names its file)
+        exc = exc.__cause__ or (None if exc.__suppress_context__ else exc.__context__)
     # the first failure, unless an I/O error with an errno is in the chain: that one says why (a full
     # disk's "iostream error" from torch is followed by the OSError of the next writer)
     exc = next((e for e in reversed(chain) if isinstance(e, OSError) and e.errno), chain[-1] if chain else None)

@@ -103,6 +103,7 @@ class EvalResult:
     physics_timestep: float | None = None
     decimation: int | None = None
     standstill_first: bool | None = None  # each command's first episode started from the exact stance
+    min_speed_fraction: float | None = None  # below it a full-length run "stood" (eval.min_speed_fraction)
 
     def at(self, vx: float, gait: str | None = None) -> CommandResult | None:
         """The result at forward command vx (the first such command; of that member of a gait set), if

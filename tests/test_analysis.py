@@ -30,6 +30,7 @@ def sweep(tmp_path_factory) -> Path:
     root = tmp_path_factory.mktemp("sweep") / "grid"
     r = subprocess.run([sys.executable, "-m", "gait_sweep", "-m", f"gait={','.join(GAITS)}", "constraints=soft",
                         "train=smoke", "eval.duration_s=1.0", "eval.select.duration_s=0.2", "eval.min_distance_m=1e-3",
+                        "eval.min_speed_fraction=0",  # smoke policies barely move: count them as runs
                         f"hydra.sweep.dir={root}"], cwd=root.parent, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     return root
@@ -348,10 +349,10 @@ def test_a_speed_sweep_of_a_finished_sweep_reanalyses_from_mcap_and_reports(swee
     shutil.copytree(sweep, root)
     official = {p: p.read_bytes() for p in root.glob("*/eval.json")}
     args = [sys.executable, "-m", "gait_sweep.evaluate", str(root), "eval=speed_sweep", "eval.speeds=[0.5,1.0]",
-            "eval.num_envs=2", "eval.duration_s=0.5"]
+            "eval.num_envs=2", "eval.duration_s=0.5", "eval.min_speed_fraction=0", "eval.physics_timestep=null"]
     r = subprocess.run(args, cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
-    stem = "eval_speed_sweep_speeds=0.5,1.0_num_envs=2_duration_s=0.5"
+    stem = "eval_speed_sweep_speeds=0.5,1.0_num_envs=2_duration_s=0.5_min_speed_fraction=0_physics_timestep=null"
     assert sorted(p.parent.name for p in root.glob(f"*/{stem}.json")) == sorted(p.parent.name for p in official)
     assert {p: p.read_bytes() for p in root.glob("*/eval.json")} == official  # never over the official files
     result = json.loads(next(root.glob(f"*/{stem}.json")).read_text())

@@ -110,6 +110,9 @@ class EvalConfig:
     energy: str = "signed"  # the tables' CoT: signed (eq. 23, the paper) | positive | absolute
     mcap: bool = True  # write every evaluation step to RUN_DIR/eval.mcap
     min_distance_m: float = MIN_DISTANCE_M  # a run that travels less has no CoT ("not defined")
+    # a run of the full duration slower than this fraction of its forward command "stood": no success,
+    # no CoT in the tables (how a run is named, not what is computed: not in the config hash); 0: off
+    min_speed_fraction: float = 0.5
     # footnote 3: the abort set of the final CoT measurements
     aborts: ConstraintsConfig = field(default_factory=lambda: ConstraintsConfig(name="final"))
     select: SelectConfig = field(default_factory=SelectConfig)
@@ -130,6 +133,8 @@ class EvalConfig:
         if self.physics_timestep is not None:
             positive("eval", self, "physics_timestep")
         non_negative("eval", self, "min_distance_m")
+        if not 0.0 <= self.min_speed_fraction < 1.0:
+            raise ConfigError(f"eval.min_speed_fraction: must be in [0, 1), got {self.min_speed_fraction}")
         at_least_one("eval", self, "num_envs")
         one_of("eval", self, "energy", ENERGY_DEFINITIONS)
 

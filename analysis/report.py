@@ -232,8 +232,10 @@ def keep_policies(sweep: Sweep, out_dir: Path) -> tuple[dict[str, Path], list[st
         for name in POLICY_FILES:
             shutil.copyfile(src / name, folder / name)
         evaluation = job.dir / f"{job.evaluation}.json"
-        if evaluation.is_file():
-            shutil.copyfile(evaluation, folder / evaluation.name)
+        if evaluation.is_file():  # its checkpoint by name: the path is the run directory's, on its machine
+            record = json.loads(evaluation.read_text())
+            record["checkpoint"] = Path(str(record.get("checkpoint", ""))).name
+            (folder / evaluation.name).write_text(json.dumps(record, indent=2))
         kept[job.name] = folder
     return kept, problems
 

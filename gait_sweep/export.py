@@ -155,6 +155,10 @@ def _inline_weights(path: Path) -> None:
     for value in (*model.graph.input, *model.graph.output):
         value.type.tensor_type.shape.dim[0].dim_param = "batch"
     del model.graph.value_info[:]  # traced intermediate shapes, batch 1 among them
+    for node in model.graph.node:  # the exporter's stack traces name files of the machine that exported it
+        del node.metadata_props[:]
+        node.doc_string = ""
+    model.graph.doc_string = ""
     onnx.checker.check_model(model)
     data = [p for p in path.parent.glob(path.name + ".data")]
     tmp = path.with_suffix(".onnx.part")

@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -83,6 +84,11 @@ def settings(cfg: Config, steps: list[float], variants: list[str],
         ev = dataclasses.replace(c.eval, physics_timestep=min(variant_step, own), **protocol)
         out.append((f"{v} @ dt={min(variant_step, own):g}", dataclasses.replace(c, eval=ev)))
     return out
+
+
+def slug(setting: str) -> str:
+    """A setting as a file name: 'contact.solref=[0.01,1] @ dt=0.001' -> 'contact.solref=0.01,1_at_dt=0.001'."""
+    return re.sub(r"[^A-Za-z0-9_.=,-]+", "", setting.replace(" @ ", "_at_"))
 
 
 def evaluate_cached(cfg: Config, policy: Path, path: Path) -> EvalResult:
@@ -164,7 +170,7 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for name, cfg, policy, plan in plans:
         for setting, c in plan:
-            result = evaluate_cached(c, policy, args.out / name / f"{setting.replace('/', '_')}.json")
+            result = evaluate_cached(c, policy, args.out / name / f"{slug(setting)}.json")
             rows += rows_of(name, cfg, setting, result, prices[name])
             print(f"{name} {setting}: " + ", ".join(f"{r['vx']:g} m/s CoT {r['cot'] if r['cot'] is None else round(r['cot'], 3)}"
                                                    for r in rows[-3:]), flush=True)

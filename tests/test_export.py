@@ -181,3 +181,19 @@ def test_a_policy_is_animated_at_any_command_and_duration(exported, tmp_path):
     assert text.startswith("trot at {2, 0, 0} | footfalls: ") and text.endswith(" m/s")
     done = animate_all([(log, tmp_path / "a.mp4")], 2.0, "matplotlib", clip_s=0.5)
     assert done[tmp_path / "a.mp4"].frames == len(clip.time_s)
+
+
+COMMITTED = REPO / "docs" / "results" / "convergence"
+
+
+@pytest.mark.parametrize("name", ["trot_100hz_s0", "pace_100hz_s0"])
+def test_the_runner_reproduces_a_committed_walking_policys_evaluation(name):
+    """A real policy of the convergence study, from the committed files alone: the standalone runner's
+    10 s episode at 1 m/s from the standstill, at 1 kHz, against the env's (its committed evaluation)."""
+    side = COMMITTED / "policies" / name / "policy.json"
+    evaluation = json.loads((COMMITTED / name / "dt=0.001.json").read_text())
+    env_run = next(c for c in evaluation["commands"] if c["command"][0] == 1.0)["runs"][0]  # the standstill
+    ours = Replay(side, physics_timestep=0.001).run((1.0, 0.0, 0.0), 10.0)
+    assert not ours["aborted"] and not env_run["aborted"]
+    assert ours["mean_forward_speed"] == pytest.approx(env_run["mean_forward_speed"], rel=0.02)
+    assert ours["cot"]["signed"] == pytest.approx(env_run["cot"]["signed"], rel=0.03)

@@ -136,16 +136,19 @@ def export_policy(cfg: Config, checkpoint: Path, out_dir: Path) -> dict[str, Pat
 
 @contextlib.contextmanager
 def _quiet_exporter():
-    """torch's ONNX exporter warns about optional packages it does not need here (torchvision's ops)."""
-    logger = logging.getLogger("torch.onnx")
-    level = logger.level
-    logger.setLevel(logging.ERROR)
+    """torch's ONNX exporter warns about optional packages it does not need here (torchvision's ops) and
+    logs each optimisation pass."""
+    loggers = [logging.getLogger(name) for name in ("torch.onnx", "onnx_ir", "onnxscript")]  # their INFO passes too
+    levels = [lg.level for lg in loggers]
+    for lg in loggers:
+        lg.setLevel(logging.ERROR)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             yield
     finally:
-        logger.setLevel(level)
+        for lg, level in zip(loggers, levels):
+            lg.setLevel(level)
 
 
 def _inline_weights(path: Path) -> None:

@@ -186,7 +186,7 @@ def test_a_policy_is_animated_at_any_command_and_duration(exported, tmp_path):
 COMMITTED = REPO / "docs" / "results" / "convergence"
 
 
-@pytest.mark.parametrize("name", ["trot_100hz_s0", "pace_100hz_s0"])
+@pytest.mark.parametrize("name", ["trot_100hz_s0", "pace_100hz_s0", "trot_100hz_s1"])
 def test_the_runner_reproduces_a_committed_walking_policys_evaluation(name):
     """A real policy of the convergence study, from the committed files alone: the standalone runner's
     10 s episode at 1 m/s from the standstill, at 1 kHz, against the env's (its committed evaluation)."""

@@ -211,9 +211,6 @@ def tables_from_episodes(csvs: list[Path], out_dir: Path | None = None, energy: 
     return files
 
 
-POLICY_FILES = ("policy.onnx", "policy.json", "policy.xml")  # what gait_sweep.export writes to RUN_DIR/export
-
-
 def keep_policies(sweep: Sweep, out_dir: Path) -> tuple[dict[str, Path], list[str]]:
     """Each evaluated job's exported policy (RUN_DIR/export, written when the job finished) copied into
     out_dir/policies/<job>/ with the evaluation it made (eval.json), so the report's numbers can be
@@ -223,13 +220,13 @@ def keep_policies(sweep: Sweep, out_dir: Path) -> tuple[dict[str, Path], list[st
     for job in sweep.jobs:
         if job.eval is None:
             continue
-        src = job.dir / "export"
-        if not all((src / name).is_file() for name in POLICY_FILES):
+        src = job.dir / rundir.EXPORT_DIR
+        if not all((src / name).is_file() for name in rundir.POLICY_FILES):
             problems.append(f"{job.name}: no exported policy in {src.name}/ (python -m gait_sweep.export {job.dir})")
             continue
         folder = out_dir / "policies" / job.name
         folder.mkdir(parents=True, exist_ok=True)
-        for name in POLICY_FILES:
+        for name in rundir.POLICY_FILES:
             shutil.copyfile(src / name, folder / name)
         evaluation = job.dir / f"{job.evaluation}.json"
         if evaluation.is_file():  # its checkpoint by name: the path is the run directory's, on its machine

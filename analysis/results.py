@@ -203,8 +203,8 @@ def _checked_types(df: pd.DataFrame, path: Path) -> pd.DataFrame:
         if bad.any():
             i = int(bad.to_numpy().nonzero()[0][0])
             raise ValueError(f"{path}: column {col}, line {i + 2}: {df[col].iloc[i]!r} is not True or False")
-        out[col] = text.isin(["true", "1", "1.0"]).where(df[col].notna(), None) if col == "stood" else \
-            text.isin(["true", "1", "1.0"])
+        values = text.isin(["true", "1", "1.0"])
+        out[col] = values.where(df[col].notna()) if col == "stood" else values  # stood: absent in older rows
     return out
 
 

@@ -147,8 +147,8 @@ def _drop_if_empty(run_dir: Path) -> None:
 
 def _train_select_evaluate(cfg, run_dir: Path) -> None:
     from gait_sweep.evaluation import evaluate_checkpoint, print_report
-    from gait_sweep.export import EXPORT_DIR, export_policy
-    from gait_sweep.rundir import EVAL_JSON, EVAL_MCAP, write_eval
+    from gait_sweep.export import export_policy
+    from gait_sweep.rundir import EVAL_JSON, EVAL_MCAP, EXPORT_DIR, write_eval
     from gait_sweep.selection import print_selection, select_checkpoint
     from gait_sweep.tb_summary import write_run_summary
     from gait_sweep.train import train

@@ -21,9 +21,8 @@ from analysis.animation import CLIP_S, RENDERERS, animate_one
 from gait_sweep.config import ConfigError
 from gait_sweep.evaluate import apply_gait_override
 from gait_sweep.evaluation import evaluate_checkpoint
-from gait_sweep.export import exported_policies, load_exported
+from gait_sweep.export import policy_source
 from gait_sweep.outcome import OutcomeError
-from gait_sweep.rundir import CONFIG, chosen_checkpoint, load_run_config
 from gait_sweep.train import CheckpointError
 
 POLICY_EPISODE_S = 10.0
@@ -35,13 +34,7 @@ def episode_log(source: Path, speed: float, duration_s: float, out_dir: Path, ga
     source = Path(source)
     if source.suffix == ".mcap":
         return source
-    if (source / CONFIG).is_file():
-        cfg, policy = load_run_config(source), chosen_checkpoint(source)
-    else:
-        sidecars = exported_policies(source)
-        if len(sidecars) != 1:
-            raise ValueError(f"{source}: not an eval.mcap, a run directory or one exported policy (policy.json)")
-        cfg, policy = load_exported(sidecars[0])
+    _, cfg, policy = policy_source(source)
     if gait is not None:
         cfg = apply_gait_override(cfg, gait)
     ev = dataclasses.replace(cfg.eval, commands=[[speed, 0.0, 0.0]], speeds=None, num_envs=1, duration_s=duration_s,

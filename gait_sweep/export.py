@@ -25,7 +25,6 @@ from pathlib import Path
 
 import numpy as np
 import onnx
-import torch
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
@@ -44,12 +43,21 @@ from gait_sweep.config import (
 from gait_sweep.job import config_hash
 from gait_sweep.outcome import OutcomeError
 from gait_sweep.robot import build_spec, stance_qpos, stance_torques
-from gait_sweep.rundir import chosen_checkpoint, load_run_config, write_json, write_text
+from gait_sweep.rundir import (
+    CONFIG,
+    EXPORT_DIR,
+    POLICY_ONNX,
+    POLICY_SIDECAR,
+    POLICY_XML,
+    chosen_checkpoint,
+    load_run_config,
+    write_json,
+    write_text,
+)
 from gait_sweep.train import CheckpointError, make_runner
 
 FORMAT = "gait_sweep.policy/1"
-ONNX, XML, SIDECAR = "policy.onnx", "policy.xml", "policy.json"
-EXPORT_DIR = "export"  # RUN_DIR/export: where a finished job, and `export RUN_DIR`, put its policy
+ONNX, XML, SIDECAR = POLICY_ONNX, POLICY_XML, POLICY_SIDECAR
 OBS_SCALE = 1.0  # every term enters unscaled; the normaliser in the graph standardises them
 
 
@@ -205,19 +213,18 @@ def load_exported(sidecar_path: Path) -> tuple[Config, Path]:
     return cfg, onnx_path
 
 
-def torch_actions(cfg: Config, checkpoint: Path, obs: np.ndarray) -> np.ndarray:
-    """The run's deterministic torch policy on observations (N, obs size): what the ONNX must equal."""
-    runner, env = make_runner(cfg, run_dir=None, num_envs=1)
-    try:
-        runner.load(str(checkpoint), load_cfg={"actor": True}, strict=True)
-        policy = runner.get_inference_policy()
-        from tensordict import TensorDict
-
-        with torch.inference_mode():
-            td = TensorDict({"policy": torch.as_tensor(obs, dtype=torch.float32)}, batch_size=[len(obs)])
-            return policy(td).numpy()
-    finally:
-        env.close()
+def policy_source(source: Path) -> tuple[str, Config, Path]:
+    """(name, config, checkpoint or policy.onnx) of a run directory (its chosen checkpoint) or of one
+    exported policy (its policy.json or folder; named after its run where it is RUN_DIR/export)."""
+    source = Path(source)
+    if (source / CONFIG).is_file():
+        return source.name, load_run_config(source), chosen_checkpoint(source)
+    sidecars = exported_policies(source)
+    if len(sidecars) != 1:
+        raise ConfigError(f"{source}: not a run directory or one exported policy (policy.json)")
+    cfg, onnx_path = load_exported(sidecars[0])
+    folder = sidecars[0].parent
+    return (folder.parent.name if folder.name == EXPORT_DIR else folder.name), cfg, onnx_path
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -35,7 +35,8 @@ ADDED_FIELDS = {"control.torque_limit": lambda v: v["start_fraction"] >= 1.0, "e
                 "env.command.resample_s": lambda v: not v, "env.backend": lambda v: v == "mujoco",
                 "reward.constants.gait_gate_from_iteration": lambda v: v == 0,
                 "reward.constants.gait_gate_floor": lambda v: v == 0.0,
-                "reward.constants.gait_gate_ramp_iterations": lambda v: v == 0}
+                "reward.constants.gait_gate_ramp_iterations": lambda v: v == 0,
+                "reward.constants.gait_error_sigma": lambda v: v == 0.0}
 
 
 def not_hashed() -> tuple[str, ...]:
@@ -95,8 +96,9 @@ def code_version() -> str:
 
 
 def _differences(run_dir: Path, cfg: Config, most: int = 4) -> str:
-    """'; it differs in eval.num_envs=1, ...': the stored config's values where this one's differ, as the
-    overrides that would resume it (the directory's .hydra/config.yaml, read as it ran); '' if unreadable."""
+    """'; the stored run has eval.num_envs=1 ...': the stored config's values where this one's differ, as
+    the overrides that would resume it (the directory's .hydra/config.yaml, read as it ran); '' if none
+    differ or it is unreadable."""
     from gait_sweep.rundir import load_run_config
 
     try:

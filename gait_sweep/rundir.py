@@ -28,6 +28,10 @@ CONFIG = Path(".hydra") / "config.yaml"
 OVERRIDES = Path(".hydra") / "overrides.yaml"
 SELECTION = "selection.json"
 EVAL_JSON, EVAL_MCAP = "eval.json", "eval.mcap"
+# the chosen policy, exported (gait_sweep.export) into RUN_DIR/export and a report's policies/<job>/
+EXPORT_DIR = "export"
+POLICY_ONNX, POLICY_XML, POLICY_SIDECAR = "policy.onnx", "policy.xml", "policy.json"
+POLICY_FILES = (POLICY_ONNX, POLICY_SIDECAR, POLICY_XML)
 RUN_RECORD, DONE, FAILED = "run.json", "done.json", "failed.txt"
 LOCK = "lock"  # held by the process that runs the job (RunLock)
 HYDRA_DIR = Path(".hydra")

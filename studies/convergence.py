@@ -32,27 +32,14 @@ from analysis import markdown as md
 from analysis.stats import mean_interval
 from gait_sweep.config import Config, ConfigError, EvalConfig
 from gait_sweep.evaluation import evaluate_checkpoint
-from gait_sweep.export import EXPORT_DIR, exported_policies, load_exported
+from gait_sweep.export import policy_source
 from gait_sweep.outcome import EvalResult, from_json, to_json
-from gait_sweep.rundir import CONFIG, chosen_checkpoint, load_run_config, write_json
+from gait_sweep.rundir import CONFIG, write_json
 
 STEPS = (0.01, 0.005, 0.0025, 0.001, 0.0005)  # s: 100 Hz to 2 kHz
 VARIANT_STEP = EvalConfig().physics_timestep  # where the solver and contact variants are measured
 EPISODES = 5  # per command, the standstill first, whatever the run's own eval settings
 REFERENCE = min(STEPS)
-
-
-def load_policy(source: Path) -> tuple[str, Config, Path]:
-    """(name, config, checkpoint or policy.onnx) of a run directory or an exported policy."""
-    source = Path(source)
-    if (source / CONFIG).is_file():
-        return source.name, load_run_config(source), chosen_checkpoint(source)
-    sidecars = exported_policies(source)
-    if len(sidecars) != 1:
-        raise ConfigError(f"{source}: not a run directory or one exported policy (policy.json)")
-    cfg, onnx = load_exported(sidecars[0])
-    folder = sidecars[0].parent
-    return (folder.parent.name if folder.name == EXPORT_DIR else folder.name), cfg, onnx
 
 
 def with_env(cfg: Config, assignment: str) -> Config:
@@ -159,7 +146,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     try:
         steps = [float(s) for s in args.steps.split(",")]
-        policies = [load_policy(p) for p in args.policies]
+        policies = [policy_source(p) for p in args.policies]
         plans = [(name, cfg, policy, settings(cfg, steps, args.variants, args.variant_step))
                  for name, cfg, policy in policies]
         prices = {name: iteration_seconds(src) if (src / CONFIG).is_file() else None

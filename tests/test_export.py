@@ -15,11 +15,25 @@ import pytest
 import torch
 from tensordict import TensorDict
 
-from gait_sweep.export import export_policy, exported_policies, load_exported, torch_actions
+from gait_sweep.export import export_policy, exported_policies, load_exported
 from gait_sweep.replay import Replay, SidecarError, load_sidecar
 
 REPO = Path(__file__).resolve().parents[1]
 REPLAY = REPO / "gait_sweep" / "replay.py"
+
+
+def torch_actions(cfg, checkpoint: Path, obs: np.ndarray) -> np.ndarray:
+    """The run's deterministic torch policy on observations (N, obs size), as evaluation loads it."""
+    from gait_sweep.evaluation import load_policy
+    from gait_sweep.train import make_runner
+
+    runner, env = make_runner(cfg, run_dir=None, num_envs=1)
+    try:
+        policy = load_policy(runner, checkpoint)
+        with torch.inference_mode():
+            return policy(TensorDict({"policy": torch.as_tensor(obs)}, batch_size=[len(obs)])).numpy()
+    finally:
+        env.close()
 
 
 def _checkpoint(cfg, path: Path) -> Path:

@@ -71,9 +71,14 @@ class RewardConstants:
     # at any speed falls linearly from all of it to gait_gate_floor, so that a gait found ungated is
     # asked for speed gradually rather than at once (docs/torque.md); 0: the gate is on at once
     gait_gate_ramp_iterations: int = 0
+    # > 0: every reward term (not the costs) is multiplied by exp(-e / gait_error_sigma), e the share of
+    # the four feet off the desired contact set, so that a gait error scales all the pay down rather
+    # than competing with it (walk-these-ways' positive x exp(negative / sigma)); 0: off
+    gait_error_sigma: float = 0.0
 
     def __post_init__(self) -> None:
         non_negative("reward.constants", self, "gait_gate_from_iteration")
+        non_negative("reward.constants", self, "gait_error_sigma")
         non_negative("reward.constants", self, "gait_gate_ramp_iterations")
         if not 0.0 <= self.gait_gate_floor < 1.0:
             raise ConfigError(f"reward.constants.gait_gate_floor: must be in [0, 1) (1 pays r_gg ungated: "
@@ -253,6 +258,16 @@ def gait_generation(s: Signals, k: RewardConstants) -> Array:
     return xp.where(s.gait_live, value, 0.0)
 
 
+def gait_error_factor(s: Signals, k: RewardConstants) -> Array:
+    """exp(-e / gait_error_sigma), e the share of feet whose contact differs from the desired set: 1
+    for the reference, e^(-1/sigma) with every foot wrong; 1 without a live gait or with sigma 0."""
+    xp = namespace(s.contact)
+    if k.gait_error_sigma <= 0.0:
+        return xp.ones_like(s.base_height)
+    error = xp.mean(xp.astype(s.contact != s.gait_desired, xp.float64), axis=1)
+    return xp.where(s.gait_live, xp.exp(-error / k.gait_error_sigma), 1.0)
+
+
 REWARD, COST = "reward", "cost"
 
 
@@ -313,13 +328,17 @@ class RewardTable:
                                                   gait_gate_floor=floor if on else k.gait_gate_floor)
 
     def compute(self, s: Signals) -> tuple[Array, dict[str, Array]]:
-        """Total reward (N,) and each term's weighted contribution (N,)."""
+        """Total reward (N,) and each term's weighted contribution (N,), the reward terms' scaled by
+        gait_error_factor."""
         xp = namespace(s.base_height)
         weighted = {}
         total = xp.zeros_like(s.base_height)
+        factor = gait_error_factor(s, self.step_constants)
         for t, weight in self.terms:
             w = self.scale * weight
             value = w * t.fn(s, self.step_constants) if w != 0.0 else xp.zeros_like(total)
+            if t.kind == REWARD:
+                value = value * factor
             weighted[t.name] = value
             total = total + value
         if self.constants.only_positive:

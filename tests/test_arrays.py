@@ -52,6 +52,7 @@ def torch_signals(s: rewards.Signals) -> rewards.Signals:
 @pytest.mark.parametrize("constants", [
     {}, {"foot_clearance_form": "product", "gait_form": "per_foot", "gait_gate": "tracking", "only_positive": True},
     {"gait_form": "signed", "v_scale_dt": False}, {"gait_gate": "linear", "gait_gate_floor": 0.2},
+    {"gait_form": "per_foot", "gait_error_sigma": 0.25},
 ])
 def test_every_reward_term_and_the_table_agree_on_both_kinds(constants):
     from gait_sweep.config import RewardConfig

@@ -157,6 +157,7 @@ def test_cli_rejects_robot_file_with_missing_field(tmp_path):
      "reward.constants.gait_gate_floor: 0.25 is a floor under r_gg's gate, but"),
     ("reward.constants.gait_gate_from_iteration=5000", "reward/tuned.yaml",
      "reward.constants.gait_gate_from_iteration: the gate is fully on from iteration 5000"),
+    ("reward.constants.gait_error_sigma=-0.5", "reward/tuned.yaml", "reward.constants.gait_error_sigma: must be >= 0"),
     ("reward.constants.gait_gate_ramp_iterations=-1", "reward/tuned.yaml",
      "reward.constants.gait_gate_ramp_iterations: must be >= 0"),
     ("reward.constants.gait_gate=none reward.constants.gait_gate_ramp_iterations=150", "reward/tuned.yaml",

@@ -242,6 +242,29 @@ def test_the_linear_gate_pays_the_gait_in_proportion_to_the_share_of_the_command
     assert floored[:4].tolist() == pytest.approx([1.0, 0.6, 0.2, 0.6])
 
 
+def test_a_gait_error_scales_every_reward_term_down_and_leaves_the_costs():
+    desired = np.array([[True, False, False, True]] * 4)
+    contact = desired.copy()
+    contact[1] = [True, True, False, True]  # one foot of four wrong
+    contact[2] = ~desired[2]  # every foot wrong
+    live = np.array([True, True, True, False])  # the last: no live gait, never scaled
+    contact[3] = ~desired[3]
+    s = signals(4, contact=contact, gait_desired=desired, gait_live=live, lin_vel_cmd=np.array([[1.0, 0, 0]] * 4),
+                base_lin_vel=np.array([[0.9, 0, 0]] * 4), joint_torque=np.full((4, 12), 5.0))
+    k = RewardConstants(gait_error_sigma=0.25)
+    assert R.gait_error_factor(s, k).tolist() == pytest.approx([1.0, np.exp(-1.0), np.exp(-4.0), 1.0])
+    assert R.gait_error_factor(s, RewardConstants()).tolist() == [1.0] * 4  # sigma 0: off
+    plain = R.RewardTable(RewardConfig(), DT).compute(s)[1]
+    scaled = R.RewardTable(RewardConfig(constants=k), DT).compute(s)[1]
+    factor = np.array([1.0, np.exp(-1.0), np.exp(-4.0), 1.0])
+    for term in R.TERMS:
+        expected = plain[term.name] * factor if term.kind == R.REWARD else plain[term.name]
+        assert scaled[term.name] == pytest.approx(expected), term.name
+    assert np.all(plain["lin_vel"] > 0) and np.all(plain["joint_torque"] < 0)  # both kinds are exercised
+    with pytest.raises(ConfigError, match="reward.constants.gait_error_sigma: must be >= 0"):
+        RewardConstants(gait_error_sigma=-0.1)
+
+
 def test_every_term_is_declared_once_with_a_sign_class_and_its_weight_field():
     import dataclasses
 

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from analysis.report import build_report, html_from_markdown, tables_from_episodes
 from analysis.sweep import SweepError
-from gait_sweep.energy import ENERGY_DEFINITIONS
+from gait_sweep.mdp.energy import ENERGY_DEFINITIONS
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -25,7 +25,7 @@ import numpy as np
 from analysis import markdown as md
 from analysis.paper import ACTIONS, GAIT_LABELS, GAITS, paper_cot
 from analysis.sweep import Job, SweepError, load_sweep
-from gait_sweep.energy import ENERGY_DEFINITIONS
+from gait_sweep.mdp.energy import ENERGY_DEFINITIONS
 
 
 @dataclass(frozen=True)

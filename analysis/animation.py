@@ -14,7 +14,7 @@ while it is on the ground, let the floor slide by, play 25 frames/s in real time
 strip (each leg's stance over the clip, a cursor at the frame) under the picture.
 
     python -m analysis.animation RUN_DIR/eval.mcap OUT.gif [--speed 1] [--renderer mujoco|matplotlib]
-    python -m gait_sweep.animate RUN_DIR_OR_POLICY OUT.mp4 --speed 2 --duration 5   # a policy, evaluated first
+    gait-sweep animate RUN_DIR_OR_POLICY OUT.mp4 --speed 2 --duration 5   # a policy, evaluated first
 
 A report animates all its jobs with one child process (`animate_all`), so MuJoCo's start-up is paid once.
 """
@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from gait_sweep.config import DIAGRAM_LEGS, LEGS
-from gait_sweep.mcap_log import McapContents, episode_at, read_mcap
+from gait_sweep.logs.mcap_log import McapContents, episode_at, read_mcap
 
 CLIP_S = 2.0  # the episode's last 2 s: 2-9 strides of the steady gait, or all of it if it ran less
 FRAME_STEPS = 2  # every 2nd policy step: 25 frames/s of a 50 Hz log, played in real time
@@ -80,7 +80,7 @@ def _with_caption(image: np.ndarray, text: str) -> np.ndarray:
 def caption(clip: "Clip") -> str:
     """What a frame says: the gait commanded and the command, what the footfall classifier names the
     clip, and the speed the base moved at over it."""
-    from gait_sweep.footfall import classify
+    from gait_sweep.mdp.footfall import classify
 
     gait = json.loads(clip.config_json or "{}").get("gait", {}).get("name", "?")
     span = float(clip.time_s[-1] - clip.time_s[0]) if len(clip.time_s) > 1 else 0.0
@@ -223,7 +223,7 @@ def _visual_spec(cfg):
     weigh nothing; the physics of the model is not what is rendered anyway (poses come from the log)."""
     import mujoco
 
-    from gait_sweep.robot import BASE, build_spec
+    from gait_sweep.sim.robot import BASE, build_spec
 
     spec = build_spec(cfg.robot, cfg.control, cfg.env)
     for g in spec.geoms:

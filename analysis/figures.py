@@ -24,7 +24,7 @@ from analysis.paper import GAIT_LABELS, GAITS
 from analysis.sweep import Job, Setting, Sweep, setting_order
 from analysis.trainlog import resume_points, scalars  # noqa: E402
 from gait_sweep.config import DIAGRAM_LEGS, LEGS  # noqa: E402
-from gait_sweep.mcap_log import episode_at  # noqa: E402
+from gait_sweep.logs.mcap_log import episode_at  # noqa: E402
 
 LEG_ROWS = list(DIAGRAM_LEGS)  # the paper's row order (top to bottom), as every diagram
 LEG_INDEX = {leg: k for k, leg in enumerate(LEGS)}  # column in logged contact arrays

@@ -110,7 +110,7 @@ def targets(per_gait: pd.DataFrame, one: pd.DataFrame) -> list[Verdict]:
 
 def held_out_rows(one_sweep: Path, name: str) -> list[dict]:
     """Each job's evaluation on gait `name` (eval_gait_<name>.json, any duration prefix)."""
-    from gait_sweep.rundir import read_eval
+    from gait_sweep.run.rundir import read_eval
 
     rows = []
     for job in load_sweep(one_sweep).jobs:

@@ -26,9 +26,9 @@ from analysis.tables import (
     render_separation_markdown,
     write_tables,
 )
-from gait_sweep import rundir
-from gait_sweep.energy import ENERGY_DEFINITIONS
-from gait_sweep.progress import sittings
+from gait_sweep.mdp.energy import ENERGY_DEFINITIONS
+from gait_sweep.run import rundir
+from gait_sweep.run.progress import sittings
 
 
 @dataclass
@@ -109,7 +109,7 @@ def _speed_sweep(root: Path, rep: Report, energy: str, success: str, source: str
     if p:
         rep.figures.append((f"CoT ({energy}) against commanded and achieved speed, speed sweep of {len(have)} jobs", p))
     return ["## CoT against speed (speed sweep)", "",
-            f"From {stem}.json of {len(have)} of {len(sweep.jobs)} jobs (`python -m gait_sweep.evaluate "
+            f"From {stem}.json of {len(have)} of {len(sweep.jobs)} jobs (`gait-sweep evaluate "
             f"SWEEP_DIR eval=speed_sweep`); CoT over each speed's successful episodes, all seeds pooled; points "
             f"with a gait match below {speedcurve.LOW_MATCH:g} (not that gait) or an achieved speed more than "
             f"{100 * speedcurve.SPEED_TOLERANCE:.0f}% off the command (not that speed) are left out of minima and "
@@ -140,8 +140,8 @@ def _runs_text(df, job, gait: str, speed: float) -> str:
 def _hip_height(job) -> float | None:
     """The hip height of a job's robot in its stance (for Froude numbers); None if its config is unreadable."""
     from gait_sweep.config import ConfigError
-    from gait_sweep.robot import hip_height
-    from gait_sweep.rundir import load_run_config
+    from gait_sweep.run.rundir import load_run_config
+    from gait_sweep.sim.robot import hip_height
 
     try:
         cfg = load_run_config(job.dir)
@@ -222,7 +222,7 @@ def keep_policies(sweep: Sweep, out_dir: Path) -> tuple[dict[str, Path], list[st
             continue
         src = job.dir / rundir.EXPORT_DIR
         if not all((src / name).is_file() for name in rundir.POLICY_FILES):
-            problems.append(f"{job.name}: no exported policy in {src.name}/ (python -m gait_sweep.export {job.dir})")
+            problems.append(f"{job.name}: no exported policy in {src.name}/ (gait-sweep export {job.dir})")
             continue
         folder = out_dir / "policies" / job.name
         folder.mkdir(parents=True, exist_ok=True)
@@ -339,8 +339,8 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
     if "policies" in rep.files:
         md += ["## Policies", "", "Each evaluated job's chosen policy, exported (policy.onnx, its policy.json sidecar, the "
                "MuJoCo model policy.xml) beside the evaluation it made: [policies/](policies/). Evaluate them again "
-               "at any command, physics step or gait with `python -m gait_sweep.evaluate REPORT/policies "
-               "[eval.<field>=<value>]`, or run one with no training code: `python gait_sweep/replay.py "
+               "at any command, physics step or gait with `gait-sweep evaluate REPORT/policies "
+               "[eval.<field>=<value>]`, or run one with no training code: `python gait_sweep/policy/replay.py "
                "REPORT/policies/<job>/policy.json --vx 1`.", ""]
     md += ["## Sweep configuration", "", "```", *config, "```", "", "## Missing or damaged", ""]
     md += [f"- {p}" for p in rep.problems] or ["- nothing"]

@@ -2,7 +2,7 @@
 
 `episodes(sweep)` reads what each job's evaluation wrote (eval.json). `episodes(sweep, energy=...,
 success=..., source="mcap")` re-analyses: every CoT is recomputed from the per-step MCAP log (the
-physics sub-steps' torques and joint positions, gait_sweep.energy.logged_energy) under the chosen
+physics sub-steps' torques and joint positions, gait_sweep.mdp.energy.logged_energy) under the chosen
 energy definition and success rule, with no simulation. A damaged log is read as far as it goes and
 its rows are flagged.
 
@@ -23,10 +23,10 @@ import pandas as pd
 
 from analysis.sweep import Job, Sweep
 from gait_sweep.config import EvalConfig
-from gait_sweep.energy import ENERGY_DEFINITIONS, cost_of_transport, logged_energy
-from gait_sweep.footfall import classify
-from gait_sweep.mcap_log import logged_episodes
-from gait_sweep.outcome import command_label
+from gait_sweep.logs.mcap_log import logged_episodes
+from gait_sweep.mdp.energy import ENERGY_DEFINITIONS, cost_of_transport, logged_energy
+from gait_sweep.mdp.footfall import classify
+from gait_sweep.run.outcome import command_label
 
 STOOD_FRACTION = EvalConfig().min_speed_fraction  # runs whose eval.json predates eval.min_speed_fraction
 
@@ -95,7 +95,7 @@ def _rows_from_mcap(job: Job, energy: str) -> list[dict]:
         if not steps:
             continue
         cmd = start["command"]
-        # a gait set's env label starts with its member gait ("trot 1,0,0 #0", gait_sweep.evaluate)
+        # a gait set's env label starts with its member gait ("trot 1,0,0 #0", gait_sweep.run.evaluate)
         gait = labels[env_name].split(" ", 1)[0] if job.is_gait_set else job.gait
         label = command_label(cmd)
         k = per_command.get((gait, label), 0)
@@ -138,7 +138,7 @@ def _speed_fraction(job: Job) -> float:
 
 def episodes(sweep: Sweep, energy: str | None = None, success: str = "no_abort", source: str = "eval") -> pd.DataFrame:
     """One row per evaluated episode of every job (COLUMNS). source: eval (eval.json) or mcap (recompute);
-    energy: a gait_sweep.energy definition (default: each run's eval.energy, the paper's signed)."""
+    energy: a gait_sweep.mdp.energy definition (default: each run's eval.energy, the paper's signed)."""
     if energy is not None and energy not in ENERGY_DEFINITIONS:
         raise ValueError(f"energy {energy!r}: one of {list(ENERGY_DEFINITIONS)}")
     is_success = parse_success(success)

@@ -25,7 +25,7 @@ import pandas as pd
 
 from analysis import markdown as md
 from analysis.targets import MATCH_FLOOR, Targets
-from gait_sweep.energy import GRAVITY as G
+from gait_sweep.mdp.energy import GRAVITY as G
 
 LOW_MATCH = MATCH_FLOOR  # below this gait match a point is not the gait it is labelled
 # a point counts only where its achieved speed is this close to the command (0.25 m/s commands run

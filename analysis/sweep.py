@@ -15,12 +15,12 @@ from pathlib import Path
 import yaml
 
 from analysis.paper import ACTIONS, GAIT_LABELS, MODES
-from gait_sweep import rundir
 from gait_sweep.config import Config, ConfigError, compose_config
-from gait_sweep.job import not_hashed
-from gait_sweep.mcap_log import McapContents, read_mcap
-from gait_sweep.outcome import EvalResult, OutcomeError
-from gait_sweep.sweepcheck import sweep_overrides
+from gait_sweep.logs.mcap_log import McapContents, read_mcap
+from gait_sweep.run import rundir
+from gait_sweep.run.job import not_hashed
+from gait_sweep.run.outcome import EvalResult, OutcomeError
+from gait_sweep.run.sweepcheck import sweep_overrides
 
 
 def mode_order(modes) -> list[str]:
@@ -270,7 +270,7 @@ def _load_job(d: Path, evaluation: str = "eval") -> Job:
         except (OSError, OutcomeError) as exc:
             job.problem = f"{ev.name} unreadable ({exc})"
     elif evaluation != "eval":
-        job.problem = f"no {ev.name} (python -m gait_sweep.evaluate {d.parent} eval=... makes it)"
+        job.problem = f"no {ev.name} (gait-sweep evaluate {d.parent} eval=... makes it)"
     else:
         failed = d / rundir.FAILED
         if failed.is_file():
@@ -291,7 +291,7 @@ def _record_mismatch(d: Path, config: Config) -> str:
     config hash), or "": a directory whose files disagree holds results of an unknown config."""
     import json
 
-    from gait_sweep.job import config_hash
+    from gait_sweep.run.job import config_hash
 
     record = d / rundir.RUN_RECORD
     if not record.is_file():

@@ -21,7 +21,7 @@ from analysis.paper import ACTIONS, GAITS, PAPER_COMMANDS, PAPER_COT, PAPER_NONE
 from analysis.stats import LEVEL, mean_interval
 from analysis.sweep import Setting, Sweep, setting_order
 from analysis.targets import MATCH_FLOOR
-from gait_sweep.outcome import command_label
+from gait_sweep.run.outcome import command_label
 
 CELL_COLUMNS = ["table", "mode", "action", "gait", "gait_label", "command", "n", "successes", "cot_mean", "cot_std",
                 "cot_ci_low", "cot_ci_high", "n_cot", "n_seeds", "falls", "stood", "fall_times", "gait_match",
@@ -360,7 +360,7 @@ def render_gait_match_markdown(by_seed: pd.DataFrame) -> str:
 
 def named_gaits(df: pd.DataFrame) -> pd.DataFrame:
     """Per (mode, action space, gait row, command, seed): the gait that the episodes' footfalls name most
-    often (gait_sweep.footfall, Hildebrand's scheme), in how many of the episodes, and of how many."""
+    often (gait_sweep.mdp.footfall, Hildebrand's scheme), in how many of the episodes, and of how many."""
     keys = ["mode", "action", "gait", "command", "seed"]
     named = df[df["runs_gait"].notna()]
     if named.empty:

@@ -35,7 +35,7 @@ hydra:
       with `--cfg job`; Hydra's own options: `--hydra-help`.
   callbacks:
     validate:  # every job of a multirun is checked before the first starts
-      _target_: gait_sweep.sweepcheck.ValidateSweep
+      _target_: gait_sweep.run.sweepcheck.ValidateSweep
     report:
       _target_: analysis.callback.ReportCallback
   run:
@@ -43,7 +43,7 @@ hydra:
   sweep:
     dir: runs/multirun  # jobs land in runs/multirun/<their overrides>: the same grid, the same dirs
     subdir: ${hydra.job.override_dirname}
-  # gait_sweep writes RUN_DIR/.hydra itself, after claiming the directory (gait_sweep.job.write_hydra_record)
+  # gait_sweep writes RUN_DIR/.hydra itself, after claiming the directory (gait_sweep.run.job.write_hydra_record)
   output_subdir: null
   job_logging:
     handlers:
@@ -55,6 +55,6 @@ hydra:
       override_dirname:  # a multirun job's directory: its overrides, e.g. constraints=soft,gait=trot
         # ...less those that change how a job runs, not what it computes: a sweep re-run with other
         # threads or another launcher finds (and skips or resumes) the same directories
-        # (gait_sweep.job leaves the same keys out of the config hash)
+        # (gait_sweep.run.job leaves the same keys out of the config hash)
         exclude_keys: [experiment, analysis_report, evaluate_after_training, torch_threads, env.nthread, gait.label,
                        eval.min_speed_fraction]

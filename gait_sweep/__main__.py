@@ -33,7 +33,7 @@ def run(dcfg: DictConfig) -> None:
         print(f"config error: {exc}", file=sys.stderr)
         _drop_if_empty(run_dir)
         sys.exit(2)
-    from gait_sweep import progress, resources
+    from gait_sweep.run import progress, resources
 
     multirun = hc.mode == RunMode.MULTIRUN
     if multirun and "JoblibLauncher" in str(hc.launcher.get("_target_", "")):
@@ -85,7 +85,7 @@ def _raise_on_sigterm() -> None:
 
 
 def _interrupted_line(exc: BaseException | None, run_dir: Path, cfg) -> str:
-    from gait_sweep.rundir import checkpoints
+    from gait_sweep.run.rundir import checkpoints
 
     name = "SIGTERM" if isinstance(exc, Interrupted) else "Ctrl-C" if exc is not None else "pre-empted, requeued"
     found = checkpoints(run_dir) if run_dir.is_dir() else []
@@ -98,8 +98,8 @@ def _interrupted_line(exc: BaseException | None, run_dir: Path, cfg) -> str:
 def _run_claimed(cfg, dcfg: DictConfig, hc, run_dir: Path, multirun: bool) -> str:
     """Claim the run directory and train, select and evaluate in it: "finished", "skipped" (already
     complete) or "failed" (recorded in the directory; a single run exits non-zero)."""
-    from gait_sweep import job, resources
-    from gait_sweep.rundir import RunDirBusy, RunLock
+    from gait_sweep.run import job, resources
+    from gait_sweep.run.rundir import RunDirBusy, RunLock
 
     try:
         resources.check_memory(cfg)
@@ -146,12 +146,12 @@ def _drop_if_empty(run_dir: Path) -> None:
 
 
 def _train_select_evaluate(cfg, run_dir: Path) -> None:
-    from gait_sweep.evaluation import evaluate_checkpoint, print_report
-    from gait_sweep.export import export_policy
-    from gait_sweep.rundir import EVAL_JSON, EVAL_MCAP, EXPORT_DIR, write_eval
-    from gait_sweep.selection import print_selection, select_checkpoint
-    from gait_sweep.tb_summary import write_run_summary
-    from gait_sweep.train import train
+    from gait_sweep.policy.export import export_policy
+    from gait_sweep.run.evaluation import evaluate_checkpoint, print_report
+    from gait_sweep.run.rundir import EVAL_JSON, EVAL_MCAP, EXPORT_DIR, write_eval
+    from gait_sweep.run.selection import print_selection, select_checkpoint
+    from gait_sweep.run.tb_summary import write_run_summary
+    from gait_sweep.run.train import train
 
     train(cfg, run_dir)
     if cfg.evaluate_after_training:
@@ -227,7 +227,7 @@ def _refuse_unreadable_yaml(argv: list[str]) -> None:
 
 def main() -> None:
     from gait_sweep import cli
-    from gait_sweep.progress import sweep_verdict, this_sitting
+    from gait_sweep.run.progress import sweep_verdict, this_sitting
 
     code = cli.dispatch(sys.argv[1:])
     if code is not None:

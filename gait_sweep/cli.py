@@ -20,12 +20,12 @@ class Command(NamedTuple):
 
 COMMANDS: dict[str, Command] = {
     "train": Command("gait_sweep.__main__", "train, select and evaluate a run or a sweep (Hydra overrides; the default)"),
-    "evaluate": Command("gait_sweep.evaluate", "evaluate a run, a sweep or an exported policy again (other commands, "
+    "evaluate": Command("gait_sweep.run.evaluate", "evaluate a run, a sweep or an exported policy again (other commands, "
                                                "physics step, gait)"),
-    "select": Command("gait_sweep.selection", "re-score a run's checkpoints and choose one (selection.json)"),
-    "export": Command("gait_sweep.export", "a run's policy as policy.onnx, policy.json (sidecar) and policy.xml"),
-    "replay": Command("gait_sweep.replay", "run an exported policy in plain MuJoCo with onnxruntime"),
-    "animate": Command("gait_sweep.animate", "an MP4 or GIF of a run or exported policy at any command"),
+    "select": Command("gait_sweep.run.selection", "re-score a run's checkpoints and choose one (selection.json)"),
+    "export": Command("gait_sweep.policy.export", "a run's policy as policy.onnx, policy.json (sidecar) and policy.xml"),
+    "replay": Command("gait_sweep.policy.replay", "run an exported policy in plain MuJoCo with onnxruntime"),
+    "animate": Command("gait_sweep.policy.animate", "an MP4 or GIF of a run or exported policy at any command"),
     "report": Command("analysis.__main__", "Tables 2-3, figures, animations and report.html of a sweep or reports"),
     "three-way": Command("analysis.three_way", "Tables 2-3 three ways: the paper, torque output, PD targets"),
     "action-space": Command("analysis.action_space", "CoT of the same gaits under PD targets against torques"),
@@ -35,9 +35,9 @@ COMMANDS: dict[str, Command] = {
     "study": Command("studies.study", "the learning-quality studies: rows of overrides in a queue, tabulated"),
     "convergence": Command("studies.convergence", "CoT at finer physics steps and other solver settings"),
     "selection-check": Command("studies.selection_check", "re-score every checkpoint at full length"),
-    "bench": Command("gait_sweep.bench", "throughput: env and training against raw mujoco.rollout"),
-    "tb-summary": Command("gait_sweep.tb_summary", "a finished run's config and metrics for TensorBoard's HParams"),
-    "foxglove-layout": Command("gait_sweep.foxglove_layout", "the Foxglove layout for the MCAP logs"),
+    "bench": Command("gait_sweep.tools.bench", "throughput: env and training against raw mujoco.rollout"),
+    "tb-summary": Command("gait_sweep.run.tb_summary", "a finished run's config and metrics for TensorBoard's HParams"),
+    "foxglove-layout": Command("gait_sweep.logs.foxglove_layout", "the Foxglove layout for the MCAP logs"),
 }
 
 
@@ -68,7 +68,7 @@ def dispatch(argv: list[str]) -> int | None:
         return None
     name, rest = argv[0], argv[1:]
     from gait_sweep.config import ConfigError
-    from gait_sweep.outcome import OutcomeError
+    from gait_sweep.run.outcome import OutcomeError
 
     module = importlib.import_module(COMMANDS[name].module)
     try:

@@ -4,7 +4,7 @@ contact settings, against the finest step as the reference.
     python -m studies.convergence POLICY [POLICY ...] --out DIR [--steps 0.01,0.005,0.0025,0.001,0.0005]
                                   [--variants solver.iterations=4 contact.noslip_iterations=0 ...]
 
-POLICY is a run directory or an exported policy (gait_sweep.export: policy.json or its folder). Each
+POLICY is a run directory or an exported policy (gait_sweep.policy.export: policy.json or its folder). Each
 is evaluated at every physics step of --steps no coarser than its own (its policy rate kept), then at
 --variant-step (default: the evaluation's default step) with each --variant applied alone (an env
 field: solver.iterations, solver.ls_iterations, contact.noslip_iterations, contact.solref, ...). Every
@@ -31,10 +31,10 @@ import yaml
 from analysis import markdown as md
 from analysis.stats import mean_interval
 from gait_sweep.config import Config, ConfigError, EvalConfig
-from gait_sweep.evaluation import evaluate_checkpoint
-from gait_sweep.export import policy_source
-from gait_sweep.outcome import EvalResult, from_json, to_json
-from gait_sweep.rundir import CONFIG, write_json
+from gait_sweep.policy.export import policy_source
+from gait_sweep.run.evaluation import evaluate_checkpoint
+from gait_sweep.run.outcome import EvalResult, from_json, to_json
+from gait_sweep.run.rundir import CONFIG, write_json
 
 STEPS = (0.01, 0.005, 0.0025, 0.001, 0.0005)  # s: 100 Hz to 2 kHz
 VARIANT_STEP = EvalConfig().physics_timestep  # where the solver and contact variants are measured

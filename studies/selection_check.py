@@ -5,7 +5,7 @@ evaluation (eval.duration_s, 10 s) and compare with what the run's own selection
     python -m studies.selection_check RUN_DIR [RUN_DIR ...]   # run dirs or sweep dirs
 
 Per run it prints the checkpoint each criterion picks and that checkpoint's full-length score (the
-same formula, gait_sweep.selection.checkpoint_score) and commands run to the end. Nothing in the run
+same formula, gait_sweep.run.selection.checkpoint_score) and commands run to the end. Nothing in the run
 directories is written: the comparison goes to stdout (and --json FILE).
 """
 
@@ -18,10 +18,10 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from analysis import markdown as md
-from gait_sweep import rundir
-from gait_sweep.evaluation import evaluate_checkpoint
-from gait_sweep.rundir import SELECTION, checkpoints, load_run_config, read_selection
-from gait_sweep.selection import checkpoint_score
+from gait_sweep.run import rundir
+from gait_sweep.run.evaluation import evaluate_checkpoint
+from gait_sweep.run.rundir import SELECTION, checkpoints, load_run_config, read_selection
+from gait_sweep.run.selection import checkpoint_score
 
 
 @dataclass

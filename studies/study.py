@@ -40,7 +40,7 @@ import numpy as np
 
 from analysis import markdown as md
 from analysis.sweep import Job, load_sweep
-from gait_sweep import rundir
+from gait_sweep.run import rundir
 
 TAIL = 10  # iterations averaged at the end of a training curve
 WALK_S = 5.0  # "learned to stay up": the mean training episode first lasts this long (s)

@@ -69,7 +69,7 @@ def test_multirun_end_builds_the_report_and_every_file_parses(sweep):
 def test_the_report_holds_every_section_in_both_formats_and_no_absolute_path(sweep):
     """report.html holds the sections report.md holds; the sweep is named relative to where the report
     was built (the sweep's parent here); every episode's footfalls are named."""
-    from gait_sweep.footfall import GAIT_NAMES
+    from gait_sweep.mdp.footfall import GAIT_NAMES
 
     rep = sweep / "report"
     md, page = (rep / "report.md").read_text(), (rep / "report.html").read_text()
@@ -249,7 +249,7 @@ def test_action_space_comparison_refuses_an_unknown_gait_and_an_empty_match(swee
 
 def _expected_frames(mcap: Path, speed: float = 1.0) -> int:
     from analysis.animation import CLIP_S, FRAME_STEPS
-    from gait_sweep.mcap_log import episode_at, read_mcap
+    from gait_sweep.logs.mcap_log import episode_at, read_mcap
 
     _, _, steps = episode_at(read_mcap(mcap), speed)
     shown = [s for s in steps if s["time"] >= steps[-1]["time"] - CLIP_S]
@@ -340,7 +340,7 @@ def test_figure_titles_fit_their_canvas_with_a_single_panel(sweep, tmp_path, mon
 
 @pytest.mark.slow
 def test_a_speed_sweep_of_a_finished_sweep_reanalyses_from_mcap_and_reports(sweep, tmp_path):
-    """`python -m gait_sweep.evaluate SWEEP eval=speed_sweep ...` on the finished sweep: result files of
+    """`python -m gait_sweep.run.evaluate SWEEP eval=speed_sweep ...` on the finished sweep: result files of
     their own beside eval.json, equal when recomputed from their MCAP logs, and the report's section."""
     from analysis.results import episodes
     from analysis.speedcurve import curves
@@ -348,7 +348,7 @@ def test_a_speed_sweep_of_a_finished_sweep_reanalyses_from_mcap_and_reports(swee
     root = tmp_path / "grid"
     shutil.copytree(sweep, root)
     official = {p: p.read_bytes() for p in root.glob("*/eval.json")}
-    args = [sys.executable, "-m", "gait_sweep.evaluate", str(root), "eval=speed_sweep", "eval.speeds=[0.5,1.0]",
+    args = [sys.executable, "-m", "gait_sweep.run.evaluate", str(root), "eval=speed_sweep", "eval.speeds=[0.5,1.0]",
             "eval.num_envs=2", "eval.duration_s=0.5", "eval.min_speed_fraction=0", "eval.physics_timestep=null"]
     r = subprocess.run(args, cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
@@ -418,7 +418,7 @@ def test_a_truncated_event_file_is_named_in_the_report(sweep, tmp_path):
 
 @pytest.mark.slow
 def test_a_job_still_running_is_named_as_running_not_unfinished(sweep, tmp_path):
-    from gait_sweep.rundir import RunLock
+    from gait_sweep.run.rundir import RunLock
 
     live = tmp_path / "live"
     shutil.copytree(sweep, live, ignore=shutil.ignore_patterns("report*"))
@@ -523,7 +523,8 @@ def test_analysis_imports_no_simulation_module():
     import ast
 
     root = Path(__file__).resolve().parent.parent / "analysis"
-    simulating = {"gait_sweep.env", "gait_sweep.train", "gait_sweep.evaluation", "gait_sweep.evaluate", "gait_sweep.selection"}
+    simulating = {"gait_sweep.sim.env", "gait_sweep.run.train", "gait_sweep.run.evaluation", "gait_sweep.run.evaluate",
+                  "gait_sweep.run.selection"}
     offenders = {}
     for path in sorted(root.glob("*.py")):
         names = set()
@@ -582,7 +583,7 @@ def test_settings_that_name_no_job_never_make_a_finished_job_missing(tmp_path):
 def test_an_evaluations_file_stem_names_what_differs_from_the_official_one():
     """One naming rule (rundir.evaluation_stem) for what `evaluate` writes and what the report looks for."""
     from analysis.report import SPEED_SWEEP
-    from gait_sweep.rundir import evaluation_stem
+    from gait_sweep.run.rundir import evaluation_stem
 
     assert evaluation_stem() == "eval"
     assert evaluation_stem(Path("run/model_300.pt")) == "eval_model_300" and evaluation_stem(duration=3.0) == "eval_3s"

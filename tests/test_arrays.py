@@ -1,4 +1,4 @@
-"""The env's stages on both kinds of array (gait_sweep.arrays): the same inputs as numpy arrays and as
+"""The env's stages on both kinds of array (gait_sweep.sim.arrays): the same inputs as numpy arrays and as
 torch tensors give the same outputs, of the input's kind. The warp backend's env runs them on torch;
 the mujoco backend's on numpy."""
 
@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 import torch
 
-from gait_sweep import geometry, rewards
-from gait_sweep.arrays import Arrays
 from gait_sweep.config import CONF_DIR, GaitConfig, RewardConstants, load_gait
-from gait_sweep.constraints import ABORTS, AbortState, evaluate_aborts
-from gait_sweep.energy import actuator_energies
-from gait_sweep.gaits import GaitTracker
+from gait_sweep.mdp import geometry, rewards
+from gait_sweep.mdp.constraints import ABORTS, AbortState, evaluate_aborts
+from gait_sweep.mdp.energy import actuator_energies
+from gait_sweep.sim.arrays import Arrays
+from gait_sweep.sim.gaits import GaitTracker
 
 N = 64
 DT = 0.02
@@ -136,8 +136,8 @@ def test_the_gait_tracker_runs_the_same_on_both_kinds(gait):
 
 
 def test_actuation_holds_its_constants_in_the_actions_kind(compose):
-    from gait_sweep.actuation import Actuation
-    from gait_sweep.robot import build_model
+    from gait_sweep.sim.actuation import Actuation
+    from gait_sweep.sim.robot import build_model
 
     for control in (["control=pd"], ["control=torque", "control.feedforward=stance"]):
         cfg = compose(control)

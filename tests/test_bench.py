@@ -2,7 +2,7 @@
 
 import pytest
 
-from gait_sweep import bench
+from gait_sweep.tools import bench
 
 
 @pytest.mark.slow
@@ -43,7 +43,7 @@ def test_profile_parts_add_up_to_the_iteration():
     """Every timed part of collect lies inside collect: the uncovered rest is not negative, and the
     learn classes (scaled profiler self times) add up to the update's measured time."""
     from gait_sweep.config import compose_config
-    from gait_sweep.profiling import profile_iteration
+    from gait_sweep.tools.profiling import profile_iteration
 
     cfg = compose_config(["train=smoke", "train.num_envs=8", "train.num_steps_per_env=4", "env.nthread=1",
                           "torch_threads=1"])

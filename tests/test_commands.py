@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 import torch
 
-from gait_sweep.commands import CommandSampler, promote
 from gait_sweep.config import CommandConfig, CurriculumConfig, RewardConfig
-from gait_sweep.env import GaitEnv
-from gait_sweep.rewards import lin_vel_best
+from gait_sweep.mdp.rewards import lin_vel_best
+from gait_sweep.sim.commands import CommandSampler, promote
+from gait_sweep.sim.env import GaitEnv
 
 
 def curriculum(**kw) -> CommandConfig:

@@ -3,8 +3,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gait_sweep import constraints as C
 from gait_sweep.config import ABORT_NAMES, ConfigError, ConstraintsConfig
+from gait_sweep.mdp import constraints as C
 
 CFG = ConstraintsConfig()
 

@@ -41,8 +41,8 @@ def test_the_evaluation_keeps_the_policy_rate_at_any_physics_step(compose):
 def test_a_stored_config_without_the_standstill_start_reads_as_it_ran(compose, tmp_path):
     """Runs from before eval.standstill_first perturbed every episode: read back, they say so, and their
     config hash is the one they were claimed with (the field hashed as absent)."""
-    from gait_sweep.job import config_hash
-    from gait_sweep.rundir import load_run_config
+    from gait_sweep.run.job import config_hash
+    from gait_sweep.run.rundir import load_run_config
 
     cfg = compose([])
     assert cfg.eval.standstill_first is True and cfg.eval.num_envs == 5
@@ -59,7 +59,7 @@ def test_a_stored_config_without_the_standstill_start_reads_as_it_ran(compose, t
     # as absent: the hash such a run was claimed with before either field existed
     before = json.loads(__import__("gait_sweep.config", fromlist=["x"]).config_json(old_flagged))
     del before["eval"]["standstill_first"], before["eval"]["physics_timestep"]
-    import gait_sweep.job as job
+    import gait_sweep.run.job as job
 
     real = job.config_json
     job.config_json = lambda _: json.dumps(before)
@@ -70,8 +70,8 @@ def test_a_stored_config_without_the_standstill_start_reads_as_it_ran(compose, t
 
 
 def test_a_standstill_env_starts_at_the_exact_stance_and_the_others_keep_their_draws(compose):
-    from gait_sweep.env import GaitEnv
-    from gait_sweep.robot import stance_qpos
+    from gait_sweep.sim.env import GaitEnv
+    from gait_sweep.sim.robot import stance_qpos
 
     cfg = compose([])
     plain = GaitEnv(cfg, num_envs=3, seed=4)
@@ -87,7 +87,7 @@ def test_a_standstill_env_starts_at_the_exact_stance_and_the_others_keep_their_d
 
 
 def _checkpoint(cfg, path):
-    from gait_sweep.train import make_runner
+    from gait_sweep.run.train import make_runner
 
     runner, env = make_runner(cfg, run_dir=None, num_envs=4)
     runner.save(str(path))
@@ -96,8 +96,8 @@ def _checkpoint(cfg, path):
 
 
 def test_an_evaluation_at_a_finer_step_records_it_and_the_training_step_changes_nothing(compose, tmp_path):
-    from gait_sweep.evaluation import evaluate_checkpoint
-    from gait_sweep.outcome import EvalResult, from_json, to_json
+    from gait_sweep.run.evaluation import evaluate_checkpoint
+    from gait_sweep.run.outcome import EvalResult, from_json, to_json
 
     base = ["train=smoke", "gait=trot", "eval.duration_s=0.3", "eval.num_envs=2", "eval.physics_timestep=null"]
     ckpt = _checkpoint(compose(base), tmp_path / "model_0.pt")
@@ -183,7 +183,7 @@ def test_a_run_of_the_old_defaults_is_refused_with_the_overrides_that_resume_it(
     """A sweep command composed at new defaults meets a directory of the old ones: the refusal names the
     stored values, so the command that resumes it can be written down."""
     from gait_sweep.config import config_json
-    from gait_sweep.job import claim
+    from gait_sweep.run.job import claim
 
     old = compose(["train=smoke", "eval.num_envs=3", "eval.standstill_first=false"])
     assert claim(tmp_path, old)

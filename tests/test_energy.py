@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import torch
 
-from gait_sweep.energy import ENERGY_DEFINITIONS, actuator_energies, actuator_energy, cost_of_transport, logged_energy
+from gait_sweep.mdp.energy import ENERGY_DEFINITIONS, actuator_energies, actuator_energy, cost_of_transport, logged_energy
 
 
 def test_constant_torque_over_known_displacement():
@@ -62,7 +62,7 @@ def test_logged_energy_matches_the_stepwise_sum():
 def test_env_accumulates_eq23_at_physics_rate(compose):
     """Torque mode, a constant torque on one knee only: the env's signed energy equals that torque
     times the knee's displacement, and positive/absolute follow its sign, to rounding."""
-    from gait_sweep.env import GaitEnv
+    from gait_sweep.sim.env import GaitEnv
 
     cfg = compose(["control=torque", "env.nthread=1"])
     env = GaitEnv(cfg, 2)

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import torch
 
-from gait_sweep.env import GaitEnv
-from gait_sweep.geometry import quat_rotate_inverse, quat_to_rpy
+from gait_sweep.mdp.geometry import quat_rotate_inverse, quat_to_rpy
+from gait_sweep.sim.env import GaitEnv
 
 OBS_DIM = 54  # the paper's 52 + sin, cos of the heading (on in conf/env/flat.yaml), counted by hand
 
@@ -125,7 +125,7 @@ def test_a_physics_blowup_is_reset_counted_and_training_goes_on(tmp_path):
     import math
 
     from gait_sweep.config import compose_config
-    from gait_sweep.train import make_runner
+    from gait_sweep.run.train import make_runner
 
     cfg = compose_config(["train=smoke"])
     runner, env = make_runner(cfg, tmp_path)
@@ -175,7 +175,7 @@ def test_heading_slot_is_sin_cos_of_yaw_since_the_start(compose):
     e = GaitEnv(cfg, num_envs=3, seed=0)
     obs = e.reset()["policy"].numpy()
     assert obs.shape == (3, OBS_DIM)
-    from gait_sweep.observations import layout
+    from gait_sweep.sim.observations import layout
 
     heading = layout(cfg)["heading"]
     assert heading == slice(52, 54)
@@ -190,7 +190,7 @@ def test_heading_slot_is_sin_cos_of_yaw_since_the_start(compose):
 
 
 def test_yaw_sin_cos_equals_the_yaw_of_quat_to_rpy_under_roll_and_pitch():
-    from gait_sweep.geometry import yaw_sin_cos
+    from gait_sweep.mdp.geometry import yaw_sin_cos
 
     rng = np.random.default_rng(0)
     q = rng.normal(size=(200, 4))
@@ -203,10 +203,10 @@ def test_yaw_sin_cos_equals_the_yaw_of_quat_to_rpy_under_roll_and_pitch():
                                               (["gait=pace", "gait.mode=clocked", "gait.period_s=0.4"], 64),
                                               (["gait=all"], 63)])
 def test_the_observation_is_its_table_of_terms(compose, overrides, width):
-    """The env's observation is the concatenation of gait_sweep.observations' terms: its width is the
+    """The env's observation is the concatenation of gait_sweep.sim.observations' terms: its width is the
     table's size (counted by hand here: 52 + 2 heading + 9 free or 10 clocked gait slot), and every
     term's columns hold that term's function of the env, after reset and after a step."""
-    from gait_sweep.observations import OBS_TERMS, layout, size
+    from gait_sweep.sim.observations import OBS_TERMS, layout, size
 
     cfg = compose(overrides)
     e = GaitEnv(cfg, num_envs=3, seed=1)
@@ -222,7 +222,7 @@ def test_the_observation_is_its_table_of_terms(compose, overrides, width):
 
 
 def test_the_memory_estimate_counts_the_configs_observation(compose):
-    from gait_sweep.resources import memory_estimate_bytes
+    from gait_sweep.run.resources import memory_estimate_bytes
 
     base = compose(["train.num_envs=10", "train.num_steps_per_env=5"])
     wide = compose(["train.num_envs=10", "train.num_steps_per_env=5", "gait=trot"])

@@ -1,4 +1,4 @@
-"""Exported policies: the ONNX graph equals the torch policy, the standalone runner (gait_sweep/replay.py)
+"""Exported policies: the ONNX graph equals the torch policy, the standalone runner (gait_sweep/policy/replay.py)
 reproduces the env's evaluation, a bad sidecar is refused with its field named, and `evaluate` takes an
 exported policy with no run directory."""
 
@@ -15,8 +15,8 @@ import pytest
 import torch
 from tensordict import TensorDict
 
-from gait_sweep.export import export_policy, exported_policies, load_exported
-from gait_sweep.replay import Replay, SidecarError, load_sidecar
+from gait_sweep.policy.export import export_policy, exported_policies, load_exported
+from gait_sweep.policy.replay import Replay, SidecarError, load_sidecar
 
 REPO = Path(__file__).resolve().parents[1]
 REPLAY = REPO / "gait_sweep" / "replay.py"
@@ -24,8 +24,8 @@ REPLAY = REPO / "gait_sweep" / "replay.py"
 
 def torch_actions(cfg, checkpoint: Path, obs: np.ndarray) -> np.ndarray:
     """The run's deterministic torch policy on observations (N, obs size), as evaluation loads it."""
-    from gait_sweep.evaluation import load_policy
-    from gait_sweep.train import make_runner
+    from gait_sweep.run.evaluation import load_policy
+    from gait_sweep.run.train import make_runner
 
     runner, env = make_runner(cfg, run_dir=None, num_envs=1)
     try:
@@ -38,7 +38,7 @@ def torch_actions(cfg, checkpoint: Path, obs: np.ndarray) -> np.ndarray:
 
 def _checkpoint(cfg, path: Path) -> Path:
     """A checkpoint whose normaliser has seen data (so the graph's normalisation is not the identity)."""
-    from gait_sweep.train import make_runner
+    from gait_sweep.run.train import make_runner
 
     runner, env = make_runner(cfg, run_dir=None, num_envs=4)
     obs = torch.randn(256, env.obs_size) * 3 + 1
@@ -91,7 +91,7 @@ def test_the_sidecar_says_what_a_runner_needs(exported):
 
 def test_the_runner_reproduces_the_envs_episode_from_the_standstill(exported):
     """Same model, same start, same policy: the runner's episode is the env's standstill episode."""
-    from gait_sweep.evaluation import evaluate_checkpoint
+    from gait_sweep.run.evaluation import evaluate_checkpoint
 
     _, _, files = exported
     cfg, onnx_path = load_exported(files["sidecar"])
@@ -137,7 +137,7 @@ def test_a_sidecar_from_elsewhere_is_refused_before_evaluation(tmp_path):
 
 
 def test_evaluate_takes_an_exported_policy_at_another_physics_step(exported, capsys):
-    from gait_sweep import evaluate
+    from gait_sweep.run import evaluate
 
     folder = exported[2]["sidecar"].parent
     evaluate.main([str(folder), "eval.duration_s=0.3", "eval.num_envs=1", "eval.physics_timestep=0.005", "--no-mcap"])
@@ -186,7 +186,7 @@ def test_an_animation_is_written_as_a_real_mp4_and_a_gif_in_one_palette(tmp_path
 
 def test_a_policy_is_animated_at_any_command_and_duration(exported, tmp_path):
     from analysis.animation import animate_all, caption, read_clip
-    from gait_sweep.animate import episode_log
+    from gait_sweep.policy.animate import episode_log
 
     log = episode_log(exported[2]["sidecar"].parent, 2.0, 0.5, tmp_path)
     clip = read_clip(log, 2.0, clip_s=0.5)

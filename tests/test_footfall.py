@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from gait_sweep.config import CONF_DIR, LEGS, load_gait
-from gait_sweep.footfall import classify, name_gait
+from gait_sweep.mdp.footfall import classify, name_gait
 
 DT = 0.02
 

@@ -9,8 +9,8 @@ import pytest
 import torch
 
 from gait_sweep.config import CONF_DIR, ConfigError, GaitConfig, discover_gaits, load_gait
-from gait_sweep.gaits import GaitTracker, contact_masks
-from gait_sweep.rewards import gait_generation
+from gait_sweep.mdp.rewards import gait_generation
+from gait_sweep.sim.gaits import GaitTracker, contact_masks
 
 SETS = ("all",)  # gait files that name other gaits (one policy for several)
 GAITS = sorted(p.stem for p in (CONF_DIR / "gait").glob("*.yaml") if p.stem not in SETS)
@@ -18,8 +18,8 @@ DT = 0.02
 
 
 def gait_slot(env) -> slice:
-    """The gait-reference columns of env's observation (gait_sweep.observations' table)."""
-    from gait_sweep.observations import layout
+    """The gait-reference columns of env's observation (gait_sweep.sim.observations' table)."""
+    from gait_sweep.sim.observations import layout
 
     return layout(env.cfg)["gait_reference"]
 
@@ -161,7 +161,7 @@ def test_no_gait_is_empty():
 
 
 def test_env_carries_the_gait_reference_and_r_gg(compose):
-    from gait_sweep.env import GaitEnv
+    from gait_sweep.sim.env import GaitEnv
 
     env = GaitEnv(compose(["gait=trot", "reward.constants.gait_gate=none"]), num_envs=4, seed=0)
     obs = env.get_observations()["policy"]
@@ -185,7 +185,7 @@ def test_env_carries_the_gait_reference_and_r_gg(compose):
 
 
 def test_env_in_clocked_mode_observes_the_phase(compose):
-    from gait_sweep.env import GaitEnv
+    from gait_sweep.sim.env import GaitEnv
 
     env = GaitEnv(compose(["gait=pace", "gait.mode=clocked", "gait.period_s=0.4"]), num_envs=2, seed=0)
     obs = env.get_observations()["policy"].numpy()
@@ -306,8 +306,8 @@ def test_staged_draw_switches_weights_at_its_iterations():
 
 
 def test_training_calls_the_staged_draw_each_iteration(compose):
-    from gait_sweep.env import GaitEnv
-    from gait_sweep.train import training_schedules
+    from gait_sweep.run.train import training_schedules
+    from gait_sweep.sim.env import GaitEnv
 
     cfg = compose(["gait=all", "gait.gaits=[trot,pace]",
                    "gait.stages=[{from_iteration: 0, weights: [0, 1]}, {from_iteration: 3, weights: [1, 0]}]"])
@@ -321,8 +321,8 @@ def test_training_calls_the_staged_draw_each_iteration(compose):
 
 
 def test_training_switches_the_tracking_gate_on_at_its_iteration(compose):
-    from gait_sweep.env import GaitEnv
-    from gait_sweep.train import training_schedules
+    from gait_sweep.run.train import training_schedules
+    from gait_sweep.sim.env import GaitEnv
 
     cfg = compose(["gait=trot", "reward.constants.gait_gate_from_iteration=3"])
     assert cfg.reward.constants.gait_gate == "tracking"
@@ -369,7 +369,7 @@ def test_env_over_a_gait_set_pays_r_gg_per_env_and_logs_per_gait(compose):
     gait slot zero for `none` envs, and a metric per gait for TensorBoard."""
     import torch
 
-    from gait_sweep.env import GaitEnv
+    from gait_sweep.sim.env import GaitEnv
 
     env = GaitEnv(compose(["gait=all", "reward.constants.gait_gate=none"]), num_envs=64, seed=0)
     slot = gait_slot(env)
@@ -391,7 +391,7 @@ def test_env_over_a_gait_set_pays_r_gg_per_env_and_logs_per_gait(compose):
 
 def test_a_sets_members_are_tracked_in_its_mode(compose):
     """gait.mode (and the clocked stride period) of a set reaches every member: one policy, one slot."""
-    from gait_sweep.env import GaitEnv
+    from gait_sweep.sim.env import GaitEnv
 
     cfg = compose(["gait=all", "gait.mode=clocked", "gait.period_s=0.4"])
     assert {(m.mode, m.period_s) for m in cfg.gait.members} == {("clocked", 0.4)}
@@ -404,7 +404,7 @@ def test_a_sets_members_are_tracked_in_its_mode(compose):
 def test_env_with_an_adaptive_draw_logs_each_gaits_share(compose):
     import torch
 
-    from gait_sweep.env import GaitEnv
+    from gait_sweep.sim.env import GaitEnv
 
     env = GaitEnv(compose(["gait=all", "gait.adaptive.goal=0.8"]), num_envs=32, seed=0)
     for _ in range(3):

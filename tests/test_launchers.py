@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from gait_sweep.mcap_log import read_mcap
-from gait_sweep.resources import cpu_share
+from gait_sweep.logs.mcap_log import read_mcap
+from gait_sweep.run.resources import cpu_share
 
 
 @pytest.mark.slow

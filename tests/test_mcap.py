@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 
-from gait_sweep.energy import ENERGY_DEFINITIONS, cost_of_transport, logged_energy
-from gait_sweep.mcap_log import PART_SUFFIX, STEP_SCHEMA, McapLog, logged_episodes, read_mcap
-from gait_sweep.outcome import to_json
+from gait_sweep.logs.mcap_log import PART_SUFFIX, STEP_SCHEMA, McapLog, logged_episodes, read_mcap
+from gait_sweep.mdp.energy import ENERGY_DEFINITIONS, cost_of_transport, logged_energy
+from gait_sweep.run.outcome import to_json
 
 COMMANDS = [[1.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
 
@@ -23,8 +23,8 @@ COMMANDS = [[1.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
 def evaluated(tmp_path_factory):
     """A smoke-trained trot policy evaluated for 1 s at two commands, 2 envs each, with its MCAP log."""
     from gait_sweep.config import compose_config
-    from gait_sweep.evaluation import evaluate_checkpoint
-    from gait_sweep.train import train
+    from gait_sweep.run.evaluation import evaluate_checkpoint
+    from gait_sweep.run.train import train
 
     run = tmp_path_factory.mktemp("run")
     # a smoke policy hardly moves: a 1 mm threshold gives its few centimetres a CoT to recompute
@@ -106,8 +106,8 @@ def test_cot_is_not_defined_below_the_distance_threshold(evaluated):
 def test_a_zero_distance_run_has_cot_not_defined(compose, tmp_path, capsys):
     """A run held in place (command 0, and a threshold above anything a standing robot drifts) reports
     CoT "not defined" (None, null in eval.json) under every definition, and the report says n/d."""
-    from gait_sweep.evaluation import evaluate_checkpoint, print_report
-    from gait_sweep.train import make_runner
+    from gait_sweep.run.evaluation import evaluate_checkpoint, print_report
+    from gait_sweep.run.train import make_runner
 
     cfg = compose(["train=smoke", "eval.commands=[[0.0,0.0,0.0]]", "eval.min_distance_m=1.0"])
     runner, env = make_runner(cfg, tmp_path)
@@ -152,7 +152,7 @@ def test_training_logs_its_first_env(evaluated):
 
 WRITER = """
 import sys, time
-from gait_sweep.mcap_log import McapLog
+from gait_sweep.logs.mcap_log import McapLog
 log = McapLog(sys.argv[1], chunk_size=4096)
 for i in range(100000):
     log.write("/env0/step", "gait_sweep.Step", {"step": i, "time": i * 0.02, "pad": "x" * 64}, i * 20_000_000)
@@ -209,7 +209,7 @@ def test_a_failed_block_leaves_a_finished_part_file(tmp_path):
 def test_every_foxglove_message_of_a_run_validates_and_hangs_off_a_published_frame(evaluated, name):
     import jsonschema
 
-    from gait_sweep.scene import published_schema
+    from gait_sweep.logs.scene import published_schema
 
     run, _, _ = evaluated
     log = read_mcap(run / name)

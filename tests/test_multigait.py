@@ -40,13 +40,13 @@ def test_gait_set_trains_evaluates_every_member_and_a_held_out_gait(tmp_path):
 
     # a gait no training used, from a user's --config-dir: written beside eval.json, never over it
     before = (out / "eval.json").read_bytes()
-    r2 = subprocess.run([sys.executable, "-m", "gait_sweep.evaluate", str(out), "gait=bound",
+    r2 = subprocess.run([sys.executable, "-m", "gait_sweep.run.evaluate", str(out), "gait=bound",
                          "--config-dir", str(REPO / "examples"), "--no-mcap", "--duration", "0.3"],
                         cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert r2.returncode == 0, r2.stderr[-3000:]
     held = json.loads((out / "eval_0.3s_gait_bound.json").read_text())
     assert {c["gait"] for c in held["commands"]} == {"bound"} and (out / "eval.json").read_bytes() == before
-    r3 = subprocess.run([sys.executable, "-m", "gait_sweep.evaluate", str(out), "gait=gallop_x"],
+    r3 = subprocess.run([sys.executable, "-m", "gait_sweep.run.evaluate", str(out), "gait=gallop_x"],
                         cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert r3.returncode == 2 and "gait=gallop_x: no gait file gallop_x.yaml" in r3.stderr
 

@@ -11,7 +11,7 @@ import torch
 from conftest import named_source
 
 from gait_sweep.config import ConfigError, PriorConfig, TorqueLimitConfig
-from gait_sweep.env import GaitEnv
+from gait_sweep.sim.env import GaitEnv
 
 PRIOR = ["control=torque", "control.prior.kp=80.0", "control.prior.kd=2.0"]
 
@@ -94,9 +94,9 @@ def test_prior_adds_pd_feedback_and_vanishes_at_zero_weight(compose):
 def test_training_with_the_prior_logs_beta_and_evaluation_runs_pure_torque(compose, tmp_path, monkeypatch):
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-    from gait_sweep.evaluation import evaluate_checkpoint
-    from gait_sweep.rundir import last_checkpoint
-    from gait_sweep.train import train
+    from gait_sweep.run.evaluation import evaluate_checkpoint
+    from gait_sweep.run.rundir import last_checkpoint
+    from gait_sweep.run.train import train
 
     cfg = compose(PRIOR + ["train=smoke", "train.max_iterations=4", "control.prior.end_iteration=2",
                            "control.prior.schedule=linear", "train.log_envs=0"])
@@ -174,9 +174,9 @@ def test_the_limit_clips_the_applied_torque(compose, with_prior):
 def test_training_with_the_limit_logs_it_and_evaluation_has_the_peak(compose, tmp_path, monkeypatch):
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-    from gait_sweep.evaluation import evaluate_checkpoint
-    from gait_sweep.rundir import last_checkpoint
-    from gait_sweep.train import train
+    from gait_sweep.run.evaluation import evaluate_checkpoint
+    from gait_sweep.run.rundir import last_checkpoint
+    from gait_sweep.run.train import train
 
     cfg = compose(LIMIT + ["train=smoke", "train.max_iterations=3", "train.log_envs=0"])
     train(cfg, tmp_path)

@@ -1,6 +1,6 @@
 """The sweep's progress line: counts by status, and an ETA from the pace of the jobs trained so far."""
 
-from gait_sweep.progress import JobEnd, job_ended, progress_line
+from gait_sweep.run.progress import JobEnd, job_ended, progress_line
 
 
 def _end(status: str, ended: float, start: float = 1000.0) -> JobEnd:
@@ -27,7 +27,7 @@ def test_jobs_of_an_earlier_run_of_the_sweep_are_not_counted(tmp_path, monkeypat
 
 
 def test_refused_and_interrupted_jobs_are_named_when_they_occur_and_fail_the_sweep():
-    from gait_sweep.progress import sweep_verdict
+    from gait_sweep.run.progress import sweep_verdict
 
     ends = [_end("finished", 1600.0), _end("refused", 1601.0), _end("interrupted", 1700.0)]
     assert "1 refused, 1 interrupted" in progress_line(ends, 4, now=1700.0)

@@ -16,7 +16,7 @@ import yaml
 from conftest import named_source
 
 from gait_sweep.config import CONF_DIR, ConfigError, load_robot
-from gait_sweep.rundir import RunDirBusy, RunLock
+from gait_sweep.run.rundir import RunDirBusy, RunLock
 
 
 def _run(tmp_path: Path, out: Path, *overrides: str, timeout: int = 300) -> subprocess.CompletedProcess:
@@ -51,7 +51,7 @@ def test_a_run_directory_has_one_owner_and_a_dead_owner_frees_it(tmp_path):
 
 def test_the_lock_is_exclusive_within_one_machine(tmp_path):
     with RunLock(tmp_path):
-        code = ("import sys; from gait_sweep.rundir import RunLock, RunDirBusy\n"
+        code = ("import sys; from gait_sweep.run.rundir import RunLock, RunDirBusy\n"
                 f"try:\n    RunLock({str(tmp_path)!r}).__enter__()\nexcept RunDirBusy as e:\n    print(e); sys.exit(3)")
         r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
         assert r.returncode == 3 and "in use by pid" in r.stdout
@@ -110,8 +110,8 @@ def test_unphysical_robot_numbers_are_refused_naming_file_and_field(tmp_path, ed
 
 
 def test_a_checkpoint_of_another_config_is_refused_with_both_sizes(compose, tmp_path):
-    from gait_sweep.evaluation import evaluate_checkpoint
-    from gait_sweep.train import CheckpointError, make_runner
+    from gait_sweep.run.evaluation import evaluate_checkpoint
+    from gait_sweep.run.train import CheckpointError, make_runner
 
     trot = compose(["train=smoke", "gait=trot"])
     runner, env = make_runner(trot, tmp_path)
@@ -124,9 +124,9 @@ def test_a_checkpoint_of_another_config_is_refused_with_both_sizes(compose, tmp_
 
 @pytest.mark.slow
 def test_selection_skips_a_truncated_checkpoint_and_says_so(compose, tmp_path, capsys):
-    from gait_sweep.rundir import read_selection
-    from gait_sweep.selection import print_selection, select_checkpoint
-    from gait_sweep.train import train
+    from gait_sweep.run.rundir import read_selection
+    from gait_sweep.run.selection import print_selection, select_checkpoint
+    from gait_sweep.run.train import train
 
     cfg = compose(["train=smoke", "train.log_envs=0", "eval.select.duration_s=0.1"])
     train(cfg, tmp_path)
@@ -140,8 +140,8 @@ def test_selection_skips_a_truncated_checkpoint_and_says_so(compose, tmp_path, c
 
 
 def test_a_malformed_selection_names_its_file(tmp_path):
-    from gait_sweep.outcome import OutcomeError
-    from gait_sweep.rundir import chosen_checkpoint
+    from gait_sweep.run.outcome import OutcomeError
+    from gait_sweep.run.rundir import chosen_checkpoint
 
     (tmp_path / "selection.json").write_text('{"criterion": "score", "chos')
     with pytest.raises(OutcomeError, match="selection.json: not valid JSON"):
@@ -152,7 +152,7 @@ def test_a_malformed_selection_names_its_file(tmp_path):
 
 
 def test_a_checkpoint_appears_only_after_the_training_log_is_on_disk(compose, tmp_path):
-    from gait_sweep.train import make_runner
+    from gait_sweep.run.train import make_runner
 
     runner, env = make_runner(compose(["train=smoke"]), tmp_path)
     seen = []
@@ -166,7 +166,7 @@ def test_a_checkpoint_appears_only_after_the_training_log_is_on_disk(compose, tm
 def test_a_rerun_after_a_kill_before_the_first_checkpoint_counts_no_step_twice(compose, tmp_path):
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-    from gait_sweep.train import train
+    from gait_sweep.run.train import train
 
     cfg = compose(["train=smoke", "train.max_iterations=3", "train.save_interval=10", "train.log_envs=0"])
     train(cfg, tmp_path)  # saves only its last checkpoint: stands for a run killed before its first
@@ -180,7 +180,7 @@ def test_a_rerun_after_a_kill_before_the_first_checkpoint_counts_no_step_twice(c
 
 
 def test_a_failure_on_a_full_disk_is_returned_in_one_line_and_leaves_no_half_file(tmp_path, monkeypatch):
-    from gait_sweep import job
+    from gait_sweep.run import job
 
     real_write = Path.write_text
 
@@ -204,7 +204,7 @@ def test_a_slurm_job_uses_no_more_cpus_than_it_was_given(monkeypatch):
     """A cluster that does not bind tasks to CPUs leaves the whole node in the affinity mask."""
     import os
 
-    from gait_sweep import resources
+    from gait_sweep.run import resources
 
     mask = len(os.sched_getaffinity(0))
     monkeypatch.setenv("SLURM_CPUS_PER_TASK", "1")
@@ -216,7 +216,7 @@ def test_a_slurm_job_uses_no_more_cpus_than_it_was_given(monkeypatch):
 
 
 def test_automatic_thread_counts_are_the_jobs_share_and_explicit_ones_stay(compose, monkeypatch):
-    from gait_sweep import resources
+    from gait_sweep.run import resources
 
     monkeypatch.setattr(resources, "available_cpus", lambda: 8)
     assert resources.cpu_share(1) == 8 and resources.cpu_share(2) == 4 and resources.cpu_share(16) == 1
@@ -247,7 +247,7 @@ def test_a_bad_job_anywhere_in_a_sweep_stops_it_before_any_job_starts(tmp_path):
 
 
 def test_sweep_overrides_expand_like_hydra():
-    from gait_sweep.sweepcheck import sweep_overrides
+    from gait_sweep.run.sweepcheck import sweep_overrides
 
     jobs = sweep_overrides(["+experiment=laptop", "gait=pace,trot", "seed=1"], {"constraints": "soft,hard", "seed": "0,1"})
     assert sorted(map(sorted, jobs)) == sorted(sorted(["+experiment=laptop", f"constraints={c}", f"gait={g}", "seed=1"])
@@ -333,7 +333,7 @@ def test_a_selection_that_is_not_the_runs_is_refused_by_field(tmp_path):
     selection = out / "selection.json"
     record = json.loads(selection.read_text())
     assert record["config_hash"] == json.loads((out / "run.json").read_text())["config_hash"]
-    evaluate = [sys.executable, "-m", "gait_sweep.evaluate", str(out), "--duration", "0.2", "--no-mcap"]
+    evaluate = [sys.executable, "-m", "gait_sweep.run.evaluate", str(out), "--duration", "0.2", "--no-mcap"]
     for field, value, says in (("chosen", "model_99.pt", "chosen: 'model_99.pt' is not a checkpoint of this run"),
                                ("chosen", "../model_0.pt", "chosen: '../model_0.pt' is not a checkpoint"),
                                ("config_hash", "0123456789abcdef", "config_hash: made for config 0123456789abcdef")):
@@ -359,11 +359,11 @@ def test_re_evaluation_and_re_scoring_take_the_run_directory_lock(tmp_path):
     out = tmp_path / "run"
     assert _run(tmp_path, out, "train=smoke").returncode == 0
     with RunLock(out):
-        for cmd in (["gait_sweep.evaluate", str(out), "--duration", "0.2"], ["gait_sweep.selection", str(out)]):
+        for cmd in (["gait_sweep.run.evaluate", str(out), "--duration", "0.2"], ["gait_sweep.run.selection", str(out)]):
             r = subprocess.run([sys.executable, "-m", *cmd], cwd=tmp_path, capture_output=True, text=True, timeout=120)
             assert r.returncode == 2 and "in use by pid" in r.stderr and "Traceback" not in r.stderr, r.stderr
     assert not list(out.glob("eval*.json")) and not list(out.glob("*.part"))
-    r = subprocess.run([sys.executable, "-m", "gait_sweep.evaluate", str(out), "--duration", "0.2", "--no-mcap"],
+    r = subprocess.run([sys.executable, "-m", "gait_sweep.run.evaluate", str(out), "--duration", "0.2", "--no-mcap"],
                        cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0 and (out / "eval_0.2s.json").is_file(), r.stderr[-2000:]
 
@@ -406,9 +406,9 @@ def test_a_signal_ends_a_job_in_one_line_and_the_same_command_resumes(tmp_path, 
 
 
 def test_tb_summary_names_a_missing_argument_or_directory(tmp_path):
-    r = subprocess.run([sys.executable, "-m", "gait_sweep.tb_summary"], capture_output=True, text=True, timeout=60)
+    r = subprocess.run([sys.executable, "-m", "gait_sweep.run.tb_summary"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "the following arguments are required: root" in r.stderr
-    r = subprocess.run([sys.executable, "-m", "gait_sweep.tb_summary", str(tmp_path / "nowhere")],
+    r = subprocess.run([sys.executable, "-m", "gait_sweep.run.tb_summary", str(tmp_path / "nowhere")],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "not a gait_sweep run or sweep directory" in r.stderr
 

@@ -17,7 +17,7 @@ import torch
 from mcap.reader import make_reader
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-from gait_sweep.mcap_log import PART_SUFFIX, read_mcap
+from gait_sweep.logs.mcap_log import PART_SUFFIX, read_mcap
 
 ITERATIONS = 12
 
@@ -129,7 +129,7 @@ def test_a_failing_job_is_recorded_and_the_sweep_goes_on(tmp_path):
 
 def test_a_write_that_fails_midway_never_leaves_a_file_that_looks_complete(tmp_path, monkeypatch):
     """Disk full (or a kill) while writing eval.json: the old file stays whole, no new one appears."""
-    from gait_sweep.rundir import write_json
+    from gait_sweep.run.rundir import write_json
 
     target = tmp_path / "eval.json"
     write_json(target, {"commands": [1, 2, 3]})
@@ -153,7 +153,7 @@ def test_a_write_that_fails_midway_never_leaves_a_file_that_looks_complete(tmp_p
 
 @pytest.mark.slow
 def test_config_hash_ignores_run_settings_and_switched_off_added_fields(compose):
-    from gait_sweep.job import config_hash, not_hashed
+    from gait_sweep.run.job import config_hash, not_hashed
 
     base = config_hash(compose([]))
     assert {"torch_threads", "env.nthread", "gait.label"} <= set(not_hashed())
@@ -180,7 +180,7 @@ def test_a_gait_set_hashes_as_before_its_adaptive_draw_existed(compose, monkeypa
     set's runs from before the field keep their hash; switched on, it is another config."""
     import json
 
-    import gait_sweep.job as job
+    import gait_sweep.run.job as job
 
     cfg = compose(["gait=all"])
     now = job.config_hash(cfg)
@@ -197,7 +197,7 @@ def test_a_gait_set_hashes_as_before_its_adaptive_draw_existed(compose, monkeypa
 def test_commands_redrawn_within_episodes_hash_as_another_config_and_off_as_before(compose, monkeypatch):
     import json
 
-    import gait_sweep.job as job
+    import gait_sweep.run.job as job
 
     cfg = compose([])
     now = job.config_hash(cfg)
@@ -212,7 +212,7 @@ def test_commands_redrawn_within_episodes_hash_as_another_config_and_off_as_befo
 def test_a_refused_job_never_stops_the_sweep(tmp_path):
     """A job whose directory another process holds is refused and recorded; the jobs after it run, the
     report is built from what finished, and the sweep exits 1 naming the refused job."""
-    from gait_sweep.rundir import RunLock
+    from gait_sweep.run.rundir import RunLock
 
     root = tmp_path / "sweep"
     job = "eval.duration_s=0.3,seed={},train=smoke".format  # a job's directory: its overrides
@@ -250,8 +250,8 @@ def test_a_device_this_machine_lacks_is_refused_before_any_directory(tmp_path):
 def test_a_complete_training_still_finalises_a_log_left_unfinished(compose, tmp_path, capsys):
     """A run whose training log failed to close (its train.mcap.part left behind) and whose training is
     complete: the rerun finalises the log before it says there is nothing to train."""
-    from gait_sweep.mcap_log import read_mcap
-    from gait_sweep.train import train
+    from gait_sweep.logs.mcap_log import read_mcap
+    from gait_sweep.run.train import train
 
     cfg = compose(["train=smoke", "train.log_envs=1"])
     train(cfg, tmp_path)

@@ -3,8 +3,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gait_sweep import rewards as R
 from gait_sweep.config import ConfigError, RewardConfig, RewardConstants
+from gait_sweep.mdp import rewards as R
 
 DT = 0.02
 K = R.per_step(RewardConstants(), DT)  # the paper's constants, as one policy step uses them
@@ -301,7 +301,7 @@ def dataclasses_fields(obj) -> list[str]:
 def test_squared_norm_is_bitwise_numpys_sum_and_norm():
     """The short-axis |v|^2 the reward terms use gives numpy's own results to the last bit, so
     swapping it in changed no reward (np.sum and np.linalg.norm add a short axis in index order too)."""
-    from gait_sweep.geometry import squared_norm
+    from gait_sweep.mdp.geometry import squared_norm
 
     rng = np.random.default_rng(0)
     for shape in ((1024, 3), (1024, 4, 3), (1024, 4, 2), (7, 2)):

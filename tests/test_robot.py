@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from gait_sweep.config import LEGS
-from gait_sweep.robot import SensorLayout, build_model, stance_qpos
+from gait_sweep.sim.robot import SensorLayout, build_model, stance_qpos
 
 
 @pytest.fixture(scope="module")

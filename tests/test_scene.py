@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 import torch
 
-from gait_sweep.mcap_log import McapLog, read_mcap
-from gait_sweep.scene import SCHEMA_DIR, published_schema
-from gait_sweep.steplog import StepLogger
+from gait_sweep.logs.mcap_log import McapLog, read_mcap
+from gait_sweep.logs.scene import SCHEMA_DIR, published_schema
+from gait_sweep.logs.steplog import StepLogger
 
 
 @pytest.fixture(scope="module")
@@ -22,7 +22,7 @@ def logged(tmp_path_factory):
     """Two envs of a real GaitEnv, zero actions for 30 steps (the robot stands on its PD stance) in
     episodes of 0.4 s (20 steps: a second episode begins), logged to a real MCAP file and read back."""
     from gait_sweep.config import compose_config
-    from gait_sweep.env import GaitEnv
+    from gait_sweep.sim.env import GaitEnv
 
     cfg = compose_config(["env.nthread=1", "env.episode_length_s=0.4"])
     env = GaitEnv(cfg, 2)
@@ -127,10 +127,10 @@ def test_the_committed_layout_is_current_and_reads_fields_the_log_has(logged):
     import re
     from pathlib import Path
 
-    from gait_sweep.foxglove_layout import build_layout, message_paths
+    from gait_sweep.logs.foxglove_layout import build_layout, message_paths
 
     committed = json.loads((Path(__file__).parents[1] / "docs" / "foxglove" / "layout.json").read_text())
-    assert committed == build_layout(0)  # regenerate: python -m gait_sweep.foxglove_layout --out docs/foxglove/layout.json
+    assert committed == build_layout(0)  # regenerate: python -m gait_sweep.logs.foxglove_layout --out docs/foxglove/layout.json
     log, _ = logged
     panel = committed["configById"]["3D!robot"]
     assert set(panel["topics"]) <= set(log.messages) and panel["followTf"] in {m["child_frame_id"] for m in log.topic("/tf")}

@@ -5,8 +5,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from gait_sweep.evaluation import contact_diagram, footfall_order
-from gait_sweep.selection import checkpoint_score
+from gait_sweep.run.evaluation import contact_diagram, footfall_order
+from gait_sweep.run.selection import checkpoint_score
 
 
 def result(*cmds):
@@ -54,9 +54,9 @@ def test_selection_check_rescores_every_checkpoint_at_full_length(tmp_path):
     assert c.select_duration_s == 0.2 and c.full_duration_s == 0.4
     assert c.last.checkpoint == "model_1.pt"
     # each pick's score is that checkpoint's own at full length, scored here independently
-    from gait_sweep.evaluation import evaluate_checkpoint
-    from gait_sweep.rundir import load_run_config
-    from gait_sweep.selection import checkpoint_score
+    from gait_sweep.run.evaluation import evaluate_checkpoint
+    from gait_sweep.run.rundir import load_run_config
+    from gait_sweep.run.selection import checkpoint_score
 
     cfg = load_run_config(run)
     full = {ck: checkpoint_score(evaluate_checkpoint(cfg, run / ck, 0.4), cfg.eval.select.gait_weight)

@@ -130,7 +130,7 @@ def test_the_speed_sweep_preset_is_the_issue_grid(compose):
 
 def test_froude_number_and_the_robots_hip_height(compose):
     from analysis.speedcurve import froude
-    from gait_sweep.robot import hip_height
+    from gait_sweep.sim.robot import hip_height
 
     assert float(froude(2.0, 0.5)) == pytest.approx(4.0 / (9.81 * 0.5))
     cfg = compose([])

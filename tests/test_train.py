@@ -9,7 +9,7 @@ import pytest
 import torch
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-from gait_sweep.train import make_runner
+from gait_sweep.run.train import make_runner
 
 
 def _scalars(run_dir: Path) -> dict[str, list[float]]:
@@ -30,7 +30,7 @@ def test_smoke_run_writes_tensorboard_checkpoints_and_eval(tmp_path):
     for tag in ("Loss/learning_rate", "Policy/mean_std", "Loss/surrogate", "Loss/value"):
         assert len(tags[tag]) == 2, tag
     reward_terms = {t.split("/")[1] for t in tags if t.startswith("Episode_Reward/")}
-    from gait_sweep.rewards import TERMS
+    from gait_sweep.mdp.rewards import TERMS
 
     assert reward_terms == {t.name for t in TERMS}
     assert sorted(p.name for p in out.glob("model_*.pt")) == ["model_0.pt", "model_1.pt"]
@@ -42,7 +42,7 @@ def test_smoke_run_writes_tensorboard_checkpoints_and_eval(tmp_path):
 
     # the standalone evaluator re-reads the run's own config; a shorter run goes beside the official one
     official = (out / "eval.json").read_text()
-    r2 = subprocess.run([sys.executable, "-m", "gait_sweep.evaluate", str(out), "--duration", "0.3"],
+    r2 = subprocess.run([sys.executable, "-m", "gait_sweep.run.evaluate", str(out), "--duration", "0.3"],
                         cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert r2.returncode == 0, r2.stderr[-3000:]
     assert "{1, 0, 0}" in r2.stdout and "CoT" in r2.stdout
@@ -50,7 +50,7 @@ def test_smoke_run_writes_tensorboard_checkpoints_and_eval(tmp_path):
     assert (out / "eval.json").read_text() == official
     # re-evaluating at the configured duration rewrites the official files
     (out / "eval.mcap").unlink()
-    r3 = subprocess.run([sys.executable, "-m", "gait_sweep.evaluate", str(out)], cwd=tmp_path, capture_output=True,
+    r3 = subprocess.run([sys.executable, "-m", "gait_sweep.run.evaluate", str(out)], cwd=tmp_path, capture_output=True,
                         text=True, timeout=300)
     assert r3.returncode == 0 and (out / "eval.mcap").is_file(), r3.stderr[-3000:]
 
@@ -74,7 +74,7 @@ def test_same_seed_same_first_iterations(compose, tmp_path):
 def test_runner_config_carries_the_ppo_group_and_is_a_fresh_copy(compose):
     """Each PPO setting reaches rsl-rl's config (an override lands where rsl-rl reads it), and the runner
     may edit the dict it gets without changing the next one."""
-    from gait_sweep.train import runner_config
+    from gait_sweep.run.train import runner_config
 
     over = {"learning_rate": 1e-3, "gamma": 0.99, "lam": 0.9, "num_learning_epochs": 3, "num_mini_batches": 2,
             "clip_param": 0.3, "desired_kl": 0.02, "entropy_coef": 0.01, "value_loss_coef": 0.5,
@@ -127,7 +127,7 @@ def test_two_job_multirun_trains_selects_and_evaluates_each(tmp_path):
         assert metrics[f"eval/vx{vx:g}/speed_error"] == pytest.approx(results["commands"][0]["mean_tracking_error"])
         assert "gait:" in text and "name: hard" in text
     # runs made before the summary existed get it from their eval.json; a run with one is left alone
-    from gait_sweep import tb_summary
+    from gait_sweep.run import tb_summary
 
     first = sweep / jobs[0]
     (summary,) = first.glob("events.out.tfevents.*.summary")
@@ -164,7 +164,7 @@ class _RunsCodeOnLoad:
 
 
 def test_a_checkpoint_crafted_to_run_code_is_refused(compose, tmp_path):
-    from gait_sweep.train import CheckpointError
+    from gait_sweep.run.train import CheckpointError
 
     marker = tmp_path / "pwned"
     evil = tmp_path / "model_0.pt"
@@ -184,7 +184,7 @@ def test_a_checkpoint_crafted_to_run_code_is_refused(compose, tmp_path):
 
 
 def test_action_std_floor_reaches_the_distribution(compose):
-    from gait_sweep.train import runner_config
+    from gait_sweep.run.train import runner_config
 
     cfg = compose(["train=smoke", "ppo.min_std=0.3", "ppo.init_noise_std=1.0"])
     assert runner_config(cfg)["actor"]["distribution_cfg"]["std_range"] == (0.3, 1e6)
@@ -202,8 +202,8 @@ def test_update_precision_and_compile_reach_rsl_rl(compose):
     """ppo.mixed_precision and ppo.compile_mode are rsl-rl's own switches (the algorithm's
     use_mixed_precision, the runner's torch_compile_mode); a bfloat16 update trains and changes the
     weights differently from the fp32 one (so it is a recipe change, hashed as such)."""
-    from gait_sweep.job import config_hash
-    from gait_sweep.train import runner_config
+    from gait_sweep.run.job import config_hash
+    from gait_sweep.run.train import runner_config
 
     plain = compose(["train=smoke"])
     bf16 = compose(["train=smoke", "ppo.mixed_precision=true"])

@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 import torch
 
-from gait_sweep.checks import ConfigError
-from gait_sweep.env import GaitEnv
-from gait_sweep.job import config_hash
+from gait_sweep.config.checks import ConfigError
+from gait_sweep.run.job import config_hash
+from gait_sweep.sim.env import GaitEnv
 
 pytest.importorskip("mujoco_warp", reason="the warp backend needs mujoco-warp (pip install -e '.[warp]')")
 
@@ -158,8 +158,8 @@ def test_warp_backend_is_refused_where_mujoco_warp_has_no_support(compose):
 
 def test_a_model_mujoco_warp_cannot_run_is_refused_with_its_reason(compose):
     """Past the config check (a model built by hand): MuJoCo Warp's own reason, as a config error."""
-    from gait_sweep.physics import WarpPhysics
-    from gait_sweep.robot import build_model
+    from gait_sweep.sim.physics import WarpPhysics
+    from gait_sweep.sim.robot import build_model
 
     cfg = compose(["env.solver.solver=pgs"])  # fine for the mujoco backend
     model = build_model(cfg.robot, cfg.control, cfg.env)
@@ -194,9 +194,9 @@ def test_a_tiny_training_runs_end_to_end_on_the_warp_backend(tmp_path):
 
 
 def test_bench_compares_the_backends_at_each_n(capsys):
-    """`python -m gait_sweep.bench --backend warp`: raw physics, env and training of each backend at each
+    """`python -m gait_sweep.tools.bench --backend warp`: raw physics, env and training of each backend at each
     N, measured in one run, printed with the ratio warp / mujoco."""
-    from gait_sweep import bench
+    from gait_sweep.tools import bench
 
     bench.main(["--backend", "warp", "--backend-envs", "4,8", "--steps", "2", "--iterations", "1", "--threads", "1",
                 "train=smoke", "train.num_steps_per_env=4"])

@@ -10,7 +10,7 @@ learning (ppo, train, eval); composed holds the whole run's Config and the loade
 error type and the value checks they share.
 """
 
-from gait_sweep.checks import ConfigError
+from gait_sweep.config.checks import ConfigError
 from gait_sweep.config.composed import (
     CONF_DIR,
     GROUPS,

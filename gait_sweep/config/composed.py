@@ -16,7 +16,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import MISSING, DictConfig, OmegaConf, open_dict
 from omegaconf.errors import OmegaConfBaseException
 
-from gait_sweep.checks import ConfigError, finite_tree
+from gait_sweep.config.checks import ConfigError, finite_tree
 from gait_sweep.config.control import ControlConfig
 from gait_sweep.config.environment import EnvConfig
 from gait_sweep.config.gait import GaitConfig
@@ -40,7 +40,7 @@ class Config:
     eval: EvalConfig = MISSING
     seed: int = 0
     device: str = "cpu"  # cpu | cuda | cuda:N (the network; physics is MuJoCo on the CPU)
-    torch_threads: int = 0  # 0: this job's share of the CPUs (gait_sweep.resources)
+    torch_threads: int = 0  # 0: this job's share of the CPUs (gait_sweep.run.resources)
     evaluate_after_training: bool = True
     analysis_report: bool = True  # a multirun builds SWEEP_DIR/report when it ends (analysis.callback)
 

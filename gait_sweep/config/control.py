@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from gait_sweep.checks import ConfigError, at_least_one, non_negative, one_of, positive, unit_interval
+from gait_sweep.config.checks import ConfigError, at_least_one, non_negative, one_of, positive, unit_interval
 
 
 @dataclass

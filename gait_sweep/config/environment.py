@@ -5,9 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import List
 
-from gait_sweep.checks import ConfigError, at_least_one, non_negative, positive, unit_interval, vector
+from gait_sweep.config.checks import ConfigError, at_least_one, non_negative, positive, unit_interval, vector
 
-BACKENDS = ("mujoco", "warp")  # the physics backends (gait_sweep.physics)
+BACKENDS = ("mujoco", "warp")  # the physics backends (gait_sweep.sim.physics)
 
 
 @dataclass
@@ -39,7 +39,7 @@ class CurriculumConfig:
     """A forward-speed curriculum (legged_gym's command curriculum): the top of the vx range starts at
     `start_max` and grows by `step` at the end of each episode-length window in which the episodes that
     ended earned, on average, more than `threshold` x the lin_vel sum of a full episode of perfect
-    tracking (gait_sweep/commands.py)."""
+    tracking (gait_sweep/sim/commands.py)."""
 
     enabled: bool = False
     start_max: float = 1.0  # m/s, the first top of the vx range
@@ -94,10 +94,10 @@ class EnvConfig:
     timestep: float = 0.01  # s, physics step (100 Hz; docs/results.md compares 200 Hz)
     decimation: int = 2  # physics steps per policy step (50 Hz policy, the paper's dt = 0.02)
     episode_length_s: float = 20.0
-    # the physics backend (gait_sweep.physics): mujoco (mujoco.rollout, C, float64) or warp (MuJoCo Warp's
+    # the physics backend (gait_sweep.sim.physics): mujoco (mujoco.rollout, C, float64) or warp (MuJoCo Warp's
     # batched worlds on the config's device, float32; pip install -e ".[warp]")
     backend: str = "mujoco"
-    nthread: int = 0  # mujoco.rollout worker threads; 0: this job's share of the CPUs (gait_sweep.resources)
+    nthread: int = 0  # mujoco.rollout worker threads; 0: this job's share of the CPUs (gait_sweep.run.resources)
     contact: ContactConfig = field(default_factory=ContactConfig)
     solver: SolverConfig = field(default_factory=SolverConfig)
     command: CommandConfig = field(default_factory=CommandConfig)

@@ -6,9 +6,9 @@ import math
 from dataclasses import dataclass, field
 from typing import List, Optional
 
-from gait_sweep.checks import ConfigError, at_least_one, non_negative, one_of, positive, unit_interval
+from gait_sweep.config.checks import ConfigError, at_least_one, non_negative, one_of, positive, unit_interval
 from gait_sweep.config.reward import ConstraintsConfig
-from gait_sweep.energy import ENERGY_DEFINITIONS, MIN_DISTANCE_M
+from gait_sweep.mdp.energy import ENERGY_DEFINITIONS, MIN_DISTANCE_M
 
 COMPILE_MODES = ("default", "max-autotune-no-cudagraphs")  # torch.compile's modes without CUDA graphs
 

@@ -1,17 +1,17 @@
 """Schemas of the reward group (eq. 4-15) and of the constraint sets (Section 3.4).
 
 Both are built from the declarations they configure, so that each fact has one home: the weights from
-gait_sweep.rewards.TERMS, the constants are gait_sweep.rewards.RewardConstants (eq. 5-14's own
-parameters), the constraint sets' fields from gait_sweep.constraints.ABORTS."""
+gait_sweep.mdp.rewards.TERMS, the constants are gait_sweep.mdp.rewards.RewardConstants (eq. 5-14's own
+parameters), the constraint sets' fields from gait_sweep.mdp.constraints.ABORTS."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field, make_dataclass
 from typing import List
 
-from gait_sweep.checks import ConfigError, finite, positive
-from gait_sweep.constraints import ABORTS
-from gait_sweep.rewards import COST, REWARD, TERMS, RewardConstants
+from gait_sweep.config.checks import ConfigError, finite, positive
+from gait_sweep.mdp.constraints import ABORTS
+from gait_sweep.mdp.rewards import COST, REWARD, TERMS, RewardConstants
 
 ABORT_NAMES = tuple(ABORTS)  # the names configs use
 
@@ -28,12 +28,12 @@ def _check_weight_signs(self) -> None:
                               f"got {w}")
 
 
-# Eq. 4's weights, one field per declared term (gait_sweep.rewards.TERMS), defaulting to the printed
+# Eq. 4's weights, one field per declared term (gait_sweep.mdp.rewards.TERMS), defaulting to the printed
 # weight; 0 switches a term off. Built from the declarations so that a term is declared once.
 RewardWeights = make_dataclass(
     "RewardWeights", [(t.name, float, field(default=t.weight)) for t in TERMS],
     namespace={"__post_init__": _check_weight_signs, "__module__": __name__,
-               "__doc__": "Eq. 4's weights, one per term of gait_sweep.rewards.TERMS; 0 switches a term off."})
+               "__doc__": "Eq. 4's weights, one per term of gait_sweep.mdp.rewards.TERMS; 0 switches a term off."})
 
 
 @dataclass
@@ -56,7 +56,7 @@ def _check_aborts(self) -> None:
 
 
 # A set of episode aborts (Section 3.4), training's (conf/constraints/) or the final evaluation's: the
-# names it uses, each declared abort's thresholds (gait_sweep.constraints.ABORTS, with their defaults)
+# names it uses, each declared abort's thresholds (gait_sweep.mdp.constraints.ABORTS, with their defaults)
 # and a grace period. Built from the declarations, so that an abort is declared once.
 ConstraintsConfig = make_dataclass(
     "ConstraintsConfig",
@@ -66,4 +66,4 @@ ConstraintsConfig = make_dataclass(
      ("grace_steps", int, field(default=0))],  # policy steps after reset during which no abort fires
     namespace={"__post_init__": _check_aborts, "__module__": __name__,
                "__doc__": "A set of episode aborts (Section 3.4): the names it uses, the declared aborts' "
-                          "thresholds (gait_sweep.constraints.ABORTS) and a grace period in policy steps."})
+                          "thresholds (gait_sweep.mdp.constraints.ABORTS) and a grace period in policy steps."})

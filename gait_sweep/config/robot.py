@@ -8,7 +8,7 @@ from typing import Dict, List, Optional
 import numpy as np
 from omegaconf import MISSING
 
-from gait_sweep.checks import ConfigError, finite_tree, positive, vector
+from gait_sweep.config.checks import ConfigError, finite_tree, positive, vector
 
 LEGS = ("LF", "RF", "LH", "RH")
 DIAGRAM_LEGS = ("LH", "RH", "LF", "RF")  # every footfall diagram's rows, top to bottom (the paper's Figure 2)

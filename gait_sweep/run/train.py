@@ -1,0 +1,281 @@
+"""Training: rsl-rl's OnPolicyRunner over GaitEnv, with TensorBoard and checkpoints in the run directory."""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import io
+import os
+import random
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from rsl_rl.runners import OnPolicyRunner
+from rsl_rl.utils.logger import Logger
+
+from gait_sweep.config import Config, config_json
+from gait_sweep.logs.mcap_log import KILLED_SUFFIX, PART_SUFFIX, McapLog, finalize_part
+from gait_sweep.logs.steplog import StepLogger
+from gait_sweep.run.resources import cpu_share
+from gait_sweep.run.rundir import checkpoints
+from gait_sweep.sim.env import GaitEnv, env_device
+
+
+def runner_config(cfg: Config) -> dict:
+    """The rsl-rl 5.x train config for our PPO group (a fresh dict: the runner edits what it gets)."""
+    p = cfg.ppo
+
+    def model(hidden: list[int], stochastic: bool) -> dict:
+        m = {"class_name": "MLPModel", "hidden_dims": list(hidden), "activation": p.activation,
+             "obs_normalization": p.obs_normalization}
+        if stochastic:
+            m["distribution_cfg"] = {"class_name": "GaussianDistribution", "init_std": p.init_noise_std}
+            if p.min_std > 0:  # rsl-rl clamps the std into std_range when it builds the distribution
+                m["distribution_cfg"]["std_range"] = (p.min_std, 1e6)
+        return m
+
+    return copy.deepcopy({
+        "num_steps_per_env": cfg.train.num_steps_per_env,
+        "save_interval": cfg.train.save_interval,
+        "obs_groups": {"actor": ["policy"], "critic": ["policy"]},
+        "actor": model(p.actor_hidden_dims, stochastic=True),
+        "critic": model(p.critic_hidden_dims, stochastic=False),
+        "algorithm": {
+            "class_name": "PPO",
+            "learning_rate": p.learning_rate,
+            "gamma": p.gamma,
+            "lam": p.lam,
+            "num_learning_epochs": p.num_learning_epochs,
+            "num_mini_batches": p.num_mini_batches,
+            "clip_param": p.clip_param,
+            "entropy_coef": p.entropy_coef,
+            "value_loss_coef": p.value_loss_coef,
+            "max_grad_norm": p.max_grad_norm,
+            "use_clipped_value_loss": p.use_clipped_value_loss,
+            "schedule": p.schedule,
+            "desired_kl": p.desired_kl,
+            "use_mixed_precision": p.mixed_precision,
+        },
+        "torch_compile_mode": p.compile_mode,
+        "logger": "tensorboard",
+        "check_for_nan": True,
+    })
+
+
+class ProgressLogger(Logger):
+    """rsl-rl's logger, with its per-iteration block replaced by one line: throughput, reward,
+    tracking error and ETA (the TensorBoard scalars are unchanged). With purge_step set (a resumed
+    run), TensorBoard discards the earlier events from that iteration on."""
+
+    purge_step: int | None = None
+    iteration_hooks: tuple = ()  # called with the next iteration's number after each iteration
+
+    def init_logging_writer(self) -> None:
+        super().init_logging_writer()
+        if self.purge_step is not None and self.writer is not None:
+            from torch.utils.tensorboard import SummaryWriter
+
+            self.writer.close()
+            self.writer = SummaryWriter(log_dir=self.log_dir, flush_secs=10, purge_step=self.purge_step)
+
+    def log(self, it, start_it, total_it, collect_time, learn_time, loss_dict, learning_rate, action_std,
+            rnd_weight, print_minimal=False, width=80, pad=40):
+        self.collect_s = getattr(self, "collect_s", 0.0) + collect_time
+        self.learn_s = getattr(self, "learn_s", 0.0) + learn_time
+        errs = [float(e["Metrics/lin_vel_error"]) for e in self.ep_extras if "Metrics/lin_vel_error" in e]
+        match = [float(e["Metrics/gait_match"]) for e in self.ep_extras if "Metrics/gait_match" in e]
+        with contextlib.redirect_stdout(io.StringIO()):
+            super().log(it, start_it, total_it, collect_time, learn_time, loss_dict, learning_rate,
+                        action_std, rnd_weight, print_minimal, width, pad)
+        steps = self.cfg["num_steps_per_env"] * self.num_envs
+        done = it + 1 - start_it
+        eta = self.tot_time / done * (total_it - start_it - done)
+        reward = f"{np.mean(self.rewbuffer):8.2f}" if self.rewbuffer else "     n/a"
+        ep_len = f"{np.mean(self.lenbuffer):6.0f}" if self.lenbuffer else "   n/a"
+        err = f"{np.mean(errs):.3f}" if errs else "n/a"
+        gait = f" | gait match {np.mean(match):.2f}" if match else ""
+        print(f"it {it + 1:5d}/{total_it} | {steps / (collect_time + learn_time):7.0f} steps/s "
+              f"(collect {collect_time:.2f}s learn {learn_time:.2f}s) | reward {reward} | ep len {ep_len} | "
+              f"vel err {err} m/s{gait} | lr {learning_rate:.1e} | ETA {eta / 60:5.1f} min", flush=True)
+        for hook in self.iteration_hooks:
+            hook(it + 1)
+
+
+def seed_everything(seed: int) -> None:
+    random.seed(seed)
+    np.random.seed(seed)
+    torch.manual_seed(seed)
+
+
+def unwritable(path: str, exc: Exception) -> OSError:
+    """An OSError for a file a library failed to write without saying why: a full disk when its file
+    system has no space left, else the library's own message."""
+    import errno
+    import shutil
+
+    try:
+        full = shutil.disk_usage(Path(path).parent).free == 0
+    except OSError:
+        full = False
+    if full:
+        return OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), path)
+    return OSError(errno.EIO, f"cannot write ({exc})", path)
+
+
+class CheckpointError(Exception):
+    """A checkpoint that cannot be loaded safely (names the file)."""
+
+
+class GaitRunner(OnPolicyRunner):
+    """OnPolicyRunner whose checkpoints are written atomically and read without executing code.
+
+    rsl-rl saves straight to model_<it>.pt (a kill mid-write leaves a truncated file that looks
+    complete) and loads with torch.load(weights_only=False), which runs whatever a pickle asks;
+    a checkpoint from someone else's run directory must not be able to do that.
+    """
+
+    on_save: tuple = ()  # called before each checkpoint is published (the training MCAP log flushes its chunk)
+
+    def save(self, path: str, infos: dict | None = None) -> None:
+        tmp = f"{path}.part"
+        try:
+            super().save(tmp, infos)
+        except RuntimeError as exc:  # torch's writer says only "iostream error": name the file and why
+            Path(tmp).unlink(missing_ok=True)
+            raise unwritable(tmp, exc) from exc
+        for hook in self.on_save:  # the MCAP log's chunk first: a published checkpoint has its data on disk
+            hook()
+        os.replace(tmp, path)
+
+    def load(self, path: str, load_cfg: dict | None = None, strict: bool = True,
+             map_location: str | None = None) -> dict:
+        try:
+            loaded = torch.load(path, weights_only=True, map_location=map_location)
+        except Exception as exc:  # noqa: BLE001 - UnpicklingError, a truncated zip, a missing file
+            raise CheckpointError(f"{path}: refused or unreadable as a plain-tensor checkpoint "
+                                  f"(torch.load weights_only=True): {type(exc).__name__}: {exc}") from None
+        self._check_sizes(path, loaded)
+        if self.alg.load(loaded, load_cfg, strict):
+            self.current_learning_iteration = loaded["iter"]
+        return loaded["infos"]
+
+    def _check_sizes(self, path: str, loaded: dict) -> None:
+        """A policy trained on other observations (another gait's reference slot, the heading on or
+        off) cannot run here; say so with both sizes instead of load_state_dict's tensor list."""
+        actor = loaded.get("actor_state_dict", {})
+        first = next((v for v in actor.values() if getattr(v, "ndim", 0) == 2), None)
+        if first is None or first.shape[1] == self.env.obs_dim:
+            return
+        cfg = self.env.cfg
+        made_with = ""
+        record = Path(path).parent / ".hydra" / "config.yaml"
+        if record.is_file():
+            import yaml
+
+            gait = (yaml.safe_load(record.read_text()) or {}).get("gait", {}).get("name")
+            made_with = f"; it was trained with gait={gait} (its run directory's .hydra/config.yaml)"
+        raise CheckpointError(f"{path}: its policy takes {first.shape[1]} observations, but this config's env "
+                              f"gives {self.env.obs_dim} (gait={cfg.gait.name}, env.observe_heading="
+                              f"{str(cfg.env.observe_heading).lower()}){made_with}")
+
+
+def make_runner(cfg: Config, run_dir: Path | None, num_envs: int | None = None,
+                env_seed: int | None = None) -> tuple[GaitRunner, GaitEnv]:
+    seed_everything(cfg.seed)
+    torch.set_num_threads(cfg.torch_threads or cpu_share())
+    env = GaitEnv(cfg, num_envs or cfg.train.num_envs, device=env_device(cfg),
+                  seed=cfg.seed if env_seed is None else env_seed)
+    with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints both networks in full
+        runner = GaitRunner(env, runner_config(cfg), log_dir=str(run_dir) if run_dir else None,
+                                device=cfg.device)
+    print(f"env: {env.num_envs} x ANYmal C, obs {env.obs_dim}, control={cfg.control.mode}, "
+          f"reward={cfg.reward.name}; actor {cfg.ppo.actor_hidden_dims}, critic {cfg.ppo.critic_hidden_dims}",
+          flush=True)
+    old = runner.logger
+    runner.logger = ProgressLogger(
+        log_dir=old.log_dir, cfg=old.cfg, env_cfg=old.env_cfg, num_envs=old.num_envs,
+        is_distributed=runner.is_distributed, gpu_world_size=runner.gpu_world_size,
+        gpu_global_rank=runner.gpu_global_rank, device=old.device,
+    )
+    runner.logger.git_status_repos = [str(Path(__file__).resolve())]
+    return runner, env
+
+
+def train(cfg: Config, run_dir: Path) -> None:
+    """Train for cfg.train.max_iterations, saving checkpoints every train.save_interval iterations.
+
+    A run directory that already holds checkpoints (a job that was killed) resumes from its last one:
+    weights, optimiser state and iteration count continue, TensorBoard events from after that
+    checkpoint are purged (so nothing is counted twice) and the earlier MCAP log is kept beside a new
+    one, train_from_<it>.mcap.
+    """
+    run_dir.mkdir(parents=True, exist_ok=True)
+    runner, env = make_runner(cfg, run_dir)
+    start = 0
+    found = checkpoints(run_dir)
+    if found:
+        runner.load(str(found[-1]))
+        start = runner.current_learning_iteration + 1
+        runner.current_learning_iteration = start
+        runner.logger.purge_step = start
+        if start < cfg.train.max_iterations:
+            print(f"resuming from {found[-1].name}: iterations {start}..{cfg.train.max_iterations - 1}", flush=True)
+        else:
+            print(f"training already complete ({found[-1].name})", flush=True)
+    elif list(run_dir.glob("events.out.tfevents.*")):
+        runner.logger.purge_step = 0  # killed before its first checkpoint: its events are discarded
+    remaining = cfg.train.max_iterations - start
+    schedules = training_schedules(cfg, env)
+    for set_for in schedules:  # the schedules follow the iteration, resumes included
+        set_for(start)
+    runner.logger.iteration_hooks = schedules
+    # an earlier segment that was killed, or whose log failed to close: made whole, even when training
+    # itself is complete (a failure at the log's close must not leave the .part for good)
+    unfinished = sorted(run_dir.glob("*.mcap" + PART_SUFFIX)) + sorted(run_dir.glob(f"*.mcap{PART_SUFFIX}{KILLED_SUFFIX}"))
+    for part in unfinished:
+        print(f"finalised {finalize_part(part).name} from the earlier run's {part.name}", flush=True)
+    if remaining <= 0:
+        env.close()
+        return
+    log = steps = None
+    if cfg.train.log_envs > 0:
+        name = "train.mcap" if start == 0 else f"train_from_{start}.mcap"
+        log = McapLog(run_dir / name, metadata={"gait_sweep.config": {"json": config_json(cfg)},
+                                                "gait_sweep.training": {"logged_envs": str(cfg.train.log_envs),
+                                                                        "first_iteration": str(start)}})
+        steps = StepLogger(env, log, np.arange(cfg.train.log_envs))
+        runner.on_save = (log.flush,)  # a resumed run's log then holds everything up to its checkpoint
+    t0 = time.time()
+    finished = False
+    try:
+        runner.learn(remaining, init_at_random_ep_len=True)
+        finished = True
+    finally:
+        env.close()
+        if log is not None:
+            log.close(complete=finished)
+    wall = time.time() - t0
+    note = (f" (MCAP logging of {cfg.train.log_envs} env: {steps.seconds:.1f} s, {100 * steps.seconds / wall:.1f}%)"
+            if steps else "")
+    print(f"training took {wall:.1f} s{note}", flush=True)
+
+
+def training_schedules(cfg: Config, env: GaitEnv) -> tuple:
+    """The training-time schedules (config-checked), each a function of the iteration: the fading PD
+    prior's weight and the torque-limit curriculum (torque mode), both ending before training does so
+    that late training, selection and evaluation run the plain action space; r_gg's gate, switched on
+    at reward.constants.gait_gate_from_iteration (over gait_gate_ramp_iterations); and a gait set's
+    staged draw (gait.stages)."""
+    prior, limit = cfg.control.prior, cfg.control.torque_limit
+    hooks = []
+    if prior.enabled:
+        hooks.append(lambda it: env.actuation.set_prior_weight(prior.beta(it)))
+    if limit.enabled:
+        hooks.append(lambda it: env.actuation.set_torque_limit_fraction(limit.fraction(it)))
+    if cfg.reward.constants.gait_gate_from_iteration > 0 or cfg.reward.constants.gait_gate_ramp_iterations > 0:
+        hooks.append(env.rewards.set_iteration)
+    if cfg.gait.stages:
+        hooks.append(env.gait.set_iteration)
+    return tuple(hooks)

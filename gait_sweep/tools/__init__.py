@@ -1,0 +1,1 @@
+"""Tools around the runs: the throughput benchmark and the profiler of one training iteration."""

@@ -15,8 +15,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from analysis.load.sweep import SweepError
 from analysis.report import build_report, html_from_markdown, tables_from_episodes
-from analysis.sweep import SweepError
 from gait_sweep.mdp.energy import ENERGY_DEFINITIONS
 
 

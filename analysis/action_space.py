@@ -22,9 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis import markdown as md
-from analysis.paper import ACTIONS, GAIT_LABELS, GAITS, paper_cot
-from analysis.sweep import Job, SweepError, load_sweep
+from analysis.load.paper import ACTIONS, GAIT_LABELS, GAITS, paper_cot
+from analysis.load.sweep import Job, SweepError, load_sweep
+from analysis.render import markdown as md
 from gait_sweep.mdp.energy import ENERGY_DEFINITIONS
 
 

@@ -19,12 +19,12 @@ from pathlib import Path
 
 import pandas as pd
 
-from analysis import markdown as md
-from analysis.paper import GAIT_LABELS, GAITS
-from analysis.results import episodes
-from analysis.sweep import load_sweep, mode_order
+from analysis.load.paper import GAIT_LABELS, GAITS
+from analysis.load.results import episodes
+from analysis.load.sweep import load_sweep, mode_order
+from analysis.render import markdown as md
 
-MATCH_SPEED = 1.0  # m/s: where the gait match is judged (soft constraints), as analysis.targets does
+MATCH_SPEED = 1.0  # m/s: where the gait match is judged (soft constraints), as analysis.compute.targets does
 MATCH_MARGIN = 0.05  # the one policy's match may lie this far below the per-gait row's mean...
 STUDENT_MATCH = 0.80  # ...or at least this (a student's own target, not the tables' floor)
 SPEED_COMMANDS = (1.0, 2.0)

@@ -9,17 +9,17 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from analysis import animation, figures, speedcurve, targets
-from analysis.page import markdown_page
-from analysis.paper import GAIT_LABELS, GAITS, PAPER_COMMANDS
-from analysis.results import episodes, read_episodes, with_energy
-from analysis.stats import separation_table
-from analysis.sweep import Sweep, load_sweep, setting_order
-from analysis.tables import (
-    cells,
-    commonest,
-    gait_match_by_seed,
-    named_gaits,
+from analysis.compute import speedcurve, targets
+from analysis.compute.cells import cells, commonest, gait_match_by_seed, named_gaits
+from analysis.compute.stats import separation_table
+from analysis.load.paper import GAIT_LABELS, GAITS, PAPER_COMMANDS
+from analysis.load.results import episodes, read_episodes, with_energy
+from analysis.load.sweep import Sweep, load_sweep, setting_order
+from analysis.render import animation, figures
+from analysis.render import speedcurve as speedcurve_render
+from analysis.render import targets as targets_render
+from analysis.render.page import markdown_page
+from analysis.render.tables import (
     render_gait_match_markdown,
     render_markdown,
     render_named_gaits_markdown,
@@ -65,7 +65,7 @@ ANIMATION_SPEEDS = tuple(sorted(float(c[0]) for c in PAPER_COMMANDS))  # 1, 2, 3
 
 def _animations(sweep: Sweep, out_dir: Path) -> tuple[list[tuple[str, Path]], dict[str, int]]:
     """Each job's evaluation episode at each of the paper's speeds it has, animated from its eval.mcap
-    (analysis.animation); the captions and files, and how many each renderer drew."""
+    (analysis.render.animation); the captions and files, and how many each renderer drew."""
     jobs = [(j, g) for j in figures.gait_order(sweep.jobs) if j.mcap is not None for g in j.gaits]
     out, renderers = [], {}
     for speed in ANIMATION_SPEEDS:
@@ -85,7 +85,7 @@ SPEED_SWEEP = rundir.evaluation_stem(overrides=["eval=speed_sweep"])  # what `ev
 
 
 def _speed_sweep(root: Path, rep: Report, energy: str, success: str, source: str) -> list[str]:
-    """The speed-sweep section (analysis.speedcurve) when the sweep's jobs have one: its Markdown lines;
+    """The speed-sweep section (analysis.compute.speedcurve) when the sweep's jobs have one: its Markdown lines;
     the figure and CSV files go into `rep`."""
     from collections import Counter
 
@@ -105,7 +105,7 @@ def _speed_sweep(root: Path, rep: Report, energy: str, success: str, source: str
     rep.files["speed_curves"] = rep.out_dir / "speed_curves.csv"
     _, cross = speedcurve.cheapest(curve)
     hip = _hip_height(have[0])
-    p = speedcurve.figure(curve, cross, rep.out_dir / "cot_speed_sweep.png", energy, GAIT_LABELS, hip)
+    p = speedcurve_render.figure(curve, cross, rep.out_dir / "cot_speed_sweep.png", energy, GAIT_LABELS, hip)
     if p:
         rep.figures.append((f"CoT ({energy}) against commanded and achieved speed, speed sweep of {len(have)} jobs", p))
     return ["## CoT against speed (speed sweep)", "",
@@ -115,7 +115,7 @@ def _speed_sweep(root: Path, rep: Report, energy: str, success: str, source: str
             f"{100 * speedcurve.SPEED_TOLERANCE:.0f}% off the command (not that speed) are left out of minima and "
             "crossovers; a minimum is named only between valid points."
             + (f" Froude number v^2/(g h) with h = {hip:.2f} m, the hip height in the stance." if hip else ""),
-            "", *speedcurve.markdown(by_energy, GAIT_LABELS, hip)]
+            "", *speedcurve_render.markdown(by_energy, GAIT_LABELS, hip)]
 
 
 def shown_path(path: Path) -> str:
@@ -199,7 +199,7 @@ def tables_from_episodes(csvs: list[Path], out_dir: Path | None = None, energy: 
           "(figures and animations: each source's own report)", "",
           render_markdown(table, energy), render_gait_match_markdown(by_seed),
           render_named_gaits_markdown(named), render_separation_markdown(sep),
-          targets.render_markdown(targets.check_all(df))]
+          targets_render.render_markdown(targets.check_all(df))]
     figure = figures.cot_vs_speed(table, df, out_dir / "cot_vs_speed.png", energy)
     if figure:
         files["cot_vs_speed"] = figure
@@ -325,7 +325,7 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
     checks = targets.check_all(df)
     # everything below the main tables, in both formats
     sections = [render_gait_match_markdown(by_seed), render_named_gaits_markdown(named),
-                render_separation_markdown(sep), targets.render_markdown(checks)]
+                render_separation_markdown(sep), targets_render.render_markdown(checks)]
     if extra_table is not None:
         sections += [f"## The same cells under {extra_energy} work", "", render_markdown(extra_table, extra_energy)]
     sections += speed_md

@@ -15,9 +15,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from analysis.figures import save_figure, suptitle  # noqa: E402
-from analysis.sweep import load_sweep  # noqa: E402
-from analysis.trainlog import scalars  # noqa: E402
+from analysis.load.sweep import load_sweep  # noqa: E402
+from analysis.load.trainlog import scalars  # noqa: E402
+from analysis.render.figures import save_figure, suptitle  # noqa: E402
 
 SEED_STYLES = ("-", "--", ":", "-.")
 # (tag, panel title, y label, in policy steps: drawn in seconds, each job at its own policy rate)

@@ -26,10 +26,10 @@ from pathlib import Path
 
 import pandas as pd
 
-from analysis import markdown as md
-from analysis.paper import GAIT_LABELS, GAITS, MODES, PAPER_COMMANDS, paper_cot
-from analysis.results import episodes
-from analysis.sweep import load_sweep, mode_order
+from analysis.load.paper import GAIT_LABELS, GAITS, MODES, PAPER_COMMANDS, paper_cot
+from analysis.load.results import episodes
+from analysis.load.sweep import load_sweep, mode_order
+from analysis.render import markdown as md
 
 MIN_GAP = 0.05  # paper - PD below this: no share is computed (the ratio would be noise)
 

@@ -31,7 +31,7 @@ COMMANDS: dict[str, Command] = {
     "action-space": Command("analysis.action_space", "CoT of the same gaits under PD targets against torques"),
     "policies": Command("analysis.policies", "one policy for all gaits against one policy per gait"),
     "curves": Command("analysis.studycurves", "training curves of study rows or any sweeps"),
-    "trainlog": Command("analysis.trainlog", "a training metric at given iterations"),
+    "trainlog": Command("analysis.load.trainlog", "a training metric at given iterations"),
     "study": Command("studies.study", "the learning-quality studies: rows of overrides in a queue, tabulated"),
     "convergence": Command("studies.convergence", "CoT at finer physics steps and other solver settings"),
     "selection-check": Command("studies.selection_check", "re-score every checkpoint at full length"),

@@ -28,8 +28,8 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from analysis import markdown as md
-from analysis.stats import mean_interval
+from analysis.compute.stats import mean_interval
+from analysis.render import markdown as md
 from gait_sweep.config import Config, ConfigError, EvalConfig
 from gait_sweep.policy.export import policy_source
 from gait_sweep.run.evaluation import evaluate_checkpoint
@@ -114,7 +114,7 @@ def with_shifts(df: pd.DataFrame) -> pd.DataFrame:
 def iteration_seconds(run_dir: Path) -> float | None:
     """The median seconds of one training iteration (collection + update, from TensorBoard): a job's
     price without the stalls of a paused or shared machine."""
-    from analysis.trainlog import scalars
+    from analysis.load.trainlog import scalars
 
     s = scalars(run_dir)
     if "Perf/collection_time" not in s or "Perf/learning_time" not in s:

@@ -17,7 +17,7 @@ import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from analysis import markdown as md
+from analysis.render import markdown as md
 from gait_sweep.run import rundir
 from gait_sweep.run.evaluation import evaluate_checkpoint
 from gait_sweep.run.rundir import SELECTION, checkpoints, load_run_config, read_selection

@@ -38,8 +38,8 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis import markdown as md
-from analysis.sweep import Job, load_sweep
+from analysis.load.sweep import Job, load_sweep
+from analysis.render import markdown as md
 from gait_sweep.run import rundir
 
 TAIL = 10  # iterations averaged at the end of a training curve
@@ -219,7 +219,7 @@ class SeedResult:
 
 
 def seed_results(root: Path, row: Row) -> list[SeedResult]:
-    from analysis.trainlog import scalars
+    from analysis.load.trainlog import scalars
 
     d = root / row.name
     if not d.is_dir():

@@ -19,8 +19,8 @@ import pytest
 import yaml
 
 from analysis.__main__ import main as analysis_main
+from analysis.load.sweep import SweepError, load_sweep
 from analysis.report import build_report
-from analysis.sweep import SweepError, load_sweep
 
 GAITS = ("pace", "trot")
 
@@ -248,7 +248,7 @@ def test_action_space_comparison_refuses_an_unknown_gait_and_an_empty_match(swee
 
 
 def _expected_frames(mcap: Path, speed: float = 1.0) -> int:
-    from analysis.animation import CLIP_S, FRAME_STEPS
+    from analysis.render.animation import CLIP_S, FRAME_STEPS
     from gait_sweep.logs.mcap_log import episode_at, read_mcap
 
     _, _, steps = episode_at(read_mcap(mcap), speed)
@@ -280,7 +280,7 @@ def test_report_animates_each_jobs_episode_and_says_which_renderer(sweep):
 def test_both_renderers_write_the_expected_frames(sweep, tmp_path, renderer):
     from PIL import Image
 
-    from analysis.animation import animate_all
+    from analysis.render.animation import animate_all
 
     job = next(p for p in sweep.iterdir() if "gait=trot" in p.name)
     out = tmp_path / "a.gif"
@@ -294,7 +294,7 @@ def test_both_renderers_write_the_expected_frames(sweep, tmp_path, renderer):
 
 
 def test_the_footfall_strip_shows_each_legs_stance_in_its_colour_and_the_frame():
-    from analysis.animation import LEG_COLOURS, STRIP_LEGS, STRIP_ROW, footfall_strip
+    from analysis.render.animation import LEG_COLOURS, STRIP_LEGS, STRIP_ROW, footfall_strip
 
     contact = np.zeros((10, 4), dtype=bool)
     contact[:, 2] = True  # LH always down
@@ -309,7 +309,7 @@ def test_the_footfall_strip_shows_each_legs_stance_in_its_colour_and_the_frame()
 
 @pytest.mark.slow
 def test_an_animation_of_a_speed_never_logged_is_left_out(sweep, tmp_path):
-    from analysis.animation import animate_all
+    from analysis.render.animation import animate_all
 
     job = next(p for p in sweep.iterdir() if "gait=trot" in p.name)
     assert animate_all([(job / "eval.mcap", tmp_path / "x.gif")], 0.5, "matplotlib") == {}
@@ -319,13 +319,13 @@ def test_an_animation_of_a_speed_never_logged_is_left_out(sweep, tmp_path):
 def test_figure_titles_fit_their_canvas_with_a_single_panel(sweep, tmp_path, monkeypatch):
     """The CoT figure of a one-setting sweep is one panel wide: its title must stay inside the canvas
     (in a browser it was cut off at the left)."""
-    from analysis import figures
-    from analysis.results import episodes
+    from analysis.load.results import episodes
+    from analysis.render import figures
 
     drawn = []
     real_close = figures.plt.close
     monkeypatch.setattr(figures.plt, "close", lambda fig: (drawn.append(fig), real_close(fig)))
-    from analysis.tables import cells
+    from analysis.compute.cells import cells
 
     df = episodes(load_sweep(sweep))
     df = df.assign(cot=df["cot"].fillna(1.0), success=True, aborted=False)
@@ -342,8 +342,8 @@ def test_figure_titles_fit_their_canvas_with_a_single_panel(sweep, tmp_path, mon
 def test_a_speed_sweep_of_a_finished_sweep_reanalyses_from_mcap_and_reports(sweep, tmp_path):
     """`python -m gait_sweep.run.evaluate SWEEP eval=speed_sweep ...` on the finished sweep: result files of
     their own beside eval.json, equal when recomputed from their MCAP logs, and the report's section."""
-    from analysis.results import episodes
-    from analysis.speedcurve import curves
+    from analysis.compute.speedcurve import curves
+    from analysis.load.results import episodes
 
     root = tmp_path / "grid"
     shutil.copytree(sweep, root)
@@ -406,7 +406,7 @@ def test_a_truncated_event_file_is_named_in_the_report(sweep, tmp_path):
     shutil.copytree(sweep, damaged, ignore=shutil.ignore_patterns("report*"))
     job = next(p for p in damaged.iterdir() if "gait=trot" in p.name)
     events = next(p for p in job.glob("events.out.tfevents.*") if not p.name.endswith(".summary"))
-    from analysis.sweep import tfrecord_damage
+    from analysis.load.sweep import tfrecord_damage
 
     assert tfrecord_damage(events) is None  # a whole file reads to its end
     events.write_bytes(events.read_bytes()[:-7])
@@ -486,8 +486,8 @@ def test_each_gait_keeps_one_colour_and_a_resume_is_found_where_its_event_file_b
 
     from torch.utils.tensorboard import SummaryWriter
 
-    from analysis.figures import gait_colour
-    from analysis.trainlog import resume_points
+    from analysis.load.trainlog import resume_points
+    from analysis.render.figures import gait_colour
 
     rows = [gait_colour(g) for g in GAITS]
     assert len(set(rows)) == len(GAITS) and gait_colour("pace") == rows[GAITS.index("pace")]
@@ -504,7 +504,7 @@ def test_each_gait_keeps_one_colour_and_a_resume_is_found_where_its_event_file_b
 def test_trainlog_prints_a_tags_windowed_means_and_names_a_missing_run(tmp_path, capsys):
     from torch.utils.tensorboard import SummaryWriter
 
-    from analysis.trainlog import main
+    from analysis.load.trainlog import main
 
     w = SummaryWriter(str(tmp_path / "run"))
     for i in range(20):
@@ -542,7 +542,7 @@ def test_analysis_imports_no_simulation_module():
 def test_a_missing_job_is_named_by_the_config_it_would_have_run_with():
     """A job the multirun asked for but never started is placed by its composed config, the sweep's
     experiment included (here torque output and a trot, which no override names)."""
-    from analysis.sweep import Missing, expected_jobs
+    from analysis.load.sweep import Missing, expected_jobs
 
     multirun = {"hydra": {"overrides": {"task": ["+experiment=torque_levers", "env.command.resample_s=[3.0,7.0]"]},
                           "sweeper": {"params": {"seed": "0,1,2"}}}}
@@ -561,7 +561,7 @@ def test_settings_that_name_no_job_never_make_a_finished_job_missing(tmp_path):
     """Jobs run before a sweep was resumed with its own thread counts (settings left out of a job
     directory's name) are still the jobs its multirun.yaml now asks for, and a value is expected as
     Hydra's sweeper records it (`analysis_report=false` as False)."""
-    from analysis.sweep import expected_jobs, load_sweep
+    from analysis.load.sweep import expected_jobs, load_sweep
 
     task = ["+experiment=laptop", "control=torque", "constraints=hard", "seed=2", "gait=none", "torch_threads=2",
             "env.nthread=2", "analysis_report=false"]

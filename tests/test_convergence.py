@@ -12,8 +12,9 @@ import pandas as pd
 import pytest
 from omegaconf import OmegaConf
 
-from analysis.stats import mean_interval, seeds_to_separate, separation_table
-from analysis.tables import _cell_text, _measured
+from analysis.compute.cells import _measured
+from analysis.compute.stats import mean_interval, seeds_to_separate, separation_table
+from analysis.render.tables import _cell_text
 from gait_sweep.config import ConfigError, eval_decimation
 
 

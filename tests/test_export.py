@@ -166,7 +166,7 @@ def test_an_animation_is_written_as_a_real_mp4_and_a_gif_in_one_palette(tmp_path
     import imageio.v3 as iio
     from PIL import Image
 
-    from analysis.animation import PALETTE_COLOURS, write_animation
+    from analysis.render.animation import PALETTE_COLOURS, write_animation
 
     rng = np.random.default_rng(1)
     frames = [np.clip(rng.normal(128, 60, (270, 320, 3)), 0, 255).astype(np.uint8) for _ in range(10)]
@@ -185,7 +185,7 @@ def test_an_animation_is_written_as_a_real_mp4_and_a_gif_in_one_palette(tmp_path
 
 
 def test_a_policy_is_animated_at_any_command_and_duration(exported, tmp_path):
-    from analysis.animation import animate_all, caption, read_clip
+    from analysis.render.animation import animate_all, caption, read_clip
     from gait_sweep.policy.animate import episode_log
 
     log = episode_log(exported[2]["sidecar"].parent, 2.0, 0.5, tmp_path)

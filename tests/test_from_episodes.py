@@ -10,8 +10,8 @@ import pandas as pd
 import pytest
 
 from analysis.__main__ import main as analysis_main
-from analysis.results import COLUMNS, read_episodes
-from analysis.targets import check_all
+from analysis.compute.targets import check_all
+from analysis.load.results import COLUMNS, read_episodes
 
 
 def job_rows(mode: str, gait: str, seed: int, match: float, fall_at_3: bool = False) -> list[dict]:

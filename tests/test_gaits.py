@@ -37,7 +37,7 @@ def test_every_gait_file_loads(name):
 
 
 def test_gaits_are_discovered_from_the_gait_group_in_table_order(tmp_path):
-    from analysis.paper import GAITS as TABLE_ROWS
+    from analysis.load.paper import GAITS as TABLE_ROWS
 
     names = [g.name for g in discover_gaits()]
     assert sorted(names) == GAITS and names[-1] == "none" and [g for g, _ in TABLE_ROWS] == names

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-from analysis.sweep import load_sweep
+from analysis.load.sweep import load_sweep
 from gait_sweep.config import CONF_DIR, load_gait
 
 REPO = Path(__file__).resolve().parent.parent
@@ -54,7 +54,7 @@ def test_gait_set_trains_evaluates_every_member_and_a_held_out_gait(tmp_path):
     sweep = load_sweep(tmp_path / "sweep")
     job = sweep.jobs[0]
     assert job.is_gait_set and job.gaits == list(MEMBERS) and job.action == "pd_set"
-    from analysis.results import episodes
+    from analysis.load.results import episodes
 
     df = episodes(sweep)
     assert sorted(set(df["gait"])) == sorted(MEMBERS) and set(df["action"]) == {"pd_set"}

@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis.speedcurve import cheapest, crossings, curves, minima
+from analysis.compute.speedcurve import cheapest, crossings, curves, minima
 
 V = np.arange(0.25, 3.01, 0.25)
 
@@ -91,7 +91,7 @@ def test_a_minimum_needs_valid_points_on_both_sides_and_the_commanded_speed():
 
 
 def test_the_tables_name_every_gait_and_put_no_crossover_in_its_column():
-    from analysis.speedcurve import markdown
+    from analysis.render.speedcurve import markdown
 
     curve = curves(_episodes({"trot": lambda v: 0.3 + 0.05 * v, "pace": lambda v: 0.5 + 0 * v}, match=0.9))
     low = curves(_episodes({"canter": lambda v: 0.5 + 0 * v}, match=0.4))
@@ -129,7 +129,7 @@ def test_the_speed_sweep_preset_is_the_issue_grid(compose):
 
 
 def test_froude_number_and_the_robots_hip_height(compose):
-    from analysis.speedcurve import froude
+    from analysis.compute.speedcurve import froude
     from gait_sweep.sim.robot import hip_height
 
     assert float(froude(2.0, 0.5)) == pytest.approx(4.0 / (9.81 * 0.5))

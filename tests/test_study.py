@@ -100,7 +100,7 @@ def test_unknown_torque_row_names_the_suite(tmp_path, capsys):
 def test_walk_threshold_and_episode_lengths_are_in_seconds_at_any_policy_rate(compose):
     import pandas as pd
 
-    from analysis.sweep import Job
+    from analysis.load.sweep import Job
     from studies.study import WALK_S, _first_reaching, _seconds
 
     steps = pd.Series([10.0, 200.0, 260.0, 240.0, 600.0], index=[0, 1, 2, 3, 4])  # mean steps per episode

@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import pandas as pd
 
-from analysis.tables import _cell_text, _measured, speed_trends
+from analysis.compute.cells import _measured
+from analysis.render.tables import _cell_text, speed_trends
 
 
 def episodes(rows) -> pd.DataFrame:
@@ -27,7 +28,8 @@ def test_a_cell_averages_its_full_runs_and_times_its_falls():
 
 
 def test_a_marker_never_contradicts_itself_and_a_tie_is_shown_as_one():
-    from analysis.tables import commonest, not_gait_text
+    from analysis.compute.cells import commonest
+    from analysis.render.tables import not_gait_text
 
     assert not_gait_text("pace", "Pace", "pace", 0.611) == "pace footfalls, off the reference's timing (match 0.61)"
     assert commonest(pd.Series(["trot", "irregular", "canter"])) == ("mixed: canter 1, irregular 1, trot 1", 1)
@@ -37,7 +39,7 @@ def test_a_marker_never_contradicts_itself_and_a_tie_is_shown_as_one():
 
 
 def test_a_run_that_stood_is_no_success_and_has_no_cot():
-    from analysis.results import stood
+    from analysis.load.results import stood
 
     assert stood([False, False, True], [0.006, 0.9, 0.0], [1.0, 1.0, 1.0]).tolist() == [True, False, False]
     sel = episodes([(False, None, -0.43, 0.2, "irregular")] * 2).assign(success=False, stood=True)
@@ -72,8 +74,8 @@ def test_the_cot_figure_draws_the_tables_cells(tmp_path, monkeypatch):
     """Hand-made episodes with a fall: the figure's line points are the table's cells, the fall left out."""
     import numpy as np
 
-    from analysis import figures
-    from analysis.tables import cells
+    from analysis.compute.cells import cells
+    from analysis.render import figures
 
     rows = []
     for seed, (c1, c2, c3) in enumerate(((0.40, 0.60, 0.90), (0.50, 0.70, None), (0.45, 0.65, 1.10))):
@@ -97,8 +99,9 @@ def test_the_cot_figure_draws_the_tables_cells(tmp_path, monkeypatch):
 
 
 def test_a_cell_that_does_not_run_its_gait_is_hatched_in_both_html_pages(tmp_path):
-    from analysis.page import markdown_page
-    from analysis.tables import NOT_GAIT_STYLE, cells, render_html, render_markdown
+    from analysis.compute.cells import cells
+    from analysis.render.page import markdown_page
+    from analysis.render.tables import NOT_GAIT_STYLE, render_html, render_markdown
 
     rows = [dict(mode="soft", action="torque", gait=g, seed=0, job=g, command="{1, 0, 0}", vx_cmd=1.0, episode=0,
                  success=True, aborted=False, abort_time_s=None, cot=0.5, gait_match=m, runs_gait=r, flag="",
@@ -111,8 +114,8 @@ def test_a_cell_that_does_not_run_its_gait_is_hatched_in_both_html_pages(tmp_pat
 
 
 def test_a_pipe_in_a_gait_label_keeps_every_table_and_page_cell_in_place(tmp_path):
-    from analysis import markdown as md
-    from analysis.page import markdown_page
+    from analysis.render import markdown as md
+    from analysis.render.page import markdown_page
 
     line = md.row(["trot | fast", "0.50"])
     assert md.cells(line) == ["trot | fast", "0.50"]

@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import pandas as pd
 
-from analysis.sweep import Setting
-from analysis.targets import Targets, check_all, check_setting, render_markdown
+from analysis.compute.targets import Targets, check_all, check_setting
+from analysis.load.sweep import Setting
+from analysis.render.targets import render_markdown
 
 SOFT = Setting("soft", "pd")
 

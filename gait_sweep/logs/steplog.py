@@ -18,7 +18,7 @@ import numpy as np
 from gait_sweep.logs.mcap_log import McapLog
 from gait_sweep.logs.scene import arrow_entities, floor_entity, robot_entities, scene_update
 from gait_sweep.mdp.energy import ENERGY_DEFINITIONS
-from gait_sweep.run.records import StepRecord
+from gait_sweep.sim.records import StepRecord
 
 NS = 1_000_000_000
 

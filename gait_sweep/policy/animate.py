@@ -4,7 +4,7 @@ episode as an MP4 or a GIF, the way the field's `play --video` does.
 SOURCE is a run directory (its chosen checkpoint), an exported policy (gait_sweep.policy.export: its policy.json
 or its folder, e.g. a report's policies/<job>/) or an eval.mcap. A policy is first evaluated for one
 episode at {V, 0, 0} for S seconds (default 10), logged to a temporary MCAP, then drawn by
-analysis.animation; a log's episode is drawn as it is (its last S seconds, default 2).
+analysis.render.animation; a log's episode is drawn as it is (its last S seconds, default 2).
 
     gait-sweep animate docs/results/convergence/policies/trot_200hz_s0 trot.mp4 --speed 2 --duration 5
 """
@@ -17,7 +17,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from analysis.animation import CLIP_S, RENDERERS, animate_one
+from analysis.render.animation import CLIP_S, RENDERERS, animate_one
 from gait_sweep.config import ConfigError
 from gait_sweep.policy.export import policy_source
 from gait_sweep.run.evaluate import apply_gait_override

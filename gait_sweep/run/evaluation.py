@@ -26,8 +26,8 @@ from gait_sweep.logs.steplog import StepLogger
 from gait_sweep.mdp.energy import ENERGY_DEFINITIONS, cost_of_transport
 from gait_sweep.mdp.footfall import classify
 from gait_sweep.run.outcome import CommandResult, EpisodeResult, EvalResult, command_label
-from gait_sweep.run.records import StepRecord
 from gait_sweep.run.train import make_runner
+from gait_sweep.sim.records import StepRecord
 
 DIAGRAM_S = 1.0  # seconds of contact history printed per command
 

@@ -9,8 +9,8 @@ kinds. On a device the host still reads, per step, whether a world diverged and 
 (their resets draw on the host's random streams, so both kinds draw the same numbers); the logged
 means stay on the device.
 
-Observers (step and reset hooks, `last_record`, `host`) always see host numpy arrays; a step hook that
-names the envs it reads gets only their rows.
+Observers (gait_sweep.sim.observers) see host numpy arrays; the training metrics are
+gait_sweep.sim.training_log's.
 
 The observation is the table of terms in gait_sweep.sim.observations (OBS_TERMS: name, width, function):
 base velocities, projected gravity, joint states, foot contacts, the command, the last action, the
@@ -24,8 +24,7 @@ the sensors (the torque is the one applied during the last sub-step).
 
 from __future__ import annotations
 
-import dataclasses
-from typing import Callable, NamedTuple
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
@@ -36,9 +35,8 @@ from tensordict import TensorDict
 from gait_sweep.config import Config
 from gait_sweep.mdp.constraints import AbortState, evaluate_aborts
 from gait_sweep.mdp.energy import ENERGY_DEFINITIONS, actuator_energies
-from gait_sweep.mdp.geometry import quat_rotate_inverse, quat_to_rpy, squared_norm, yaw_sin_cos
+from gait_sweep.mdp.geometry import quat_rotate_inverse, quat_to_rpy, yaw_sin_cos
 from gait_sweep.mdp.rewards import RewardTable, Signals, lin_vel_best
-from gait_sweep.run.records import PhysicsRecord, StepRecord
 from gait_sweep.run.resources import cpu_share
 from gait_sweep.sim import observations
 from gait_sweep.sim.actuation import Actuation
@@ -46,16 +44,12 @@ from gait_sweep.sim.arrays import Array, Arrays
 from gait_sweep.sim.commands import CommandSampler
 from gait_sweep.sim.gaits import GaitTracker
 from gait_sweep.sim.observations import N_JOINTS
+from gait_sweep.sim.observers import StepObservers
 from gait_sweep.sim.physics import make_physics
 from gait_sweep.sim.robot import STATE_SPEC, SensorLayout, build_model, stance_qpos
+from gait_sweep.sim.training_log import TrainingLog
 
 MAX_SPEED = 1e3  # rad/s or m/s in any generalised velocity: beyond it a world has diverged
-
-
-def _readonly(a: np.ndarray) -> np.ndarray:
-    v = a.view()
-    v.flags.writeable = False
-    return v
 
 
 def env_device(cfg: Config) -> str:
@@ -73,7 +67,7 @@ class _Events(NamedTuple):
     gait_live: Array  # (N,) the gait tracker pays r_gg this step
 
 
-class GaitEnv(VecEnv):
+class GaitEnv(StepObservers, TrainingLog, VecEnv):
     """rsl_rl VecEnv for ANYmal C on flat ground; see the module docstring for the observation."""
 
     def __init__(self, cfg: Config, num_envs: int, device: str = "cpu", seed: int = 0):
@@ -95,12 +89,36 @@ class GaitEnv(VecEnv):
         self.nthread = cfg.env.nthread or cpu_share()  # 0: this process's CPUs (gait_sweep.run.resources)
         # the kind of every per-env array: numpy for mujoco.rollout, torch on the device for the others
         self.arrays = a = Arrays.host() if cfg.env.backend == "mujoco" else Arrays.torch_on(device)
-        xp = a.xp
         self.physics = make_physics(cfg.env.backend, self.model, num_envs, cfg.env.decimation, self.nthread,
                                     str(a.device))
         self._init_state_template()
 
-        n, m, dec = num_envs, self.model, cfg.env.decimation
+        self.stance_joints = a.asarray(stance_qpos(cfg.robot)[7:])
+        self.base_height_init = cfg.robot.standing_pose.base_height
+        self.foot_radius = cfg.robot.foot.radius
+        # actions -> torques, and the training-time schedules (which the backend must then see)
+        self.actuation = Actuation(self.model, cfg, on_change=self.physics.sync_model, arrays=a)
+        # a gait set's per-episode draw has its own stream, so single-gait runs keep theirs unchanged
+        self.gait = GaitTracker(cfg.gait, num_envs, self.dt, rng=np.random.default_rng([seed, 1]), arrays=a)
+        columns = observations.layout(cfg)
+        self._obs_columns = [(t, columns[t.name]) for t in observations.OBS_TERMS if t.size(cfg)]
+        self.obs_size = observations.size(cfg)
+        # its own random stream for within-episode command changes, so runs without them keep their numbers
+        self._command_rng = np.random.default_rng([seed, 2])
+        self._init_buffers(num_envs)
+        self.fixed_command: Array | None = None  # (N, 3): evaluation pins each env's command
+        # per env, a factor on the reset noise: evaluation starts some envs from the exact stance (0);
+        # the draws are made whatever the factor, so the other envs' starts do not change
+        self.start_noise = np.ones(num_envs)
+        self._init_observers()
+        self.blowups_total = 0
+        self._reset_envs(a.xp.arange(num_envs, device=a.device))
+        self._obs = self._compute_obs()
+
+    # ------------------------------------------------------------------------------------ state
+    def _init_buffers(self, n: int) -> None:
+        """The per-env arrays, zero: the physics rollout's in- and outputs and the step's state."""
+        a, xp, m, dec = self.arrays, self.arrays.xp, self.model, self.cfg.env.decimation
         nstate = mujoco.mj_stateSize(m, STATE_SPEC)
         self._template = a.asarray(self.template)
         self.state = a.asarray(np.tile(self.template, (n, 1)))
@@ -109,17 +127,9 @@ class GaitEnv(VecEnv):
         self._control = a.zeros((n, dec, m.nu))
         self._dq = a.zeros((n, dec, N_JOINTS))  # joint displacement per physics sub-step (eq. 23)
         self.sensors = a.zeros((n, m.nsensordata))
-
-        self.stance_joints = a.asarray(stance_qpos(cfg.robot)[7:])
-        self.base_height_init = cfg.robot.standing_pose.base_height
-        self.foot_radius = cfg.robot.foot.radius
-        # actions -> torques, and the training-time schedules (which the backend must then see)
-        self.actuation = Actuation(m, cfg, on_change=self.physics.sync_model, arrays=a)
         self.command = a.zeros((n, 3))
-        # policy steps until each env redraws its command within the episode (env.command.resample_s);
-        # its own random stream, so runs without it keep their numbers bit for bit
+        # policy steps until each env redraws its command within the episode (env.command.resample_s)
         self.command_countdown = a.zeros(n, dtype=xp.int64)
-        self._command_rng = np.random.default_rng([seed, 2])
         self.actions = a.zeros((n, N_JOINTS))
         self.joint_torque = a.zeros((n, N_JOINTS))
         self.prev_joint_vel = a.zeros((n, N_JOINTS))
@@ -129,29 +139,9 @@ class GaitEnv(VecEnv):
         self.episode_sums = {name: a.zeros(n) for name in self.rewards.names}
         # eq. 23 since the episode began, accumulated at physics rate; columns ENERGY_DEFINITIONS
         self.energy = a.zeros((n, len(ENERGY_DEFINITIONS)))
-        # a gait set's per-episode draw has its own stream, so single-gait runs keep theirs unchanged
-        self.gait = GaitTracker(cfg.gait, n, self.dt, rng=np.random.default_rng([seed, 1]), arrays=a)
-        columns = observations.layout(cfg)
-        self._obs_columns = [(t, columns[t.name]) for t in observations.OBS_TERMS if t.size(cfg)]
-        self.obs_size = observations.size(cfg)
         self.gait_match = a.zeros(n, dtype=xp.bool)
-        self.fixed_command: Array | None = None  # (N, 3): evaluation pins each env's command
-        # per env, a factor on the reset noise: evaluation starts some envs from the exact stance (0);
-        # the draws are made whatever the factor, so the other envs' starts do not change
-        self.start_noise = np.ones(n)
-        # observers (evaluation, MCAP logging): step hooks (add_step_hook) get a StepRecord after every
-        # step, before terminated envs are reset; reset hooks get the ids just reset
-        self._step_hooks: list[tuple[Callable, np.ndarray | None]] = []
-        self.reset_hooks: list = []
-        self._record_parts: tuple | None = None  # what last_record is built from, on first read
-        self._last_record: StepRecord | None = None
         self.blown = a.zeros(n, dtype=xp.bool)  # worlds that diverged in the last step
-        self.blowups_total = 0
 
-        self._reset_envs(xp.arange(n, device=a.device))
-        self._obs = self._compute_obs()
-
-    # ------------------------------------------------------------------------------------ state
     def _init_state_template(self) -> None:
         m = self.model
         d = mujoco.MjData(m)
@@ -212,10 +202,6 @@ class GaitEnv(VecEnv):
         self.command[:] = self.fixed_command
         self._obs = self._compute_obs()
 
-    def host(self, x: Array) -> np.ndarray:
-        """A per-env array of this env as a read-only host numpy array (observers read state this way)."""
-        return _readonly(self.arrays.to_numpy(x))
-
     # ---------------------------------------------------------------------------------- stepping
     def physics_step(self, ctrl: Array) -> None:
         """Advance every env by `decimation` physics steps under constant ctrl (N, nu)."""
@@ -247,24 +233,6 @@ class GaitEnv(VecEnv):
         self.energy += xp.sum(actuator_energies(self._sensor_out[:, :, self.layout.joint_torque], dq), axis=1)
         self.state[:] = self._state_out[:, -1]
         self.sensors = self._sensor_out[:, -1]
-
-    def physics_record(self, envs: np.ndarray | None = None) -> PhysicsRecord:
-        """What the physics sub-steps of the last policy step applied and reached (observers' view), of
-        every env or of the envs `envs`."""
-        qvel_at = self.qvel_slice.start + 6
-        h = self._rows_on_host(envs)
-        return PhysicsRecord(
-            joint_torque=h(self._sensor_out[:, :, self.layout.joint_torque]),
-            joint_position=h(self._state_out[:, :, self.joint_qpos_slice]),
-            joint_velocity=h(self._state_out[:, :, qvel_at:qvel_at + N_JOINTS]),
-        )
-
-    def _rows_on_host(self, envs: np.ndarray | None) -> Callable[[Array], np.ndarray]:
-        """x -> read-only host numpy of x's rows `envs` (None: of every row)."""
-        if envs is None:
-            return self.host
-        rows = self.arrays.asarray(envs)
-        return lambda x: self.host(x[rows])
 
     def _episode_steps(self) -> Array:
         """(N,) policy steps since each episode began, in the env's kind of array."""
@@ -323,28 +291,6 @@ class GaitEnv(VecEnv):
         self._obs = self._compute_obs()
         return (self._obs, ar.to_torch(xp.astype(reward, xp.float32), self.device),
                 torch.as_tensor(done, dtype=torch.long, device=self.device), extras)
-
-    def add_step_hook(self, hook: Callable[[StepRecord], None], envs=None) -> None:
-        """Call hook(record) after every step. `envs`: the env ids the hook reads; on a device, while every
-        hook names its envs, the record holds only their rows (only those rows come to the host; read
-        them with StepRecord.row). None: every env."""
-        self._step_hooks.append((hook, None if envs is None else np.asarray(envs, dtype=np.int64)))
-
-    def remove_step_hook(self, hook: Callable[[StepRecord], None]) -> None:
-        self._step_hooks = [(h, e) for h, e in self._step_hooks if h != hook]
-
-    def _observed_envs(self) -> np.ndarray | None:
-        """The env ids the step hooks read (sorted), or None when one of them reads every env."""
-        wanted = [envs for _, envs in self._step_hooks]
-        return None if any(e is None for e in wanted) else np.unique(np.concatenate(wanted))
-
-    @property
-    def last_record(self) -> StepRecord | None:
-        """The last step's StepRecord (host arrays), built on first read: without observers a device
-        env copies nothing of it to the host."""
-        if self._last_record is None and self._record_parts is not None:
-            self._last_record = self._record(*self._record_parts)
-        return self._last_record
 
     def _redraw_commands(self, running: Array) -> None:
         """Within-episode command changes: the running envs whose countdown ran out draw a new command
@@ -413,74 +359,6 @@ class GaitEnv(VecEnv):
         non_foot = xp.any(sub[:, :, L.floor_contacts.start] > foot_found, axis=1)
         return AbortState(non_foot_contact=non_foot, base_height=s.base_height,
                           base_height_init=self.base_height_init, base_xy=self.arrays.copy(self.qpos[:, :2]), yaw=yaw)
-
-    def _record(self, ep_len: Array, s: Signals, terms: dict, aborts: dict,
-                envs: np.ndarray | None = None) -> StepRecord:
-        """The observers' record of the last step: every env's rows, or those of the envs `envs`."""
-        L, n, sens, h = self.layout, self.num_envs, self.sensors, self._rows_on_host(envs)
-        if self.arrays.is_torch or envs is not None:  # the numpy kind hands every env's signals as they are
-            s = dataclasses.replace(s, **{f.name: h(getattr(s, f.name)) for f in dataclasses.fields(s)
-                                          if isinstance(getattr(s, f.name), (np.ndarray, torch.Tensor))})
-        return StepRecord(
-            envs=np.arange(n) if envs is None else envs,
-            step=h(ep_len), time_s=h(self._episode_time(ep_len)), command=h(self.command),
-            qpos=h(self.qpos), qvel=h(self.qvel), ctrl=h(self._control[:, 0]), signals=s,
-            rewards={k: h(v) for k, v in terms.items()}, gait_match=h(self.gait_match), energy=h(self.energy),
-            aborts={k: h(v) for k, v in aborts.items()},
-            foot_force=h(sens[:, L.foot_contact].reshape(n, 4, 4)[:, :, 1:]),
-            foot_position=h(sens[:, L.foot_pos].reshape(n, 4, 3)), physics=self.physics_record(envs),
-        )
-
-    def _mean(self, x: Array) -> float | torch.Tensor:
-        """A logged mean: a float on the host, a 0-d tensor on a device (rsl-rl's logger averages those
-        at the iteration's end, so a step does not wait for the device to log)."""
-        xp = self.arrays.xp
-        mean = xp.mean(xp.astype(x, xp.float64))
-        return mean if self.arrays.is_torch else float(mean)
-
-    def _log(self, done: Array, aborts: dict[str, Array], s: Signals) -> dict:
-        xp, mean = self.arrays.xp, self._mean
-        log: dict[str, float | torch.Tensor] = {
-            "Metrics/lin_vel_error": mean(xp.sqrt(squared_norm((s.base_lin_vel - s.lin_vel_cmd)[:, :2]))),
-            "Metrics/forward_speed": mean(s.base_lin_vel[:, 0]),
-        }
-        if self.gait.enabled:
-            log["Metrics/gait_match"] = mean(self.gait_match)
-        if self.cfg.gait.is_set:
-            log.update(self._log_per_gait(done, s))
-        log["Metrics/physics_blowups_total"] = float(self.blowups_total)
-        log.update(self.actuation.log())
-        if self.cfg.env.command.curriculum.enabled:
-            log["Curriculum/vx_max"] = float(self.commands.vx_max)
-        if xp.any(done):
-            for name, sums in self.episode_sums.items():
-                log[f"Episode_Reward/{name}"] = mean(sums[done])
-            for name, hit in aborts.items():
-                log[f"Episode_Termination/{name}"] = mean(hit[done])
-        return log
-
-    def _log_per_gait(self, done: Array, s: Signals) -> dict[str, float | torch.Tensor]:
-        """A gait set's metrics per member, so that a gait that lags shows: gait match and velocity error
-        over the envs on it this step, the length of its episodes that ended this step, and (adaptive
-        draw) its probability at the next episode start."""
-        xp, mean = self.arrays.xp, self._mean
-        member = self.gait.member
-        share = self.gait.draw_probabilities() if self.gait.adaptive.enabled else None
-        err = xp.sqrt(squared_norm((s.base_lin_vel - s.lin_vel_cmd)[:, :2]))
-        ep_s = self._episode_time(self._episode_steps())
-        log: dict[str, float | torch.Tensor] = {}
-        for g, name in enumerate(self.gait.names):
-            on = member == g
-            if not xp.any(on):
-                continue
-            if self.gait.lengths[g] > 0:
-                log[f"Gait/{name}/gait_match"] = mean(self.gait_match[on])
-            log[f"Gait/{name}/lin_vel_error"] = mean(err[on])
-            if xp.any(on & done):
-                log[f"Gait/{name}/episode_length_s"] = mean(ep_s[on & done])
-            if share is not None:
-                log[f"Gait/{name}/draw_share"] = float(share[g])
-        return log
 
     # ------------------------------------------------------------------------------ observations
     def gait_reference(self) -> Array:

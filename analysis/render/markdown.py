@@ -2,7 +2,7 @@ r"""Markdown tables, the one way every report, study and comparison writes them.
 
 `head(columns)` gives a table's header line and its rule, `row(cells)` one line; each cell is written
 as str() gives it (format numbers before), a pipe inside it escaped (GitHub's tables read `\|` as a
-character; analysis.page splits rows with `cells`).
+character; analysis.render.page splits rows with `cells`).
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ Both colour the legs by LEG_COLOURS (front blue, hind red; left dark, right ligh
 while it is on the ground, let the floor slide by, play 25 frames/s in real time, and draw the footfall
 strip (each leg's stance over the clip, a cursor at the frame) under the picture.
 
-    python -m analysis.animation RUN_DIR/eval.mcap OUT.gif [--speed 1] [--renderer mujoco|matplotlib]
+    python -m analysis.render.animation RUN_DIR/eval.mcap OUT.gif [--speed 1] [--renderer mujoco|matplotlib]
     gait-sweep animate RUN_DIR_OR_POLICY OUT.mp4 --speed 2 --duration 5   # a policy, evaluated first
 
 A report animates all its jobs with one child process (`animate_all`), so MuJoCo's start-up is paid once.
@@ -310,7 +310,7 @@ def animate_all(items: list[tuple], speed: float = 1.0, renderer: str = "mujoco"
         env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL") or "egl"}
         args = [str(x) for triple in triples for x in triple]
         try:
-            r = subprocess.run([sys.executable, "-m", "analysis.animation", "--child", "--speed", str(speed),
+            r = subprocess.run([sys.executable, "-m", "analysis.render.animation", "--child", "--speed", str(speed),
                                 "--duration", str(clip_s), *args],
                                env=env, capture_output=True, text=True, timeout=60 + 30 * len(items))
             for line in r.stdout.splitlines():
@@ -349,7 +349,7 @@ def _child(triples: list[str], speed: float, clip_s: float) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(prog="python -m analysis.animation", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m analysis.render.animation", description=__doc__.split("\n")[0])
     ap.add_argument("paths", nargs="+", type=str, help="MCAP OUT (.gif or .mp4)")
     ap.add_argument("--speed", type=float, default=1.0, help="the commanded forward speed of the episode shown")
     ap.add_argument("--duration", type=float, default=CLIP_S, help="seconds shown: the episode's last (default %(default)s)")

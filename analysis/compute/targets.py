@@ -22,9 +22,7 @@ from dataclasses import dataclass
 
 import pandas as pd
 
-from analysis import markdown as md
-from analysis.paper import ACTIONS
-from analysis.sweep import Setting, setting_order
+from analysis.load.sweep import Setting, setting_order
 
 MATCH_FLOOR = 0.70  # below this gait match a cell, point or seed is not the gait it is labelled
 
@@ -116,14 +114,3 @@ def check_all(df: pd.DataFrame, t: Targets | None = None) -> list[Check]:
     """Every setting's checks, by `t` or, without it, by each setting's own targets (targets_for)."""
     settings = setting_order({Setting(m, a) for m, a in zip(df["mode"], df["action"])})
     return [c for s in settings for c in check_setting(df, s, t or targets_for(s))]
-
-
-def render_markdown(checks: list[Check]) -> str:
-    if not checks:
-        return ""
-    met = {True: "yes", False: "**no**", None: "n/a"}
-    lines = ["### Quality targets (every seed counted; analysis/targets.py)\n",
-             *md.table(["constraints", "actions", "target", "required", "measured", "met", "shortfall"],
-                       [(c.setting.mode, ACTIONS.get(c.setting.action, c.setting.action), c.name, c.required,
-                         c.measured, met[c.passed], c.shortfall) for c in checks])]
-    return "\n".join(lines) + "\n"

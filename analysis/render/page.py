@@ -14,8 +14,8 @@ import html
 import re
 from pathlib import Path
 
-from analysis import markdown as md
-from analysis.tables import NOT_GAIT_MARK, NOT_GAIT_STYLE, STATUS_COLOUR
+from analysis.render import markdown as md
+from analysis.render.tables import NOT_GAIT_MARK, NOT_GAIT_STYLE, STATUS_COLOUR
 
 STYLE = """body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em}
 table{border-collapse:collapse;margin:0.5em 0 1em}td,th{border:1px solid #999;padding:3px 8px;text-align:center;font-size:90%}

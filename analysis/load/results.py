@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from analysis.sweep import Job, Sweep
+from analysis.load.sweep import Job, Sweep
 from gait_sweep.config import EvalConfig
 from gait_sweep.logs.mcap_log import logged_episodes
 from gait_sweep.mdp.energy import ENERGY_DEFINITIONS, cost_of_transport, logged_energy

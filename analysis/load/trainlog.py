@@ -1,7 +1,7 @@
 """A training's TensorBoard scalars, read back (the load step for the training figures and for
 questions about how a metric moved during training).
 
-    python -m analysis.trainlog RUN_DIR [RUN_DIR ...] --tags 'Gait/*/gait_match' --at 200 600 [--window 10]
+    python -m analysis.load.trainlog RUN_DIR [RUN_DIR ...] --tags 'Gait/*/gait_match' --at 200 600 [--window 10]
 
 prints, per run and tag, the tag's mean over iterations [at - window, at] for each `at`: how a
 training metric moved, without TensorBoard.
@@ -57,7 +57,7 @@ def windowed(series: pd.Series, at: int, window: int) -> float | None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m analysis.trainlog", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m analysis.load.trainlog", description=__doc__.splitlines()[0])
     ap.add_argument("runs", nargs="+", type=Path, help="run directories (each holds its event files)")
     ap.add_argument("--tags", nargs="+", default=["Metrics/gait_match"], help="tags or glob patterns")
     ap.add_argument("--at", nargs="+", type=int, required=True, help="iterations to report")

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import yaml
 
-from analysis.paper import ACTIONS, GAIT_LABELS, MODES
+from analysis.load.paper import ACTIONS, GAIT_LABELS, MODES
 from gait_sweep.config import Config, ConfigError, compose_config
 from gait_sweep.logs.mcap_log import McapContents, read_mcap
 from gait_sweep.run import rundir

@@ -20,9 +20,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from analysis.paper import GAIT_LABELS, GAITS
-from analysis.sweep import Job, Setting, Sweep, setting_order
-from analysis.trainlog import resume_points, scalars  # noqa: E402
+from analysis.load.paper import GAIT_LABELS, GAITS
+from analysis.load.sweep import Job, Setting, Sweep, setting_order
+from analysis.load.trainlog import resume_points, scalars  # noqa: E402
 from gait_sweep.config import DIAGRAM_LEGS, LEGS  # noqa: E402
 from gait_sweep.logs.mcap_log import episode_at  # noqa: E402
 
@@ -162,7 +162,7 @@ def training_reward(sweep: Sweep, path: Path) -> Path | None:
 
 
 def cot_lines(cells: pd.DataFrame, df: pd.DataFrame) -> pd.DataFrame:
-    """The CoT figure's lines: the table cells (analysis.tables.cells) that have a CoT, each at its
+    """The CoT figure's lines: the table cells (analysis.compute.cells.cells) that have a CoT, each at its
     commanded speed, with the cell's mean and interval exactly as the tables print them."""
     vx_of = dict(zip(df["command"], df["vx_cmd"]))
     lines = cells[cells["cot_mean"].notna()].copy()

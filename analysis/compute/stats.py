@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from analysis.paper import GAITS
+from analysis.load.paper import GAITS
 
 LEVEL = 0.95  # every interval the reports print
 ALPHA, POWER = 0.05, 0.8  # a two-sided test at 5% that finds a true difference 80% of the time

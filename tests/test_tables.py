@@ -3,6 +3,8 @@ timed beside it, a row that does not run its gait marked, and the CoT trend agai
 
 from __future__ import annotations
 
+import re
+
 import pandas as pd
 
 from analysis.compute.cells import _measured
@@ -120,4 +122,4 @@ def test_a_pipe_in_a_gait_label_keeps_every_table_and_page_cell_in_place(tmp_pat
     line = md.row(["trot | fast", "0.50"])
     assert md.cells(line) == ["trot | fast", "0.50"]
     page = markdown_page("\n".join([*md.head(["gait", "CoT"]), line]), "t", tmp_path)
-    assert "<td>trot | fast</td><td>0.50</td>" in page
+    assert re.findall(r"<td[^>]*>(.*?)</td>", page) == ["trot | fast", "0.50"]

@@ -29,6 +29,7 @@ COMMANDS: dict[str, Command] = {
     "report": Command("analysis.__main__", "Tables 2-3, figures, animations and report.html of a sweep or reports"),
     "three-way": Command("analysis.three_way", "Tables 2-3 three ways: the paper, torque output, PD targets"),
     "action-space": Command("analysis.action_space", "CoT of the same gaits under PD targets against torques"),
+    "levers": Command("analysis.levers", "a lever table: each sweep's gait rows, every seed, against the gait targets"),
     "policies": Command("analysis.policies", "one policy for all gaits against one policy per gait"),
     "curves": Command("analysis.studycurves", "training curves of study rows or any sweeps"),
     "trainlog": Command("analysis.load.trainlog", "a training metric at given iterations"),

@@ -1,0 +1,58 @@
+"""`gait-sweep levers [LABEL=]SOURCE ...`: the lever table of one or more sweeps or reports' episodes.csv,
+each one lever (its label: the name given, else the directory's), every gait row and seed of it.
+
+    gait-sweep levers grid=docs/torque_grid/episodes.csv gait_error=runs/lever_gait_error \
+        --gaits half_bound,rotary_gallop --mode soft --out docs/results/levers/table.md
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import pandas as pd
+
+from analysis.compute.levers import seed_rows, seed_verdicts
+from analysis.load.results import episodes, read_episodes
+from analysis.load.sweep import load_sweep
+from analysis.render.levers import seed_table, verdict_table
+
+
+def lever_episodes(sources: list[str]) -> pd.DataFrame:
+    frames = []
+    for source in sources:
+        label, sep, path = source.partition("=")
+        path = Path(path if sep else label)
+        df = read_episodes([path]) if path.suffix == ".csv" else episodes(load_sweep(path))
+        frames.append(df.assign(lever=label if sep else path.name))
+    return pd.concat(frames, ignore_index=True)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="gait-sweep levers", description=__doc__.splitlines()[0])
+    ap.add_argument("sweeps", nargs="+", help="[LABEL=]SWEEP_DIR, one per lever")
+    ap.add_argument("--gaits", help="only these gait rows (comma-separated)")
+    ap.add_argument("--mode", help="only this constraint mode (soft or hard)")
+    ap.add_argument("--out", type=Path, help="write the Markdown here (and the per-seed CSV beside it)")
+    args = ap.parse_args(argv)
+    df = lever_episodes(args.sweeps)
+    if args.gaits:
+        df = df[df["gait"].isin(args.gaits.split(","))]
+    if args.mode:
+        df = df[df["mode"] == args.mode]
+    if df.empty:
+        raise FileNotFoundError(f"{', '.join(args.sweeps)}: no evaluated episode of the gaits and mode asked for")
+    rows = seed_rows(df)
+    verdicts = seed_verdicts(rows)
+    text = "\n".join(["### Every seed", "", *seed_table(rows, verdicts), "", "### Seeds that meet each gait target",
+                      "", *verdict_table(verdicts), ""])
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(text)
+        rows.to_csv(args.out.with_suffix(".csv"), index=False)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,37 @@
+"""A lever table (analysis.compute.levers) in Markdown: one line per (lever, gait, seed) with each
+command's match, named gait, episodes run, speed and CoT; then each (lever, gait)'s seeds that meet the
+gait targets."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from analysis.render import markdown as md
+
+
+def _cell(r) -> str:
+    named = str(r.runs_gait).replace("_", " ") if isinstance(r.runs_gait, str) else "-"
+    speed = f"{r.speed:.2f} m/s" if np.isfinite(r.speed) else "no full run"
+    cot = f", CoT {r.cot:.2f}" if np.isfinite(r.cot) else ""
+    return f"{r.gait_match:.2f} ({named}); ran {r.ran}/{r.episodes}; {speed}{cot}"
+
+
+def seed_table(rows: pd.DataFrame, verdicts: pd.DataFrame) -> list[str]:
+    speeds = sorted(set(rows["vx_cmd"]))
+    met = {(v.lever, v.gait, v.seed): ("yes" if v.met else f"no: {v.misses}") for v in verdicts.itertuples()}
+    out = md.head(["lever", "gait", "seed", *(f"{v:g} m/s: match (named); ran; speed, CoT" for v in speeds), "targets met"])
+    for (lever, gait, seed), r in rows.groupby(["lever", "gait", "seed"], sort=False):
+        by = {x.vx_cmd: x for x in r.itertuples()}
+        out.append(md.row([lever, gait.replace("_", " "), seed, *(_cell(by[v]) if v in by else "-" for v in speeds),
+                           met[(lever, gait, seed)]]))
+    return out
+
+
+def verdict_table(verdicts: pd.DataFrame) -> list[str]:
+    out = md.head(["lever", "gait", "seeds", "match", "named", "ran", "speed", "all targets"])
+    for (lever, gait), v in verdicts.groupby(["lever", "gait"], sort=False):
+        n = len(v)
+        out.append(md.row([lever, gait.replace("_", " "), n, *(f"{int(v[c].sum())}/{n}" for c in
+                                                               ("match", "named", "ran", "speed", "met"))]))
+    return out

@@ -1,0 +1,59 @@
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis.compute.levers import GaitTargets, seed_rows, seed_verdicts
+
+
+def _episodes() -> pd.DataFrame:
+    """Two seeds of a half bound: seed 0 runs it (one 3 m/s episode of two falls, and 3 m/s is 20% slow),
+    seed 1 trots."""
+    rows = []
+    for seed, runs, match in ((0, "half_bound", 0.8), (1, "trot", 0.1)):
+        for vx in (1.0, 2.0, 3.0):
+            for ep in range(2):
+                fell = seed == 0 and vx == 3.0 and ep == 1
+                speed = 2.4 if seed == 0 and vx == 3.0 else vx * 0.95
+                rows.append(dict(lever="x", mode="soft", gait="half_bound", seed=seed, vx_cmd=vx, episode=ep,
+                                 success=not fell, cot=None if fell else 1.0 + ep, gait_match=match + 0.02 * ep,
+                                 runs_gait=runs, mean_forward_speed=speed))
+    return pd.DataFrame(rows)
+
+
+def test_a_lever_row_holds_each_commands_numbers_over_its_episodes():
+    rows = seed_rows(_episodes())
+    r = rows[(rows["seed"] == 0) & (rows["vx_cmd"] == 3.0)].iloc[0]
+    assert (r["episodes"], r["ran"], r["cot_n"]) == (2, 1, 1)
+    assert r["cot"] == 1.0 and r["gait_match"] == pytest.approx(0.81) and r["runs_gait"] == "half_bound"
+    assert r["speed"] == 2.4 and r["speed_error"] == pytest.approx(0.2)
+    one = rows[(rows["seed"] == 1) & (rows["vx_cmd"] == 1.0)].iloc[0]
+    assert one["cot"] == 1.5 and one["speed_error"] == pytest.approx(0.05) and one["runs_gait"] == "trot"
+
+
+def test_each_seed_is_judged_on_every_gait_target_and_the_misses_named():
+    v = seed_verdicts(seed_rows(_episodes())).set_index("seed")
+    assert v.loc[0, ["match", "named", "ran"]].tolist() == [True, True, False]  # 5 of 6 episodes ran: < 90%
+    assert not v.loc[0, "speed"] and "speed off at 3 m/s 20%" in v.loc[0, "misses"]
+    assert not v.loc[1, "match"] and not v.loc[1, "named"] and v.loc[1, "ran"] and v.loc[1, "speed"]
+    assert "match 0.11 < 0.75" in v.loc[1, "misses"] and "named 0/3" in v.loc[1, "misses"]
+    lenient = seed_verdicts(seed_rows(_episodes()), GaitTargets(ran_share=0.8, speed_tolerances=((3.0, 0.25),)))
+    assert bool(lenient.set_index("seed").loc[0, "met"])
+    assert not np.any(lenient.set_index("seed").loc[1, ["match", "named"]].to_numpy(bool))
+
+
+def test_the_levers_command_tabulates_a_reports_episodes_and_refuses_an_empty_choice(tmp_path, capsys):
+    from analysis.levers import main
+
+    csv = tmp_path / "episodes.csv"
+    eps = _episodes().drop(columns="lever").assign(action="torque", job="j", command="{1, 0, 0}", aborted=False,
+                                                   abort_reason=None, abort_time_s=None, flag="")
+    eps.to_csv(csv, index=False)
+    assert main([f"mine={csv}", "--out", str(tmp_path / "t.md")]) == 0
+    text = (tmp_path / "t.md").read_text()
+    assert "| mine | half bound | 0 | 0.81 (half bound); ran 2/2; 0.95 m/s, CoT 1.50 |" in text
+    assert "| mine | half bound | 2 | 1/2 | 1/2 | 1/2 | 1/2 | 0/2 |" in text
+    assert (tmp_path / "t.csv").is_file()
+    with pytest.raises(FileNotFoundError, match="no evaluated episode"):
+        main([str(csv), "--gaits", "trot"])

@@ -404,6 +404,7 @@ class GaitEnv(VecEnv):
             prev_base_vz=self.prev_base_vz,
             gait_desired=self.gait.desired() if self.gait.enabled else a.zeros((n, 4), dtype=a.xp.bool),
             gait_live=ev.gait_live,
+            gait_set=self.gait.has_reference(),
         )
 
     def _abort_state(self, s: Signals, yaw: Array) -> AbortState:

@@ -154,6 +154,12 @@ class GaitTracker:
     def _length(self) -> Array:
         return self._lengths[self.member]
 
+    def has_reference(self) -> Array:
+        """(N,) bool: the env runs a reference gait (False on `none`), parked or not."""
+        if not self.enabled:
+            return self.arrays.zeros(len(self.member), dtype=self.arrays.xp.bool)
+        return self._length() > 0
+
     def phase(self) -> Array:
         """Clocked mode's stride phase in [0, 1)."""
         # 1e-9: k dt / period is inexact

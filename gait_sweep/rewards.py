@@ -123,6 +123,7 @@ class Signals:
     prev_base_vz: Array  # (N,)
     gait_desired: Array  # (N, 4) bool: the tracker's desired contact set (all False without a gait)
     gait_live: Array  # (N,) bool: a gait is set and the tracker is not parked (max_state_s)
+    gait_set: Array  # (N,) bool: a gait is set, parked or not
 
 
 def logistic_kernel(x: Array) -> Array:
@@ -260,12 +261,14 @@ def gait_generation(s: Signals, k: RewardConstants) -> Array:
 
 def gait_error_factor(s: Signals, k: RewardConstants) -> Array:
     """exp(-e / gait_error_sigma), e the share of feet whose contact differs from the desired set: 1
-    for the reference, e^(-1/sigma) with every foot wrong; 1 without a live gait or with sigma 0."""
+    for the reference, e^(-1/sigma) with every foot wrong; 1 without a gait or with sigma 0. A parked
+    tracker (a policy that left the sequence) still judges the feet against its state: parking stops
+    r_gg's pay, not the error's scaling."""
     xp = namespace(s.contact)
     if k.gait_error_sigma <= 0.0:
         return xp.ones_like(s.base_height)
     error = xp.mean(xp.astype(s.contact != s.gait_desired, xp.float64), axis=1)
-    return xp.where(s.gait_live, xp.exp(-error / k.gait_error_sigma), 1.0)
+    return xp.where(s.gait_set, xp.exp(-error / k.gait_error_sigma), 1.0)
 
 
 REWARD, COST = "reward", "cost"

@@ -42,6 +42,7 @@ def random_signals(rng: np.random.Generator) -> rewards.Signals:
         air_time=2.0 * rng.random((N, 4)), roll=0.2 * u(N), pitch=0.2 * u(N), base_height=0.5 + 0.1 * u(N),
         base_height_target=0.56, base_vz=u(N), prev_base_vz=u(N), gait_live=b(N),
         gait_desired=np.where(b(N, 1), contact, b(N, 4)),  # half the envs on their desired set
+        gait_set=b(N),
     )
 
 

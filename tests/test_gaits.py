@@ -320,6 +320,26 @@ def test_training_calls_the_staged_draw_each_iteration(compose):
     env.close()
 
 
+def test_a_parked_tracker_still_scales_the_reward_by_its_gait_error(compose):
+    """gait_error_sigma judges the feet against the tracker's state even once r_gg stops paying (parked):
+    a policy that never follows the sequence keeps its reward scaled down."""
+    import torch
+
+    from gait_sweep.env import GaitEnv
+
+    cfg = compose(["gait=trot", "reward.constants.gait_error_sigma=0.25", "gait.max_state_s=0.04"])
+    env = GaitEnv(cfg, num_envs=2, seed=0)
+    for _ in range(5):  # standing still: the trot's tracker never advances and parks after 0.04 s
+        env.step(torch.zeros(2, 12))
+    s = env.last_record.signals
+    assert s.gait_set.all() and not s.gait_live.any()
+    env.close()
+    none = GaitEnv(compose(["gait=none"]), num_envs=2, seed=0)
+    none.step(torch.zeros(2, 12))
+    assert not none.last_record.signals.gait_set.any()
+    none.close()
+
+
 def test_training_switches_the_tracking_gate_on_at_its_iteration(compose):
     from gait_sweep.env import GaitEnv
     from gait_sweep.train import training_schedules

@@ -21,6 +21,7 @@ def signals(n: int = 2, **over) -> R.Signals:
         gait_desired=np.zeros((n, 4), dtype=bool), gait_live=np.zeros(n, dtype=bool),
     )
     base.update(over)
+    base.setdefault("gait_set", base["gait_live"])
     return R.Signals(**base)
 
 
@@ -247,9 +248,11 @@ def test_a_gait_error_scales_every_reward_term_down_and_leaves_the_costs():
     contact = desired.copy()
     contact[1] = [True, True, False, True]  # one foot of four wrong
     contact[2] = ~desired[2]  # every foot wrong
-    live = np.array([True, True, True, False])  # the last: no live gait, never scaled
     contact[3] = ~desired[3]
-    s = signals(4, contact=contact, gait_desired=desired, gait_live=live, lin_vel_cmd=np.array([[1.0, 0, 0]] * 4),
+    gait_set = np.array([True, True, True, False])  # the last: no gait, never scaled
+    live = np.array([True, False, True, False])  # a parked tracker (the second) still scales
+    s = signals(4, contact=contact, gait_desired=desired, gait_live=live, gait_set=gait_set,
+                lin_vel_cmd=np.array([[1.0, 0, 0]] * 4),
                 base_lin_vel=np.array([[0.9, 0, 0]] * 4), joint_torque=np.full((4, 12), 5.0))
     k = RewardConstants(gait_error_sigma=0.25)
     assert R.gait_error_factor(s, k).tolist() == pytest.approx([1.0, np.exp(-1.0), np.exp(-4.0), 1.0])

@@ -325,7 +325,7 @@ def test_a_parked_tracker_still_scales_the_reward_by_its_gait_error(compose):
     a policy that never follows the sequence keeps its reward scaled down."""
     import torch
 
-    from gait_sweep.env import GaitEnv
+    from gait_sweep.sim.env import GaitEnv
 
     cfg = compose(["gait=trot", "reward.constants.gait_error_sigma=0.25", "gait.max_state_s=0.04"])
     env = GaitEnv(cfg, num_envs=2, seed=0)

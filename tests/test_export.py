@@ -19,7 +19,7 @@ from gait_sweep.policy.export import export_policy, exported_policies, load_expo
 from gait_sweep.policy.replay import Replay, SidecarError, load_sidecar
 
 REPO = Path(__file__).resolve().parents[1]
-REPLAY = REPO / "gait_sweep" / "replay.py"
+REPLAY = REPO / "gait_sweep" / "policy" / "replay.py"
 
 
 def torch_actions(cfg, checkpoint: Path, obs: np.ndarray) -> np.ndarray:

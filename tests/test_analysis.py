@@ -526,7 +526,7 @@ def test_analysis_imports_no_simulation_module():
     simulating = {"gait_sweep.sim.env", "gait_sweep.run.train", "gait_sweep.run.evaluation", "gait_sweep.run.evaluate",
                   "gait_sweep.run.selection"}
     offenders = {}
-    for path in sorted(root.glob("*.py")):
+    for path in sorted(root.rglob("*.py")):
         names = set()
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.ImportFrom) and node.module:
@@ -534,7 +534,7 @@ def test_analysis_imports_no_simulation_module():
             elif isinstance(node, ast.Import):
                 names.update(a.name for a in node.names)
         if names & simulating:
-            offenders[path.name] = sorted(names & simulating)
+            offenders[str(path.relative_to(root))] = sorted(names & simulating)
     assert offenders == {}, offenders
     assert not (root / "study.py").exists() and not (root / "selection_check.py").exists()
 

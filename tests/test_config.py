@@ -199,8 +199,8 @@ def test_gait_sweep_names_every_command_line_in_one_screen(capsys):
     from gait_sweep.cli import COMMANDS, dispatch
 
     root = Path(__file__).resolve().parent.parent
-    modules = {f"{p.parent.name}.{p.stem}" for pkg in ("gait_sweep", "analysis", "studies") for p in (root / pkg).glob("*.py")
-               if 'if __name__ == "__main__"' in p.read_text()}
+    modules = {".".join(p.relative_to(root).with_suffix("").parts) for pkg in ("gait_sweep", "analysis", "studies")
+               for p in (root / pkg).rglob("*.py") if 'if __name__ == "__main__"' in p.read_text()}
     named = {c.module for c in COMMANDS.values()}
     assert modules - {"analysis.render.animation", "gait_sweep.__main__", "analysis.__main__"} <= named, sorted(modules - named)
     assert all(callable(importlib.import_module(c.module).main) for c in COMMANDS.values())

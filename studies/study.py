@@ -4,9 +4,9 @@ A suite is a base experiment plus rows; every row is one multirun of `+experimen
 (two seeds side by side) plus the row's own overrides, in SWEEP_ROOT/<row>. Rows already finished
 are skipped (done.json), interrupted ones resume; `--only` runs a subset, `--table` only tabulates.
 
-    python -m studies.study runs/study                  # the gait suite (docs/study.md): every row
+    python -m studies.study runs/study                  # the gait suite (docs/results/study.md): every row
     python -m studies.study runs/study --only baseline,heading
-    python -m studies.study runs/torque --suite torque  # torque output's levers (docs/torque.md)
+    python -m studies.study runs/torque --suite torque  # torque output's levers (docs/results/torque.md)
     python -m studies.study runs/study --table          # tabulate what has run (Markdown)
     python -m studies.study runs/torque_levers --suite torque_levers --only limit,resample --seeds 0,1,2
                                                          # (row, seed) jobs, two at a time
@@ -14,11 +14,11 @@ are skipped (done.json), interrupted ones resume; `--only` runs a subset, `--tab
 
 Suites:
   gait    gait=pace, soft, PD targets, train=study (conf/experiment/study.yaml): the critic's scale,
-          heading drift, commands, the gait reward, PPO's context (docs/study.md)
+          heading drift, commands, the gait reward, PPO's context (docs/results/study.md)
   torque  gait=trot, soft, torque output, train=torque_study (conf/experiment/torque_study.yaml):
-          the fading PD prior, torque-limit curriculum, update rate, action scale and noise (docs/torque.md)
+          the fading PD prior, torque-limit curriculum, update rate, action scale and noise (docs/results/torque.md)
   torque_levers  gait=trot, soft, control=torque of 2026-12-16, train=default, seeds 0-2
-          (conf/experiment/torque_levers.yaml): the levers towards 3 m/s (docs/torque.md)
+          (conf/experiment/torque_levers.yaml): the levers towards 3 m/s (docs/results/torque.md)
 
 Per seed the table gives the training curve's end (mean of the last 10 iterations: episode length,
 velocity error over the 0-3 m/s commands, gait match, value loss, the shares of ended episodes that

@@ -1,5 +1,5 @@
 # @package _global_
-# The base of one torque-output study row (python -m studies.study ROOT --suite torque; docs/torque.md):
+# The base of one torque-output study row (python -m studies.study ROOT --suite torque; docs/results/torque.md):
 # gait=trot under soft constraints (a gait row with a measurable match and the simplest footfall),
 # the paper's torque output (control=torque) with no prior, seeds 0 and 1 side by side on 2 cores,
 # at the torque study budget (train=torque_study). Every row adds its own overrides; the prior's

@@ -91,7 +91,7 @@ class CommandConfig:
 
 @dataclass
 class EnvConfig:
-    timestep: float = 0.01  # s, physics step (100 Hz; docs/results.md compares 200 Hz)
+    timestep: float = 0.01  # s, physics step (100 Hz; docs/results/core_loop.md compares 200 Hz)
     decimation: int = 2  # physics steps per policy step (50 Hz policy, the paper's dt = 0.02)
     episode_length_s: float = 20.0
     # the physics backend (gait_sweep.sim.physics): mujoco (mujoco.rollout, C, float64) or warp (MuJoCo Warp's

@@ -165,34 +165,8 @@ def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None 
     tracked = env.gait.lengths > 0  # per member: it has a reference gait (so a gait match)
     env.close()
 
-    diagram_steps = int(round(DIAGRAM_S / env.dt))
-    per_command = []
-    for c, cmd in enumerate(commands):
-        ids = np.arange(c * per, (c + 1) * per)
-        runs = [_episode_result(stats, i, env.dt, mass, ev.min_distance_m) for i in ids]
-        first = ids[0]  # the diagram and footfall order show the command's first env, while it ran
-        history = stats.contacts[: int(stats.alive_steps[first]), first]
-        per_command.append(CommandResult(
-            command=cmd.tolist(),
-            episodes=per,
-            success=int(np.sum(stats.alive[ids])),
-            aborted=int(np.sum(~stats.alive[ids])),
-            mean_forward_speed=float(np.mean([r.mean_forward_speed for r in runs])),
-            mean_tracking_error=float(np.mean([r.mean_tracking_error for r in runs])),
-            survived_fraction=float(np.mean(stats.alive_steps[ids] / steps)),
-            abort_times_s=[r.abort_time_s for r in runs if r.aborted],
-            abort_reasons=[r.abort_reason for r in runs if r.aborted],
-            distance_m=float(np.mean([r.distance_m for r in runs])),
-            energy_j={k: float(np.mean([r.energy_j[k] for r in runs])) for k in ENERGY_DEFINITIONS},
-            cot={k: _mean_defined([r.cot[k] for r in runs]) for k in ENERGY_DEFINITIONS},
-            duty_factor=np.mean([r.duty_factor for r in runs], axis=0).round(6).tolist(),
-            stride_frequency_hz=float(np.mean([r.stride_frequency_hz for r in runs])),
-            footfall_order=footfall_order(history),
-            contact_diagram=contact_diagram(history[-diagram_steps:]),
-            runs=runs,
-            gait_match=float(np.mean([r.gait_match for r in runs])) if tracked[c // len(grid)] else None,
-            gait=gait_of[c],
-        ))
+    per_command = [_command_result(stats, np.arange(c * per, (c + 1) * per), cmd, env.dt, mass, ev.min_distance_m,
+                                   steps, gait_of[c], bool(tracked[c // len(grid)])) for c, cmd in enumerate(commands)]
     return EvalResult(
         checkpoint=str(checkpoint), duration_s=duration, physics_timestep=timestep, decimation=decimation,
         standstill_first=ev.standstill_first, min_speed_fraction=ev.min_speed_fraction,
@@ -202,6 +176,35 @@ def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None 
         mcap=mcap_path.name if mcap_path is not None else None, commands=per_command,
         mcap_messages=log.messages if logger is not None else None,
         mcap_logging_s=round(logger.seconds, 3) if logger is not None else None,
+    )
+
+
+def _command_result(stats: _EpisodeStats, ids: np.ndarray, cmd: np.ndarray, dt: float, mass: float,
+                    min_distance: float, steps: int, gait: str | None, tracked: bool) -> CommandResult:
+    """One command's episodes (the envs `ids`) as a CommandResult: per-episode results and their means."""
+    runs = [_episode_result(stats, i, dt, mass, min_distance) for i in ids]
+    first = ids[0]  # the diagram and footfall order show the command's first env, while it ran
+    history = stats.contacts[: int(stats.alive_steps[first]), first]
+    return CommandResult(
+        command=cmd.tolist(),
+        episodes=len(ids),
+        success=int(np.sum(stats.alive[ids])),
+        aborted=int(np.sum(~stats.alive[ids])),
+        mean_forward_speed=float(np.mean([r.mean_forward_speed for r in runs])),
+        mean_tracking_error=float(np.mean([r.mean_tracking_error for r in runs])),
+        survived_fraction=float(np.mean(stats.alive_steps[ids] / steps)),
+        abort_times_s=[r.abort_time_s for r in runs if r.aborted],
+        abort_reasons=[r.abort_reason for r in runs if r.aborted],
+        distance_m=float(np.mean([r.distance_m for r in runs])),
+        energy_j={k: float(np.mean([r.energy_j[k] for r in runs])) for k in ENERGY_DEFINITIONS},
+        cot={k: _mean_defined([r.cot[k] for r in runs]) for k in ENERGY_DEFINITIONS},
+        duty_factor=np.mean([r.duty_factor for r in runs], axis=0).round(6).tolist(),
+        stride_frequency_hz=float(np.mean([r.stride_frequency_hz for r in runs])),
+        footfall_order=footfall_order(history),
+        contact_diagram=contact_diagram(history[-int(round(DIAGRAM_S / dt)):]),
+        runs=runs,
+        gait_match=float(np.mean([r.gait_match for r in runs])) if tracked else None,
+        gait=gait,
     )
 
 

@@ -237,39 +237,14 @@ def keep_policies(sweep: Sweep, out_dir: Path) -> tuple[dict[str, Path], list[st
     return kept, problems
 
 
-def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | None = None,
-                 success: str = "no_abort", source: str = "eval", diagram_speed: float = 1.0,
-                 policies: bool = True) -> Report:
-    sweep = load_sweep(sweep_dir)
-    if out_dir is None:
-        default = energy is None and success == "no_abort" and source == "eval"
-        suffix = "" if default else f"-{source}-{energy or 'signed'}-{success.replace(':', '')}"
-        out_dir = Path(sweep_dir) / f"report{suffix}"
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    rep = Report(out_dir=out_dir)
-    df = episodes(sweep, energy=energy, success=success, source=source)
-    energy_name = energy or "signed"
-    table = cells(sweep, df)
-    rep.files.update(write_tables(table, out_dir, energy_name))
-    df.to_csv(out_dir / "episodes.csv", index=False)
-    rep.files["episodes"] = out_dir / "episodes.csv"
-    by_seed = gait_match_by_seed(df)
-    by_seed.to_csv(out_dir / "gait_match_by_seed.csv", index=False)
-    rep.files["gait_match_by_seed"] = out_dir / "gait_match_by_seed.csv"
-    named = named_gaits(df)
-    named.to_csv(out_dir / "named_gaits.csv", index=False)
-    rep.files["named_gaits"] = out_dir / "named_gaits.csv"
-    sep = separation_table(df)
-    sep.to_csv(out_dir / "separation.csv", index=False)
-    rep.files["separation"] = out_dir / "separation.csv"
-    # positive mechanical work beside the paper's signed estimate (braking credited back): the measure
-    # the literature reports for real robots (e.g. Lee et al. 2020)
-    extra_energy = "positive" if energy_name != "positive" else None
-    extra_table = (cells(sweep, episodes(sweep, energy=extra_energy, success=success, source=source))
-                   if extra_energy else None)
+def _write_frame(rep: Report, name: str, frame) -> None:
+    frame.to_csv(rep.out_dir / f"{name}.csv", index=False)
+    rep.files[name] = rep.out_dir / f"{name}.csv"
 
-    # in the paper's order: Figure 2 (footfalls), Figures 3-4 (training), then ours
+
+def _add_figures(rep: Report, sweep: Sweep, table, df, energy_name: str, diagram_speed: float) -> None:
+    """In the paper's order: Figure 2 (footfalls), Figures 3-4 (training), then ours."""
+    out_dir = rep.out_dir
     for job in figures.gait_order(sweep.jobs):
         for gait in job.gaits:  # a gait set's job: one diagram per member
             p, note = figures.gait_diagram(job, out_dir / f"gait_{job.setting.slug}_{gait}_s{job.seed}.png",
@@ -280,7 +255,6 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
                 rep.figures.append((cap + (f" [{note}]" if note else ""), p))
             elif note:
                 rep.problems.append(f"{job.name}: gait diagram not drawn: {note}")
-
     for setting in setting_order({j.setting for j in sweep.jobs}):
         p = figures.training_curves(sweep, setting, out_dir / f"training_{setting.slug}.png")
         if p:
@@ -292,14 +266,10 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
     p = figures.training_reward(sweep, out_dir / "training_reward.png")
     if p:
         rep.figures.append(("Mean episode reward during training", p))
-    if policies:
-        kept, policy_problems = keep_policies(sweep, out_dir)
-        rep.problems += policy_problems
-        if kept:
-            rep.files["policies"] = out_dir / "policies"
-    speed_md = _speed_sweep(Path(sweep_dir), rep, energy_name, success, source)
-    rep.animations, renderers = _animations(sweep, out_dir)
 
+
+def _add_problems(rep: Report, sweep: Sweep, df) -> None:
+    """What is missing or damaged: failed and damaged jobs, missing ones, flagged episodes, absent rows."""
     for job in sweep.jobs:
         if job.problem:
             rep.problems.append(f"{job.name}: {job.problem}")
@@ -319,41 +289,83 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
     if absent:
         rep.problems.append("not in this sweep (rows of the paper's Tables 2-3): " + ", ".join(absent))
 
-    settings = f"energy definition: {energy_name}; success rule: {success}; numbers from: " + (
-        "eval.json" if source == "eval" else "eval.mcap, recomputed")
-    config = _sweep_config(sweep)
-    checks = targets.check_all(df)
-    # everything below the main tables, in both formats
-    sections = [render_gait_match_markdown(by_seed), render_named_gaits_markdown(named),
-                render_separation_markdown(sep), targets_render.render_markdown(checks)]
-    if extra_table is not None:
-        sections += [f"## The same cells under {extra_energy} work", "", render_markdown(extra_table, extra_energy)]
-    sections += speed_md
-    md = [f"# gait_sweep report: {sweep.root.name}", "", f"sweep: {shown_path(sweep.root)}", "", settings, "",
-          render_markdown(table, energy_name), *sections]
+
+POLICIES_TEXT = ("Each evaluated job's chosen policy, exported (policy.onnx, its policy.json sidecar, the MuJoCo model "
+                 "policy.xml) beside the evaluation it made: [policies/](policies/). Evaluate them again at any "
+                 "command, physics step or gait with `gait-sweep evaluate REPORT/policies [eval.<field>=<value>]`, or "
+                 "run one with no training code: `python gait_sweep/policy/replay.py REPORT/policies/<job>/policy.json "
+                 "--vx 1`.")
+
+
+def _report_markdown(rep: Report, sweep: Sweep, head: list[str], sections: list[str], renderers: dict) -> list[str]:
+    md = [f"# gait_sweep report: {sweep.root.name}", "", f"sweep: {shown_path(sweep.root)}", "", *head, *sections]
     md += ["## Figures", ""]
     md += [f"![{cap}]({p.name})\n\n*{cap}*\n" for cap, p in rep.figures]
     if rep.animations:
         md += ["## Animations", "", _renderer_note(renderers), ""]
         md += [f"- [{cap}]({p.name})" for cap, p in rep.animations] + [""]
     if "policies" in rep.files:
-        md += ["## Policies", "", "Each evaluated job's chosen policy, exported (policy.onnx, its policy.json sidecar, the "
-               "MuJoCo model policy.xml) beside the evaluation it made: [policies/](policies/). Evaluate them again "
-               "at any command, physics step or gait with `gait-sweep evaluate REPORT/policies "
-               "[eval.<field>=<value>]`, or run one with no training code: `python gait_sweep/policy/replay.py "
-               "REPORT/policies/<job>/policy.json --vx 1`.", ""]
-    md += ["## Sweep configuration", "", "```", *config, "```", "", "## Missing or damaged", ""]
-    md += [f"- {p}" for p in rep.problems] or ["- nothing"]
+        md += ["## Policies", "", POLICIES_TEXT, ""]
+    md += ["## Sweep configuration", "", "```", *_sweep_config(sweep), "```", "", "## Missing or damaged", ""]
+    return md + ([f"- {p}" for p in rep.problems] or ["- nothing"])
+
+
+def _write_pages(rep: Report, sweep: Sweep, md: list[str], settings: dict, renderers: dict) -> None:
+    """report.md, report.html (the Markdown rendered, so the two hold the same report) and report.json."""
+    out_dir = rep.out_dir
     (out_dir / "report.md").write_text("\n".join(md) + "\n")
     rep.files["report.md"] = out_dir / "report.md"
-
-    # the page is the Markdown rendered, so the two formats hold the same report
     page = markdown_page("\n".join(md), f"gait_sweep report: {sweep.root.name}", out_dir, inline=True)
     (out_dir / "report.html").write_text(page)
     rep.files["report.html"] = out_dir / "report.html"
     (out_dir / "report.json").write_text(json.dumps({
-        "sweep": shown_path(sweep.root), "energy": energy_name, "success": success, "source": source,
+        "sweep": shown_path(sweep.root), **settings,
         "files": {k: p.name for k, p in rep.files.items()}, "figures": [[c, p.name] for c, p in rep.figures],
         "animations": [[c, p.name] for c, p in rep.animations], "animation_renderers": renderers,
         "problems": rep.problems}, indent=2))
+
+
+def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | None = None,
+                 success: str = "no_abort", source: str = "eval", diagram_speed: float = 1.0,
+                 policies: bool = True) -> Report:
+    sweep = load_sweep(sweep_dir)
+    if out_dir is None:
+        default = energy is None and success == "no_abort" and source == "eval"
+        suffix = "" if default else f"-{source}-{energy or 'signed'}-{success.replace(':', '')}"
+        out_dir = Path(sweep_dir) / f"report{suffix}"
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rep = Report(out_dir=out_dir)
+    df = episodes(sweep, energy=energy, success=success, source=source)
+    energy_name = energy or "signed"
+    table = cells(sweep, df)
+    rep.files.update(write_tables(table, out_dir, energy_name))
+    by_seed, named, sep = gait_match_by_seed(df), named_gaits(df), separation_table(df)
+    for name, frame in (("episodes", df), ("gait_match_by_seed", by_seed), ("named_gaits", named), ("separation", sep)):
+        _write_frame(rep, name, frame)
+    # positive mechanical work beside the paper's signed estimate (braking credited back): the measure
+    # the literature reports for real robots (e.g. Lee et al. 2020)
+    extra_energy = "positive" if energy_name != "positive" else None
+    extra_table = (cells(sweep, episodes(sweep, energy=extra_energy, success=success, source=source))
+                   if extra_energy else None)
+    _add_figures(rep, sweep, table, df, energy_name, diagram_speed)
+    if policies:
+        kept, policy_problems = keep_policies(sweep, out_dir)
+        rep.problems += policy_problems
+        if kept:
+            rep.files["policies"] = out_dir / "policies"
+    speed_md = _speed_sweep(Path(sweep_dir), rep, energy_name, success, source)
+    rep.animations, renderers = _animations(sweep, out_dir)
+    _add_problems(rep, sweep, df)
+
+    settings = f"energy definition: {energy_name}; success rule: {success}; numbers from: " + (
+        "eval.json" if source == "eval" else "eval.mcap, recomputed")
+    # everything below the main tables, in both formats
+    sections = [render_markdown(table, energy_name), render_gait_match_markdown(by_seed),
+                render_named_gaits_markdown(named), render_separation_markdown(sep),
+                targets_render.render_markdown(targets.check_all(df))]
+    if extra_table is not None:
+        sections += [f"## The same cells under {extra_energy} work", "", render_markdown(extra_table, extra_energy)]
+    md = _report_markdown(rep, sweep, [settings, ""], sections + speed_md, renderers)
+    _write_pages(rep, sweep, md, {"energy": energy_name, "success": success, "source": source}, renderers)
     return rep

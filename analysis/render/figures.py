@@ -217,6 +217,20 @@ def _bars(ax, y: float, on: np.ndarray, t: np.ndarray, dt: float, colour: str, h
         ax.broken_barh(spans, (y, h), facecolors=colour, edgecolors="none")
 
 
+def _number_footfalls(ax, t: np.ndarray, contact: np.ndarray) -> None:
+    """Number the first touchdown of each leg after the window opens: the learned footfall order."""
+    td = contact[1:] & ~contact[:-1]
+    firsts = []
+    for leg in LEG_ROWS:
+        hits = np.flatnonzero(td[:, LEG_INDEX[leg]])
+        if hits.size:
+            firsts.append((t[hits[0] + 1], leg))
+    for n, (tt, leg) in enumerate(sorted(firsts), start=1):
+        y = (len(LEG_ROWS) - 1 - LEG_ROWS.index(leg)) * 1.0 + 0.27
+        ax.annotate(str(n), (tt, y), xytext=(tt, y), ha="center", va="center", fontsize=9, fontweight="bold",
+                    bbox={"boxstyle": "circle,pad=0.15", "fc": "white", "ec": "black", "lw": 0.8})
+
+
 def gait_diagram(job: Job, path: Path, command_vx: float = 1.0, window_s: float = 1.5,
                  gait: str | None = None) -> tuple[Path | None, str]:
     """Figure 2 for one job (for a gait set's job, of its member `gait`). Returns (path or None, a note
@@ -247,17 +261,7 @@ def gait_diagram(job: Job, path: Path, command_vx: float = 1.0, window_s: float 
         if has_ref:
             _bars(ax, base + 0.5, desired[:, k], t, dt, REFERENCE, h)
         _bars(ax, base + 0.1, contact[:, k], t, dt, LEARNED, h)
-    # number the first touchdown of each leg after the window opens: the learned footfall order
-    td = contact[1:] & ~contact[:-1]
-    firsts = []
-    for leg in LEG_ROWS:
-        hits = np.flatnonzero(td[:, LEG_INDEX[leg]])
-        if hits.size:
-            firsts.append((t[hits[0] + 1], leg))
-    for n, (tt, leg) in enumerate(sorted(firsts), start=1):
-        y = (len(LEG_ROWS) - 1 - LEG_ROWS.index(leg)) * 1.0 + 0.27
-        ax.annotate(str(n), (tt, y), xytext=(tt, y), ha="center", va="center", fontsize=9, fontweight="bold",
-                    bbox={"boxstyle": "circle,pad=0.15", "fc": "white", "ec": "black", "lw": 0.8})
+    _number_footfalls(ax, t, contact)
     ax.set_yticks([r + 0.45 for r in range(len(LEG_ROWS))])
     ax.set_yticklabels(list(reversed(LEG_ROWS)))
     ax.set_xlabel("time in the evaluation run (s)")

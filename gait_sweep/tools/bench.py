@@ -290,6 +290,33 @@ def print_backends(overrides: list[str], backend: str, sizes: list[int], steps: 
                   f"{n / w:.0f} env-steps/s whatever the physics", flush=True)
 
 
+def print_training(cfg, num_envs: int, iterations: int, log_envs: int) -> None:
+    """Training end to end against the raw physics of its own iterations, and with an MCAP log."""
+    tr = bench_train(cfg, iterations, replay=True)
+    per_it = tr["collect_s"] + tr["learn_s"]
+    print(f"training end to end: {tr['steps_per_s']:10.0f} env-steps/s; per iteration of "
+          f"{cfg.train.num_steps_per_env} x {num_envs} steps: collect {tr['collect_s']:.2f} s "
+          f"({100 * tr['collect_s'] / per_it:.0f}%), learn {tr['learn_s']:.2f} s "
+          f"({100 * tr['learn_s'] / per_it:.0f}%)")
+    print(f"raw, training's own: {tr['raw_steps_per_s']:10.0f} env-steps/s ({cfg.env.backend} backend replaying the "
+          f"states and controls of the measured iterations)")
+    collect_rate = cfg.train.num_envs * cfg.train.num_steps_per_env / tr["collect_s"]
+    print(f"training / raw     : {tr['steps_per_s'] / tr['raw_steps_per_s']:10.3f}  (the same physics work;"
+          f" collect alone / raw {collect_rate / tr['raw_steps_per_s']:.3f})")
+    if log_envs > 0:
+        # alternate plain and logged runs so that load drift hits both alike
+        plain, logged = [tr], []
+        for _ in range(2):
+            logged.append(bench_train(cfg, iterations, log_envs))
+            plain.append(bench_train(cfg, iterations))
+        p = float(np.median([r["steps_per_s"] for r in plain]))
+        q = float(np.median([r["steps_per_s"] for r in logged]))
+        share = float(np.median([r["logging_s"] / (r["collect_s"] + r["learn_s"]) for r in logged]))
+        print(f"training + MCAP log: {q:10.0f} env-steps/s with {log_envs} env logged, "
+              f"{p:.0f} without (medians of 3 alternated runs): ratio {q / p:.3f}; the logger's own "
+              f"time is {100 * share:.1f}% of each iteration")
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="gait-sweep bench", description="throughput benchmark")
     ap.add_argument("--num-envs", type=int, default=1024)
@@ -320,29 +347,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.rounds > 0:
         print_env_raw(cfg, args.num_envs, args.threads, args.steps, args.rounds)
     if args.iterations > 0:
-        tr = bench_train(cfg, args.iterations, replay=True)
-        per_it = tr["collect_s"] + tr["learn_s"]
-        print(f"training end to end: {tr['steps_per_s']:10.0f} env-steps/s; per iteration of "
-              f"{cfg.train.num_steps_per_env} x {args.num_envs} steps: collect {tr['collect_s']:.2f} s "
-              f"({100 * tr['collect_s'] / per_it:.0f}%), learn {tr['learn_s']:.2f} s "
-              f"({100 * tr['learn_s'] / per_it:.0f}%)")
-        print(f"raw, training's own: {tr['raw_steps_per_s']:10.0f} env-steps/s ({cfg.env.backend} backend replaying the "
-              f"states and controls of the measured iterations)")
-        collect_rate = cfg.train.num_envs * cfg.train.num_steps_per_env / tr["collect_s"]
-        print(f"training / raw     : {tr['steps_per_s'] / tr['raw_steps_per_s']:10.3f}  (the same physics work;"
-              f" collect alone / raw {collect_rate / tr['raw_steps_per_s']:.3f})")
-        if args.log_envs > 0:
-            # alternate plain and logged runs so that load drift hits both alike
-            plain, logged = [tr], []
-            for _ in range(2):
-                logged.append(bench_train(cfg, args.iterations, args.log_envs))
-                plain.append(bench_train(cfg, args.iterations))
-            p = float(np.median([r["steps_per_s"] for r in plain]))
-            q = float(np.median([r["steps_per_s"] for r in logged]))
-            share = float(np.median([r["logging_s"] / (r["collect_s"] + r["learn_s"]) for r in logged]))
-            print(f"training + MCAP log: {q:10.0f} env-steps/s with {args.log_envs} env logged, "
-                  f"{p:.0f} without (medians of 3 alternated runs): ratio {q / p:.3f}; the logger's own "
-                  f"time is {100 * share:.1f}% of each iteration")
+        print_training(cfg, args.num_envs, args.iterations, args.log_envs)
     if args.learn_variants:
         print_learn_variants(overrides, args.iterations or 3)
     if args.profile:

@@ -8,13 +8,14 @@ each one lever (its label: the name given, else the directory's), every gait row
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 import pandas as pd
 
 from analysis.compute.levers import seed_rows, seed_verdicts
 from analysis.load.results import episodes, read_episodes
-from analysis.load.sweep import load_sweep
+from analysis.load.sweep import SweepError, load_sweep
 from analysis.render.levers import seed_table, verdict_table
 
 
@@ -30,12 +31,16 @@ def lever_episodes(sources: list[str]) -> pd.DataFrame:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="gait-sweep levers", description=__doc__.splitlines()[0])
-    ap.add_argument("sweeps", nargs="+", help="[LABEL=]SWEEP_DIR, one per lever")
+    ap.add_argument("sweeps", nargs="+", help="[LABEL=]SOURCE, one per lever: a sweep directory or an episodes.csv")
     ap.add_argument("--gaits", help="only these gait rows (comma-separated)")
     ap.add_argument("--mode", help="only this constraint mode (soft or hard)")
     ap.add_argument("--out", type=Path, help="write the Markdown here (and the per-seed CSV beside it)")
     args = ap.parse_args(argv)
-    df = lever_episodes(args.sweeps)
+    try:
+        df = lever_episodes(args.sweeps)
+    except (SweepError, OSError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     if args.gaits:
         df = df[df["gait"].isin(args.gaits.split(","))]
     if args.mode:

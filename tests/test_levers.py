@@ -57,3 +57,6 @@ def test_the_levers_command_tabulates_a_reports_episodes_and_refuses_an_empty_ch
     assert (tmp_path / "t.csv").is_file()
     with pytest.raises(FileNotFoundError, match="no evaluated episode"):
         main([str(csv), "--gaits", "trot"])
+    capsys.readouterr()
+    assert main([f"x={tmp_path / 'nowhere'}"]) == 2  # one line naming the source, no traceback
+    assert "nowhere: no such directory" in capsys.readouterr().err

@@ -336,11 +336,12 @@ class RewardTable:
         xp = namespace(s.base_height)
         weighted = {}
         total = xp.zeros_like(s.base_height)
-        factor = gait_error_factor(s, self.step_constants)
+        # off (sigma 0): no per-step array of ones, no multiply per term
+        factor = gait_error_factor(s, self.step_constants) if self.constants.gait_error_sigma > 0 else None
         for t, weight in self.terms:
             w = self.scale * weight
             value = w * t.fn(s, self.step_constants) if w != 0.0 else xp.zeros_like(total)
-            if t.kind == REWARD:
+            if factor is not None and t.kind == REWARD:
                 value = value * factor
             weighted[t.name] = value
             total = total + value

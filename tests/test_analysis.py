@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import html
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -461,9 +462,10 @@ def test_report_html_renders_in_a_headless_browser(sweep, tmp_path):
     img = np.asarray(Image.open(shot).convert("L"), dtype=float)
     rows = np.flatnonzero(img.min(axis=1) < 200)  # rows with something drawn on them
     assert img.std() > 10 and rows.size and rows[-1] > 1500
-    md, html_text = (sweep / "report" / "report.md").read_text(), page.read_text()
+    md = (sweep / "report" / "report.md").read_text()
+    page_text = html.unescape(re.sub(r"<[^>]+>", "", page.read_text()))  # the text a reader sees
     for heading in (line.lstrip("#").strip() for line in md.splitlines() if line.startswith("#")):
-        assert html.escape(heading) in html_text, heading
+        assert re.sub(r"[`*]", "", heading) in page_text, heading
 
 
 @pytest.mark.slow

@@ -13,12 +13,12 @@ are skipped (done.json), interrupted ones resume; `--only` runs a subset, `--tab
     python -m studies.study runs/torque --suite torque --table --figure docs/torque_curves.png
 
 Suites:
-  gait    gait=pace, soft, PD targets, train=study (conf/experiment/study.yaml): the critic's scale,
+  gait    gait=pace, soft, PD targets, train=study (studies/conf/experiment/study.yaml): the critic's scale,
           heading drift, commands, the gait reward, PPO's context (docs/results/study.md)
-  torque  gait=trot, soft, torque output, train=torque_study (conf/experiment/torque_study.yaml):
+  torque  gait=trot, soft, torque output, train=torque_study (studies/conf/experiment/torque_study.yaml):
           the fading PD prior, torque-limit curriculum, update rate, action scale and noise (docs/results/torque.md)
   torque_levers  gait=trot, soft, control=torque of 2026-12-16, train=default, seeds 0-2
-          (conf/experiment/torque_levers.yaml): the levers towards 3 m/s (docs/results/torque.md)
+          (studies/conf/experiment/torque_levers.yaml): the levers towards 3 m/s (docs/results/torque.md)
 
 Per seed the table gives the training curve's end (mean of the last 10 iterations: episode length,
 velocity error over the 0-3 m/s commands, gait match, value loss, the shares of ended episodes that
@@ -112,7 +112,7 @@ TORQUE_RECIPE_ROWS = (
 
 @dataclass(frozen=True)
 class Suite:
-    experiment: str  # conf/experiment/<experiment>.yaml: the pinned base every row starts from
+    experiment: str  # studies/conf/experiment/<experiment>.yaml: the pinned base every row starts from
     rows: tuple[Row, ...]
 
 
@@ -120,10 +120,18 @@ SUITES = {"gait": Suite("study", GAIT_ROWS), "torque": Suite("torque_study", TOR
           "torque_levers": Suite("torque_levers", TORQUE_RECIPE_ROWS)}
 
 
+# the studies' experiments and budgets live in studies/conf, beside the user's config groups
+SEARCHPATH = "hydra.searchpath=[pkg://studies.conf]"
+
+
+def study_command(experiment: str, *overrides: str) -> list[str]:
+    """The multirun of one study row: the study configs on Hydra's search path, the pinned base."""
+    return [sys.executable, "-m", "gait_sweep", "-m", SEARCHPATH, f"+experiment={experiment}", *overrides]
+
+
 def run_row(root: Path, row: Row, extra: tuple[str, ...] = (), experiment: str = "study") -> int:
     """One row's multirun (both seeds); `extra` overrides go last (e.g. train=smoke in tests)."""
-    cmd = [sys.executable, "-m", "gait_sweep", "-m", f"+experiment={experiment}", *row.overrides, *extra,
-           f"hydra.sweep.dir={root / row.name}"]
+    cmd = study_command(experiment, *row.overrides, *extra, f"hydra.sweep.dir={root / row.name}")
     print("$ " + " ".join(cmd), flush=True)
     with open(root / f"{row.name}.log", "a") as out:
         return subprocess.call(cmd, stdout=out, stderr=subprocess.STDOUT)
@@ -138,8 +146,8 @@ def run_queue(root: Path, rows, seeds: list[int], workers: int, extra: tuple[str
     from concurrent.futures import ThreadPoolExecutor
 
     def one(row: Row, seed: int) -> int:
-        cmd = [sys.executable, "-m", "gait_sweep", "-m", f"+experiment={experiment}", *row.overrides, *extra,
-               f"seed={seed}", "hydra/launcher=basic", f"hydra.sweep.dir={root / row.name}"]
+        cmd = study_command(experiment, *row.overrides, *extra, f"seed={seed}", "hydra/launcher=basic",
+                            f"hydra.sweep.dir={root / row.name}")
         print("$ " + " ".join(cmd), flush=True)
         with open(root / f"{row.name}.seed{seed}.log", "a") as out:
             return subprocess.call(cmd, stdout=out, stderr=subprocess.STDOUT)

@@ -546,7 +546,10 @@ def test_a_missing_job_is_named_by_the_config_it_would_have_run_with():
     experiment included (here torque output and a trot, which no override names)."""
     from analysis.load.sweep import Missing, expected_jobs
 
-    multirun = {"hydra": {"overrides": {"task": ["+experiment=torque_levers", "env.command.resample_s=[3.0,7.0]"]},
+    from studies.study import SEARCHPATH
+
+    multirun = {"hydra": {"overrides": {"task": ["+experiment=torque_levers", "env.command.resample_s=[3.0,7.0]"],
+                                        "hydra": [SEARCHPATH, "hydra/launcher=parallel"]},
                           "sweeper": {"params": {"seed": "0,1,2"}}}}
     jobs, task = expected_jobs(multirun)
     assert [combo["seed"] for combo, _ in jobs] == ["0", "1", "2"] and task == multirun["hydra"]["overrides"]["task"]

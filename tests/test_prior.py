@@ -12,6 +12,7 @@ from conftest import named_source
 
 from gait_sweep.config import ConfigError, PriorConfig, TorqueLimitConfig
 from gait_sweep.sim.env import GaitEnv
+from studies.study import SEARCHPATH
 
 PRIOR = ["control=torque", "control.prior.kp=80.0", "control.prior.kd=2.0"]
 
@@ -65,7 +66,7 @@ def test_torque_output_trains_with_the_sharper_tracking_kernel_unless_a_reward_i
     assert dataclasses.replace(torque.constants, c_v2=pd.constants.c_v2) == pd.constants
     assert compose(["control=torque", "reward=tuned"]).reward == pd
     assert compose(["control=torque", "reward=paper"]).reward.name == "paper"
-    assert compose(["+experiment=torque_study"]).reward.name == "tuned"
+    assert compose([SEARCHPATH, "+experiment=torque_study"]).reward.name == "tuned"
 
 
 def _substep_torques(env: GaitEnv, action: float = 0.0) -> tuple[np.ndarray, np.ndarray]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from studies.study import SUITES, main, seed_results, summary, table
+from studies.study import SEARCHPATH, SUITES, main, seed_results, summary, table
 
 TINY = ("train=smoke", "eval.duration_s=0.4", "eval.select.duration_s=0.2", "train.log_envs=0", "eval.mcap=false")
 
@@ -73,7 +73,7 @@ def test_every_torque_row_composes_and_its_schedules_end_before_training(compose
     from studies.study import SUITES as suites
 
     for row in suites["torque"].rows:
-        cfg = compose(["+experiment=torque_study", *row.overrides])
+        cfg = compose([SEARCHPATH, "+experiment=torque_study", *row.overrides])
         assert cfg.control.mode == "torque" and cfg.gait.name == "trot"
         assert cfg.control.prior.beta(cfg.train.max_iterations - 1) == 0.0
         assert cfg.control.torque_limit.fraction(cfg.train.max_iterations - 1) == 1.0
@@ -82,13 +82,13 @@ def test_every_torque_row_composes_and_its_schedules_end_before_training(compose
 @pytest.mark.slow
 def test_every_torque_lever_row_composes_at_the_default_budget(compose):
     for row in SUITES["torque_levers"].rows:
-        cfg = compose(["+experiment=torque_levers", *row.overrides])
+        cfg = compose([SEARCHPATH, "+experiment=torque_levers", *row.overrides])
         assert cfg.control.mode == "torque" and cfg.gait.name == "trot"
         assert cfg.reward.name == ("paper" if row.name.endswith("paper_reward") else "tuned_torque")
         assert cfg.train.max_iterations >= 650 and cfg.control.prior.beta(cfg.train.max_iterations - 1) == 0.0
         assert cfg.control.torque_limit.fraction(cfg.train.max_iterations - 1) == 1.0
     resample = next(r for r in SUITES["torque_levers"].rows if r.name == "resample")
-    assert compose(["+experiment=torque_levers", *resample.overrides]).env.command.resample_s == [3.0, 7.0]
+    assert compose([SEARCHPATH, "+experiment=torque_levers", *resample.overrides]).env.command.resample_s == [3.0, 7.0]
 
 
 def test_unknown_torque_row_names_the_suite(tmp_path, capsys):

@@ -315,11 +315,13 @@ def expected_jobs(multirun_yaml: dict) -> tuple[list[tuple[dict[str, str], list[
     hydra_cfg = (multirun_yaml or {}).get("hydra", {})
     task = list(hydra_cfg.get("overrides", {}).get("task", []) or [])
     params = hydra_cfg.get("sweeper", {}).get("params", {}) or {}
+    # a study's experiments are found only on the search path its command line added
+    searchpath = [o for o in hydra_cfg.get("overrides", {}).get("hydra", []) or [] if o.startswith("hydra.searchpath=")]
     unnamed = {"experiment", *not_hashed()}
     jobs = []
     for job in sweep_overrides(task, params):
         pairs = dict(item.partition("=")[::2] for item in job)
-        jobs.append(({k.lstrip("+~"): v for k, v in pairs.items() if k.lstrip("+~") not in unnamed}, job))
+        jobs.append(({k.lstrip("+~"): v for k, v in pairs.items() if k.lstrip("+~") not in unnamed}, searchpath + job))
     return jobs, task
 
 

@@ -1,5 +1,5 @@
 # @package _global_
-# The base of one torque-output study row (python -m studies.study ROOT --suite torque; docs/results/torque.md):
+# The base of one torque-output study row (python -m studies.study ROOT --suite torque):
 # gait=trot under soft constraints (a gait row with a measurable match and the simplest footfall),
 # the paper's torque output (control=torque) with no prior, seeds 0 and 1 side by side on 2 cores,
 # at the torque study budget (train=torque_study). Every row adds its own overrides; the prior's
@@ -18,7 +18,7 @@ env:
   nthread: 1
   command:
     resample_s: []     # commands constant within an episode, as when the study ran
-# control=torque as it was when the study was set up (2026-12-14): no prior, no limit curriculum, no
+# control=torque as it was when the study was set up: no prior, no limit curriculum, no
 # feed-forward, 20 N m per unit action; pinned so the rows keep their meaning if the defaults change
 control:
   action_scale: 20.0

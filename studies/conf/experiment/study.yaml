@@ -2,8 +2,8 @@
 # The base of one learning-quality study row (studies/study.py adds the row's own overrides):
 # gait=pace under soft constraints (the row whose gait match varied most, 0.14-0.67), seeds 0 and 1
 # side by side on 2 cores, at the study budget (train=study). The recipe the levers were measured
-# against (the defaults of 2026-12-12) is pinned here, so the study means the same after the
-# defaults took its winners (docs/results/study.md).
+# against (the defaults before the study) is pinned here, so the study means the same after the
+# defaults took its winners.
 #   python -m studies.study runs/study            # every row, then docs-ready tables
 defaults:
   - override /train: study

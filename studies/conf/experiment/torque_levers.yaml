@@ -1,6 +1,6 @@
 # @package _global_
-# The base of one row of the torque recipe study (python -m studies.study ROOT --suite torque_levers;
-# docs/results/torque.md): gait=trot under soft constraints with control=torque as it stood on 2026-12-16 (the
+# The base of one row of the torque recipe study (python -m studies.study ROOT --suite torque_levers):
+# gait=trot under soft constraints with control=torque as it stood when the study began (the
 # fading PD prior, reward=tuned_torque) at the default budget (train=default, 650 iterations), seeds
 # 0, 1 and 2. The recipe is pinned here, so the rows keep their meaning if the defaults take a winner.
 defaults:

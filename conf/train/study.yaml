@@ -1,3 +1,0 @@
-# The learning-quality study's budget (studies/study.py, docs/results/study.md): 1024 envs x 24 steps x 200
-# iterations = 4.9M samples.
-max_iterations: 200

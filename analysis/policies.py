@@ -1,4 +1,4 @@
-"""One policy for all gaits against one policy per gait, cell by cell (docs/results/multigait.md).
+"""One policy for all gaits against one policy per gait, cell by cell.
 
     python -m analysis.policies PER_GAIT ONE_POLICY [--held-out bound] [--out FILE.md]
 

@@ -119,6 +119,7 @@ def test_quaternion_helpers():
     assert y[0] == pytest.approx(yaw) and r[0] == pytest.approx(0) and p[0] == pytest.approx(0)
 
 
+@pytest.mark.slow
 def test_a_physics_blowup_is_reset_counted_and_training_goes_on(tmp_path):
     """NaN injected into some worlds: those envs end their episode with a zero reward and come back
     at the stance, nothing non-finite reaches PPO, the count is logged, and training completes."""

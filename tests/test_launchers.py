@@ -43,6 +43,7 @@ def test_two_job_sweep_through_a_launcher(tmp_path, launcher):
     ("processes", "hydra_plugins.hydra_submitit_launcher.submitit_launcher.LocalLauncher"),
     ("parallel", "hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher"),
 ])
+@pytest.mark.slow
 def test_launcher_presets_compose(tmp_path, launcher, target):
     r = subprocess.run([sys.executable, "-m", "gait_sweep", f"hydra/launcher={launcher}",
                         "hydra.launcher.partition=gpu" if launcher == "slurm" else "seed=0",

@@ -162,6 +162,7 @@ for i in range(100000):
 """
 
 
+@pytest.mark.slow
 def test_a_file_killed_mid_write_is_partly_recovered(tmp_path):
     path = tmp_path / "killed.mcap"
     p = subprocess.Popen([sys.executable, "-c", WRITER, str(path)], stdout=subprocess.PIPE, text=True)

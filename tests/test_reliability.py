@@ -49,6 +49,7 @@ def test_a_run_directory_has_one_owner_and_a_dead_owner_frees_it(tmp_path):
             first.kill()
 
 
+@pytest.mark.slow
 def test_the_lock_is_exclusive_within_one_machine(tmp_path):
     with RunLock(tmp_path):
         code = ("import sys; from gait_sweep.run.rundir import RunLock, RunDirBusy\n"
@@ -405,6 +406,7 @@ def test_a_signal_ends_a_job_in_one_line_and_the_same_command_resumes(tmp_path, 
     assert "resuming from model_" in first
 
 
+@pytest.mark.slow
 def test_tb_summary_names_a_missing_argument_or_directory(tmp_path):
     r = subprocess.run([sys.executable, "-m", "gait_sweep.run.tb_summary"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "the following arguments are required: root" in r.stderr
@@ -413,6 +415,7 @@ def test_tb_summary_names_a_missing_argument_or_directory(tmp_path):
     assert r.returncode == 2 and "not a gait_sweep run or sweep directory" in r.stderr
 
 
+@pytest.mark.slow
 def test_a_run_directory_that_is_a_file_is_refused_in_one_line(tmp_path):
     f = tmp_path / "notes.txt"
     f.write_text("mine")

@@ -55,6 +55,7 @@ def test_smoke_run_writes_tensorboard_checkpoints_and_eval(tmp_path):
     assert r3.returncode == 0 and (out / "eval.mcap").is_file(), r3.stderr[-3000:]
 
 
+@pytest.mark.slow
 def test_same_seed_same_first_iterations(compose, tmp_path):
     cfg = compose(["train=smoke"])
 

@@ -58,6 +58,7 @@ def _run_side_by_side(envs: dict[str, GaitEnv], steps: int, on_step=None) -> dic
     return worst
 
 
+@pytest.mark.slow
 def test_warp_matches_mujoco_over_50_policy_steps(compose):
     """PD targets: positions, velocities, contact sets, rewards, observations and eq. 23 energy."""
     envs = _pair(compose, ["gait=trot"])
@@ -106,6 +107,7 @@ def test_the_warp_env_keeps_its_state_on_the_device(compose, monkeypatch):
     assert rec.signals.contact.shape == (1, 4) and rec.rewards["lin_vel"].shape == (1,)
 
 
+@pytest.mark.slow
 def test_a_schedule_reaches_the_warp_model(compose):
     """Torque output with the fading PD prior: the training schedule rewrites the actuators' bias on the
     host model, and the warp backend must take it up (a new device model) as mujoco.rollout does."""
@@ -193,6 +195,7 @@ def test_a_tiny_training_runs_end_to_end_on_the_warp_backend(tmp_path):
     assert "backend: warp" in (out / ".hydra" / "config.yaml").read_text()
 
 
+@pytest.mark.slow
 def test_bench_compares_the_backends_at_each_n(capsys):
     """`python -m gait_sweep.tools.bench --backend warp`: raw physics, env and training of each backend at each
     N, measured in one run, printed with the ratio warp / mujoco."""

@@ -11,10 +11,11 @@ control:
   mode: torque
   action_scale: 20.0     # N m per unit action
   action_clip: 4.0       # |a| <= 4, so |tau| <= 80 N m
-  feedforward: none      # stance: add the stance-holding torques to the output (docs/results/core_loop.md)
+  feedforward: none      # stance: add the stance-holding torques to the output
   # Fading PD prior (DecAP): tau += beta(it) [kp (q_stance - q) - kd qdot] during training only; beta is
   # exactly 0 from end_iteration on (must be below train.max_iterations), so the last 350 of the default
-  # 650 iterations, checkpoint selection and evaluation are pure torque (why: docs/results/torque.md).
+  # 650 iterations, checkpoint selection and evaluation are pure torque: the
+  # paper's action space.
   # kp = kd = 0: off.
   prior:
     kp: ${control.kp}    # the gains of control=pd's PD law
@@ -28,7 +29,7 @@ control:
     start_fraction: 1.0
     end_iteration: 100
 # Torque policies train on commands that change within the episode (a new one every 3-7 s): without
-# them every torque trot but one fell at 3 m/s within 0.7 s of a standstill (docs/results/torque.md)
+# them every torque trot but one fell at 3 m/s within 0.7 s of a standstill
 env:
   command:
     resample_s: [3.0, 7.0]

@@ -1,4 +1,4 @@
-# The speed sweep (docs/results/speed_sweep.md): CoT against forward speed, 0.25 to 3.0 m/s in steps of 0.25, 3 episodes per
+# The speed sweep: CoT against forward speed, 0.25 to 3.0 m/s in steps of 0.25, 3 episodes per
 # speed from different randomised starts, 10 s each, under the paper's final aborts (footnote 3). Run on
 # a finished run or sweep without retraining; results go to eval_speed_sweep.json / .mcap beside eval.json:
 #   gait-sweep evaluate RUN_OR_SWEEP_DIR eval=speed_sweep

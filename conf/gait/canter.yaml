@@ -1,4 +1,4 @@
-# Canter, left lead, 3 beats: RH, then LH and RF together, then LF, the leading fore (Hildebrand's gait classification; docs/gaits.md).
+# Canter, left lead, 3 beats: RH, then LH and RF together, then LF, the leading fore (Hildebrand's gait classification).
 name: canter
 sequence:
   - [RH]

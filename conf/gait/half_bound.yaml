@@ -1,5 +1,5 @@
 # Half bound, left lead, 3 beats: both hinds together, then the trailing fore (RF), then the leading
-# fore (LF) (Hildebrand's gait classification; docs/gaits.md).
+# fore (LF) (Hildebrand's gait classification).
 name: half_bound
 sequence:
   - [LH, RH]

@@ -1,4 +1,4 @@
-# Pace, 2 beats: the lateral pairs alternate (Hildebrand's gait classification; docs/gaits.md).
+# Pace, 2 beats: the lateral pairs alternate (Hildebrand's gait classification).
 name: pace
 sequence:
   - [LF, LH]

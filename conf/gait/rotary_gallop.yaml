@@ -1,4 +1,4 @@
-# Rotary gallop, 4 beats going round the body: RH, LH, LF, RF (Hildebrand's gait classification; docs/gaits.md).
+# Rotary gallop, 4 beats going round the body: RH, LH, LF, RF (Hildebrand's gait classification).
 name: rotary_gallop
 sequence:
   - [RH]

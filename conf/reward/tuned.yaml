@@ -1,5 +1,6 @@
-# Eq. 4's terms and weights, with the constants changed where the printed ones do not train; each
-# change and the measurement behind it: docs/rewards.md ("What reward=tuned changes, and why").
+# Eq. 4's terms and weights, with the constants changed where the printed ones do not train; every
+# term x 0.1 (the critic fits its targets sooner), r_gg paid in proportion to tracking, and the costs
+# that swamp an exploring policy (foot slip, smoothness, z_acc) lowered.
 name: tuned
 scale: 0.1
 weights:

@@ -1,6 +1,6 @@
 # reward=tuned with a sharper velocity-tracking kernel (c_v2 -8 instead of -5): the default reward of
 # control=torque, which picks it in its defaults list (a reward= on the command line still wins).
-# Why -8, and what it costs: docs/results/torque.md.
+# Under -5 a torque policy buys lower torque with a slower walk (0.86-0.89 m/s at a 1 m/s command).
 defaults:
   - tuned
   - _self_

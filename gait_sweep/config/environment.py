@@ -12,7 +12,8 @@ BACKENDS = ("mujoco", "warp")  # the physics backends (gait_sweep.sim.physics)
 
 @dataclass
 class ContactConfig:
-    """Floor contact settings (see docs/contact.md for why these values)."""
+    """Floor contact settings: MuJoCo's default softness plus its noslip pass, which stops a planted
+    foot's slow creep (the stand test holds 10 s with a drop and slide under 2 cm)."""
 
     solref: List[float] = field(default_factory=lambda: [0.02, 1.0])  # MuJoCo's default
     solimp: List[float] = field(default_factory=lambda: [0.9, 0.95, 0.001, 0.5, 2.0])  # MuJoCo's default
@@ -91,7 +92,7 @@ class CommandConfig:
 
 @dataclass
 class EnvConfig:
-    timestep: float = 0.01  # s, physics step (100 Hz; docs/results/core_loop.md compares 200 Hz)
+    timestep: float = 0.01  # s, the training physics step (100 Hz); eval.physics_timestep sets evaluation's
     decimation: int = 2  # physics steps per policy step (50 Hz policy, the paper's dt = 0.02)
     episode_length_s: float = 20.0
     # the physics backend (gait_sweep.sim.physics): mujoco (mujoco.rollout, C, float64) or warp (MuJoCo Warp's

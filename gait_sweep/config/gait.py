@@ -48,7 +48,7 @@ class GaitConfig:
     free (the paper): the desired set is the tracker's current state; the tracker moves on when the
     measured contact set equals the next state (or, with `max_skip` > 0, one of the states after it);
     the policy sets the timing. clocked: the desired state follows a fixed cycle, state k of K during
-    phase [k/K, (k+1)/K) of `period_s`. See gait_sweep/sim/gaits.py and docs/gaits.md.
+    phase [k/K, (k+1)/K) of `period_s`. The tracker is gait_sweep/sim/gaits.py.
     """
 
     name: str = "none"

@@ -36,7 +36,7 @@ class PPOConfig:
     activation: str = "elu"
     obs_normalization: bool = True
     # How the PPO update is computed, not what it optimises; each still changes the rounding, so a run
-    # with one switched on is another config (hashed) and a recipe change to measure (docs/results/core_loop.md):
+    # with one switched on is another config (hashed) and a recipe change to measure:
     mixed_precision: bool = False  # rsl-rl's use_mixed_precision: the update's matrix products in bfloat16
     compile_mode: Optional[str] = None  # rsl-rl's torch_compile_mode for actor and critic: default |
     #                                     max-autotune-no-cudagraphs; None: eager

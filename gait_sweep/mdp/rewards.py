@@ -61,15 +61,15 @@ class RewardConstants:
     gait_gate: str = "none"  # none | tracking | linear
     # with a gate: training iterations before this one pay r_gg ungated, so that the gait is found
     # before the gate asks for speed (a torque policy tracks its command late, and under the gate it
-    # has settled on another gait by then: docs/results/torque.md); selection and evaluation see the gate
+    # has settled on another gait by then); selection and evaluation see the gate
     gait_gate_from_iteration: int = 0
     # with a gate: the share of r_gg paid at any speed, the gate scaling only the rest
     # (floor + (1 - floor) x gate), so a gait is worth something before the policy tracks its
-    # command without paying as much as a gait run at the command (docs/results/torque.md); 0: the plain gate
+    # command without paying as much as a gait run at the command; 0: the plain gate
     gait_gate_floor: float = 0.0
     # with a gate: over this many iterations from gait_gate_from_iteration on, the share of r_gg paid
     # at any speed falls linearly from all of it to gait_gate_floor, so that a gait found ungated is
-    # asked for speed gradually rather than at once (docs/results/torque.md); 0: the gate is on at once
+    # asked for speed gradually rather than at once; 0: the gate is on at once
     gait_gate_ramp_iterations: int = 0
     # > 0: every reward term (not the costs) is multiplied by exp(-e / gait_error_sigma), e the share of
     # the four feet off the desired contact set, so that a gait error scales all the pay down rather

@@ -7,7 +7,7 @@ the range's top) at the end of each window of one episode length (in policy step
 episodes that ended earned, on average, more than `threshold` of the lin_vel reward a full-length
 episode of perfect tracking would: legged_gym's rule, which grows the range at most once per episode
 length, as fast as the policy keeps up. (Checking at every step instead promoted from 1 to 3 m/s
-within 20 iterations: docs/results/study.md.) vy and yaw rate stay uniform in their ranges.
+within 20 iterations.) vy and yaw rate stay uniform in their ranges.
 
 With `resample_s`, each env also redraws its command within the episode after an interval uniform in
 [low, high] seconds, and again after each redraw (`CommandSampler.interval_steps`; the env keeps one

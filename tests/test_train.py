@@ -220,3 +220,69 @@ def test_update_precision_and_compile_reach_rsl_rl(compose):
         weights.append(torch.cat([p.detach().flatten() for p in runner.alg.actor.parameters()]))
         env.close()
     assert not torch.equal(weights[0], weights[1])
+
+
+def test_the_iteration_clock_moves_the_schedules_at_each_iterations_first_step():
+    """rsl-rl steps the env num_steps_per_env times an iteration: the schedules hear the resumed
+    run's first iteration at once and each later one at its first step, never mid-rollout."""
+    from gait_sweep.run.train import IterationClock
+
+    heard = []
+    clock = IterationClock(5, 3, (heard.append,))
+    assert heard == [5]
+    for step in range(9):
+        clock()
+        assert heard[-1] == 5 + step // 3
+    assert heard == [5, 6, 7]
+
+
+def _feed(writer, step: int, reward: float) -> None:
+    """One iteration's scalars in the order rsl-rl's Logger.log files them."""
+    for tag, value in (("Metrics/lin_vel_error", 0.25), ("Metrics/gait_match", 0.5), ("Loss/surrogate", -0.1),
+                       ("Loss/learning_rate", 3e-4), ("Perf/total_fps", 9000.0), ("Perf/collection_time", 1.5),
+                       ("Perf/learning_time", 2.5), ("Train/mean_reward", reward), ("Train/mean_episode_length", 80.0)):
+        writer.add_scalar(tag, torch.tensor(value) if tag.startswith("Metrics") else value, step)
+
+
+def test_the_training_writer_prints_a_line_per_iteration_and_purges_a_resumed_runs_events(tmp_path):
+    """Every scalar reaches TensorBoard (the "/time" series too, against the seconds trained), one line
+    per iteration with its ETA, and a writer opened where events exist hides the old ones from its
+    first step on."""
+    import io
+
+    from gait_sweep.run.training_writer import TrainingWriter
+
+    first = TrainingWriter(str(tmp_path), total_iterations=4)
+    first.out = io.StringIO()
+    for step in range(3):
+        _feed(first, step, reward=float(step))
+    first.stop()
+    lines = first.out.getvalue().splitlines()
+    assert len(lines) == 3 and lines[0].startswith("it     1/4 |    9000 steps/s (collect 1.50s learn 2.50s)")
+    assert "reward     0.00 | ep len     80 | vel err 0.250 m/s | gait match 0.50 | lr 3.0e-04" in lines[0]
+    assert lines[0].endswith("ETA   0.2 min") and lines[2].endswith("ETA   0.1 min")  # 4 s an iteration
+    assert (first.collect_s, first.learn_s) == (4.5, 7.5)
+    resumed = TrainingWriter(str(tmp_path), total_iterations=4)
+    resumed.out = io.StringIO()
+    for step in (1, 2, 3):
+        _feed(resumed, step, reward=10.0 + step)
+    resumed.stop()
+    scalars = _scalars(tmp_path)
+    assert scalars["Train/mean_reward"] == [0.0, 11.0, 12.0, 13.0]  # iterations 1-2 of the first writer purged
+    assert scalars["Metrics/gait_match"] == [0.5] * 4 and len(scalars["Train/mean_reward/time"]) >= 3
+
+
+def test_an_iteration_with_no_episode_ended_is_printed_when_the_next_begins(tmp_path):
+    import io
+
+    from gait_sweep.run.training_writer import TrainingWriter
+
+    w = TrainingWriter(str(tmp_path), total_iterations=2)
+    w.out = io.StringIO()
+    for tag in ("Loss/learning_rate", "Perf/total_fps", "Perf/collection_time", "Perf/learning_time"):
+        w.add_scalar(tag, 1.0, 0)
+    assert w.out.getvalue() == ""
+    _feed(w, 1, reward=2.0)
+    w.stop()
+    lines = w.out.getvalue().splitlines()
+    assert len(lines) == 2 and "reward      n/a | ep len    n/a | vel err n/a m/s | lr" in lines[0]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import functools
 import io
 import os
 import random
@@ -13,13 +14,13 @@ from pathlib import Path
 import numpy as np
 import torch
 from rsl_rl.runners import OnPolicyRunner
-from rsl_rl.utils.logger import Logger
 
 from gait_sweep.config import Config, config_json
 from gait_sweep.logs.mcap_log import KILLED_SUFFIX, PART_SUFFIX, McapLog, finalize_part
 from gait_sweep.logs.steplog import StepLogger
 from gait_sweep.run.resources import cpu_share
 from gait_sweep.run.rundir import checkpoints
+from gait_sweep.run.training_writer import CLASS_NAME as TRAINING_WRITER
 from gait_sweep.sim.env import GaitEnv, env_device
 
 
@@ -59,48 +60,35 @@ def runner_config(cfg: Config) -> dict:
             "use_mixed_precision": p.mixed_precision,
         },
         "torch_compile_mode": p.compile_mode,
-        "logger": "tensorboard",
+        "logger": {"class_name": TRAINING_WRITER, "total_iterations": cfg.train.max_iterations},
         "check_for_nan": True,
     })
 
 
-class ProgressLogger(Logger):
-    """rsl-rl's logger, with its per-iteration block replaced by one line: throughput, reward,
-    tracking error and ETA (the TensorBoard scalars are unchanged). With purge_step set (a resumed
-    run), TensorBoard discards the earlier events from that iteration on."""
-
-    purge_step: int | None = None
-    iteration_hooks: tuple = ()  # called with the next iteration's number after each iteration
-
-    def init_logging_writer(self) -> None:
-        super().init_logging_writer()
-        if self.purge_step is not None and self.writer is not None:
-            from torch.utils.tensorboard import SummaryWriter
-
-            self.writer.close()
-            self.writer = SummaryWriter(log_dir=self.log_dir, flush_secs=10, purge_step=self.purge_step)
-
-    def log(self, it, start_it, total_it, collect_time, learn_time, loss_dict, learning_rate, action_std,
-            rnd_weight, print_minimal=False, width=80, pad=40):
-        self.collect_s = getattr(self, "collect_s", 0.0) + collect_time
-        self.learn_s = getattr(self, "learn_s", 0.0) + learn_time
-        errs = [float(e["Metrics/lin_vel_error"]) for e in self.ep_extras if "Metrics/lin_vel_error" in e]
-        match = [float(e["Metrics/gait_match"]) for e in self.ep_extras if "Metrics/gait_match" in e]
+def quiet(log):
+    """rsl-rl's Logger.log without its console block (the training writer prints one line instead)."""
+    @functools.wraps(log)
+    def logged(*args, **kwargs):
         with contextlib.redirect_stdout(io.StringIO()):
-            super().log(it, start_it, total_it, collect_time, learn_time, loss_dict, learning_rate,
-                        action_std, rnd_weight, print_minimal, width, pad)
-        steps = self.cfg["num_steps_per_env"] * self.num_envs
-        done = it + 1 - start_it
-        eta = self.tot_time / done * (total_it - start_it - done)
-        reward = f"{np.mean(self.rewbuffer):8.2f}" if self.rewbuffer else "     n/a"
-        ep_len = f"{np.mean(self.lenbuffer):6.0f}" if self.lenbuffer else "   n/a"
-        err = f"{np.mean(errs):.3f}" if errs else "n/a"
-        gait = f" | gait match {np.mean(match):.2f}" if match else ""
-        print(f"it {it + 1:5d}/{total_it} | {steps / (collect_time + learn_time):7.0f} steps/s "
-              f"(collect {collect_time:.2f}s learn {learn_time:.2f}s) | reward {reward} | ep len {ep_len} | "
-              f"vel err {err} m/s{gait} | lr {learning_rate:.1e} | ETA {eta / 60:5.1f} min", flush=True)
-        for hook in self.iteration_hooks:
-            hook(it + 1)
+            return log(*args, **kwargs)
+    return logged
+
+
+class IterationClock:
+    """Calls the training schedules with each iteration's number at its first env step: rsl-rl's loop
+    steps the env num_steps_per_env times per iteration, so the env's step count is the clock (the
+    way Isaac Lab's curricula count steps)."""
+
+    def __init__(self, start: int, steps_per_iteration: int, schedules: tuple):
+        self.start, self.per_iteration, self.schedules, self.steps = start, steps_per_iteration, schedules, 0
+        for set_for in schedules:  # resumes included
+            set_for(start)
+
+    def __call__(self) -> None:
+        if self.steps and self.steps % self.per_iteration == 0:
+            for set_for in self.schedules:
+                set_for(self.start + self.steps // self.per_iteration)
+        self.steps += 1
 
 
 def seed_everything(seed: int) -> None:
@@ -137,6 +125,10 @@ class GaitRunner(OnPolicyRunner):
     """
 
     on_save: tuple = ()  # called before each checkpoint is published (the training MCAP log flushes its chunk)
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.logger.log = quiet(self.logger.log)
 
     def save(self, path: str, infos: dict | None = None) -> None:
         tmp = f"{path}.part"
@@ -193,12 +185,6 @@ def make_runner(cfg: Config, run_dir: Path | None, num_envs: int | None = None,
     print(f"env: {env.num_envs} x ANYmal C, obs {env.obs_dim}, control={cfg.control.mode}, "
           f"reward={cfg.reward.name}; actor {cfg.ppo.actor_hidden_dims}, critic {cfg.ppo.critic_hidden_dims}",
           flush=True)
-    old = runner.logger
-    runner.logger = ProgressLogger(
-        log_dir=old.log_dir, cfg=old.cfg, env_cfg=old.env_cfg, num_envs=old.num_envs,
-        is_distributed=runner.is_distributed, gpu_world_size=runner.gpu_world_size,
-        gpu_global_rank=runner.gpu_global_rank, device=old.device,
-    )
     runner.logger.git_status_repos = [str(Path(__file__).resolve())]
     return runner, env
 
@@ -219,18 +205,12 @@ def train(cfg: Config, run_dir: Path) -> None:
         runner.load(str(found[-1]))
         start = runner.current_learning_iteration + 1
         runner.current_learning_iteration = start
-        runner.logger.purge_step = start
         if start < cfg.train.max_iterations:
             print(f"resuming from {found[-1].name}: iterations {start}..{cfg.train.max_iterations - 1}", flush=True)
         else:
             print(f"training already complete ({found[-1].name})", flush=True)
-    elif list(run_dir.glob("events.out.tfevents.*")):
-        runner.logger.purge_step = 0  # killed before its first checkpoint: its events are discarded
     remaining = cfg.train.max_iterations - start
-    schedules = training_schedules(cfg, env)
-    for set_for in schedules:  # the schedules follow the iteration, resumes included
-        set_for(start)
-    runner.logger.iteration_hooks = schedules
+    env.before_step = IterationClock(start, cfg.train.num_steps_per_env, training_schedules(cfg, env))
     # an earlier segment that was killed, or whose log failed to close: made whole, even when training
     # itself is complete (a failure at the log's close must not leave the .part for good)
     unfinished = sorted(run_dir.glob("*.mcap" + PART_SUFFIX)) + sorted(run_dir.glob(f"*.mcap{PART_SUFFIX}{KILLED_SUFFIX}"))

@@ -132,8 +132,7 @@ class GaitEnv(StepObservers, TrainingLog, VecEnv):
         self.command_countdown = a.zeros(n, dtype=xp.int64)
         self.actions = a.zeros((n, N_JOINTS))
         self.joint_torque = a.zeros((n, N_JOINTS))
-        self.prev_joint_vel = a.zeros((n, N_JOINTS))
-        self.prev_base_vz = a.zeros(n)
+        self.prev_joint_vel, self.prev_base_vz = a.zeros((n, N_JOINTS)), a.zeros(n)
         self.contact = a.zeros((n, 4), dtype=xp.bool)
         self.air_time = a.zeros((n, 4))
         self.episode_sums = {name: a.zeros(n) for name in self.rewards.names}
@@ -245,6 +244,8 @@ class GaitEnv(StepObservers, TrainingLog, VecEnv):
         return xp.astype(steps, xp.float64) * self.dt
 
     def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
+        if self.before_step is not None:
+            self.before_step()
         ar, xp = self.arrays, self.arrays.xp
         if ar.is_torch:
             act = actions.detach().to(ar.device, torch.float64)

@@ -26,9 +26,11 @@ class StepObservers:
 
     def _init_observers(self) -> None:
         # step hooks (add_step_hook) get a StepRecord after every step, before terminated envs are
-        # reset; reset hooks get the ids just reset
+        # reset; reset hooks get the ids just reset; before_step runs first in each step (training's
+        # iteration clock, which moves the schedules)
         self._step_hooks: list[tuple[Callable, np.ndarray | None]] = []
         self.reset_hooks: list = []
+        self.before_step: Callable[[], None] | None = None
         self._record_parts: tuple | None = None  # what last_record is built from, on first read
         self._last_record: StepRecord | None = None
 

@@ -134,15 +134,15 @@ def bench_train(cfg: Config, iterations: int, log_envs: int = 0, warmed: Callabl
             if replay:
                 _keep_physics_inputs(env, record)
             logger = runner.logger
-            before = (logger.collect_s, logger.learn_s, steplog.seconds if steplog else 0.0)
+            before = steplog.seconds if steplog else 0.0
             runner.learn(iterations)
             if log is not None:
                 log.close()
         raw = bench_raw(env, record) if replay else None
         env.close()
     steps = cfg.train.num_envs * cfg.train.num_steps_per_env * iterations
-    collect, learn = logger.collect_s - before[0], logger.learn_s - before[1]
-    logging = (steplog.seconds - before[2]) if steplog else 0.0
+    collect, learn = logger.writer.collect_s, logger.writer.learn_s  # this learn() call's writer
+    logging = (steplog.seconds - before) if steplog else 0.0
     out = {"steps_per_s": steps / (collect + learn), "collect_s": collect / iterations,
            "learn_s": learn / iterations, "logging_s": logging / iterations}
     if raw is not None:

@@ -86,9 +86,8 @@ def profile_iteration(cfg: Config, iterations: int = 2) -> dict:
         timers.wrap(runner.alg, "compute_returns", "returns (GAE)")
         timers.wrap(runner.alg, "update", "update")
         logger = runner.logger
-        c0, l0 = logger.collect_s, logger.learn_s
-        runner.learn(iterations)
-        collect, learn = (logger.collect_s - c0) / iterations, (logger.learn_s - l0) / iterations
+        runner.learn(iterations)  # a fresh writer per learn() call: its seconds are this call's
+        collect, learn = logger.writer.collect_s / iterations, logger.writer.learn_s / iterations
         s = {k: v / iterations for k, v in timers.seconds.items()}
         # one more rollout, then one profiled update of it
         alg, obs = runner.alg, env.get_observations()

@@ -216,7 +216,9 @@ def test_torque_and_pd_runs_get_tables_of_their_own(sweep, tmp_path):
     assert (mixed / "report" / "training_soft_torque.png").is_file()
 
     # the action-space comparison pairs the two trots, one row per action space, with each job's CoTs
-    from analysis.action_space import collect, paper_cot, summary_table
+    from analysis.action_space import collect
+    from analysis.load.paper import paper_cot
+    from analysis.render.action_space import summary_table
 
     cells = collect([mixed], gaits={"trot"})
     assert {c.action for c in cells} == {"pd", "torque"} and all(c.seed == 0 for c in cells)

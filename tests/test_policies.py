@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pandas as pd
 
-from analysis import policies as P
+from analysis.compute import policies as P
+from analysis.render.policies import cell_text
 
 
 def _ep(mode, gait, seed, vx, match, success=True, speed=None, cot=0.5, abort_time=None):
@@ -16,7 +17,7 @@ def _ep(mode, gait, seed, vx, match, success=True, speed=None, cot=0.5, abort_ti
 def test_cells_count_falls_apart_from_the_10_s_runs():
     cell = pd.DataFrame([_ep("soft", "trot", 0, 3.0, 0.7, cot=0.6), _ep("soft", "trot", 1, 3.0, 0.7, cot=0.8),
                          _ep("soft", "trot", 2, 3.0, 0.2, success=False, abort_time=0.4)])
-    t = P.cell_text(cell)
+    t = cell_text(P.cell_summary(cell))
     assert t["ran"] == "2/3" and t["cot"].startswith("0.70 ± 0.14") and "fell: s2 0.40 s" in t["cot"]
     assert t["match"] == "s0 0.70, s1 0.70, s2 0.20"
 

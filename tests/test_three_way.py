@@ -6,7 +6,9 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
-from analysis.three_way import MIN_GAP, ThreeWayError, cells, gap_share, load_side, main, render
+from analysis.compute.three_way import MIN_GAP, cells, gap_share
+from analysis.render.three_way import render, seeds_text
+from analysis.three_way import ThreeWayError, load_side, main
 
 
 def episode(action, mode, gait, seed, vx, cot, success=True, abort_time=None):
@@ -37,7 +39,7 @@ def test_cells_average_the_full_length_runs_and_name_every_seed():
     assert (one.torque.ran, one.torque.n, one.pd.ran) == (2, 3, 3)
     assert one.torque.cot == pytest.approx(1.21) and one.pd.cot == pytest.approx(0.45)
     assert one.share == pytest.approx((1.21 - 0.45) / (1.41 - 0.45))
-    assert one.torque.seeds == "s0 1.19, s1 1.23, s2 fell at 0.32 s"
+    assert seeds_text(one.torque) == "s0 1.19, s1 1.23, s2 fell at 0.32 s"
     text = render(got, "pd.csv", "torque.csv")
     assert "### Table 2 (soft constraints)" in text
     assert "| Trot | 1 | 1.41 | 1.21 ± 0.03 (2/3) | 0.45 ± 0.01 (3/3) | 0.79 |" in text

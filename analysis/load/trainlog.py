@@ -13,10 +13,13 @@ import argparse
 import fnmatch
 import logging
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import pandas as pd
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+from analysis.load.sweep import load_sweep
 
 logging.getLogger("tensorboard").setLevel(logging.WARNING)  # its directory watcher chats at INFO
 
@@ -54,6 +57,34 @@ def windowed(series: pd.Series, at: int, window: int) -> float | None:
     """The mean of a scalar over iterations [at - window, at]; None where it has no value there."""
     part = series[(series.index >= at - window) & (series.index <= at)]
     return float(part.mean()) if len(part) else None
+
+
+@dataclass(frozen=True)
+class Curves:
+    """One job's training scalars, for a figure of several sweeps."""
+
+    group: int  # colour index: one per sweep, and per gait where a sweep holds several
+    label: str
+    seed: int
+    scalars: dict[str, pd.Series]
+    policy_dt: float  # s: episode lengths logged in policy steps are drawn in seconds
+
+
+def sweep_curves(sweeps: list[Path]) -> list[Curves]:
+    """Every job of the given sweep directories (a study row, or any `-m` sweep) that logged scalars."""
+    out: list[Curves] = []
+    groups: dict[tuple[Path, str], int] = {}  # (sweep, label) -> colour index
+    for d in sweeps:
+        if not d.is_dir():
+            continue
+        jobs = sorted(load_sweep(d).jobs, key=lambda j: (j.gait, j.seed))
+        several_gaits = len({j.gait for j in jobs}) > 1
+        for job in jobs:
+            s = scalars(job.dir)
+            if s:
+                label = f"{d.name} {job.gait}" if several_gaits else d.name
+                out.append(Curves(groups.setdefault((d, label), len(groups)), label, job.seed, s, job.policy_dt))
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,99 @@
+"""One policy for all gaits against one policy per gait, the numbers: per (constraints, gait row,
+command) cell, each side's per-seed gait match, the episodes that ran their 10 s, their speed and CoT
+and the falls beside them; then the comparison's targets."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import pandas as pd
+
+from analysis.load.paper import GAITS
+from analysis.load.sweep import mode_order
+
+MATCH_SPEED = 1.0  # m/s: where the gait match is judged (soft constraints), as analysis.compute.targets does
+MATCH_MARGIN = 0.05  # the one policy's match may lie this far below the per-gait row's mean...
+STUDENT_MATCH = 0.80  # ...or at least this (a student's own target, not the tables' floor)
+SPEED_COMMANDS = (1.0, 2.0)
+SPEED_TOLERANCE = 0.10
+
+
+@dataclass(frozen=True)
+class CellSummary:
+    """One side of one cell."""
+
+    matches: tuple[tuple[int, float], ...]  # (seed, gait match), by seed
+    ran: int  # episodes that ran their 10 s
+    n: int
+    speed: float | None  # mean forward speed over those
+    cot: tuple[float, ...]  # CoT of each of those (the episodes' own energy definition)
+    falls: tuple[tuple[int, float], ...]  # (seed, abort time), by seed
+
+
+def cell_summary(cell: pd.DataFrame) -> CellSummary:
+    ran = cell[cell["success"].astype(bool)]
+    falls = cell[~cell["success"].astype(bool)].sort_values("seed")
+    return CellSummary(
+        matches=tuple((int(r.seed), r.gait_match) for r in cell.sort_values("seed").itertuples()),
+        ran=len(ran), n=len(cell), speed=ran["mean_forward_speed"].mean() if len(ran) else None,
+        cot=tuple(ran["cot"].dropna().astype(float)), falls=tuple((int(r.seed), r.abort_time_s) for r in falls.itertuples()))
+
+
+@dataclass(frozen=True)
+class ComparisonRow:
+    mode: str
+    gait: str
+    vx: float
+    per_gait: CellSummary
+    one: CellSummary
+
+
+def comparison_rows(per_gait: pd.DataFrame, one: pd.DataFrame) -> list[ComparisonRow]:
+    rows = []
+    for mode in mode_order(set(per_gait["mode"]) | set(one["mode"])):
+        for gait in [g for g, _ in GAITS]:
+            for vx in sorted(set(per_gait["vx_cmd"]) | set(one["vx_cmd"]), reverse=True):
+                sides = [df[(df["mode"] == mode) & (df["gait"] == gait) & (df["vx_cmd"] == vx)] for df in (per_gait, one)]
+                if all(s.empty for s in sides):
+                    continue
+                rows.append(ComparisonRow(mode, gait, vx, *(cell_summary(s) for s in sides)))
+    return rows
+
+
+@dataclass(frozen=True)
+class Verdict:
+    name: str
+    required: str
+    measured: str
+    met: bool
+
+
+def targets(per_gait: pd.DataFrame, one: pd.DataFrame) -> list[Verdict]:
+    out = []
+    soft1 = lambda df: df[(df["mode"] == "soft") & (df["vx_cmd"] == MATCH_SPEED) & (df["gait"] != "none")]  # noqa: E731
+    ref = soft1(per_gait).groupby("gait")["gait_match"].mean()
+    short = []
+    for r in soft1(one).sort_values(["gait", "seed"]).itertuples():
+        need = min(ref.get(r.gait, STUDENT_MATCH) - MATCH_MARGIN, STUDENT_MATCH)
+        if not r.gait_match >= need:
+            short.append(f"{r.gait} s{int(r.seed)} {r.gait_match:.3f} < {need:.3f}")
+    out.append(Verdict("gait match at 1 m/s, soft, every seed",
+                       f"within {MATCH_MARGIN} of the per-gait row's mean, or >= {STUDENT_MATCH}",
+                       "; ".join(short) or "all rows", not short and not soft1(one).empty))
+    for mode in mode_order(set(one["mode"])):
+        k_ref = int(per_gait[per_gait["mode"] == mode]["success"].astype(bool).sum())
+        n_ref = int((per_gait["mode"] == mode).sum())
+        k = int(one[one["mode"] == mode]["success"].astype(bool).sum())
+        n = int((one["mode"] == mode).sum())
+        # as shares: the two grids may hold different numbers of cells (a partial sweep)
+        out.append(Verdict(f"cells run, {mode}", f">= the per-gait grid's {k_ref}/{n_ref}", f"{k}/{n}",
+                           n > 0 and n_ref > 0 and k * n_ref >= k_ref * n))
+    ran = one[one["success"].astype(bool) & one["vx_cmd"].isin(SPEED_COMMANDS)]
+    err = ((ran["mean_forward_speed"] - ran["vx_cmd"]).abs() / ran["vx_cmd"])
+    worst = ran.assign(err=err).sort_values("err", ascending=False)
+    bad = [f"{r.mode} {r.gait} s{int(r.seed)} at {r.vx_cmd:g}: {r.mean_forward_speed:.2f} m/s"
+           for r in worst.itertuples() if r.err > SPEED_TOLERANCE]
+    out.append(Verdict("speed at 1 and 2 m/s (cells that ran)", f"within {SPEED_TOLERANCE:.0%} of the command",
+                       f"worst {err.max():.1%} over {len(ran)} cells" + ("; " + "; ".join(bad) if bad else "")
+                       if len(ran) else "no cell ran", not bad and len(ran) > 0))
+    return out

@@ -9,16 +9,20 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import pandas as pd
+
 from analysis.compute import speedcurve, targets
 from analysis.compute.cells import cells, commonest, gait_match_by_seed, named_gaits
 from analysis.compute.stats import separation_table
 from analysis.load.paper import GAIT_LABELS, GAITS, PAPER_COMMANDS
+from analysis.load.parts import job_media
 from analysis.load.results import episodes, read_episodes, with_energy
 from analysis.load.sweep import Sweep, load_sweep, setting_order
 from analysis.render import animation, figures
 from analysis.render import speedcurve as speedcurve_render
 from analysis.render import targets as targets_render
 from analysis.render.page import markdown_page
+from analysis.render.parts import absent, media_sections
 from analysis.render.tables import (
     render_gait_match_markdown,
     render_markdown,
@@ -196,7 +200,7 @@ def tables_from_episodes(csvs: list[Path], out_dir: Path | None = None, energy: 
     md = ["# gait_sweep tables from episodes", "",
           f"{df['job'].nunique()} jobs, {len(df)} episodes, from: " + ", ".join(shown_path(c) for c in csvs), "",
           f"energy definition: {energy}; numbers from: the episodes as their reports wrote them "
-          "(figures and animations: each source's own report)", "",
+          "(footfall diagrams, animations and policies: linked from each part's report)", "",
           render_markdown(table, energy), render_gait_match_markdown(by_seed),
           render_named_gaits_markdown(named), render_separation_markdown(sep),
           targets_render.render_markdown(targets.check_all(df))]
@@ -205,6 +209,13 @@ def tables_from_episodes(csvs: list[Path], out_dir: Path | None = None, energy: 
         files["cot_vs_speed"] = figure
         cap = f"CoT ({energy}) against commanded speed: the cells of the tables above"
         md += ["## Figures", "", f"![{cap}]({figure.name})", "", f"*{cap}*", ""]
+    media = job_media(csvs, [pd.read_csv(c) for c in csvs])
+    md += media_sections(media, out_dir)
+    missing = absent(media) + sorted({f for f in df["flag"].dropna() if f})
+    asked = set(df["gait"])
+    missing += ["not in these episodes (rows of the paper's Tables 2-3): " + ", ".join(
+        label for gait, label in GAITS if gait not in asked)] if any(g not in asked for g, _ in GAITS) else []
+    md += ["## Missing or damaged", "", *([f"- {m}" for m in missing] or ["- nothing"])]
     (out_dir / "summary.md").write_text("\n".join(md) + "\n")
     files["summary"] = out_dir / "summary.md"
     files["summary.html"] = html_from_markdown(out_dir / "summary.md", inline=False)

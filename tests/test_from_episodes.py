@@ -149,3 +149,36 @@ def test_a_cell_of_the_wrong_kind_is_one_line_naming_file_column_and_line(tmp_pa
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [f"error: {path}: column {column}, line 3: {says}"]
     assert not (tmp_path / "out").exists()
+
+
+def test_a_grid_in_parts_links_each_parts_pictures_and_policies_and_names_what_is_absent(two_parts, tmp_path):
+    """The merged page shows every job's footfall diagram, animation and kept policy where its part's
+    report has them (linked, not copied), and lists per part what it lacks."""
+    import json
+
+    first, _ = two_parts
+    grid = Path(first).parent
+    s0 = "constraints=soft,control=torque,gait=trot,seed=0"
+    (grid / "gait_soft_torque_trot_s0.png").write_bytes(b"png")
+    (grid / "anim_soft_torque_trot_s0_1ms.gif").write_bytes(b"gif")
+    (grid / "anim_soft_torque_trot_s10_1ms.gif").write_bytes(b"gif")  # seed 10's, not seed 1's
+    (grid / "policies" / s0).mkdir(parents=True)
+    (grid / "policies" / s0 / "policy.json").write_text("{}")
+    (grid / "report.json").write_text(json.dumps({
+        "figures": [["Figure 2: Trot, seed 0", "gait_soft_torque_trot_s0.png"], ["CoT", "cot_vs_speed.png"]],
+        "animations": [["Trot, seed 0, 1 m/s", "anim_soft_torque_trot_s0_1ms.gif"],
+                       ["Trot, seed 10, 1 m/s", "anim_soft_torque_trot_s10_1ms.gif"]]}))
+    out = tmp_path / "all"
+    assert analysis_main([first, str(tmp_path / "rerun" / "episodes.csv"), "--out", str(out)]) == 0
+    md = (out / "summary.md").read_text()
+    assert "![Figure 2: Trot, seed 0](../grid/gait_soft_torque_trot_s0.png)" in md
+    assert "- [Trot, seed 0, 1 m/s](../grid/anim_soft_torque_trot_s0_1ms.gif)" in md and "seed 10" not in md
+    assert f"- [{s0}](../grid/policies/{s0}/)" in md
+    missing = md.split("## Missing or damaged", 1)[1]
+    s1 = "constraints=soft,control=torque,gait=trot,seed=1"
+    for what in ("footfall diagram", "animation", "exported policy"):
+        assert f"no {what} for 1 of its 2 job(s): {s1}" in missing
+    assert ("rerun: an episodes.csv with no report beside it: no figures, animations or policies for its 1 job(s): "
+            "constraints=soft,control=torque,gait=trot,seed=2") in missing
+    assert "not in these episodes (rows of the paper's Tables 2-3): Canter, Half bound, Pace" in missing
+    assert "../grid/anim_soft_torque_trot_s0_1ms.gif" in (out / "summary.html").read_text()

@@ -258,9 +258,10 @@ def test_the_training_writer_prints_a_line_per_iteration_and_purges_a_resumed_ru
         _feed(first, step, reward=float(step))
     first.stop()
     lines = first.out.getvalue().splitlines()
-    assert len(lines) == 3 and lines[0].startswith("it     1/4 |    9000 steps/s (collect 1.50s learn 2.50s)")
+    assert len(lines) == 3 and lines[0].startswith("it     1/4 [00:04<00:12,  4.00s/it] |    9000 steps/s "
+                                                   "(collect 1.50s learn 2.50s)")  # 4 s an iteration, 3 to go
     assert "reward     0.00 | ep len     80 | vel err 0.250 m/s | gait match 0.50 | lr 3.0e-04" in lines[0]
-    assert lines[0].endswith("ETA   0.2 min") and lines[2].endswith("ETA   0.1 min")  # 4 s an iteration
+    assert lines[2].startswith("it     3/4 [00:12<00:04,  4.00s/it]")
     assert (first.collect_s, first.learn_s) == (4.5, 7.5)
     resumed = TrainingWriter(str(tmp_path), total_iterations=4)
     resumed.out = io.StringIO()

@@ -1,7 +1,7 @@
 """The training's log writer, plugged into rsl-rl through its public interface (cfg["logger"] =
 {"class_name": ..., ...}, an rsl_rl.utils.LogWriter): every scalar goes to TensorBoard as rsl-rl's own
-writer files it, "/time" series included, and the console gets one line per iteration (throughput,
-reward, tracking error, gait match, ETA) instead of rsl-rl's block."""
+writer files it, "/time" series included, and the console gets one line per iteration (tqdm's meter,
+throughput, reward, tracking error, gait match) instead of rsl-rl's block."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from rsl_rl.utils import LogWriter
+from tqdm import tqdm
 
 CLASS_NAME = "gait_sweep.run.training_writer:TrainingWriter"
 # rsl-rl also files these against the seconds trained, but only for its own TensorBoard writer
@@ -64,20 +65,22 @@ class TrainingWriter(LogWriter):
         if not s:
             return
         self.iterations += 1
-        print(progress_line(s, self.step, self.total, (self.collect_s + self.learn_s) / self.iterations),
+        print(progress_line(s, self.step, self.total, self.collect_s + self.learn_s, self.iterations),
               file=self.out, flush=True)
         self.scalars = {}
 
 
-def progress_line(s: dict[str, float], step: int, total: int, seconds_per_iteration: float) -> str:
-    """One iteration's line from its scalars, as rsl-rl names them."""
+def progress_line(s: dict[str, float], step: int, total: int, elapsed_s: float, iterations: int) -> str:
+    """One iteration's line from its scalars, as rsl-rl names them: where the training stands (tqdm's
+    meter: iteration, time this sitting, time left at this sitting's pace), throughput and the metrics."""
     def value(tag: str, fmt: str, missing: str) -> str:
         return format(s[tag], fmt) if tag in s else missing
 
+    meter = tqdm.format_meter(step + 1, total, elapsed_s, rate=iterations / elapsed_s if elapsed_s > 0 else None,
+                              bar_format="{n_fmt:>5}/{total_fmt} [{elapsed}<{remaining}, {rate_inv_fmt}]")
     gait = f" | gait match {s['Metrics/gait_match']:.2f}" if "Metrics/gait_match" in s else ""
-    eta = seconds_per_iteration * max(total - step - 1, 0) / 60
-    return (f"it {step + 1:5d}/{total} | {value('Perf/total_fps', '7.0f', '    n/a')} steps/s "
+    return (f"it {meter} | {value('Perf/total_fps', '7.0f', '    n/a')} steps/s "
             f"(collect {value('Perf/collection_time', '.2f', 'n/a')}s learn {value('Perf/learning_time', '.2f', 'n/a')}s) "
             f"| reward {value('Train/mean_reward', '8.2f', '     n/a')} | ep len {value(TIMED[-1], '6.0f', '   n/a')} "
             f"| vel err {value('Metrics/lin_vel_error', '.3f', 'n/a')} m/s{gait} "
-            f"| lr {value('Loss/learning_rate', '.1e', 'n/a')} | ETA {eta:5.1f} min")
+            f"| lr {value('Loss/learning_rate', '.1e', 'n/a')}")

@@ -38,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
+from analysis.load.paper import PAPER_COMMANDS
 from analysis.load.sweep import Job, load_sweep
 from analysis.render import markdown as md
 from gait_sweep.run import rundir
@@ -281,7 +282,7 @@ def table(root: Path, rows) -> str:
                      "vx @1 / @2 / @3 m/s", "job min"])
     for row in rows:
         for r in seed_results(root, row):
-            speeds = " / ".join(_f(r.speeds.get(v)) for v in (1.0, 2.0, 3.0))
+            speeds = " / ".join(_f(r.speeds.get(v)) for v in sorted(c[0] for c in PAPER_COMMANDS))
             minutes = _f(r.minutes, ".1f") + (f" ({r.sittings} sittings)" if r.sittings > 1 else "")
             lines.append(md.row([row.name, r.seed, _f(r.ep_len_s, ".1f"), _f(r.vel_err, ".3f"), _f(r.train_match),
                                  _f(r.value_loss, ".0f"), f"{_f(r.ends_height)} / {_f(r.ends_yaw)}",

@@ -3,6 +3,10 @@ each one lever (its label: the name given, else the directory's), every gait row
 
     gait-sweep levers grid=docs/torque_grid/episodes.csv gait_error=runs/lever_gait_error \
         --gaits half_bound,rotary_gallop --mode soft --out docs/results/levers/table.md
+    gait-sweep levers grid=docs/torque_grid/episodes.csv gait_error=runs/lever_gait_error --baseline grid
+
+--baseline LABEL adds the regression check: each other lever's match at 1 m/s on the gaits LABEL ran
+too, kept when no lower than LABEL's lowest seed.
 """
 
 from __future__ import annotations
@@ -13,10 +17,10 @@ from pathlib import Path
 
 import pandas as pd
 
-from analysis.compute.levers import seed_rows, seed_verdicts
+from analysis.compute.levers import GaitTargets, regressions, seed_rows, seed_verdicts
 from analysis.load.results import episodes, read_episodes
 from analysis.load.sweep import SweepError, load_sweep
-from analysis.render.levers import seed_table, verdict_table
+from analysis.render.levers import regression_table, seed_table, verdict_table
 
 
 def lever_episodes(sources: list[str]) -> pd.DataFrame:
@@ -35,6 +39,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--gaits", help="only these gait rows (comma-separated)")
     ap.add_argument("--mode", help="only this constraint mode (soft or hard)")
     ap.add_argument("--out", type=Path, help="write the Markdown here (and the per-seed CSV beside it)")
+    ap.add_argument("--baseline", help="a lever's label: every other lever's gaits that it ran too are checked "
+                                       "against its match (a regression check)")
     args = ap.parse_args(argv)
     try:
         df = lever_episodes(args.sweeps)
@@ -48,9 +54,18 @@ def main(argv: list[str] | None = None) -> int:
     if df.empty:
         raise FileNotFoundError(f"{', '.join(args.sweeps)}: no evaluated episode of the gaits and mode asked for")
     rows = seed_rows(df)
+    if args.baseline and args.baseline not in set(rows["lever"]):
+        print(f"error: --baseline: no lever labelled {args.baseline!r} (the levers: {', '.join(dict.fromkeys(rows['lever']))})",
+              file=sys.stderr)
+        return 2
     verdicts = seed_verdicts(rows)
-    text = "\n".join(["### Every seed", "", *seed_table(rows, verdicts), "", "### Seeds that meet each gait target",
-                      "", *verdict_table(verdicts), ""])
+    text = ["### Every seed", "", *seed_table(rows, verdicts), "", "### Seeds that meet each gait target",
+            "", *verdict_table(verdicts), ""]
+    if args.baseline:
+        t = GaitTargets()
+        text += [f"### Against {args.baseline}: does the lever keep each gait's match?", "",
+                 *regression_table(regressions(rows, args.baseline, t), args.baseline, t.match_speed), ""]
+    text = "\n".join(text)
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(text)

@@ -60,3 +60,32 @@ def test_the_levers_command_tabulates_a_reports_episodes_and_refuses_an_empty_ch
     capsys.readouterr()
     assert main([f"x={tmp_path / 'nowhere'}"]) == 2  # one line naming the source, no traceback
     assert "nowhere: no such directory" in capsys.readouterr().err
+
+
+def test_a_lever_keeps_a_gait_when_no_seed_falls_below_the_baselines_lowest():
+    from analysis.compute.levers import regressions
+
+    rows = []
+    for lever, matches in (("grid", (0.86, 0.91, 0.74)), ("lever", (0.80, 0.70, 0.95))):
+        for seed, m in enumerate(matches):
+            for vx in (1.0, 2.0):
+                rows.append(dict(lever=lever, gait="trot", seed=seed, vx_cmd=vx, episodes=1, ran=1, gait_match=m,
+                                 runs_gait="trot", speed=vx, speed_error=0.0, cot=1.0, cot_n=1))
+    rows.append(dict(lever="lever", gait="half_bound", seed=0, vx_cmd=1.0, episodes=1, ran=1, gait_match=0.8,
+                     runs_gait="half_bound", speed=1.0, speed_error=0.0, cot=1.0, cot_n=1))
+    reg = regressions(pd.DataFrame(rows), "grid").set_index("seed")
+    assert list(reg["gait"]) == ["trot"] * 3  # the half bound has no baseline: not judged
+    assert reg["baseline_low"].tolist() == [0.74] * 3 and reg.loc[1, "baseline_same_seed"] == 0.91
+    assert reg["kept"].tolist() == [True, False, True]  # 0.70 < 0.74
+
+
+def test_the_levers_command_names_an_unknown_baseline(tmp_path, capsys):
+    from analysis.levers import main
+
+    df = _episodes().drop(columns="lever").assign(action="torque", job="j", command="{1, 0, 0}", aborted=False,
+                                                  abort_reason=None, abort_time_s=None, time_s=10.0, distance_m=10.0,
+                                                  energy_j=100.0, source="eval.json", flag=None)
+    csv = tmp_path / "episodes.csv"
+    df.to_csv(csv, index=False)
+    assert main([f"x={csv}", "--baseline", "grid"]) == 2
+    assert "--baseline: no lever labelled 'grid' (the levers: x)" in capsys.readouterr().err

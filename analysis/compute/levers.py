@@ -65,3 +65,19 @@ def seed_verdicts(rows: pd.DataFrame, t: GaitTargets = GaitTargets()) -> pd.Data
         out.append({"lever": lever, "gait": gait, "seed": seed, **checks, "met": all(checks.values()),
                     "misses": "; ".join(misses)})
     return pd.DataFrame(out)
+
+
+def regressions(rows: pd.DataFrame, baseline: str, t: GaitTargets = GaitTargets()) -> pd.DataFrame:
+    """Per (lever, gait, seed) of the gaits `baseline` ran too: the match at the judged speed against the
+    baseline's (same seed, and its lowest seed), kept when it is no lower than the baseline's lowest
+    seed: a lever must not take a gait that formed below the range it formed in."""
+    at = rows[np.isclose(rows["vx_cmd"], t.match_speed)]
+    base = at[at["lever"] == baseline].set_index(["gait", "seed"])["gait_match"]
+    low = base.groupby(level="gait").min()
+    out = []
+    for r in at[(at["lever"] != baseline) & at["gait"].isin(low.index)].itertuples():
+        same = base.get((r.gait, r.seed), np.nan)
+        out.append({"lever": r.lever, "gait": r.gait, "seed": r.seed, "match": r.gait_match,
+                    "baseline_same_seed": float(same), "baseline_low": float(low[r.gait]),
+                    "kept": bool(r.gait_match >= low[r.gait])})
+    return pd.DataFrame(out, columns=["lever", "gait", "seed", "match", "baseline_same_seed", "baseline_low", "kept"])

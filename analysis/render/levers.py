@@ -35,3 +35,13 @@ def verdict_table(verdicts: pd.DataFrame) -> list[str]:
         out.append(md.row([lever, gait.replace("_", " "), n, *(f"{int(v[c].sum())}/{n}" for c in
                                                                ("match", "named", "ran", "speed", "met"))]))
     return out
+
+
+def regression_table(reg: pd.DataFrame, baseline: str, speed: float) -> list[str]:
+    out = md.head(["lever", "gait", "seed", f"match at {speed:g} m/s", f"{baseline}: same seed",
+                   f"{baseline}: lowest seed", "kept"])
+    for r in reg.itertuples():
+        same = f"{r.baseline_same_seed:.2f}" if np.isfinite(r.baseline_same_seed) else "-"
+        out.append(md.row([r.lever, r.gait.replace("_", " "), r.seed, f"{r.match:.2f}", same,
+                           f"{r.baseline_low:.2f}", "yes" if r.kept else "**no**"]))
+    return out

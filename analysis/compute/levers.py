@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.compute.cells import commonest
+from analysis.compute.targets import TORQUE
 
 SEED_COLUMNS = ["lever", "gait", "seed", "vx_cmd", "episodes", "ran", "gait_match", "runs_gait", "speed",
                 "speed_error", "cot", "cot_n"]
@@ -23,11 +24,11 @@ SEED_COLUMNS = ["lever", "gait", "seed", "vx_cmd", "episodes", "ran", "gait_matc
 class GaitTargets:
     """What a seed must do for its gait to count as formed (issue targets of the torque grid)."""
 
-    match_speed: float = 1.0  # m/s: where the gait match is judged
+    match_speed: float = TORQUE.match_speed  # m/s: where the gait match is judged
     match: float = 0.75
     named_speeds: int = 2  # of the commands: the classifier names the commanded gait at this many
     ran_share: float = 0.9  # of the seed's episodes that run the full duration
-    speed_tolerances: tuple[tuple[float, float], ...] = ((1.0, 0.10), (2.0, 0.10), (3.0, 0.15))
+    speed_tolerances: tuple[tuple[float, float], ...] = TORQUE.speed_tolerances
 
 
 def seed_rows(episodes: pd.DataFrame) -> pd.DataFrame:

@@ -8,14 +8,15 @@ from dataclasses import dataclass
 
 import pandas as pd
 
+from analysis.compute.targets import Targets
 from analysis.load.paper import GAITS
 from analysis.load.sweep import mode_order
 
-MATCH_SPEED = 1.0  # m/s: where the gait match is judged (soft constraints), as analysis.compute.targets does
+MATCH_SPEED = Targets.match_speed  # m/s: where the gait match is judged (soft constraints)
 MATCH_MARGIN = 0.05  # the one policy's match may lie this far below the per-gait row's mean...
 STUDENT_MATCH = 0.80  # ...or at least this (a student's own target, not the tables' floor)
-SPEED_COMMANDS = (1.0, 2.0)
-SPEED_TOLERANCE = 0.10
+SPEED_COMMANDS = tuple(v for v, _ in Targets.speed_tolerances)  # the tables' speed targets: 1 and 2 m/s...
+SPEED_TOLERANCE = max(t for _, t in Targets.speed_tolerances)  # ...within 10%
 
 
 @dataclass(frozen=True)

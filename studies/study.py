@@ -41,6 +41,7 @@ import numpy as np
 from analysis.load.paper import PAPER_COMMANDS
 from analysis.load.sweep import Job, load_sweep
 from analysis.render import markdown as md
+from gait_sweep.config import STUDIES_SEARCHPATH
 from gait_sweep.run import rundir
 
 TAIL = 10  # iterations averaged at the end of a training curve
@@ -121,8 +122,7 @@ SUITES = {"gait": Suite("study", GAIT_ROWS), "torque": Suite("torque_study", TOR
           "torque_levers": Suite("torque_levers", TORQUE_RECIPE_ROWS)}
 
 
-# the studies' experiments and budgets live in studies/conf, beside the user's config groups
-SEARCHPATH = "hydra.searchpath=[pkg://studies.conf]"
+SEARCHPATH = STUDIES_SEARCHPATH  # the studies' experiments and budgets: studies/conf
 
 
 def study_command(experiment: str, *overrides: str) -> list[str]:

@@ -596,3 +596,20 @@ def test_an_evaluations_file_stem_names_what_differs_from_the_official_one():
     assert evaluation_stem(overrides=["eval=speed_sweep", "eval.num_envs=1"]) == "eval_speed_sweep_num_envs=1"
     assert evaluation_stem(overrides=["gait=bound"]) == "eval_gait_bound" and SPEED_SWEEP == "eval_speed_sweep"
     assert evaluation_stem(overrides=["eval.speeds=[0.5, 1.0]"]) == "eval_speeds=0.5,1.0"  # brackets, spaces dropped
+
+
+def test_a_study_sweep_recorded_before_the_studies_left_conf_still_places_its_missing_jobs(tmp_path):
+    """A multirun of +experiment=study from before studies/conf held it recorded no search path: its
+    missing jobs compose with the studies' one, and a config that cannot be composed at all is None,
+    not a traceback."""
+    from analysis.load.sweep import Missing, expected_jobs
+    from gait_sweep.config import STUDIES_SEARCHPATH
+
+    old = {"hydra": {"overrides": {"task": ["+experiment=study"], "hydra": ["hydra/launcher=parallel"]},
+                     "sweeper": {"params": {"seed": "0,1"}}}}
+    (combo, composed), _ = expected_jobs(old)[0]
+    assert composed[0] == STUDIES_SEARCHPATH and combo == {"seed": "0"}
+    missing = Missing(combo, "job directory absent", composed)
+    assert (missing.gait, missing.mode, missing.config.train.max_iterations) == ("pace", "soft", 200)
+    lost = Missing({"gait": "trot"}, "job directory absent", ["+experiment=no_such_experiment"])
+    assert lost.config is None and lost.gait == "trot"

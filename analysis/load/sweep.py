@@ -13,9 +13,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
+from hydra.errors import HydraException
 
 from analysis.load.paper import ACTIONS, GAIT_LABELS, MODES
-from gait_sweep.config import Config, ConfigError, compose_config
+from gait_sweep.config import CONF_DIR, STUDIES_CONF_DIR, STUDIES_SEARCHPATH, Config, ConfigError, compose_config
 from gait_sweep.logs.mcap_log import McapContents, read_mcap
 from gait_sweep.run import rundir
 from gait_sweep.run.job import not_hashed
@@ -166,7 +167,7 @@ class Missing:
         """The config the job would have run with (composed as a fresh run's; None if that fails)."""
         try:
             return compose_config(self.composed or [f"{k}={v}" for k, v in self.overrides.items()])
-        except (ConfigError, ValueError, KeyError):
+        except (ConfigError, ValueError, KeyError, HydraException):
             return None
 
     @property
@@ -307,6 +308,18 @@ def _record_mismatch(d: Path, config: Config) -> str:
     return ""
 
 
+def _searchpath(hydra_cfg: dict, task: list[str]) -> list[str]:
+    """The search path a multirun composed with: the one its command line added, else the studies' for
+    a sweep that names a study experiment from before those left conf/ (it ran without one)."""
+    recorded = [o for o in hydra_cfg.get("overrides", {}).get("hydra", []) or [] if o.startswith("hydra.searchpath=")]
+    if recorded:
+        return recorded
+    named = [o.split("=", 1)[1] for o in task if o.lstrip("+").startswith("experiment=")]
+    studies = [e for e in named if not (CONF_DIR / "experiment" / f"{e}.yaml").is_file()
+               and (STUDIES_CONF_DIR / "experiment" / f"{e}.yaml").is_file()]
+    return [STUDIES_SEARCHPATH] if studies else []
+
+
 def expected_jobs(multirun_yaml: dict) -> tuple[list[tuple[dict[str, str], list[str]]], list[str]]:
     """The jobs a multirun asked for (command-line sweeps and hydra.sweeper.params): per job the
     overrides that identify it, as its directory would record them (key -> value; the experiment and
@@ -315,8 +328,7 @@ def expected_jobs(multirun_yaml: dict) -> tuple[list[tuple[dict[str, str], list[
     hydra_cfg = (multirun_yaml or {}).get("hydra", {})
     task = list(hydra_cfg.get("overrides", {}).get("task", []) or [])
     params = hydra_cfg.get("sweeper", {}).get("params", {}) or {}
-    # a study's experiments are found only on the search path its command line added
-    searchpath = [o for o in hydra_cfg.get("overrides", {}).get("hydra", []) or [] if o.startswith("hydra.searchpath=")]
+    searchpath = _searchpath(hydra_cfg, task)
     unnamed = {"experiment", *not_hashed()}
     jobs = []
     for job in sweep_overrides(task, params):

@@ -14,6 +14,8 @@ from gait_sweep.config.checks import ConfigError
 from gait_sweep.config.composed import (
     CONF_DIR,
     GROUPS,
+    STUDIES_CONF_DIR,
+    STUDIES_SEARCHPATH,
     Config,
     compose_config,
     config_json,
@@ -34,8 +36,8 @@ from gait_sweep.config.reward import ABORT_NAMES, ConstraintsConfig, RewardConfi
 from gait_sweep.config.robot import DIAGRAM_LEGS, JOINTS, LEGS, RobotConfig, joint_names
 
 __all__ = [
-    "ABORT_NAMES", "CONF_DIR", "DIAGRAM_LEGS", "GROUPS", "JOINTS", "LEGS", "CommandConfig", "Config", "ConfigError",
-    "ConstraintsConfig",
+    "ABORT_NAMES", "CONF_DIR", "DIAGRAM_LEGS", "GROUPS", "JOINTS", "LEGS", "STUDIES_CONF_DIR", "STUDIES_SEARCHPATH",
+    "CommandConfig", "Config", "ConfigError", "ConstraintsConfig",
     "ContactConfig", "ControlConfig", "CurriculumConfig", "EnvConfig", "EvalConfig", "GaitConfig", "PPOConfig",
     "PriorConfig", "RewardConfig", "RewardConstants", "RewardWeights", "RobotConfig", "SelectConfig", "SolverConfig",
     "TorqueLimitConfig", "TrainConfig", "compose_config", "config_json", "discover_gaits", "eval_decimation", "load_gait",

@@ -25,6 +25,9 @@ from gait_sweep.config.reward import ConstraintsConfig, RewardConfig
 from gait_sweep.config.robot import RobotConfig
 
 CONF_DIR = Path(__file__).resolve().parent.parent.parent / "conf"  # the Hydra config groups
+# the studies' pinned experiments and budgets, on Hydra's search path only when a study asks for them
+STUDIES_CONF_DIR = CONF_DIR.parent / "studies" / "conf"
+STUDIES_SEARCHPATH = "hydra.searchpath=[pkg://studies.conf]"
 
 
 @dataclass

@@ -211,10 +211,7 @@ def tables_from_episodes(csvs: list[Path], out_dir: Path | None = None, energy: 
         md += ["## Figures", "", f"![{cap}]({figure.name})", "", f"*{cap}*", ""]
     media = job_media(csvs, [pd.read_csv(c) for c in csvs])
     md += media_sections(media, out_dir)
-    missing = absent(media) + sorted({f for f in df["flag"].dropna() if f})
-    asked = set(df["gait"])
-    missing += ["not in these episodes (rows of the paper's Tables 2-3): " + ", ".join(
-        label for gait, label in GAITS if gait not in asked)] if any(g not in asked for g, _ in GAITS) else []
+    missing = absent(media) + sorted({f for f in df["flag"].dropna() if f}) + absent_rows(set(df["gait"]), "these episodes")
     md += ["## Missing or damaged", "", *([f"- {m}" for m in missing] or ["- nothing"])]
     (out_dir / "summary.md").write_text("\n".join(md) + "\n")
     files["summary"] = out_dir / "summary.md"
@@ -279,6 +276,12 @@ def _add_figures(rep: Report, sweep: Sweep, table, df, energy_name: str, diagram
         rep.figures.append(("Mean episode reward during training", p))
 
 
+def absent_rows(asked: set[str], where: str) -> list[str]:
+    """The rows of the paper's Tables 2-3 no job asked for, as one line (none if every row is there)."""
+    rows = [label for gait, label in GAITS if gait not in asked]
+    return [f"not in {where} (rows of the paper's Tables 2-3): " + ", ".join(rows)] if rows else []
+
+
 def _add_problems(rep: Report, sweep: Sweep, df) -> None:
     """What is missing or damaged: failed and damaged jobs, missing ones, flagged episodes, absent rows."""
     for job in sweep.jobs:
@@ -295,10 +298,8 @@ def _add_problems(rep: Report, sweep: Sweep, df) -> None:
         rep.problems.append(f"{','.join(f'{k}={v}' for k, v in sorted(m.overrides.items()))}: missing ({m.reason})")
     for flag in sorted({f for f in df["flag"] if f}):
         rep.problems.append(flag)
-    asked = {g for j in sweep.jobs for g in j.gaits} | {m.gait for m in sweep.missing}
-    absent = [label for gait, label in GAITS if gait not in asked]
-    if absent:
-        rep.problems.append("not in this sweep (rows of the paper's Tables 2-3): " + ", ".join(absent))
+    rep.problems += absent_rows({g for j in sweep.jobs for g in j.gaits} | {m.gait for m in sweep.missing},
+                                "this sweep")
 
 
 POLICIES_TEXT = ("Each evaluated job's chosen policy, exported (policy.onnx, its policy.json sidecar, the MuJoCo model "

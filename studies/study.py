@@ -122,12 +122,9 @@ SUITES = {"gait": Suite("study", GAIT_ROWS), "torque": Suite("torque_study", TOR
           "torque_levers": Suite("torque_levers", TORQUE_RECIPE_ROWS)}
 
 
-SEARCHPATH = STUDIES_SEARCHPATH  # the studies' experiments and budgets: studies/conf
-
-
 def study_command(experiment: str, *overrides: str) -> list[str]:
     """The multirun of one study row: the study configs on Hydra's search path, the pinned base."""
-    return [sys.executable, "-m", "gait_sweep", "-m", SEARCHPATH, f"+experiment={experiment}", *overrides]
+    return [sys.executable, "-m", "gait_sweep", "-m", STUDIES_SEARCHPATH, f"+experiment={experiment}", *overrides]
 
 
 def run_row(root: Path, row: Row, extra: tuple[str, ...] = (), experiment: str = "study") -> int:

@@ -547,7 +547,7 @@ def test_a_missing_job_is_named_by_the_config_it_would_have_run_with():
     """A job the multirun asked for but never started is placed by its composed config, the sweep's
     experiment included (here torque output and a trot, which no override names)."""
     from analysis.load.sweep import Missing, expected_jobs
-    from studies.study import SEARCHPATH
+    from gait_sweep.config import STUDIES_SEARCHPATH as SEARCHPATH
 
     multirun = {"hydra": {"overrides": {"task": ["+experiment=torque_levers", "env.command.resample_s=[3.0,7.0]"],
                                         "hydra": [SEARCHPATH, "hydra/launcher=parallel"]},

@@ -10,9 +10,9 @@ import pytest
 import torch
 from conftest import named_source
 
+from gait_sweep.config import STUDIES_SEARCHPATH as SEARCHPATH
 from gait_sweep.config import ConfigError, PriorConfig, TorqueLimitConfig
 from gait_sweep.sim.env import GaitEnv
-from studies.study import SEARCHPATH
 
 PRIOR = ["control=torque", "control.prior.kp=80.0", "control.prior.kd=2.0"]
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import pytest
 
-from studies.study import SEARCHPATH, SUITES, main, seed_results, summary, table
+from gait_sweep.config import STUDIES_SEARCHPATH as SEARCHPATH
+from studies.study import SUITES, main, seed_results, summary, table
 
 TINY = ("train=smoke", "eval.duration_s=0.4", "eval.select.duration_s=0.2", "train.log_envs=0", "eval.mcap=false")
 

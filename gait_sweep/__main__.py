@@ -104,6 +104,10 @@ def _run_claimed(cfg, dcfg: DictConfig, hc, run_dir: Path, multirun: bool) -> st
     try:
         resources.check_memory(cfg)
         resources.check_device(cfg)
+        if cfg.train.distilling:  # every teacher read and checked before the directory is claimed
+            from gait_sweep.run.distill import load_teachers
+
+            load_teachers(cfg)
         with RunLock(run_dir):
             if not job.claim(run_dir, cfg):
                 print(f"{run_dir}: already complete (done.json, same config): skipped", flush=True)

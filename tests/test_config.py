@@ -20,7 +20,9 @@ GROUP_OPTIONS = {group: sorted(p.stem for p in (ROOT / "conf" / group).glob("*.y
 
 @pytest.mark.parametrize("group,option", [(g, o) for g, opts in GROUP_OPTIONS.items() for o in opts])
 def test_every_group_option_composes(compose, group, option):
-    cfg = compose([f"{group}={option}"])
+    # a distillation names its teachers (their files are read when the job starts, not when it composes)
+    needs = {("train", "distill"): ["train.distill.teachers=[teacher]"]}.get((group, option), [])
+    cfg = compose([f"{group}={option}", *needs])
     assert isinstance(cfg, Config)
 
 

@@ -31,15 +31,15 @@ from gait_sweep.config.composed import (
 from gait_sweep.config.control import ControlConfig, PriorConfig, TorqueLimitConfig
 from gait_sweep.config.environment import CommandConfig, ContactConfig, CurriculumConfig, EnvConfig, SolverConfig
 from gait_sweep.config.gait import GaitConfig
-from gait_sweep.config.learning import EvalConfig, PPOConfig, SelectConfig, TrainConfig
+from gait_sweep.config.learning import DistillConfig, EvalConfig, PPOConfig, SelectConfig, TrainConfig
 from gait_sweep.config.reward import ABORT_NAMES, ConstraintsConfig, RewardConfig, RewardConstants, RewardWeights
 from gait_sweep.config.robot import DIAGRAM_LEGS, JOINTS, LEGS, RobotConfig, joint_names
 
 __all__ = [
     "ABORT_NAMES", "CONF_DIR", "DIAGRAM_LEGS", "GROUPS", "JOINTS", "LEGS", "STUDIES_CONF_DIR", "STUDIES_SEARCHPATH",
-    "CommandConfig", "Config", "ConfigError", "ConstraintsConfig",
-    "ContactConfig", "ControlConfig", "CurriculumConfig", "EnvConfig", "EvalConfig", "GaitConfig", "PPOConfig",
-    "PriorConfig", "RewardConfig", "RewardConstants", "RewardWeights", "RobotConfig", "SelectConfig", "SolverConfig",
+    "CommandConfig", "Config", "ConfigError", "ConstraintsConfig", "ContactConfig", "ControlConfig",
+    "CurriculumConfig", "DistillConfig", "EnvConfig", "EvalConfig", "GaitConfig", "PPOConfig", "PriorConfig",
+    "RewardConfig", "RewardConstants", "RewardWeights", "RobotConfig", "SelectConfig", "SolverConfig",
     "TorqueLimitConfig", "TrainConfig", "compose_config", "config_json", "discover_gaits", "eval_decimation", "load_gait",
     "joint_names", "load_group_file", "load_robot", "register_schemas", "validate", "with_former_defaults",
 ]

@@ -65,6 +65,7 @@ class Config:
                               f"train.max_iterations ({self.train.max_iterations}), so training ends pure torque "
                               f"(a shorter run: lower control.prior.end_iteration, or switch the prior off with "
                               f"control.prior.kp=0 control.prior.kd=0)")
+        self._check_distill()
         gate = self.reward.constants
         if gate.gait_gate_from_iteration > 0 and gate.gait_gate == "none":
             raise ConfigError(f"reward.constants.gait_gate_from_iteration: {gate.gait_gate_from_iteration} delays "
@@ -88,6 +89,18 @@ class Config:
         if limit.enabled and limit.end_iteration >= self.train.max_iterations:
             raise ConfigError(f"control.torque_limit.end_iteration: {limit.end_iteration} must be below "
                               f"train.max_iterations ({self.train.max_iterations}), so training ends at the peak")
+
+    def _check_distill(self) -> None:
+        """A distillation runs in the plain action space its teachers act in (which teacher teaches which
+        gait is read from their sidecars: gait_sweep.run.distill.load_teachers)."""
+        if not self.train.distilling:
+            return
+        if self.control.prior.enabled:
+            raise ConfigError("train.distill.teachers: the teachers act in the plain action space, so the fading PD "
+                              "prior must be off while distilling (control.prior.kp=0 control.prior.kd=0)")
+        if self.control.torque_limit.enabled:
+            raise ConfigError("train.distill.teachers: the teachers act at the full torque limit, so the torque-limit "
+                              "curriculum must be off while distilling (control.torque_limit.start_fraction=1)")
 
 
 GROUPS = ("robot", "env", "control", "reward", "constraints", "gait", "ppo", "train", "eval")

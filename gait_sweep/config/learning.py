@@ -57,6 +57,40 @@ class PPOConfig:
                 raise ConfigError(f"ppo.{name}: a non-empty list of positive layer widths, got {list(dims)}")
 
 
+DISTILL_LOSSES = ("mse", "huber")
+ALGORITHMS = ("ppo", "distill")
+
+
+@dataclass
+class DistillConfig:
+    """Train the policy as a student of exported policies instead of by PPO (DAgger, rsl-rl's
+    Distillation): the student acts, and every env's teacher, the exported policy of that env's gait,
+    labels the step with its action; the student regresses onto the labels. Used when train.algorithm
+    is distill (train=distill); gait_sweep/run/distill.py checks each teacher against the run's config."""
+
+    # exported policies (each its folder or its policy.json), one for every gait the run trains: each
+    # teaches the gait its sidecar names
+    teachers: List[str] = field(default_factory=list)
+    learning_rate: float = 1e-3
+    num_learning_epochs: int = 2
+    # an optimiser step sums the losses of this many per-step batches (train.num_envs samples each)
+    gradient_length: int = 4
+    loss: str = "mse"  # mse | huber
+    # the std of the student's action noise in its own rollouts (action units), so that it visits and is
+    # taught the states just off the teachers' paths; the evaluation runs the mean
+    noise_std: float = 0.05
+    max_grad_norm: float = 1.0
+
+    def __post_init__(self) -> None:
+        positive("train.distill", self, "learning_rate", "noise_std", "max_grad_norm")
+        at_least_one("train.distill", self, "num_learning_epochs", "gradient_length")
+        one_of("train.distill", self, "loss", DISTILL_LOSSES)
+        for i, path in enumerate(self.teachers):
+            if not isinstance(path, str) or not path:
+                raise ConfigError(f"train.distill.teachers[{i}]: the path of an exported policy (its folder or "
+                                  f"policy.json), got {path!r}")
+
+
 @dataclass
 class TrainConfig:
     num_envs: int = 1024
@@ -65,11 +99,29 @@ class TrainConfig:
     save_interval: int = 50
     # envs 0..log_envs-1 write every training step to RUN_DIR/train.mcap (0: no training MCAP)
     log_envs: int = 1
+    algorithm: str = "ppo"  # ppo | distill: taught by train.distill.teachers (conf/train/distill.yaml)
+    distill: DistillConfig = field(default_factory=DistillConfig)
+
+    @property
+    def distilling(self) -> bool:
+        return self.algorithm == "distill"
 
     def __post_init__(self) -> None:
         at_least_one("train", self, "num_envs", "num_steps_per_env", "max_iterations", "save_interval")
         if not 0 <= self.log_envs <= self.num_envs:
             raise ConfigError(f"train.log_envs: between 0 and train.num_envs ({self.num_envs}), got {self.log_envs}")
+        one_of("train", self, "algorithm", ALGORITHMS)
+        d, steps = self.distill, self.distill.num_learning_epochs * self.num_steps_per_env
+        if self.distilling and not d.teachers:
+            raise ConfigError("train.distill.teachers: train.algorithm is distill, but no teacher is given (one "
+                              "exported policy per gait the run trains: train.distill.teachers=[DIR_A,DIR_B])")
+        if d.teachers and not self.distilling:
+            raise ConfigError(f"train.distill.teachers: {len(d.teachers)} given, but train.algorithm is "
+                              f"{self.algorithm} (train=distill, or train.algorithm=distill)")
+        if self.distilling and steps % d.gradient_length:
+            raise ConfigError(f"train.distill.gradient_length: {d.gradient_length} must divide "
+                              f"train.distill.num_learning_epochs x train.num_steps_per_env ({steps}), or the "
+                              "last steps of each update go untaught")
 
 
 @dataclass

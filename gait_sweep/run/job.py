@@ -36,7 +36,8 @@ ADDED_FIELDS = {"control.torque_limit": lambda v: v["start_fraction"] >= 1.0, "e
                 "reward.constants.gait_gate_from_iteration": lambda v: v == 0,
                 "reward.constants.gait_gate_floor": lambda v: v == 0.0,
                 "reward.constants.gait_gate_ramp_iterations": lambda v: v == 0,
-                "reward.constants.gait_error_sigma": lambda v: v == 0.0}
+                "reward.constants.gait_error_sigma": lambda v: v == 0.0,
+                "train.algorithm": lambda v: v == "ppo", "train.distill": lambda v: not v["teachers"]}
 
 
 def not_hashed() -> tuple[str, ...]:

@@ -13,13 +13,13 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from rsl_rl.runners import OnPolicyRunner
+from rsl_rl.runners import DistillationRunner, OnPolicyRunner
 
 from gait_sweep.config import Config, config_json
 from gait_sweep.logs.mcap_log import KILLED_SUFFIX, PART_SUFFIX, McapLog, finalize_part
 from gait_sweep.logs.steplog import StepLogger
 from gait_sweep.run.resources import cpu_share
-from gait_sweep.run.rundir import checkpoints
+from gait_sweep.run.rundir import checkpoints, write_text
 from gait_sweep.run.training_writer import CLASS_NAME as TRAINING_WRITER
 from gait_sweep.sim.env import GaitEnv, env_device
 
@@ -116,8 +116,8 @@ class CheckpointError(Exception):
     """A checkpoint that cannot be loaded safely (names the file)."""
 
 
-class GaitRunner(OnPolicyRunner):
-    """OnPolicyRunner whose checkpoints are written atomically and read without executing code.
+class SafeCheckpoints:
+    """A runner whose checkpoints are written atomically and read without executing code.
 
     rsl-rl saves straight to model_<it>.pt (a kill mid-write leaves a truncated file that looks
     complete) and loads with torch.load(weights_only=False), which runs whatever a pickle asks;
@@ -173,18 +173,44 @@ class GaitRunner(OnPolicyRunner):
                               f"{str(cfg.env.observe_heading).lower()}){made_with}")
 
 
+class GaitRunner(SafeCheckpoints, OnPolicyRunner):
+    """rsl-rl's PPO runner with safe checkpoints."""
+
+
+class GaitDistiller(SafeCheckpoints, DistillationRunner):
+    """rsl-rl's distillation runner with safe checkpoints that also hold the student as the actor
+    (gait_sweep.run.distill); its teachers are loaded from their ONNX files when it is built."""
+
+    def __init__(self, *args, **kwargs):
+        from gait_sweep.run.distill import with_actor
+
+        super().__init__(*args, **kwargs)
+        self.alg.save = with_actor(self.alg.save)
+        self.alg.teacher_loaded = True
+
+
 def make_runner(cfg: Config, run_dir: Path | None, num_envs: int | None = None,
-                env_seed: int | None = None) -> tuple[GaitRunner, GaitEnv]:
+                env_seed: int | None = None, distill: bool = False) -> tuple[GaitRunner, GaitEnv]:
+    """The env and its runner: PPO, or with distill (train.distill.teachers set) the distillation of the
+    teachers, whose checkpoints the PPO runner of evaluation reads as its own."""
     seed_everything(cfg.seed)
-    torch.set_num_threads(cfg.torch_threads or cpu_share())
+    threads = cfg.torch_threads or cpu_share()
+    torch.set_num_threads(threads)
     env = GaitEnv(cfg, num_envs or cfg.train.num_envs, device=env_device(cfg),
-                  seed=cfg.seed if env_seed is None else env_seed)
+                  seed=cfg.seed if env_seed is None else env_seed, member_obs=distill)
+    log_dir = str(run_dir) if run_dir else None
     with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints both networks in full
-        runner = GaitRunner(env, runner_config(cfg), log_dir=str(run_dir) if run_dir else None,
-                                device=cfg.device)
+        if distill:
+            from gait_sweep.run.distill import distillation_config, load_teachers
+
+            train_cfg = distillation_config(cfg, runner_config(cfg), load_teachers(cfg), threads)
+            runner = GaitDistiller(env, train_cfg, log_dir=log_dir, device=cfg.device)
+        else:
+            runner = GaitRunner(env, runner_config(cfg), log_dir=log_dir, device=cfg.device)
+    learner = (f"student {cfg.ppo.actor_hidden_dims} of {len(cfg.train.distill.teachers)} teachers" if distill else
+               f"actor {cfg.ppo.actor_hidden_dims}, critic {cfg.ppo.critic_hidden_dims}")
     print(f"env: {env.num_envs} x ANYmal C, obs {env.obs_dim}, control={cfg.control.mode}, "
-          f"reward={cfg.reward.name}; actor {cfg.ppo.actor_hidden_dims}, critic {cfg.ppo.critic_hidden_dims}",
-          flush=True)
+          f"reward={cfg.reward.name}; {learner}", flush=True)
     runner.logger.git_status_repos = [str(Path(__file__).resolve())]
     return runner, env
 
@@ -198,11 +224,18 @@ def train(cfg: Config, run_dir: Path) -> None:
     one, train_from_<it>.mcap.
     """
     run_dir.mkdir(parents=True, exist_ok=True)
-    runner, env = make_runner(cfg, run_dir)
+    distill = cfg.train.distilling
+    runner, env = make_runner(cfg, run_dir, distill=distill)
+    resume = None
+    if distill:
+        from gait_sweep.run.distill import RESUME, TEACHERS_RECORD, load_teachers, teachers_record
+
+        resume = RESUME
+        write_text(run_dir / TEACHERS_RECORD, teachers_record(load_teachers(cfg)))
     start = 0
     found = checkpoints(run_dir)
     if found:
-        runner.load(str(found[-1]))
+        runner.load(str(found[-1]), load_cfg=resume)
         start = runner.current_learning_iteration + 1
         runner.current_learning_iteration = start
         if start < cfg.train.max_iterations:

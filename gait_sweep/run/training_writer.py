@@ -79,8 +79,9 @@ def progress_line(s: dict[str, float], step: int, total: int, elapsed_s: float, 
     meter = tqdm.format_meter(step + 1, total, elapsed_s, rate=iterations / elapsed_s if elapsed_s > 0 else None,
                               bar_format="{n_fmt:>5}/{total_fmt} [{elapsed}<{remaining}, {rate_inv_fmt}]")
     gait = f" | gait match {s['Metrics/gait_match']:.2f}" if "Metrics/gait_match" in s else ""
+    taught = f" | bc loss {s['Loss/behavior']:.4f}" if "Loss/behavior" in s else ""  # a distillation's
     return (f"it {meter} | {value('Perf/total_fps', '7.0f', '    n/a')} steps/s "
             f"(collect {value('Perf/collection_time', '.2f', 'n/a')}s learn {value('Perf/learning_time', '.2f', 'n/a')}s) "
             f"| reward {value('Train/mean_reward', '8.2f', '     n/a')} | ep len {value(TIMED[-1], '6.0f', '   n/a')} "
-            f"| vel err {value('Metrics/lin_vel_error', '.3f', 'n/a')} m/s{gait} "
+            f"| vel err {value('Metrics/lin_vel_error', '.3f', 'n/a')} m/s{gait}{taught} "
             f"| lr {value('Loss/learning_rate', '.1e', 'n/a')}")

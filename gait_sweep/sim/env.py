@@ -50,6 +50,7 @@ from gait_sweep.sim.robot import STATE_SPEC, SensorLayout, build_model, stance_q
 from gait_sweep.sim.training_log import TrainingLog
 
 MAX_SPEED = 1e3  # rad/s or m/s in any generalised velocity: beyond it a world has diverged
+MEMBER_GROUP = "gait_member"  # the observation group of each env's gait member (GaitEnv(member_obs=True))
 
 
 def env_device(cfg: Config) -> str:
@@ -70,8 +71,11 @@ class _Events(NamedTuple):
 class GaitEnv(StepObservers, TrainingLog, VecEnv):
     """rsl_rl VecEnv for ANYmal C on flat ground; see the module docstring for the observation."""
 
-    def __init__(self, cfg: Config, num_envs: int, device: str = "cpu", seed: int = 0):
+    def __init__(self, cfg: Config, num_envs: int, device: str = "cpu", seed: int = 0, member_obs: bool = False):
         self.cfg = cfg
+        # a second observation group, "gait_member" (N, 1): each env's gait (index into the gait's members),
+        # for the teachers of a distillation; the policy never reads it
+        self.member_obs = member_obs
         self.num_envs = num_envs
         self.num_actions = N_JOINTS
         self.device = device
@@ -381,8 +385,10 @@ class GaitEnv(StepObservers, TrainingLog, VecEnv):
         obs = a.xp.empty((self.num_envs, self.obs_size), dtype=a.xp.float32, device=a.device)
         for term, cols in self._obs_columns:
             obs[:, cols] = term.fn(self)
-        policy = a.to_torch(obs, self.device)
-        return TensorDict({"policy": policy}, batch_size=[self.num_envs], device=self.device)
+        groups = {"policy": a.to_torch(obs, self.device)}
+        if self.member_obs:
+            groups[MEMBER_GROUP] = a.to_torch(self.gait.member[:, None], self.device).to(torch.float32)
+        return TensorDict(groups, batch_size=[self.num_envs], device=self.device)
 
     def get_observations(self) -> TensorDict:
         return self._obs

@@ -22,6 +22,8 @@ COMMANDS: dict[str, Command] = {
     "train": Command("gait_sweep.__main__", "train, select and evaluate a run or a sweep (Hydra overrides; the default)"),
     "evaluate": Command("gait_sweep.run.evaluate", "evaluate a run, a sweep or an exported policy again (other commands, "
                                                "physics step, gait)"),
+    "schedule": Command("gait_sweep.run.schedule", "gait changes within an episode: a pinned schedule of (time, gait, "
+                                               "command), each change's success, duration and speed dip"),
     "select": Command("gait_sweep.run.selection", "re-score a run's checkpoints and choose one (selection.json)"),
     "export": Command("gait_sweep.policy.export", "a run's policy as policy.onnx, policy.json (sidecar) and policy.xml"),
     "replay": Command("gait_sweep.policy.replay", "run an exported policy in plain MuJoCo with onnxruntime"),

@@ -117,6 +117,17 @@ def load_policy(runner, checkpoint: Path):
     return runner.get_inference_policy()
 
 
+def evaluation_env(cfg: Config, checkpoint: Path, num_envs: int, duration_s: float):
+    """(env, policy, cfg) of an evaluation: the env at eval.physics_timestep under the final-evaluation
+    abort set, its episodes outlasting duration_s so that only aborts end them, and the checkpoint's
+    deterministic policy; cfg is the config the env runs."""
+    timestep, decimation = eval_decimation(cfg)
+    env_cfg = dataclasses.replace(cfg.env, episode_length_s=duration_s + 1.0, timestep=timestep, decimation=decimation)
+    cfg = dataclasses.replace(cfg, env=env_cfg, constraints=cfg.eval.aborts)
+    runner, env = make_runner(cfg, run_dir=None, num_envs=num_envs, env_seed=cfg.eval.seed)
+    return env, load_policy(runner, Path(checkpoint)), cfg
+
+
 def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None = None,
                         mcap_path: Path | None = None) -> EvalResult:
     """Roll the deterministic policy out at every eval command at once (eval.num_envs per command),
@@ -130,11 +141,7 @@ def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None 
     gait_of = [members[c // len(grid)] for c in range(len(commands))]
     per = ev.num_envs
     timestep, decimation = eval_decimation(cfg)
-    # episodes must outlast the evaluation so that only aborts end them
-    env_cfg = dataclasses.replace(cfg.env, episode_length_s=duration + 1.0, timestep=timestep, decimation=decimation)
-    cfg = dataclasses.replace(cfg, env=env_cfg, constraints=ev.aborts)
-    runner, env = make_runner(cfg, run_dir=None, num_envs=len(commands) * per, env_seed=ev.seed)
-    policy = load_policy(runner, Path(checkpoint))
+    env, policy, cfg = evaluation_env(cfg, checkpoint, len(commands) * per, duration)
     env.set_commands(np.repeat(commands, per, axis=0))
     if cfg.gait.is_set:
         env.gait.pin(np.repeat(np.arange(len(commands)) // len(grid), per))

@@ -205,6 +205,13 @@ class GaitEnv(StepObservers, TrainingLog, VecEnv):
         self.command[:] = self.fixed_command
         self._obs = self._compute_obs()
 
+    def set_gaits(self, member) -> None:
+        """Switch each env to gait `member` (N,) now and across resets, its tracker restarted at the new
+        gait's first state (evaluation: a gait change within an episode)."""
+        self.gait.pin(member)
+        self.gait.reset(self.arrays.xp.arange(self.num_envs, device=self.arrays.device))
+        self._obs = self._compute_obs()
+
     # ---------------------------------------------------------------------------------- stepping
     def physics_step(self, ctrl: Array) -> None:
         """Advance every env by `decimation` physics steps under constant ctrl (N, nu)."""

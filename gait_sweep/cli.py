@@ -38,6 +38,8 @@ COMMANDS: dict[str, Command] = {
     "study": Command("studies.study", "the learning-quality studies: rows of overrides in a queue, tabulated"),
     "convergence": Command("studies.convergence", "CoT at finer physics steps and other solver settings"),
     "budget": Command("studies.budget", "a long training's checkpoints evaluated: CoT and gait match against samples"),
+    "cheapest-ramp": Command("studies.cheapest_ramp", "a speed ramp run with the cheapest gait at each speed, against "
+                                                  "each gait alone"),
     "selection-check": Command("studies.selection_check", "re-score every checkpoint at full length"),
     "bench": Command("gait_sweep.tools.bench", "throughput: env and training against raw mujoco.rollout"),
     "tb-summary": Command("gait_sweep.run.tb_summary", "a finished run's config and metrics for TensorBoard's HParams"),

@@ -102,3 +102,49 @@ def test_a_gait_set_policy_changes_gait_mid_episode(tmp_path):
     (t,) = r.transitions
     assert (t.from_gait, t.to_gait, t.at_s, t.episodes) == ("trot", "pace", 0.2, r.segments[0].alive)
     assert 0 <= t.success <= 2 and t.speed_dip_mps >= 0.0
+
+
+def _curve(points):
+    """A hand-made speed_curves.csv table: (gait, vx, cot) points, all usable."""
+    import pandas as pd
+
+    return pd.DataFrame([{"mode": "soft", "action": "torque", "gait": g, "vx_cmd": v, "cot_mean": c, "cot_se": 0.01,
+                          "low_match": False, "off_speed": False} for g, v, c in points])
+
+
+def test_the_cheapest_gaits_bands_switch_midway_between_swept_speeds():
+    from studies.cheapest_ramp import bands, ramp_schedule
+
+    curve = _curve([("trot", 1.0, 0.5), ("pace", 1.0, 0.6), ("trot", 2.0, 0.7), ("pace", 2.0, 0.6),
+                    ("trot", 3.0, 0.9), ("pace", 3.0, 0.8), ("canter", 1.0, 0.1)])
+    assert bands(curve, ["trot", "pace"]) == [(0.0, "trot"), (1.5, "pace")]  # canter is not the policy's
+    s = ramp_schedule(bands(curve, ["trot", "pace"]), 0.5, 3.0, 10.0)
+    assert [(e.start_s, e.gait, e.vx, e.vx_end) for e in s.entries] == [(0.0, "trot", 0.5, 1.5), (4.0, "pace", 1.5, 3.0)]
+    _, vx = s.commands(0.02)
+    assert vx[0] == 0.5 and vx[200] == pytest.approx(1.5) and vx[-1] == pytest.approx(3.0, abs=0.01)
+    with pytest.raises(ConfigError, match="no usable point of the gaits bound"):
+        bands(curve, ["bound"])
+
+
+@pytest.mark.slow
+def test_the_cheapest_ramp_runs_against_each_gait_alone(tmp_path):
+    from gait_sweep.config import compose_config
+    from gait_sweep.policy.export import export_policy
+    from gait_sweep.run.train import train
+    from studies.cheapest_ramp import main as ramp_main
+
+    cfg = compose_config(["train=smoke", "gait=all", "gait.gaits=[trot,pace]"])
+    train(cfg, tmp_path / "run")
+    export_policy(cfg, tmp_path / "run" / "model_1.pt", tmp_path / "run" / "export")
+    _curve([("trot", 0.5, 0.5), ("pace", 0.5, 0.6), ("trot", 1.0, 0.7), ("pace", 1.0, 0.6)]).to_csv(
+        tmp_path / "curves.csv", index=False)
+    out = tmp_path / "ramp"
+    assert ramp_main([str(tmp_path / "run" / "export"), "--curves", str(tmp_path / "curves.csv"), "--out", str(out),
+                      "--from", "0.5", "--to", "1", "--duration", "2", "--setting", "soft,torque"]) == 0
+    runs = json.loads((out / "ramp.json").read_text())
+    assert list(runs) == ["cheapest", "trot", "pace"]
+    assert runs["cheapest"]["schedule"] == "0:trot:0.5-0.75, 1:pace:0.75-1"
+    assert len(runs["trot"]["windows"]) == 2  # 1 s windows of the 2 s ramp
+    table = (out / "ramp.md").read_text()
+    assert "| cheapest | 0:trot:0.5-0.75, 1:pace:0.75-1 |" in table
+    assert (out / "ramp.png").stat().st_size > 0

@@ -42,6 +42,7 @@ from gait_sweep.run.train import CheckpointError
 
 DIP_WINDOW_S = 0.5  # the speed averaged over this long when looking for the dip
 DIP_HORIZON_S = 2.0  # the dip is looked for this long after a switch
+WINDOW_S = 1.0  # the run's speed, CoT and named gait along it, per window of this length
 _ENTRY = re.compile(r"\s*([0-9.]+)\s*:\s*([A-Za-z_][A-Za-z0-9_]*)\s*:\s*([0-9.]+)(?:\s*-\s*([0-9.]+))?\s*")
 
 
@@ -125,6 +126,19 @@ class SegmentResult:
 
 
 @dataclass
+class Window:
+    """WINDOW_S of the run: per episode (None where it had stopped) its speed, CoT and named gait."""
+
+    start_s: float
+    end_s: float
+    gait: str  # the schedule's gait at the window's start
+    command: float  # mean forward command
+    speed: list[float | None]
+    cot: list[float | None]  # the window's energy over m g times its displacement (energy definition: cot_energy)
+    named: list[str | None]
+
+
+@dataclass
 class ScheduleResult:
     source: str
     schedule: str
@@ -137,6 +151,8 @@ class ScheduleResult:
     cot: dict[str, list[float | None]]  # per energy definition, per episode: the whole run's CoT
     segments: list[SegmentResult] = field(default_factory=list)
     transitions: list[Transition] = field(default_factory=list)
+    cot_energy: str = "signed"
+    windows: list[Window] = field(default_factory=list)
 
 
 def first_cycle(advances: np.ndarray, length: int) -> int | None:
@@ -179,6 +195,8 @@ class _Trace:
         self.advances = np.zeros((steps, n), dtype=np.int64)
         self.match = np.zeros((steps, n), dtype=bool)
         self.energy = np.zeros((n, len(ENERGY_DEFINITIONS)))
+        self.energy_t = np.full((steps, n, len(ENERGY_DEFINITIONS)), np.nan)  # since the start, after each step
+        self.xy_t = np.full((steps, n, 2), np.nan)
         self.start_xy = np.array(env.host(env.qpos[:, :2]))
         self.end_xy = self.start_xy.copy()
         self.running = np.ones(n, dtype=bool)
@@ -198,6 +216,8 @@ class _Trace:
         self.match[self.t] = rec.gait_match
         self.energy[a] = rec.energy[a]
         self.end_xy[a] = rec.qpos[a, :2]
+        self.energy_t[self.t, a] = rec.energy[a]
+        self.xy_t[self.t, a] = rec.qpos[a, :2]
         self.running = a & ~rec.ended
         self.t += 1
 
@@ -271,11 +291,40 @@ def _result(schedule: Schedule, tr: _Trace, dt: float, mass: float, cfg: Config,
                    if schedule.entries[k].gait != schedule.entries[k - 1].gait]
     cot = {d: [cost_of_transport(tr.energy[i, j], mass, float(distance[i]), min_distance=cfg.eval.min_distance_m)
                for i in range(n)] for j, d in enumerate(ENERGY_DEFINITIONS)}
+    energy = cfg.eval.energy
     return ScheduleResult(source=source, schedule=", ".join(_entry_text(e) for e in schedule.entries),
+                          cot_energy=energy, windows=windows(schedule, tr, dt, mass, energy),
                           duration_s=schedule.duration_s, physics_timestep=cfg.env.timestep, episodes=n,
                           survived=int(tr.running.sum()),
                           time_s=(lived * dt).round(4).tolist(), distance_m=distance.round(4).tolist(), cot=cot,
                           segments=segments, transitions=transitions)
+
+
+def windows(schedule: Schedule, tr: _Trace, dt: float, mass: float, energy: str,
+            window_s: float = WINDOW_S) -> list[Window]:
+    """The run in windows of window_s: per episode alive through the window, its mean speed, its CoT
+    (energy gained over m g times the displacement) and the gait its footfalls name."""
+    from gait_sweep.mdp.energy import GRAVITY
+
+    entry_of, vx_cmd = schedule.commands(dt)
+    per, j = max(2, int(round(window_s / dt))), ENERGY_DEFINITIONS.index(energy)
+    out = []
+    for s0 in range(0, len(vx_cmd) - per + 1, per):
+        s1 = s0 + per
+        speed, cot, named = [], [], []
+        for i in range(tr.alive.shape[1]):
+            if not tr.alive_after[s1 - 1, i]:
+                speed.append(None), cot.append(None), named.append(None)
+                continue
+            e0 = tr.energy_t[s0 - 1, i, j] if s0 else 0.0
+            xy0 = tr.xy_t[s0 - 1, i] if s0 else tr.start_xy[i]
+            d = float(np.linalg.norm(tr.xy_t[s1 - 1, i] - xy0))
+            speed.append(float(np.mean(tr.vx[s0:s1, i])))
+            cot.append(float((tr.energy_t[s1 - 1, i, j] - e0) / (mass * GRAVITY * d)) if d > 1e-3 else None)
+            named.append(classify(tr.contact[s0:s1, i], dt, transient_s=0.0).gait)
+        out.append(Window(start_s=s0 * dt, end_s=s1 * dt, gait=schedule.entries[entry_of[s0]].gait,
+                          command=float(np.mean(vx_cmd[s0:s1])), speed=speed, cot=cot, named=named))
+    return out
 
 
 def _transition(schedule: Schedule, tr: _Trace, dt: float, k: int, starts: list[int], ends: list[int],

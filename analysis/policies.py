@@ -1,13 +1,16 @@
 """One policy for all gaits against one policy per gait, cell by cell.
 
     python -m analysis.policies PER_GAIT ONE_POLICY [--held-out bound] [--out FILE.md]
+    python -m analysis.policies --teachers DISTILLED [--held-out bound] [--out FILE.md]
 
 PER_GAIT and ONE_POLICY are sweep directories or a report's episodes.csv (the per-gait grid's is
 docs/example_report/episodes.csv). A cell is (constraints, gait row, command); for each side it gives
 every seed's gait match, the episodes that ran their 10 s (k/n), the mean forward speed of those, and
 the CoT (the episodes' own energy definition) over those 10 s runs only, falls counted beside it. The
 targets of the comparison follow; --held-out NAME adds each ONE_POLICY job's eval_gait_NAME.json (a
-gait the policy never trained on). Reads records only: nothing here simulates.
+gait the policy never trained on). --teachers compares a distilled sweep (train=distill) with its own
+teachers, read from each job's teachers.json and the eval.json beside each teacher's policy.json.
+Reads records only: nothing here simulates.
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ import pandas as pd
 
 from analysis.compute.policies import comparison_rows, targets
 from analysis.load.results import episodes
-from analysis.load.sweep import load_sweep
+from analysis.load.sweep import load_sweep, teachers_of
 from analysis.render.policies import render
 
 
@@ -49,12 +52,23 @@ def held_out_rows(one_sweep: Path, name: str) -> list[dict]:
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m analysis.policies", description=__doc__.splitlines()[0])
-    ap.add_argument("per_gait", type=Path, help="the per-gait grid: a sweep directory or an episodes.csv")
-    ap.add_argument("one_policy", type=Path, help="the one-policy grid: a sweep directory or an episodes.csv")
+    ap.add_argument("per_gait", type=Path, nargs="?", help="the per-gait grid: a sweep directory or an episodes.csv")
+    ap.add_argument("one_policy", type=Path, nargs="?", help="the one-policy grid: a sweep directory or an episodes.csv")
+    ap.add_argument("--teachers", type=Path, default=None, metavar="DISTILLED",
+                    help="a distilled sweep or run against its own teachers (their eval.json files), in place of both")
     ap.add_argument("--held-out", default=None, help="a gait name: add each job's eval_gait_<name>.json")
     ap.add_argument("--out", type=Path, default=None, help="write the Markdown here (default: print it)")
     args = ap.parse_args(argv)
-    per_gait, one = load_episodes(args.per_gait), load_episodes(args.one_policy)
+    if args.teachers is not None:
+        if args.per_gait or args.one_policy:
+            ap.error("--teachers DISTILLED takes the place of PER_GAIT and ONE_POLICY")
+        args.one_policy = args.teachers
+        per_gait = episodes(teachers_of(args.teachers))
+    elif args.one_policy is None:
+        ap.error("PER_GAIT and ONE_POLICY, or --teachers DISTILLED")
+    else:
+        per_gait = load_episodes(args.per_gait)
+    one = load_episodes(args.one_policy)
     held = held_out_rows(args.one_policy, args.held_out) if args.held_out and args.one_policy.is_dir() else []
     text = render(comparison_rows(per_gait, one), targets(per_gait, one), held, args.held_out)
     if args.out:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pandas as pd
+import pytest
 
 from analysis.compute import policies as P
 from analysis.render.policies import cell_text
@@ -36,3 +37,43 @@ def test_targets_pass_within_the_margin_or_above_the_floor_and_fail_otherwise():
     fewer = pd.DataFrame([_ep("soft", "trot", 0, 1.0, 0.9), _ep("soft", "trot", 1, 1.0, 0.9, success=False)])
     v = {x.name: x for x in P.targets(per_gait, fewer)}
     assert not v["cells run, soft"].met and v["cells run, soft"].measured == "1/2"
+
+
+def test_cot_must_lie_within_the_per_gait_cells_seed_spread():
+    per_gait = pd.DataFrame([_ep("soft", "trot", s, 1.0, 0.9, cot=c) for s, c in enumerate((0.50, 0.60, 0.55))])
+    inside = pd.DataFrame([_ep("soft", "trot", 0, 1.0, 0.9, cot=0.52), _ep("soft", "trot", 1, 1.0, 0.9, cot=0.58)])
+    assert P.spread(per_gait) == (0.50, 0.60)
+    assert P.cot_within_spread(per_gait, inside).met  # seeds' mean 0.55
+    outside = pd.DataFrame([_ep("soft", "trot", 0, 1.0, 0.9, cot=0.65)])
+    v = P.cot_within_spread(per_gait, outside)
+    assert not v.met and v.measured == "soft trot 1 m/s 0.650 outside [0.500, 0.600]"
+    # one teacher seed: its episodes' 95% interval (mean 0.5, sd 0.1155 over 4 episodes, standard error
+    # 0.0577, t(3) = 3.1824: +-0.1837)
+    one_seed = pd.DataFrame([_ep("soft", "trot", 0, 1.0, 0.9, cot=c) for c in (0.4, 0.6, 0.4, 0.6)])
+    low, high = P.spread(one_seed)
+    assert low == pytest.approx(0.5 - 0.18374, abs=1e-4) and high == pytest.approx(0.5 + 0.18374, abs=1e-4)
+
+
+def test_a_distilled_run_is_compared_with_its_own_teachers(tmp_path):
+    import json
+    import shutil
+    from pathlib import Path
+
+    from analysis.load.sweep import teachers_of
+
+    repo = Path(__file__).resolve().parents[1]
+    trot = repo / "docs" / "results" / "convergence" / "policies" / "trot_100hz_s1"
+    run = tmp_path / "run"
+    shutil.copytree(trot, run)  # a stand-in for the student's folder: its config and eval.json
+    (run / ".hydra").mkdir()
+    side = json.loads((trot / "policy.json").read_text())
+    (run / ".hydra" / "config.yaml").write_text(json.dumps(side["config"]))
+    shutil.copy(trot / "eval.json", run / "eval.json")
+    (run / "teachers.json").write_text(json.dumps({"trot": {"sidecar": str(trot / "policy.json")}}))
+    sweep = teachers_of(run)
+    (job,) = sweep.jobs
+    assert job.config.gait.name == "trot" and job.eval is not None and job.dir == trot
+    (tmp_path / "plain").mkdir()
+    shutil.copytree(run / ".hydra", tmp_path / "plain" / ".hydra")
+    with pytest.raises(Exception, match="no teachers.json"):
+        teachers_of(tmp_path / "plain")

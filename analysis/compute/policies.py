@@ -89,6 +89,7 @@ def targets(per_gait: pd.DataFrame, one: pd.DataFrame) -> list[Verdict]:
         # as shares: the two grids may hold different numbers of cells (a partial sweep)
         out.append(Verdict(f"cells run, {mode}", f">= the per-gait grid's {k_ref}/{n_ref}", f"{k}/{n}",
                            n > 0 and n_ref > 0 and k * n_ref >= k_ref * n))
+    out.append(cot_within_spread(per_gait, one))
     ran = one[one["success"].astype(bool) & one["vx_cmd"].isin(SPEED_COMMANDS)]
     err = ((ran["mean_forward_speed"] - ran["vx_cmd"]).abs() / ran["vx_cmd"])
     worst = ran.assign(err=err).sort_values("err", ascending=False)
@@ -98,3 +99,34 @@ def targets(per_gait: pd.DataFrame, one: pd.DataFrame) -> list[Verdict]:
                        f"worst {err.max():.1%} over {len(ran)} cells" + ("; " + "; ".join(bad) if bad else "")
                        if len(ran) else "no cell ran", not bad and len(ran) > 0))
     return out
+
+
+def spread(cell: pd.DataFrame) -> tuple[float, float] | None:
+    """The range a per-gait cell's CoT spans: its seeds' mean CoT over the runs that counted, from the lowest
+    to the highest; with one seed, the 95% interval over its episodes. None without a CoT."""
+    from analysis.compute.stats import mean_interval
+
+    ran = cell[cell["success"].astype(bool) & cell["cot"].notna()]
+    if ran.empty:
+        return None
+    means = ran.groupby("seed")["cot"].mean()
+    if len(means) > 1:
+        return float(means.min()), float(means.max())
+    iv = mean_interval(ran["cot"].astype(float).tolist())
+    return (iv.low, iv.high) if iv.low is not None and iv.low == iv.low else (iv.mean, iv.mean)
+
+
+def cot_within_spread(per_gait: pd.DataFrame, one: pd.DataFrame) -> Verdict:
+    """The one policy's mean CoT per cell (over its seeds' counted runs) inside the per-gait cell's spread."""
+    outside, n = [], 0
+    for (mode, gait, vx), cell in one[one["gait"] != "none"].groupby(["mode", "gait", "vx_cmd"], sort=True):
+        ref = per_gait[(per_gait["mode"] == mode) & (per_gait["gait"] == gait) & (per_gait["vx_cmd"] == vx)]
+        band, ran = spread(ref), cell[cell["success"].astype(bool) & cell["cot"].notna()]
+        if band is None or ran.empty:
+            continue
+        n += 1
+        mean = float(ran.groupby("seed")["cot"].mean().mean())
+        if not band[0] <= mean <= band[1]:
+            outside.append(f"{mode} {gait} {vx:g} m/s {mean:.3f} outside [{band[0]:.3f}, {band[1]:.3f}]")
+    return Verdict("CoT per cell", "within the per-gait cell's seed spread (one seed: its 95% interval)",
+                   "; ".join(outside) or f"all {n} cells", n > 0 and not outside)

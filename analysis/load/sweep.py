@@ -358,3 +358,39 @@ def load_sweep(root: Path, evaluation: str = "eval") -> Sweep:
             if not any(all(j.overrides.get(k) == v for k, v in combo.items()) for j in jobs):
                 sweep.missing.append(Missing(combo, "job directory absent", composed))
     return sweep
+
+
+def teachers_of(root: Path) -> Sweep:
+    """The teachers of a distilled sweep or run (each job's teachers.json, gait_sweep.run.distill), each
+    an exported policy read as a job: its sidecar's config and the eval.json beside it (or, for a run's
+    export/ folder, in the run directory above)."""
+    import json
+
+    from gait_sweep.policy.export import load_exported
+    from gait_sweep.run.distill import TEACHERS_RECORD
+
+    student = load_sweep(root)
+    sidecars: list[Path] = []
+    for job in student.jobs:
+        record = job.dir / TEACHERS_RECORD
+        if not record.is_file():
+            raise SweepError(f"{job.dir}: no {TEACHERS_RECORD} (not a distilled run)")
+        for entry in json.loads(record.read_text()).values():
+            path = Path(entry["sidecar"])
+            if path not in sidecars:
+                sidecars.append(path)
+    jobs = []
+    for side in sidecars:
+        try:
+            cfg, _ = load_exported(side)
+        except ConfigError as exc:
+            raise SweepError(f"{root}: a teacher does not load ({exc})") from None
+        folder = side.parent
+        found = next((f / rundir.EVAL_JSON for f in (folder, folder.parent) if (f / rundir.EVAL_JSON).is_file()), None)
+        job = Job(dir=folder, overrides={}, config=cfg)
+        if found is None:
+            job.problem = f"no {rundir.EVAL_JSON} beside {side}"
+        else:
+            job.eval = rundir.read_eval(found)
+        jobs.append(job)
+    return Sweep(root=root, jobs=jobs)

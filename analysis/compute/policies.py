@@ -35,7 +35,9 @@ def cell_summary(cell: pd.DataFrame) -> CellSummary:
     ran = cell[cell["success"].astype(bool)]
     falls = cell[~cell["success"].astype(bool)].sort_values("seed")
     return CellSummary(
-        matches=tuple((int(r.seed), r.gait_match) for r in cell.sort_values("seed").itertuples()),
+        # a seed's match is the mean over its episodes (several per seed and command since the evaluation
+        # runs perturbed starts beside the standstill)
+        matches=tuple((int(seed), float(m)) for seed, m in cell.groupby("seed")["gait_match"].mean().items()),
         ran=len(ran), n=len(cell), speed=ran["mean_forward_speed"].mean() if len(ran) else None,
         cot=tuple(ran["cot"].dropna().astype(float)), falls=tuple((int(r.seed), r.abort_time_s) for r in falls.itertuples()))
 

@@ -108,7 +108,8 @@ def main(argv: list[str] | None = None) -> int:
         gaits = [m.name for m in cfg.gait.members if m.sequence] if cfg.gait.is_set else []
         if len(gaits) < 2:
             raise ConfigError(f"{args.source}: a policy of one gait ({cfg.gait.name}); the ramp chooses among several")
-        mode, action = (args.setting.split(",", 1) if args.setting else (cfg.constraints.name, cfg.control.mode))
+        # a gait set's rows are labelled <control>_set in the tables (analysis.load.sweep.Job.action)
+        mode, action = (args.setting.split(",", 1) if args.setting else (cfg.constraints.name, f"{cfg.control.mode}_set"))
         try:
             curve = pd.read_csv(args.curves)
         except (OSError, pd.errors.ParserError) as exc:

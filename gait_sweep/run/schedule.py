@@ -356,10 +356,10 @@ def _entry_text(e: Entry) -> str:
 
 
 def print_schedule(r: ScheduleResult, energy: str) -> None:
-    cots = [c for c in r.cot[energy] if c is not None]
+    cots = [c for c, t in zip(r.cot[energy], r.time_s) if c is not None and t >= r.duration_s - 1e-6]
     print(f"{r.source}: {r.schedule} ({r.duration_s:g} s, {r.episodes} episodes, physics {r.physics_timestep:g} s)")
     print(f"ran to the end: {r.survived}/{r.episodes}; CoT ({energy}) over the run: "
-          + (f"{np.mean(cots):.3f} (mean of {len(cots)})" if cots else "n/d"))
+          + (f"{np.mean(cots):.3f} (mean of the {len(cots)} that ran to the end)" if cots else "n/d"))
     print(f"{'segment':>14} {'gait':>14} {'command':>11} {'speed':>7} {'match':>6} {'alive':>6}  named after its first cycle")
     for s in r.segments:
         speed = f"{s.mean_forward_speed:7.3f}" if s.mean_forward_speed is not None else f"{'-':>7}"

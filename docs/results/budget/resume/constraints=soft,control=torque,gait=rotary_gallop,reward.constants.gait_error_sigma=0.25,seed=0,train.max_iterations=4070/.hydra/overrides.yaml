@@ -1,0 +1,7 @@
+- gait=rotary_gallop
+- constraints=soft
+- seed=0
+- +experiment=laptop
+- control=torque
+- reward.constants.gait_error_sigma=0.25
+- train.max_iterations=4070

@@ -108,6 +108,7 @@ def plot(df: pd.DataFrame, path: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 
     fig, (ax_cot, ax_match) = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
     styles = {3.0: "-", 2.0: "--", 1.0: ":"}
@@ -120,6 +121,7 @@ def plot(df: pd.DataFrame, path: Path) -> None:
             ax_match.plot(line["samples_m"], line["match"], styles.get(vx, "-"), marker="o", color=colour, label=label)
     for ax, name in ((ax_cot, "CoT (signed)"), (ax_match, "gait match")):
         ax.set_xscale("log", base=2)
+        ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())  # 16, 32, 64 rather than 2^4 ...
         ax.set_xlabel("samples trained (millions)")
         ax.set_ylabel(name)
         ax.grid(True, alpha=0.3)

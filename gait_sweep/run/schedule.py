@@ -267,7 +267,7 @@ def _result(schedule: Schedule, tr: _Trace, dt: float, mass: float, cfg: Config,
     distance = np.linalg.norm(tr.end_xy - tr.start_xy, axis=1)
     starts = [int(round(e.start_s / dt)) for e in schedule.entries]
     ends = starts[1:] + [len(tr.vx)]
-    entry_of, vx_cmd = schedule.commands(dt)
+    _, vx_cmd = schedule.commands(dt)
     segments = []
     for k, e in enumerate(schedule.entries):
         s0, s1 = starts[k], ends[k]

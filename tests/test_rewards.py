@@ -268,6 +268,27 @@ def test_a_gait_error_scales_every_reward_term_down_and_leaves_the_costs():
         RewardConstants(gait_error_sigma=-0.1)
 
 
+def test_swing_height_pays_feet_at_the_desired_sets_reference_height():
+    desired = np.array([[True, False, False, True]] * 4)  # LF and RH down, RF and LH in the air
+    height = np.array([[0.0, 0.08, 0.08, 0.0],  # the reference: full pay
+                       [0.0, 0.0, 0.0, 0.0],  # four feet down: the two swing feet 0.08 m short
+                       [0.0, 0.08, 0.08, 0.0],  # the reference, but the tracker is parked
+                       [0.0, 0.08, 0.08, 0.0]])  # the reference, but no gait
+    live = np.array([True, True, False, False])
+    s = signals(4, foot_height=height, gait_desired=desired, gait_live=live)
+    k = RewardConstants(swing_height_target=0.08, swing_height_sigma=0.01)
+    assert R.swing_height(s, k).tolist() == pytest.approx([1.0, np.exp(-2 * 0.08**2 / 0.01), 0.0, 0.0])
+    off = R.RewardTable(RewardConfig(), DT).compute(s)[1]["swing_height"]
+    assert off.tolist() == [0.0] * 4  # the paper's weight: out of the sum
+    on = RewardConfig(scale=0.1)
+    on.weights.swing_height = 2.0
+    assert R.RewardTable(on, DT).compute(s)[1]["swing_height"] == pytest.approx(0.2 * R.swing_height(s, k))
+    with pytest.raises(ConfigError, match="reward.constants.swing_height_sigma: must be > 0"):
+        RewardConstants(swing_height_sigma=0.0)
+    with pytest.raises(ConfigError, match="reward.constants.swing_height_target: must be >= 0"):
+        RewardConstants(swing_height_target=-0.1)
+
+
 def test_every_term_is_declared_once_with_a_sign_class_and_its_weight_field():
     import dataclasses
 

@@ -21,7 +21,7 @@ from typing import Callable, Protocol
 
 import numpy as np
 
-from gait_sweep.config.checks import ConfigError, non_negative, one_of
+from gait_sweep.config.checks import ConfigError, non_negative, one_of, positive
 from gait_sweep.mdp.geometry import squared_norm
 from gait_sweep.sim.arrays import Array, namespace
 
@@ -75,11 +75,17 @@ class RewardConstants:
     # the four feet off the desired contact set, so that a gait error scales all the pay down rather
     # than competing with it (walk-these-ways' positive x exp(negative / sigma)); 0: off
     gait_error_sigma: float = 0.0
+    # swing_height's reference: the height (m) a foot the desired set leaves in the air should hold,
+    # and the kernel's width (m^2 of summed squared error) over which its pay falls to 1/e
+    swing_height_target: float = 0.08
+    swing_height_sigma: float = 0.01
 
     def __post_init__(self) -> None:
         non_negative("reward.constants", self, "gait_gate_from_iteration")
         non_negative("reward.constants", self, "gait_error_sigma")
         non_negative("reward.constants", self, "gait_gate_ramp_iterations")
+        non_negative("reward.constants", self, "swing_height_target")
+        positive("reward.constants", self, "swing_height_sigma")
         if not 0.0 <= self.gait_gate_floor < 1.0:
             raise ConfigError(f"reward.constants.gait_gate_floor: must be in [0, 1) (1 pays r_gg ungated: "
                               f"reward.constants.gait_gate=none), got {self.gait_gate_floor}")
@@ -259,6 +265,18 @@ def gait_generation(s: Signals, k: RewardConstants) -> Array:
     return xp.where(s.gait_live, value, 0.0)
 
 
+def swing_height(s: Signals, k: RewardConstants) -> Array:
+    """Each foot's height against the desired contact set, at every step and ungated (MuJoCo
+    Playground's gait tracking pays foot height against a swing reference so): exp(-sum_f (z_f -
+    z_ref,f)^2 / swing_height_sigma), z_ref = swing_height_target for a foot the desired set leaves in
+    the air and 0 for one it puts down. A dense per-foot signal toward the sequence, where r_gg pays
+    only the exact set; nothing without a gait or while the tracker is parked beyond max_state_s."""
+    xp = namespace(s.foot_height)
+    reference = xp.where(s.gait_desired, 0.0, k.swing_height_target)
+    error = xp.sum((s.foot_height - reference) ** 2, axis=1)
+    return xp.where(s.gait_live, xp.exp(-error / k.swing_height_sigma), 0.0)
+
+
 def gait_error_factor(s: Signals, k: RewardConstants) -> Array:
     """exp(-e / gait_error_sigma), e the share of feet whose contact differs from the desired set: 1
     for the reference, e^(-1/sigma) with every foot wrong; 1 without a gait or with sigma 0. A parked
@@ -296,6 +314,7 @@ TERMS: tuple[RewTerm, ...] = (
     RewTerm("air_time", air_time, 0.2, REWARD),
     RewTerm("z_acc", body_z_acceleration, -0.1, COST),
     RewTerm("gait", gait_generation, 0.5, REWARD),  # r_gg, eq. 15 (0 without a gait reference)
+    RewTerm("swing_height", swing_height, 0.0, REWARD),  # not the paper's: a lever for forming a gait
 )
 
 

@@ -25,6 +25,57 @@ def test_promote_grows_only_above_threshold_and_stops_at_the_top():
     assert promote(3.0, 1.0, cfg) == 3.0
 
 
+def test_a_gait_threshold_holds_the_range_until_the_gait_is_matched():
+    cfg = curriculum(start_max=1.0, step=0.5, threshold=0.8, gait_threshold=0.6)
+    assert promote(1.0, 0.9, cfg, gait_match=0.59) == 1.0  # tracked, but off the gait
+    assert promote(1.0, 0.9, cfg, gait_match=0.60) == 1.5  # at least the threshold
+    assert promote(1.0, 0.7, cfg, gait_match=1.0) == 1.0  # on the gait, not tracked
+    sampler = CommandSampler(cfg, window_steps=2)
+    sampler.record(np.array([0.9, 0.9]), np.array([0.9, 0.2]))
+    sampler.record(np.array([]), np.array([]))  # window mean match 0.55
+    assert sampler.vx_max == 1.0
+    sampler.record(np.array([0.9]), np.array([0.7]))
+    sampler.record(np.array([0.95]), np.array([0.6]))  # 0.65
+    assert sampler.vx_max == 1.5
+    plain = CommandSampler(curriculum(start_max=1.0, step=0.5, threshold=0.8))
+    plain.record(np.array([0.9]), np.array([0.0]))  # threshold 0: the gait is not judged
+    assert plain.vx_max == 1.5
+
+
+def test_the_env_judges_each_ended_episode_by_its_share_of_steps_on_the_gait(compose):
+    cfg = compose(["gait=trot", "env.episode_length_s=0.2", "env.command.vx=[0.0,3.0]",
+                   "env.command.vx_levels=[0.0,2.0]", "env.command.curriculum.enabled=true",
+                   "env.command.curriculum.start_max=0.5", "env.command.curriculum.threshold=0.5",
+                   "env.command.curriculum.gait_threshold=0.5"])
+    env = GaitEnv(cfg, num_envs=4, seed=0)
+    on_gait = np.zeros(4)
+    for _ in range(9):
+        env.step(torch.zeros(4, 12))
+        on_gait += env.gait_match
+    assert env.gait.episode_match().tolist() == pytest.approx(on_gait / 9) and env.gait.steps.tolist() == [9] * 4
+    # a robot that stands is on a trot's two-foot set for a few steps at most, so it is not promoted
+    assert on_gait.max() < 4
+    env.step(torch.zeros(4, 12))
+    assert env.commands.vx_max == 0.5  # the same episodes promote without gait_threshold (test above)
+    env.gait.matched[:] = 1  # the tracker counts per env and resets with the episode
+    env.gait.reset(np.array([0, 1]))
+    assert env.gait.matched.tolist() == [0, 0, 1, 1]
+    env.close()
+
+
+def test_a_gait_threshold_needs_the_curriculum_and_a_gait(compose):
+    from gait_sweep.config import ConfigError
+
+    with pytest.raises(ConfigError, match="env.command.curriculum.gait_threshold: 0.5 judges .* the curriculum is off"):
+        compose(["gait=trot", "env.command.curriculum.gait_threshold=0.5"])
+    with pytest.raises(ConfigError, match="env.command.curriculum.gait_threshold: 0.5 judges .* gait none has no reference"):
+        compose(["gait=none", "env.command.curriculum.enabled=true", "env.command.curriculum.gait_threshold=0.5"])
+    with pytest.raises(ConfigError, match=r"env.command.curriculum.gait_threshold: must be in \[0, 1\]"):
+        CurriculumConfig(gait_threshold=1.5)
+    assert compose(["gait=all", "env.command.curriculum.enabled=true",
+                    "env.command.curriculum.gait_threshold=0.5"]).env.command.curriculum.gait_threshold == 0.5
+
+
 def test_promote_without_curriculum_is_the_identity():
     assert promote(3.0, 1.0, CommandConfig()) == 3.0
 

@@ -59,6 +59,11 @@ class Config:
         if self.env.command.curriculum.enabled and self.reward.weights.lin_vel <= 0:
             raise ConfigError("env.command.curriculum.enabled: the curriculum judges tracking by the lin_vel "
                               f"reward, but reward.weights.lin_vel is {self.reward.weights.lin_vel}")
+        cur = self.env.command.curriculum
+        if cur.gait_threshold > 0 and not (cur.enabled and self.gait.has_reference):
+            raise ConfigError(f"env.command.curriculum.gait_threshold: {cur.gait_threshold} judges the gait before "
+                              f"a promotion, but " + ("the curriculum is off (env.command.curriculum.enabled)"
+                                                      if not cur.enabled else f"gait {self.gait.name} has no reference"))
         prior = self.control.prior
         if prior.enabled and prior.end_iteration >= self.train.max_iterations:
             raise ConfigError(f"control.prior.end_iteration: {prior.end_iteration} must be below "

@@ -40,16 +40,21 @@ class CurriculumConfig:
     """A forward-speed curriculum (legged_gym's command curriculum): the top of the vx range starts at
     `start_max` and grows by `step` at the end of each episode-length window in which the episodes that
     ended earned, on average, more than `threshold` x the lin_vel sum of a full episode of perfect
-    tracking (gait_sweep/sim/commands.py)."""
+    tracking (gait_sweep/sim/commands.py). With `gait_threshold` > 0 those episodes must also have
+    matched the reference gait in at least that share of their steps (walk-these-ways widens a gait's
+    speed range only once its contact reward is high), so a gait is formed before it is asked to run
+    faster."""
 
     enabled: bool = False
     start_max: float = 1.0  # m/s, the first top of the vx range
     step: float = 0.5  # m/s added per promotion
     threshold: float = 0.8  # fraction of the best possible episode lin_vel sum
+    gait_threshold: float = 0.0  # share of an episode's steps on the desired contact set; 0: not judged
 
     def __post_init__(self) -> None:
         positive("env.command.curriculum", self, "step")
         unit_interval("env.command.curriculum", self, "threshold")
+        unit_interval("env.command.curriculum", self, "gait_threshold", closed_low=True)
 
 
 @dataclass

@@ -82,6 +82,11 @@ class GaitConfig:
         """Several gaits trained as one policy (even a set of one keeps the set's observation slot)."""
         return bool(self.gaits)
 
+    @property
+    def has_reference(self) -> bool:
+        """Some gait of this config (itself or a member) has a contact sequence to match."""
+        return any(m.sequence for m in (self.members if self.is_set else [self]))
+
     def __post_init__(self) -> None:
         if not re.fullmatch(r"[A-Za-z0-9_-]+", self.name):
             # the name goes into file names (figures, animations, evaluation records)

@@ -285,7 +285,8 @@ class GaitEnv(StepObservers, TrainingLog, VecEnv):
         time_out = ep_len >= self.max_episode_length
         done = terminated | time_out
         if self.cfg.env.command.curriculum.enabled and self.fixed_command is None:
-            self.commands.record(ar.to_numpy(self.episode_sums["lin_vel"][done] / self.lin_vel_episode_best))
+            self.commands.record(ar.to_numpy(self.episode_sums["lin_vel"][done] / self.lin_vel_episode_best),
+                                 ar.to_numpy(self.gait.episode_match()[done]))
 
         extras = {"time_outs": torch.as_tensor(time_out & ~terminated, device=self.device),
                   "log": self._log(done, aborts, signals)}

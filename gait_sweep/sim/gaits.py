@@ -98,6 +98,7 @@ class GaitTracker:
         self.time_in_state = a.zeros(num_envs)  # s since the tracker entered the current state (free)
         self.steps = a.zeros(num_envs, dtype=xp.int64)  # policy steps since reset (clocked phase)
         self.advances = a.zeros(num_envs, dtype=xp.int64)  # state changes since reset
+        self.matched = a.zeros(num_envs, dtype=xp.int64)  # policy steps on the desired set since reset
 
     @property
     def enabled(self) -> bool:
@@ -116,7 +117,7 @@ class GaitTracker:
 
     def reset(self, ids: Array) -> None:
         """Episode starts for the envs `ids` (indices, in the env's kind of array)."""
-        for buf in (self.index, self.time_in_state, self.steps, self.advances):
+        for buf in (self.index, self.time_in_state, self.steps, self.advances, self.matched):
             buf[ids] = 0
         if self.pinned is not None:
             self.member[ids] = self.pinned[ids]
@@ -137,8 +138,15 @@ class GaitTracker:
         w = self.weights * factor
         return w / w.sum()
 
+    def episode_match(self) -> Array:
+        """(N,) the share of each env's policy steps since its reset on the desired contact set."""
+        xp = self.arrays.xp
+        return xp.astype(self.matched, xp.float64) / xp.astype(xp.maximum(self.steps, 1), xp.float64)
+
     def _follow(self, match: Array) -> None:
-        """Fold this step's match, per member, into the running match that the adaptive draw reads."""
+        """Count this step's match per env, and fold it, per member, into the running match that the
+        adaptive draw reads."""
+        self.matched += self.arrays.xp.astype(match, self.arrays.xp.int64)
         if not self.adaptive.enabled or self.pinned is not None:  # evaluation's pinned draw learns nothing
             return
         xp = self.arrays.xp

@@ -39,6 +39,11 @@ def test_beta_schedule_start_middle_and_exactly_zero_after_the_end():
     (["control=pd", "control.prior.kp=80.0"], "control/pd.yaml", "control.prior: a PD prior is for torque"),
     (["control=torque", "train=smoke"], "control/torque.yaml",  # the default prior outlasts a smoke run
      "control.prior.end_iteration: 300 must be below train.max_iterations (2)"),
+    (PRIOR + ["control.prior.swing_flexion=-0.5"], "control/torque.yaml", "control.prior.swing_flexion: must be >= 0"),
+    (PRIOR + ["gait=none", "control.prior.swing_flexion=0.5"], "control/torque.yaml",
+     "control.prior.swing_flexion: 0.5 makes the fading prior follow the gait, but gait none has no reference"),
+    (["control=torque", "gait=trot", "control.prior.kp=0", "control.prior.kd=0", "control.prior.swing_flexion=0.5"],
+     "control/torque.yaml", "control.prior.swing_flexion: 0.5 makes the fading prior follow the gait, but the prior is off"),
 ])
 def test_prior_settings_are_checked_and_name_the_file(compose, overrides, file, message):
     with pytest.raises(ConfigError) as err:
@@ -88,6 +93,61 @@ def test_prior_adds_pd_feedback_and_vanishes_at_zero_weight(compose):
     tau, q = _substep_torques(env, action=0.1)
     np.testing.assert_allclose(tau, 20.0 * 0.1, atol=1e-12)  # pure torque: constant, the policy's alone
     assert np.ptp(q, axis=1).max() > 1e-4  # while the joints move
+    env.close()
+
+
+def test_the_swing_offset_lifts_each_foot_from_the_stance_in_its_knees_bend(compose):
+    import mujoco
+
+    from gait_sweep.sim.actuation import swing_offset
+    from gait_sweep.sim.robot import build_model, foot_name, stance_qpos
+
+    cfg = compose(["control=torque"])
+    q = stance_qpos(cfg.robot)
+    offset = swing_offset(q[7:], 0.5).reshape(4, 3)
+    assert offset[:2].tolist() == [[0.0, 0.25, -0.5]] * 2 and offset[2:].tolist() == [[0.0, -0.25, 0.5]] * 2
+    model = build_model(cfg.robot, cfg.control, cfg.env)
+    data = mujoco.MjData(model)
+    feet = [model.geom(foot_name(leg)).id for leg in ("LF", "RF", "LH", "RH")]
+
+    def foot_heights(qpos):
+        data.qpos[:] = qpos
+        mujoco.mj_kinematics(model, data)
+        return data.geom_xpos[feet].copy()
+
+    lifted = q.copy()
+    lifted[7:] += offset.reshape(12)
+    rise = foot_heights(lifted) - foot_heights(q)
+    assert np.all((0.08 < rise[:, 2]) & (rise[:, 2] < 0.10))  # the docstring's 0.09 m at 0.5 rad
+    assert np.all(np.abs(rise[:, 0]) < 0.03)  # the foot stays under its hip
+
+
+def test_the_prior_follows_the_gaits_reference_motion(compose):
+    from gait_sweep.sim.actuation import swing_offset
+
+    # trot at a 0.2 s period: the reference changes state every 0.1 s (5 policy steps)
+    cfg = compose(PRIOR + ["gait=trot", "gait.period_s=0.2", "control.prior.swing_flexion=0.5"])
+    env = GaitEnv(cfg, num_envs=2, seed=0)
+    env.actuation.set_prior_weight(1.0)
+    first = env.gait.reference().copy()
+    assert first.tolist() == [[True, False, False, True]] * 2  # the sequence's first set: LF and RH down
+    ctrl = env.actuation.ctrl(np.full((2, 12), 0.1), ~first)
+    lifted = env.stance_joints + np.repeat(~first, 3, axis=1) * swing_offset(env.stance_joints, 0.5)
+    np.testing.assert_allclose(ctrl, 80.0 * lifted + 20.0 * 0.1)  # the PD's constant part aims at the motion
+    for _ in range(5):
+        env.step(torch.zeros(2, 12))
+    assert env.gait.reference().tolist() == [[False, True, True, False]] * 2  # on the clock, whatever the feet
+    heights, matched = [], 0.0
+    for _ in range(40):  # four strides under the prior alone: each diagonal pair lifts in its turn
+        up = ~env.gait.reference()
+        env.step(torch.zeros(2, 12))
+        z = env.last_record.foot_position[:, :, 2]
+        heights.append((z * up).sum(1) / 2 - (z * ~up).sum(1) / 2)
+        matched += env.gait_match.mean() / 40
+    assert np.mean(heights) > 0.015  # the reference's swing feet ride above its stance feet
+    assert matched > 0.5  # so a policy of zeros trots (0.7 here; under the stance prior it stands: 0)
+    env.actuation.set_prior_weight(0.0)
+    assert not env.actuation.follows_gait  # evaluation (beta 0): pure torque, no reference
     env.close()
 
 

@@ -108,10 +108,12 @@ def test_the_warp_env_keeps_its_state_on_the_device(compose, monkeypatch):
 
 
 @pytest.mark.slow
-def test_a_schedule_reaches_the_warp_model(compose):
-    """Torque output with the fading PD prior: the training schedule rewrites the actuators' bias on the
-    host model, and the warp backend must take it up (a new device model) as mujoco.rollout does."""
-    envs = _pair(compose, ["gait=trot", "control=torque"])
+@pytest.mark.parametrize("reference", [[], ["control.prior.swing_flexion=0.5"]], ids=["stance", "gait_motion"])
+def test_a_schedule_reaches_the_warp_model(compose, reference):
+    """Torque output with the fading PD prior (toward the stance, or the gait's reference motion): the
+    training schedule rewrites the actuators' bias on the host model, and the warp backend must take it
+    up (a new device model) as mujoco.rollout does."""
+    envs = _pair(compose, ["gait=trot", "control=torque", *reference])
 
     def schedule(i: int) -> None:
         for env in envs.values():

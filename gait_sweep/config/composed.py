@@ -65,6 +65,10 @@ class Config:
                               f"a promotion, but " + ("the curriculum is off (env.command.curriculum.enabled)"
                                                       if not cur.enabled else f"gait {self.gait.name} has no reference"))
         prior = self.control.prior
+        if prior.swing_flexion > 0 and not (prior.enabled and self.gait.has_reference):
+            why = "the prior is off (control.prior.kp = 0)" if not prior.enabled else f"gait {self.gait.name} has no reference"
+            raise ConfigError(f"control.prior.swing_flexion: {prior.swing_flexion} makes the fading prior follow the "
+                              f"gait, but {why}")
         if prior.enabled and prior.end_iteration >= self.train.max_iterations:
             raise ConfigError(f"control.prior.end_iteration: {prior.end_iteration} must be below "
                               f"train.max_iterations ({self.train.max_iterations}), so training ends pure torque "

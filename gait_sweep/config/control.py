@@ -15,13 +15,18 @@ class PriorConfig:
     evaluated by MuJoCo at every physics step, q_ref the stance. beta(it) over training iterations:
     exponential: 0.5^(it / half_life_iterations); linear: 1 - it / end_iteration; both exactly 0 from
     end_iteration on, so the rest of training, checkpoint selection and evaluation are pure torque.
-    kp = 0 switches the prior off."""
+    kp = 0 switches the prior off. With `swing_flexion` > 0, q_ref is a reference motion of the gait
+    instead of the stance: a leg that the gait's sequence, stepped through at gait.period_s, has in the
+    air is flexed by that many radians at the knee and half of it at the hip (both away from
+    straight), which lifts its foot (ANYmal C: 0.05 m at 0.3 rad, 0.09 m at 0.5); the other legs keep
+    the stance."""
 
     kp: float = 0.0  # N m / rad
     kd: float = 0.0  # N m s / rad
     schedule: str = "exponential"  # exponential | linear
     half_life_iterations: float = 50.0  # exponential: iterations for beta to halve
     end_iteration: int = 300  # beta = 0 from this training iteration on
+    swing_flexion: float = 0.0  # rad: the gait's reference motion under the prior; 0: the stance
 
     @property
     def enabled(self) -> bool:
@@ -36,7 +41,7 @@ class PriorConfig:
         return 0.5 ** (iteration / self.half_life_iterations)
 
     def __post_init__(self) -> None:
-        non_negative("control.prior", self, "kp", "kd")
+        non_negative("control.prior", self, "kp", "kd", "swing_flexion")
         positive("control.prior", self, "half_life_iterations")
         at_least_one("control.prior", self, "end_iteration")
         one_of("control.prior", self, "schedule", ("exponential", "linear"))

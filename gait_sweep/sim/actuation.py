@@ -3,7 +3,8 @@ that act on the model's actuators: the fading PD prior's weight and the torque-l
 
 The actuators are built by gait_sweep.sim.robot: in PD mode MuJoCo evaluates kp (target - q) - kd qdot at
 every physics step; in torque mode ctrl is the torque itself, held over the policy step, and with a
-PD prior the actuator's affine bias adds beta [kp (q_stance - q) - kd qdot] at every physics step.
+PD prior the actuator's affine bias adds beta [kp (q_ref - q) - kd qdot] at every physics step, q_ref the
+stance or, with control.prior.swing_flexion, the gait's reference motion (its swing legs flexed).
 A fresh model (an evaluation env) has beta = 0 and the full peak torque: pure torque.
 """
 
@@ -38,6 +39,13 @@ class Actuation:
         arrays = arrays or Arrays.host()
         self._stance = arrays.asarray(self.stance_joints)
         self._feedforward = arrays.asarray(self.torque_feedforward)
+        self._swing_offset = arrays.asarray(swing_offset(self.stance_joints, self.prior.swing_flexion))
+        self._leg_of_joint = arrays.asarray(np.repeat(np.arange(4), 3))
+
+    @property
+    def follows_gait(self) -> bool:
+        """The prior is on now and its reference is the gait's motion: ctrl wants the swing legs."""
+        return bool(self.prior_weight) and self.prior.swing_flexion > 0.0
 
     def set_prior_weight(self, beta: float) -> None:
         """Weight of the fading PD prior (torque mode with control.prior): MuJoCo then adds
@@ -63,14 +71,18 @@ class Actuation:
             self.model.actuator_ctrlrange[:] = [-self.torque_limit, self.torque_limit]
         self.on_change()
 
-    def ctrl(self, actions: Array) -> Array:
-        """The actuator inputs (N, 12) for clipped policy actions (N, 12), held over the policy step."""
+    def ctrl(self, actions: Array, swing: Array | None = None) -> Array:
+        """The actuator inputs (N, 12) for clipped policy actions (N, 12), held over the policy step;
+        `swing` (N, 4) bool, the legs the gait's reference has in the air (when follows_gait)."""
         c = self.control
         if c.mode == "torque":
             xp = namespace(actions)
             tau = xp.clip(self._feedforward + c.action_scale * actions, -self.torque_limit, self.torque_limit)
             if self.prior_weight:  # the PD prior's constant part; its q and qdot parts are in the actuators
-                tau = tau + self.prior_weight * self.prior.kp * self._stance
+                target = self._stance
+                if swing is not None and self.prior.swing_flexion > 0.0:
+                    target = target + xp.astype(swing[:, self._leg_of_joint], xp.float64) * self._swing_offset
+                tau = tau + self.prior_weight * self.prior.kp * target
             return tau
         return self._stance + c.action_scale * actions
 
@@ -82,3 +94,11 @@ class Actuation:
         if self.control.torque_limit.enabled:
             out["Control/torque_limit"] = self.torque_limit
         return out
+
+
+def swing_offset(stance_joints: np.ndarray, flexion: float) -> np.ndarray:
+    """(12,) the joint offsets that lift a leg from the stance: the knee flexed by `flexion` and the
+    hip by half of it, each in the direction its stance angle already bends (ANYmal's knees form an X,
+    so the signs differ front and hind); the foot then stays under the hip while it rises."""
+    bend = np.sign(stance_joints.reshape(4, 3))
+    return (flexion * bend * np.array([0.0, 0.5, 1.0])).reshape(12)

@@ -264,7 +264,9 @@ class GaitEnv(StepObservers, TrainingLog, VecEnv):
             act = actions.detach().to("cpu", torch.float64).numpy()
         act = xp.clip(act, -self.cfg.control.action_clip, self.cfg.control.action_clip)
         self.actions[:] = act
-        self.physics_step(self.actuation.ctrl(act))
+        # the reference's swing legs, from the phase the tracker reached with the last step
+        swing = ~self.gait.reference() & self.gait.has_reference()[:, None] if self.actuation.follows_gait else None
+        self.physics_step(self.actuation.ctrl(act, swing))
         self.episode_length_buf += 1
 
         events = self._advance_trackers()

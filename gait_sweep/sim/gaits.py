@@ -174,6 +174,14 @@ class GaitTracker:
         xp = self.arrays.xp  # float64 before the product: torch would take int64 x float to float32
         return xp.remainder(xp.astype(self.steps, xp.float64) * self.dt / self._period_s[self.member] + 1e-9, 1.0)
 
+    def reference(self) -> Array:
+        """(N, 4) bool: the contact set of the sequence stepped through at each member's period_s from
+        the episode's start, whatever the mode (the fading prior's reference motion follows it)."""
+        xp = self.arrays.xp
+        k = xp.maximum(self._length(), 1)
+        at = xp.astype(xp.floor(self.phase() * xp.astype(k, xp.float64)), xp.int64) % k
+        return self.table[self.member, at]
+
     def desired(self) -> Array:
         """(N, 4) bool: each env's desired contact set (none for an env without a reference)."""
         return self.table[self.member, self.index]

@@ -151,6 +151,25 @@ def test_the_prior_follows_the_gaits_reference_motion(compose):
     env.close()
 
 
+def test_the_prior_probe_tabulates_what_the_prior_runs_alone(tmp_path, capsys):
+    import pandas as pd
+
+    from studies.prior_probe import main
+
+    assert main(["--gaits", "trot", "--flexion", "0,0.6", "--period", "0.5", "--steps", "40", "--envs", "2",
+                 "--out", str(tmp_path)]) == 0
+    table = pd.read_csv(tmp_path / "prior_probe.csv")
+    stance, motion = table.itertuples(index=False)
+    assert (stance.swing_flexion, motion.swing_flexion) == (0.0, 0.6)
+    assert stance.gait_match < 0.05 < 0.3 < motion.gait_match  # the stance prior stands; the motion trots
+    assert abs(stance.swing_lift_m) < 0.005 < 0.02 < motion.swing_lift_m
+    assert "| trot | 0.6 | 0.5 |" in (tmp_path / "prior_probe.md").read_text() and "| trot | 0.6" in capsys.readouterr().out
+    with pytest.raises(ConfigError, match="gait nosuch with overrides \\[\\]: In 'config': Could not find 'gait/nosuch'"):
+        main(["--gaits", "nosuch", "--steps", "1"])
+    with pytest.raises(ConfigError, match="control.prior: the probe runs the fading prior"):
+        main(["--gaits", "trot", "--flexion", "0", "--steps", "1", "control.prior.kp=0", "control.prior.kd=0"])
+
+
 @pytest.mark.slow
 def test_training_with_the_prior_logs_beta_and_evaluation_runs_pure_torque(compose, tmp_path, monkeypatch):
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator

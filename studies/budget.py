@@ -5,7 +5,9 @@
 Each checkpoint of --at (default: the grid's 650 iterations and every doubling of it that the run has
 saved, then its last checkpoint) is exported to DIR/<run>/model_<N>/ (policy.onnx, policy.json,
 policy.xml: the curve's policies outlive the run) and evaluated there at the run's own evaluation
-settings (eval.json; cached, so a rerun while the training goes on only adds the new checkpoints).
+settings (eval.json; cached, so a rerun while the training goes on only adds the new checkpoints, and
+every checkpoint evaluated before, in DIR/<run>/, stays in the table, even once the run has moved on
+or its directory is gone).
 DIR/budget.csv holds one row per (run, checkpoint, command): samples trained, CoT (signed) with its 95%
 interval over the episodes that ran the full duration, speed, gait match, and the change of CoT and
 match against the run's previous checkpoint in the list (per doubling, with the default --at);
@@ -51,14 +53,20 @@ def planned(run_dir: Path, at: list[int] | None) -> list[Path]:
     return [saved[k] for k in wanted + ([last] if last not in wanted else [])]
 
 
+def evaluated(folder: Path) -> list[int]:
+    """The iterations whose exported policy and evaluation a budget folder (DIR/<run>/) already holds."""
+    return sorted(int(p.parent.name.split("_")[1]) for p in folder.glob("model_*/eval.json")
+                  if (p.parent / POLICY_ONNX).is_file())
+
+
 def labels(runs: list[tuple[Path, Config]]) -> list[str]:
     """Each run as <gait>_s<seed> (its folder's name where two runs would share one)."""
     short = [f"{cfg.gait.name}_s{cfg.seed}" for _, cfg in runs]
     return [s if short.count(s) == 1 else run.name for (run, _), s in zip(runs, short)]
 
 
-def evaluate(cfg: Config, checkpoint: Path, folder: Path) -> EvalResult:
-    """The checkpoint exported to `folder` and evaluated there (cached), no MCAP."""
+def evaluate(cfg: Config, checkpoint: Path | None, folder: Path) -> EvalResult:
+    """The checkpoint exported to `folder` and evaluated there (cached: None reads the folder), no MCAP."""
     if not (folder / POLICY_ONNX).is_file():
         export_policy(cfg, checkpoint, folder)
     cfg = dataclasses.replace(cfg, eval=dataclasses.replace(cfg.eval, mcap=False, speeds=None))
@@ -148,11 +156,11 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     names = labels([(run, cfg) for run, cfg, _ in plans])
     for (run, cfg, found), name in zip(plans, names):
-        for ckpt in found:
-            it = int(ckpt.stem.split("_")[1])
-            result = evaluate(cfg, ckpt, args.out / name / ckpt.stem)
+        new = {int(c.stem.split("_")[1]): c for c in found}
+        for it in sorted(set(new) | set(evaluated(args.out / name))):
+            result = evaluate(cfg, new.get(it), args.out / name / f"model_{it}")
             rows += rows_of(name, cfg, it, result)
-            print(f"{name} {ckpt.stem}: " + ", ".join(
+            print(f"{name} model_{it}: " + ", ".join(
                 f"{r['vx']:g} m/s CoT {'n/d' if r['cot'] is None else round(r['cot'], 3)}"
                 + ("" if r["match"] is None else f" match {r['match']:.2f}") for r in rows[-len(result.commands):]),
                 flush=True)

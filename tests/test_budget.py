@@ -66,3 +66,7 @@ def test_a_runs_checkpoints_are_exported_evaluated_and_tabulated(tmp_path, capsy
     before = (out / "trot_s0" / "model_2" / "eval.json").stat().st_mtime_ns
     assert main([str(run), "--out", str(out), "--at", "0,2"]) == 0
     assert (out / "trot_s0" / "model_2" / "eval.json").stat().st_mtime_ns == before
+    # a checkpoint evaluated before stays in the table when the plan moves on and the run loses it
+    (run / "model_0.pt").unlink()
+    assert main([str(run), "--out", str(out), "--at", "2"]) == 0
+    assert sorted(pd.read_csv(out / "budget.csv")["iteration"].unique()) == [0, 2]

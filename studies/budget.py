@@ -146,10 +146,11 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     try:
         at = [int(x) for x in args.at.split(",")] if args.at else None
-        plans = [(run, load_run_config(run), planned(run, at)) for run in args.runs]
     except ValueError:
         print(f"error: --at {args.at}: comma-separated iterations", file=sys.stderr)
         return 2
+    try:
+        plans = [(run, load_run_config(run), planned(run, at)) for run in args.runs]
     except (ConfigError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -70,3 +70,8 @@ def test_a_runs_checkpoints_are_exported_evaluated_and_tabulated(tmp_path, capsy
     (run / "model_0.pt").unlink()
     assert main([str(run), "--out", str(out), "--at", "2"]) == 0
     assert sorted(pd.read_csv(out / "budget.csv")["iteration"].unique()) == [0, 2]
+    capsys.readouterr()
+    assert main([str(run), "--out", str(out), "--at", "7"]) == 2  # a checkpoint the run never saved
+    assert "error: --at 7: " in (err := capsys.readouterr().err) and "has no model_7.pt" in err
+    assert main([str(run), "--out", str(out), "--at", "two"]) == 2
+    assert "error: --at two: comma-separated iterations" in capsys.readouterr().err

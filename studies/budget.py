@@ -35,7 +35,7 @@ FIRST = 650  # the torque grid's budget, in iterations
 
 
 def planned(run_dir: Path, at: list[int] | None) -> list[Path]:
-    """The checkpoints to evaluate: `at` (each must exist), else FIRST x 2^k while saved, then the last."""
+    """The checkpoints to evaluate: `at` (each must exist), else each FIRST x 2^k saved, then the last."""
     saved = {int(p.stem.split("_")[1]): p for p in checkpoints(run_dir)}
     if not saved:
         raise ConfigError(f"{run_dir}: no checkpoints (model_<N>.pt)")
@@ -46,8 +46,9 @@ def planned(run_dir: Path, at: list[int] | None) -> list[Path]:
                               f"(its checkpoints: model_{min(saved)}.pt .. model_{max(saved)}.pt)")
         return [saved[n] for n in at]
     wanted, n = [], FIRST
-    while n in saved:
-        wanted.append(n)
+    while n <= max(saved):  # a resumed run (a kit of its last checkpoint) may lack the earlier ones
+        if n in saved:
+            wanted.append(n)
         n *= 2
     last = max(saved)
     return [saved[k] for k in wanted + ([last] if last not in wanted else [])]

@@ -21,6 +21,8 @@ def test_the_default_checkpoints_are_the_grid_budget_and_its_doublings_then_the_
     run = _saved(tmp_path / "run", [0, 50, 650, 1300, 1950, 2600, 3000])
     assert [p.name for p in planned(run, None)] == ["model_650.pt", "model_1300.pt", "model_2600.pt", "model_3000.pt"]
     assert [p.name for p in planned(run, [50, 1950])] == ["model_50.pt", "model_1950.pt"]
+    resumed = _saved(tmp_path / "resumed", [1500, 2550, 2600, 2650])  # a kit's checkpoint, then its own
+    assert [p.name for p in planned(resumed, None)] == ["model_2600.pt", "model_2650.pt"]
     with pytest.raises(ConfigError, match=r"--at 700: .* has no model_700.pt \(its checkpoints: model_0.pt .. model_3000.pt\)"):
         planned(run, [700])
     with pytest.raises(ConfigError, match="no checkpoints"):

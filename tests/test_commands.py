@@ -33,7 +33,7 @@ def test_a_gait_threshold_holds_the_range_until_the_gait_is_matched():
     sampler = CommandSampler(cfg, window_steps=2)
     sampler.record(np.array([0.9, 0.9]), np.array([0.9, 0.2]))
     sampler.record(np.array([]), np.array([]))  # window mean match 0.55
-    assert sampler.vx_max == 1.0
+    assert sampler.vx_max == 1.0 and sampler.judged == pytest.approx((0.9, 0.55))
     sampler.record(np.array([0.9]), np.array([0.7]))
     sampler.record(np.array([0.95]), np.array([0.6]))  # 0.65
     assert sampler.vx_max == 1.5
@@ -56,7 +56,11 @@ def test_the_env_judges_each_ended_episode_by_its_share_of_steps_on_the_gait(com
     # a robot that stands is on a trot's two-foot set for a few steps at most, so it is not promoted
     assert on_gait.max() < 4
     env.step(torch.zeros(4, 12))
+    on_gait += env.gait_match  # the episodes' last step (the tracker is reset, this step's match kept)
     assert env.commands.vx_max == 0.5  # the same episodes promote without gait_threshold (test above)
+    _, _, _, extras = env.step(torch.zeros(4, 12))
+    assert extras["log"]["Curriculum/gait_match"] == pytest.approx(np.mean(on_gait / 10))
+    assert 0.5 < extras["log"]["Curriculum/tracking_ratio"] <= 1.0
     env.gait.matched[:] = 1  # the tracker counts per env and resets with the episode
     env.gait.reset(np.array([0, 1]))
     assert env.gait.matched.tolist() == [0, 0, 1, 1]

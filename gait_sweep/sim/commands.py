@@ -45,6 +45,7 @@ class CommandSampler:
         self._ratio_sum = 0.0
         self._match_sum = 0.0
         self._episodes = 0
+        self.judged: tuple[float, float] | None = None  # the last window's mean tracking ratio and gait match
 
     def sample(self, rng: np.random.Generator, k: int) -> np.ndarray:
         """(k, 3) commands for k episodes."""
@@ -76,6 +77,7 @@ class CommandSampler:
         self._steps += 1
         if self._steps % self.window_steps == 0:
             if self._episodes:
-                self.vx_max = promote(self.vx_max, self._ratio_sum / self._episodes, self.cfg,
-                                      self._match_sum / self._episodes)
+                self.judged = (self._ratio_sum / self._episodes, self._match_sum / self._episodes)
+                ratio, match = self.judged
+                self.vx_max = promote(self.vx_max, ratio, self.cfg, match)
             self._ratio_sum, self._match_sum, self._episodes = 0.0, 0.0, 0

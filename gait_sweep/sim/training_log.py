@@ -34,6 +34,8 @@ class TrainingLog:
         log.update(self.actuation.log())
         if self.cfg.env.command.curriculum.enabled:
             log["Curriculum/vx_max"] = float(self.commands.vx_max)
+            if self.commands.judged is not None:  # what the last window's promotion decision saw
+                log["Curriculum/tracking_ratio"], log["Curriculum/gait_match"] = self.commands.judged
         if xp.any(done):
             for name, sums in self.episode_sums.items():
                 log[f"Episode_Reward/{name}"] = mean(sums[done])

@@ -1,0 +1,8 @@
+- +experiment=laptop
+- control=torque
+- constraints=soft
+- gait=rotary_gallop
+- seed=0
+- reward.constants.gait_error_sigma=0.25
+- control.prior.swing_flexion=0.6
+- analysis_report=false

@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import os
 import re
 import sys
 from pathlib import Path
@@ -79,9 +80,12 @@ def slug(setting: str) -> str:
 
 
 def evaluate_cached(cfg: Config, policy: Path, path: Path) -> EvalResult:
+    """The policy's evaluation, read from `path` when it is there, else run and written there with the
+    policy named relative to `path`'s folder, so a committed record carries no path of this machine."""
     if path.is_file():
         return from_json(EvalResult, json.loads(path.read_text()), str(path))
     result = evaluate_checkpoint(cfg, policy)
+    result = dataclasses.replace(result, checkpoint=os.path.relpath(policy, path.parent))
     path.parent.mkdir(parents=True, exist_ok=True)
     write_json(path, to_json(result))
     return result

@@ -3,6 +3,8 @@ hand-made rows, and a real run's checkpoints exported and evaluated with its tab
 
 from __future__ import annotations
 
+import json
+
 import pandas as pd
 import pytest
 
@@ -59,6 +61,7 @@ def test_a_runs_checkpoints_are_exported_evaluated_and_tabulated(tmp_path, capsy
     assert main([str(run), "--out", str(out), "--at", "0,2"]) == 0
     for n in (0, 2):
         assert {p.name for p in (out / "trot_s0" / f"model_{n}").iterdir()} >= {"policy.onnx", "policy.json", "eval.json"}
+        assert json.loads((out / "trot_s0" / f"model_{n}" / "eval.json").read_text())["checkpoint"] == "policy.onnx"
     df = pd.read_csv(out / "budget.csv")
     assert sorted(df["iteration"].unique()) == [0, 2] and set(df["vx"]) == {1.0, 2.0, 3.0}
     assert df.loc[df["iteration"] == 2, "samples_m"].iloc[0] == pytest.approx(3 * 16 * 8 / 1e6)

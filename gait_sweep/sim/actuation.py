@@ -80,7 +80,7 @@ class Actuation:
             tau = xp.clip(self._feedforward + c.action_scale * actions, -self.torque_limit, self.torque_limit)
             if self.prior_weight:  # the PD prior's constant part; its q and qdot parts are in the actuators
                 target = self._stance
-                if swing is not None and self.prior.swing_flexion > 0.0:
+                if swing is not None:
                     target = target + xp.astype(swing[:, self._leg_of_joint], xp.float64) * self._swing_offset
                 tau = tau + self.prior_weight * self.prior.kp * target
             return tau

@@ -174,13 +174,16 @@ class GaitTracker:
         xp = self.arrays.xp  # float64 before the product: torch would take int64 x float to float32
         return xp.remainder(xp.astype(self.steps, xp.float64) * self.dt / self._period_s[self.member] + 1e-9, 1.0)
 
+    def _clocked_index(self) -> Array:
+        """(N,) the state a fixed stride of period_s puts each env in: state k of K during [k/K, (k+1)/K)."""
+        xp = self.arrays.xp
+        length = self._length()
+        return xp.astype(xp.floor(self.phase() * length), xp.int64) % xp.maximum(length, 1)
+
     def reference(self) -> Array:
         """(N, 4) bool: the contact set of the sequence stepped through at each member's period_s from
         the episode's start, whatever the mode (the fading prior's reference motion follows it)."""
-        xp = self.arrays.xp
-        k = xp.maximum(self._length(), 1)
-        at = xp.astype(xp.floor(self.phase() * xp.astype(k, xp.float64)), xp.int64) % k
-        return self.table[self.member, at]
+        return self.table[self.member, self._clocked_index()]
 
     def desired(self) -> Array:
         """(N, 4) bool: each env's desired contact set (none for an env without a reference)."""
@@ -201,7 +204,7 @@ class GaitTracker:
         has = length > 0
         k = xp.maximum(length, 1)  # an env without a reference stays in its (empty) state 0
         if self.mode == "clocked":
-            new_index = xp.astype(xp.floor(self.phase() * length), xp.int64) % k
+            new_index = self._clocked_index()
             self.advances += xp.astype(new_index != self.index, xp.int64)
             self.index = new_index
             match = has & xp.all(contact == self.desired(), axis=1)

@@ -20,8 +20,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
-import os
 import re
 import sys
 from pathlib import Path
@@ -34,8 +32,8 @@ from analysis.render import markdown as md
 from gait_sweep.config import Config, ConfigError, EvalConfig
 from gait_sweep.policy.export import policy_source
 from gait_sweep.run.evaluation import evaluate_checkpoint
-from gait_sweep.run.outcome import EvalResult, from_json, to_json
-from gait_sweep.run.rundir import CONFIG, write_json
+from gait_sweep.run.outcome import EvalResult
+from gait_sweep.run.rundir import CONFIG, read_eval, write_eval
 
 STEPS = (0.01, 0.005, 0.0025, 0.001, 0.0005)  # s: 100 Hz to 2 kHz
 VARIANT_STEP = EvalConfig().physics_timestep  # where the solver and contact variants are measured
@@ -83,12 +81,11 @@ def evaluate_cached(cfg: Config, policy: Path, path: Path) -> EvalResult:
     """The policy's evaluation, read from `path` when it is there, else run and written there with the
     policy named relative to `path`'s folder, so a committed record carries no path of this machine."""
     if path.is_file():
-        return from_json(EvalResult, json.loads(path.read_text()), str(path))
+        return read_eval(path)
     result = evaluate_checkpoint(cfg, policy)
-    result = dataclasses.replace(result, checkpoint=os.path.relpath(policy, path.parent))
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_json(path, to_json(result))
-    return result
+    write_eval(path, result)
+    return read_eval(path)
 
 
 def rows_of(name: str, cfg: Config, setting: str, result: EvalResult, it_s: float | None = None) -> list[dict]:

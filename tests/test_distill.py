@@ -137,7 +137,8 @@ def test_runs_from_before_distillation_keep_their_config_hash(compose):
     from gait_sweep.run.job import config_hash
 
     sidecars = sorted(POLICIES.glob("*/policy.json"))
-    assert len(sidecars) == 6
+    before = {f"{g}_{hz}_s{s}" for g in ("trot", "pace") for hz, s in (("100hz", 0), ("100hz", 1), ("200hz", 0))}
+    assert before <= {side.parent.name for side in sidecars}  # the six trained before distillation existed
     for side in sidecars:
         assert config_hash(load_exported(side)[0]) == json.loads(side.read_text())["config_hash"], side
     assert config_hash(student(compose, TROT, PACE)) != config_hash(student(compose, TROT, POLICIES / "pace_100hz_s0"))

@@ -143,7 +143,7 @@ def test_evaluate_takes_an_exported_policy_at_another_physics_step(exported, cap
     evaluate.main([str(folder), "eval.duration_s=0.3", "eval.num_envs=1", "eval.physics_timestep=0.005", "--no-mcap"])
     out = json.loads((folder / "eval_duration_s=0.3_num_envs=1_physics_timestep=0.005.json").read_text())
     assert (out["physics_timestep"], out["decimation"]) == (0.005, 4)
-    assert out["checkpoint"].endswith("policy.onnx") and len(out["commands"]) == 3
+    assert out["checkpoint"] == "policy.onnx" and len(out["commands"]) == 3  # beside it, named relative
 
 
 @pytest.mark.slow

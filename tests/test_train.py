@@ -115,7 +115,7 @@ def test_two_job_multirun_trains_selects_and_evaluates_each(tmp_path):
         assert selection["criterion"] == "score" and len(selection["scored"]) == 2
         assert selection["chosen"] in {"model_0.pt", "model_1.pt"}
         results = json.loads((out / "eval.json").read_text())
-        assert results["checkpoint"].endswith(selection["chosen"])
+        assert results["checkpoint"] == selection["chosen"]  # relative to the run: no path of this machine
         assert results["gait"] == job.split("gait=")[1].split(",")[0]
         assert results["aborts"] == ["wrong_contact", "height", "yaw_60"]
         assert all(0.0 <= c["gait_match"] <= 1.0 for c in results["commands"])

@@ -11,6 +11,7 @@ typed records of its evaluation and selection (gait_sweep.run.outcome), every wr
 
 from __future__ import annotations
 
+import dataclasses
 import fcntl
 import json
 import os
@@ -116,7 +117,10 @@ def last_checkpoint(run_dir: Path) -> Path:
 
 
 def write_eval(path: Path, result: EvalResult) -> None:
-    write_json(path, to_json(result))
+    """The evaluation as JSON, its policy named relative to the record's own folder: the record can be
+    committed or copied beside its policy without carrying a path of the machine that made it."""
+    policy = Path(os.path.relpath(Path(result.checkpoint).absolute(), Path(path).absolute().parent)).as_posix()
+    write_json(path, to_json(dataclasses.replace(result, checkpoint=policy)))
 
 
 def read_eval(path: Path) -> EvalResult:

@@ -13,7 +13,8 @@ settings) at 1, 2 and 3 m/s; results are cached in DIR/<policy>/<setting>.json, 
 what is missing. DIR/convergence.csv holds one row per (policy, setting, command): CoT (signed) with
 its 95% interval over the episodes that ran 10 s, speed, episodes run, the shift of CoT and speed
 against the finest step, and the policy's price (median training iteration, minutes per job);
-DIR/convergence.md renders it.
+DIR/convergence.md renders it, DIR/summary.md condenses it (one line per policy, per variant and per
+training step).
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from gait_sweep.config import Config, ConfigError, EvalConfig
 from gait_sweep.policy.export import policy_source
 from gait_sweep.run.evaluation import evaluate_checkpoint
 from gait_sweep.run.outcome import EvalResult
-from gait_sweep.run.rundir import CONFIG, read_eval, write_eval
+from gait_sweep.run.rundir import CONFIG, read_eval, read_json, write_eval, write_json
 
 STEPS = (0.01, 0.005, 0.0025, 0.001, 0.0005)  # s: 100 Hz to 2 kHz
 VARIANT_STEP = EvalConfig().physics_timestep  # where the solver and contact variants are measured
@@ -123,6 +124,17 @@ def iteration_seconds(run_dir: Path) -> float | None:
     return float((s["Perf/collection_time"] + s["Perf/learning_time"]).median())
 
 
+def price(source: Path, cache: Path) -> float | None:
+    """A policy's median training iteration: from its run directory when given one (and kept in
+    cache/price.json), else from that file, so a committed policy keeps the price its run measured."""
+    path = cache / "price.json"
+    if (source / CONFIG).is_file() and (it_s := iteration_seconds(source)) is not None:
+        cache.mkdir(parents=True, exist_ok=True)
+        write_json(path, {"iteration_s": it_s, "run": source.name})
+        return it_s
+    return read_json(path)["iteration_s"] if path.is_file() else None
+
+
 def render(df: pd.DataFrame) -> str:
     out = [f"CoT (signed; 95% interval over the episodes that ran 10 s) and speed per policy and setting; shifts "
            f"against the same policy at {1 / REFERENCE:g} Hz physics.\n"]
@@ -134,6 +146,79 @@ def render(df: pd.DataFrame) -> str:
         speed = "-" if pd.isna(r.speed) else f"{r.speed:.3f}"
         out.append(md.row([r.policy, r.setting, f"{r.vx:g}", f"{r.ran}/{r.episodes}", cot, pct(r.cot_shift_pct), speed,
                            pct(r.speed_shift_pct)]))
+    return "\n".join(out) + "\n"
+
+
+def hz(timestep: float) -> str:
+    f = round(1 / timestep)
+    return f"{f / 1000:g} kHz" if f >= 1000 else f"{f} Hz"
+
+
+def _per_speed(values, fmt) -> str:
+    return " / ".join("-" if v is None or pd.isna(v) else fmt(v) for v in values)
+
+
+def summary(df: pd.DataFrame, tolerance_pct: float = 3.0) -> str:
+    """The study in three tables: each policy's CoT shift at each step against the finest, the solver
+    and contact variants against the same policy at their own step, and each training step's CoT at the
+    finest step over the policies trained there (their seeds)."""
+    speeds = sorted(df["vx"].unique())
+    per = "/".join(f"{v:g}" for v in speeds)
+    steps = sorted({float(s[3:]) for s in df["setting"] if s.startswith("dt=")}, reverse=True)
+    plain = df[df["setting"].str.startswith("dt=")]
+    cot = plain.set_index(["policy", "setting", "vx"])["cot"]
+    pct = lambda x: f"{x:+.1f}"  # noqa: E731
+    out = [f"CoT shift (%) against the same policy at {hz(REFERENCE)}, at {per} m/s; '·': coarser than its training "
+           f"step, '-': no episode ran 10 s.\n"]
+    cols = ["policy", "trained at", *(hz(t) for t in steps if t != REFERENCE), f"CoT at {hz(REFERENCE)}",
+            f"ran at {hz(REFERENCE)}", "s per iteration"]
+    rows = []
+    for policy, g in plain.groupby("policy", sort=False):
+        at = {t: g[g["setting"] == f"dt={t:g}"].set_index("vx") for t in steps}
+        shift = [_per_speed(at[t]["cot_shift_pct"].reindex(speeds), pct) if len(at[t]) else "·"
+                 for t in steps if t != REFERENCE]
+        ref = at[REFERENCE]
+        it_s = g["iteration_s"].dropna()
+        rows.append([policy, hz(1 / g["train_hz"].iloc[0]), *shift,
+                     _per_speed(ref["cot"].reindex(speeds), lambda x: f"{x:.3f}"),
+                     _per_speed(ref["ran"].reindex(speeds), lambda x: f"{x:.0f}"),
+                     f"{it_s.iloc[0]:.2f}" if len(it_s) else "-"])
+    worst = [plain.loc[plain["setting"] == f"dt={t:g}", "cot_shift_pct"].abs().max() for t in steps if t != REFERENCE]
+    rows.append(["largest |shift|", "", *(f"{w:.1f}" for w in worst), "", "", ""])
+    out += md.table(cols, rows)
+    out.append(f"\nCells more than {tolerance_pct:g}% off, per step:")
+    for t in (t for t in steps if t != REFERENCE):
+        at = plain[plain["setting"] == f"dt={t:g}"]
+        off = at[at["cot_shift_pct"].abs() > tolerance_pct]
+        named = ", ".join(f"{r.policy} at {r.vx:g} m/s ({r.cot_shift_pct:+.1f}%)" for r in off.itertuples())
+        out.append(f"- {hz(t)}: {len(off)} of {at['cot_shift_pct'].notna().sum()}" + (f": {named}" if 0 < len(off) <= 3 else ""))
+    out.append("")
+    variants = df[~df["setting"].str.startswith("dt=")]
+    if len(variants):
+        out.append(f"Solver and contact variants: CoT shift (%) against the same policy with the defaults at the "
+                   f"same step, lowest to highest over the policies, at {per} m/s.\n")
+        vrows = []
+        for setting, g in variants.groupby("setting", sort=False):
+            name, _, step = setting.partition(" @ ")
+            base = [cot.get((r.policy, step, r.vx)) for r in g.itertuples()]
+            shift = g.assign(shift=100 * (g["cot"].to_numpy() / pd.Series(base, dtype=float).to_numpy() - 1))
+            by = shift.groupby("vx")["shift"]
+            vrows.append([name, hz(float(step[3:])), len(g["policy"].unique()),
+                          " / ".join(f"{lo:+.1f}..{hi:+.1f}" if pd.notna(lo) else "-"
+                                     for lo, hi in zip(by.min().reindex(speeds), by.max().reindex(speeds)))])
+        out += md.table(["variant", "at", "policies", "shift"], vrows)
+    out.append(f"\nCoT at {hz(REFERENCE)} by training step, mean (lowest..highest) over the policies trained there, "
+               f"at {per} m/s.\n")
+    ref = plain[plain["setting"] == f"dt={REFERENCE:g}"]
+    trows = []
+    for (gait, train_hz), g in ref.groupby(["gait", "train_hz"]):
+        by = g.groupby("vx")["cot"]
+        it_s = g.drop_duplicates("policy")["iteration_s"].dropna()
+        trows.append([gait, hz(1 / train_hz), len(g["policy"].unique()),
+                      " / ".join("-" if pd.isna(m) else f"{m:.3f} ({lo:.3f}..{hi:.3f})" for m, lo, hi in
+                                 zip(by.mean().reindex(speeds), by.min().reindex(speeds), by.max().reindex(speeds))),
+                      f"{it_s.median():.2f}" if len(it_s) else "-"])
+    out += md.table(["gait", "trained at", "policies", "CoT", "s per iteration (median over the priced)"], trows)
     return "\n".join(out) + "\n"
 
 
@@ -150,8 +235,7 @@ def main(argv: list[str] | None = None) -> int:
         policies = [policy_source(p) for p in args.policies]
         plans = [(name, cfg, policy, settings(cfg, steps, args.variants, args.variant_step))
                  for name, cfg, policy in policies]
-        prices = {name: iteration_seconds(src) if (src / CONFIG).is_file() else None
-                  for src, (name, _, _) in zip(args.policies, policies)}
+        prices = {name: price(src, args.out / name) for src, (name, _, _) in zip(args.policies, policies)}
     except (ConfigError, ValueError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -165,7 +249,8 @@ def main(argv: list[str] | None = None) -> int:
     df = with_shifts(pd.DataFrame(rows))
     df.to_csv(args.out / "convergence.csv", index=False)
     (args.out / "convergence.md").write_text(render(df))
-    print(f"{args.out / 'convergence.csv'}, {args.out / 'convergence.md'}")
+    (args.out / "summary.md").write_text(summary(df))
+    print(f"{args.out / 'convergence.csv'}, {args.out / 'convergence.md'}, {args.out / 'summary.md'}")
     return 0
 
 

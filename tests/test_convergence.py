@@ -194,3 +194,49 @@ def test_a_run_of_the_old_defaults_is_refused_with_the_overrides_that_resume_it(
         claim(tmp_path, compose(["train=smoke"]))
     assert "the stored run has eval.num_envs=3 eval.standstill_first=false)" in str(err.value)
     assert claim(tmp_path, compose(["train=smoke", "eval.num_envs=3", "eval.standstill_first=false"]))
+
+
+def _rows(policy, gait, train_hz, setting, cots, ran=5, it_s=None):
+    return [dict(policy=policy, gait=gait, train_hz=train_hz, setting=setting, vx=v, ran=ran, episodes=5, cot=c,
+                 speed=v, iteration_s=it_s) for v, c in zip((1.0, 2.0, 3.0), cots)]
+
+
+def test_the_summary_condenses_each_policy_variant_and_training_step():
+    from studies.convergence import summary, with_shifts
+
+    a = {"policy": "a", "gait": "trot", "train_hz": 100, "it_s": 2.0}
+    b = {"policy": "b", "gait": "trot", "train_hz": 200}
+    c = {"policy": "c", "gait": "trot", "train_hz": 100, "it_s": 3.0}
+    rows = (_rows(**a, setting="dt=0.01", cots=[1.1, 1.2, 1.3]) + _rows(**a, setting="dt=0.001", cots=[1.02, 1.0, 1.0])
+            + _rows(**a, setting="dt=0.0005", cots=[1.0, 1.0, 1.0])
+            + _rows(**a, setting="solver.iterations=4 @ dt=0.001", cots=[1.02 * 1.05, 1.0, 0.9])
+            + _rows(**b, setting="dt=0.005", cots=[2.0, 2.0, 2.0]) + _rows(**b, setting="dt=0.001", cots=[2.0, 2.0, 2.0])
+            + _rows(**b, setting="dt=0.0005", cots=[2.0, 2.0, None])
+            + _rows(**c, setting="dt=0.01", cots=[1.0, 1.0, 1.0]) + _rows(**c, setting="dt=0.001", cots=[3.0, 3.0, 3.0])
+            + _rows(**c, setting="dt=0.0005", cots=[3.0, 3.0, 3.0]))
+    text = summary(with_shifts(pd.DataFrame(rows)))
+    lines = text.splitlines()
+    assert "| a | 100 Hz | +10.0 / +20.0 / +30.0 | · | +2.0 / +0.0 / +0.0 | 1.000 / 1.000 / 1.000 | 5 / 5 / 5 | 2.00 |" in lines
+    assert "| b | 200 Hz | · | +0.0 / +0.0 / - | +0.0 / +0.0 / - | 2.000 / 2.000 / - | 5 / 5 / 5 | - |" in lines
+    assert "| largest \\|shift\\| |  | 66.7 | 0.0 | 2.0 |  |  |  |" in lines
+    assert "- 100 Hz: 6 of 6" in lines  # a: +10..+30%, c: -66.7% at every speed; too many to name
+    assert "- 1 kHz: 0 of 8" in lines and "- 200 Hz: 0 of 2" in lines
+    # the variant against the same policy's default at its own step, not against 2 kHz
+    assert "| solver.iterations=4 | 1 kHz | 1 | +5.0..+5.0 / +0.0..+0.0 / -10.0..-10.0 |" in lines
+    # the training step: mean and range over the policies trained there, the median price of the priced
+    assert "| trot | 100 Hz | 2 | 2.000 (1.000..3.000) / 2.000 (1.000..3.000) / 2.000 (1.000..3.000) | 2.50 |" in lines
+    assert "| trot | 200 Hz | 1 | 2.000 (2.000..2.000) / 2.000 (2.000..2.000) / - | - |" in lines
+
+
+def test_a_policys_price_is_kept_beside_its_evaluations_for_when_its_run_is_gone(tmp_path, monkeypatch):
+    import studies.convergence as conv
+
+    run, cache = tmp_path / "run", tmp_path / "out" / "p"
+    run.mkdir()
+    (run / "config.yaml").write_text("{}")
+    monkeypatch.setattr(conv, "CONFIG", "config.yaml")
+    monkeypatch.setattr(conv, "iteration_seconds", lambda _: 2.5)
+    assert conv.price(run, cache) == 2.5
+    assert json.loads((cache / "price.json").read_text()) == {"iteration_s": 2.5, "run": "run"}
+    assert conv.price(tmp_path / "exported", cache) == 2.5  # no run directory: the kept price
+    assert conv.price(tmp_path / "exported", tmp_path / "out" / "q") is None

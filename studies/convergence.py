@@ -25,6 +25,7 @@ import re
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import yaml
 
@@ -158,68 +159,84 @@ def _per_speed(values, fmt) -> str:
     return " / ".join("-" if v is None or pd.isna(v) else fmt(v) for v in values)
 
 
+def _speeds(df: pd.DataFrame) -> tuple[list[float], str]:
+    speeds = sorted(df["vx"].unique())
+    return speeds, "/".join(f"{v:g}" for v in speeds)
+
+
+def _step_table(plain: pd.DataFrame, tolerance_pct: float) -> list[str]:
+    """One line per policy: its shift against the finest step at each step, then the cells off."""
+    speeds, per = _speeds(plain)
+    steps = sorted({float(s[3:]) for s in plain["setting"]}, reverse=True)
+    coarse = [t for t in steps if t != REFERENCE]
+    pct = lambda x: f"{x:+.1f}"  # noqa: E731
+    rows = []
+    for policy, g in plain.groupby("policy", sort=False):
+        at = {t: g[g["setting"] == f"dt={t:g}"].set_index("vx") for t in steps}
+        ref, it_s = at[REFERENCE], g["iteration_s"].dropna()
+        rows.append([policy, hz(1 / g["train_hz"].iloc[0]),
+                     *(_per_speed(at[t]["cot_shift_pct"].reindex(speeds), pct) if len(at[t]) else "·" for t in coarse),
+                     _per_speed(ref["cot"].reindex(speeds), lambda x: f"{x:.3f}"),
+                     _per_speed(ref["ran"].reindex(speeds), lambda x: f"{x:.0f}"),
+                     f"{it_s.iloc[0]:.2f}" if len(it_s) else "-"])
+    shifts = {t: plain[plain["setting"] == f"dt={t:g}"] for t in coarse}
+    rows.append(["largest |shift|", "", *(f"{shifts[t]['cot_shift_pct'].abs().max():.1f}" for t in coarse), "", "", ""])
+    out = [f"CoT shift (%) against the same policy at {hz(REFERENCE)}, at {per} m/s; '·': coarser than its training "
+           f"step, '-': no episode ran 10 s.\n",
+           *md.table(["policy", "trained at", *map(hz, coarse), f"CoT at {hz(REFERENCE)}", f"ran at {hz(REFERENCE)}",
+                      "s per iteration"], rows),
+           f"\nCells more than {tolerance_pct:g}% off, per step:"]
+    for t, at in shifts.items():
+        off = at[at["cot_shift_pct"].abs() > tolerance_pct]
+        named = ", ".join(f"{r.policy} at {r.vx:g} m/s ({r.cot_shift_pct:+.1f}%)" for r in off.itertuples())
+        out.append(f"- {hz(t)}: {len(off)} of {at['cot_shift_pct'].notna().sum()}"
+                   + (f": {named}" if 0 < len(off) <= 3 else ""))
+    return out
+
+
+def _variant_table(variants: pd.DataFrame, plain: pd.DataFrame) -> list[str]:
+    """One line per variant: the range over the policies of its shift against the same policy's
+    defaults at the variant's own step."""
+    speeds, per = _speeds(plain)
+    cot = plain.set_index(["policy", "setting", "vx"])["cot"]
+    rows = []
+    for setting, g in variants.groupby("setting", sort=False):
+        name, _, step = setting.partition(" @ ")
+        base = np.array([cot.get((r.policy, step, r.vx), np.nan) for r in g.itertuples()], dtype=float)
+        by = g.assign(shift=100 * (g["cot"].to_numpy(dtype=float) / base - 1)).groupby("vx")["shift"]
+        rows.append([name, hz(float(step[3:])), g["policy"].nunique(),
+                     " / ".join(f"{lo:+.1f}..{hi:+.1f}" if pd.notna(lo) else "-"
+                                for lo, hi in zip(by.min().reindex(speeds), by.max().reindex(speeds)))])
+    return [f"Solver and contact variants: CoT shift (%) against the same policy with the defaults at the same step, "
+            f"lowest to highest over the policies, at {per} m/s.\n", *md.table(["variant", "at", "policies", "shift"], rows)]
+
+
+def _training_table(plain: pd.DataFrame) -> list[str]:
+    """One line per gait and training step: CoT at the finest step over the policies trained there."""
+    speeds, per = _speeds(plain)
+    rows = []
+    for (gait, train_hz), g in plain[plain["setting"] == f"dt={REFERENCE:g}"].groupby(["gait", "train_hz"]):
+        by = g.groupby("vx")["cot"]
+        it_s = g.drop_duplicates("policy")["iteration_s"].dropna()
+        rows.append([gait, hz(1 / train_hz), g["policy"].nunique(),
+                     " / ".join("-" if pd.isna(m) else f"{m:.3f} ({lo:.3f}..{hi:.3f})" for m, lo, hi in
+                                zip(by.mean().reindex(speeds), by.min().reindex(speeds), by.max().reindex(speeds))),
+                     f"{it_s.median():.2f}" if len(it_s) else "-"])
+    return [f"CoT at {hz(REFERENCE)} by training step, mean (lowest..highest) over the policies trained there, "
+            f"at {per} m/s.\n",
+            *md.table(["gait", "trained at", "policies", "CoT", "s per iteration (median over the priced)"], rows)]
+
+
 def summary(df: pd.DataFrame, tolerance_pct: float = 3.0) -> str:
     """The study in three tables: each policy's CoT shift at each step against the finest, the solver
     and contact variants against the same policy at their own step, and each training step's CoT at the
     finest step over the policies trained there (their seeds)."""
-    speeds = sorted(df["vx"].unique())
-    per = "/".join(f"{v:g}" for v in speeds)
-    steps = sorted({float(s[3:]) for s in df["setting"] if s.startswith("dt=")}, reverse=True)
-    plain = df[df["setting"].str.startswith("dt=")]
-    cot = plain.set_index(["policy", "setting", "vx"])["cot"]
-    pct = lambda x: f"{x:+.1f}"  # noqa: E731
-    out = [f"CoT shift (%) against the same policy at {hz(REFERENCE)}, at {per} m/s; '·': coarser than its training "
-           f"step, '-': no episode ran 10 s.\n"]
-    cols = ["policy", "trained at", *(hz(t) for t in steps if t != REFERENCE), f"CoT at {hz(REFERENCE)}",
-            f"ran at {hz(REFERENCE)}", "s per iteration"]
-    rows = []
-    for policy, g in plain.groupby("policy", sort=False):
-        at = {t: g[g["setting"] == f"dt={t:g}"].set_index("vx") for t in steps}
-        shift = [_per_speed(at[t]["cot_shift_pct"].reindex(speeds), pct) if len(at[t]) else "·"
-                 for t in steps if t != REFERENCE]
-        ref = at[REFERENCE]
-        it_s = g["iteration_s"].dropna()
-        rows.append([policy, hz(1 / g["train_hz"].iloc[0]), *shift,
-                     _per_speed(ref["cot"].reindex(speeds), lambda x: f"{x:.3f}"),
-                     _per_speed(ref["ran"].reindex(speeds), lambda x: f"{x:.0f}"),
-                     f"{it_s.iloc[0]:.2f}" if len(it_s) else "-"])
-    worst = [plain.loc[plain["setting"] == f"dt={t:g}", "cot_shift_pct"].abs().max() for t in steps if t != REFERENCE]
-    rows.append(["largest |shift|", "", *(f"{w:.1f}" for w in worst), "", "", ""])
-    out += md.table(cols, rows)
-    out.append(f"\nCells more than {tolerance_pct:g}% off, per step:")
-    for t in (t for t in steps if t != REFERENCE):
-        at = plain[plain["setting"] == f"dt={t:g}"]
-        off = at[at["cot_shift_pct"].abs() > tolerance_pct]
-        named = ", ".join(f"{r.policy} at {r.vx:g} m/s ({r.cot_shift_pct:+.1f}%)" for r in off.itertuples())
-        out.append(f"- {hz(t)}: {len(off)} of {at['cot_shift_pct'].notna().sum()}" + (f": {named}" if 0 < len(off) <= 3 else ""))
-    out.append("")
-    variants = df[~df["setting"].str.startswith("dt=")]
+    is_step = df["setting"].str.startswith("dt=")
+    plain, variants = df[is_step], df[~is_step]
+    out = _step_table(plain, tolerance_pct) + [""]
     if len(variants):
-        out.append(f"Solver and contact variants: CoT shift (%) against the same policy with the defaults at the "
-                   f"same step, lowest to highest over the policies, at {per} m/s.\n")
-        vrows = []
-        for setting, g in variants.groupby("setting", sort=False):
-            name, _, step = setting.partition(" @ ")
-            base = [cot.get((r.policy, step, r.vx)) for r in g.itertuples()]
-            shift = g.assign(shift=100 * (g["cot"].to_numpy() / pd.Series(base, dtype=float).to_numpy() - 1))
-            by = shift.groupby("vx")["shift"]
-            vrows.append([name, hz(float(step[3:])), len(g["policy"].unique()),
-                          " / ".join(f"{lo:+.1f}..{hi:+.1f}" if pd.notna(lo) else "-"
-                                     for lo, hi in zip(by.min().reindex(speeds), by.max().reindex(speeds)))])
-        out += md.table(["variant", "at", "policies", "shift"], vrows)
-    out.append(f"\nCoT at {hz(REFERENCE)} by training step, mean (lowest..highest) over the policies trained there, "
-               f"at {per} m/s.\n")
-    ref = plain[plain["setting"] == f"dt={REFERENCE:g}"]
-    trows = []
-    for (gait, train_hz), g in ref.groupby(["gait", "train_hz"]):
-        by = g.groupby("vx")["cot"]
-        it_s = g.drop_duplicates("policy")["iteration_s"].dropna()
-        trows.append([gait, hz(1 / train_hz), len(g["policy"].unique()),
-                      " / ".join("-" if pd.isna(m) else f"{m:.3f} ({lo:.3f}..{hi:.3f})" for m, lo, hi in
-                                 zip(by.mean().reindex(speeds), by.min().reindex(speeds), by.max().reindex(speeds))),
-                      f"{it_s.median():.2f}" if len(it_s) else "-"])
-    out += md.table(["gait", "trained at", "policies", "CoT", "s per iteration (median over the priced)"], trows)
-    return "\n".join(out) + "\n"
+        out += _variant_table(variants, plain) + [""]
+    return "\n".join(out + _training_table(plain)) + "\n"
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -156,7 +156,7 @@ def hz(timestep: float) -> str:
 
 
 def _per_speed(values, fmt) -> str:
-    return " / ".join("-" if v is None or pd.isna(v) else fmt(v) for v in values)
+    return " / ".join("-" if pd.isna(v) else fmt(v) for v in values)
 
 
 def _speeds(df: pd.DataFrame) -> tuple[list[float], str]:

@@ -156,7 +156,7 @@ class EvalConfig:
     # the others from env.init_*_noise perturbations of it; false: every episode perturbed
     standstill_first: bool = True
     # s, the physics step of the evaluation and the checkpoint selection (the policy keeps its rate,
-    # env.dt), never coarser than the training's: 1 kHz, where the CoT of 100-200 Hz-trained policies
+    # env.dt), never coarser than the training's: 1 kHz, where the CoT of 100-400 Hz-trained policies
     # stays within about 3% of its 2 kHz value at 1-3 m/s; None: the training's env.timestep
     physics_timestep: Optional[float] = 0.001
     energy: str = "signed"  # the tables' CoT: signed (eq. 23, the paper) | positive | absolute

@@ -104,6 +104,8 @@ def _run_claimed(cfg, dcfg: DictConfig, hc, run_dir: Path, multirun: bool) -> st
     try:
         resources.check_memory(cfg)
         resources.check_device(cfg)
+        if warning := resources.bf16_warning(cfg, resources.cpu_flags()):
+            print(warning, file=sys.stderr, flush=True)
         if cfg.train.distilling:  # every teacher read and checked before the directory is claimed
             from gait_sweep.run.distill import load_teachers
 

@@ -229,6 +229,25 @@ def test_automatic_thread_counts_are_the_jobs_share_and_explicit_ones_stay(compo
         compose(["torch_threads=-1"])
 
 
+def test_a_bfloat16_update_on_a_cpu_without_bfloat16_instructions_is_warned_of(compose, tmp_path):
+    from gait_sweep.run import resources
+
+    x86 = tmp_path / "x86"
+    x86.write_text("processor\t: 0\nmodel name\t: AMD EPYC\nflags\t\t: fpu sse2 avx2 avx512f\n\nprocessor\t: 1\n")
+    amx = tmp_path / "amx"
+    amx.write_text("processor\t: 0\nflags\t\t: fpu avx512f avx512_bf16 amx_bf16 amx_tile\n")
+    arm = tmp_path / "arm"
+    arm.write_text("processor\t: 0\nFeatures\t: fp asimd bf16 i8mm\n")
+    assert resources.cpu_flags(x86) == {"fpu", "sse2", "avx2", "avx512f"}
+    assert resources.cpu_flags(tmp_path / "none") is None
+    bf16 = compose(["ppo.mixed_precision=true"])
+    assert "ppo.mixed_precision=true on a CPU without" in resources.bf16_warning(bf16, resources.cpu_flags(x86))
+    assert resources.bf16_warning(bf16, resources.cpu_flags(amx)) is None
+    assert resources.bf16_warning(bf16, resources.cpu_flags(arm)) is None
+    assert resources.bf16_warning(bf16, None) is None  # the flags unknown: nothing claimed
+    assert resources.bf16_warning(compose([]), resources.cpu_flags(x86)) is None  # fp32
+
+
 def test_a_bad_value_from_the_command_line_names_the_override_not_the_group_file(compose):
     with pytest.raises(ConfigError) as err:
         compose(["control=torque", "control.prior.kp=-1.0"])

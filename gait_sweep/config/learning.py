@@ -37,7 +37,9 @@ class PPOConfig:
     obs_normalization: bool = True
     # How the PPO update is computed, not what it optimises; each still changes the rounding, so a run
     # with one switched on is another config (hashed) and a recipe change to measure:
-    mixed_precision: bool = False  # rsl-rl's use_mixed_precision: the update's matrix products in bfloat16
+    # rsl-rl's use_mixed_precision: the update's matrix products in bfloat16; faster only where the CPU
+    # or GPU computes bfloat16 natively (10x slower on a CPU without those instructions)
+    mixed_precision: bool = False
     compile_mode: Optional[str] = None  # rsl-rl's torch_compile_mode for actor and critic: default |
     #                                     max-autotune-no-cudagraphs; None: eager
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+from pathlib import Path
 
 import psutil
 
@@ -102,6 +103,34 @@ def check_memory(cfg: Config) -> None:
     if need > have:
         raise ConfigError(f"train.num_envs: {cfg.train.num_envs} envs x {cfg.train.num_steps_per_env} steps need about "
                           f"{need / 2**30:.1f} GiB, and {have / 2**30:.1f} GiB are available; lower train.num_envs")
+
+
+# CPU flags of bfloat16 matrix instructions (x86: AVX-512 BF16, AMX; Arm: the BF16 extension)
+BF16_FLAGS = frozenset({"avx512_bf16", "amx_bf16", "bf16"})
+
+
+def cpu_flags(cpuinfo: Path = Path("/proc/cpuinfo")) -> frozenset[str] | None:
+    """The first CPU's feature flags from /proc/cpuinfo (x86 "flags", Arm "Features"); None where the
+    file does not say (not Linux)."""
+    try:
+        lines = cpuinfo.read_text().splitlines()
+    except OSError:
+        return None
+    for line in lines:
+        key, _, value = line.partition(":")
+        if key.strip() in ("flags", "Features"):
+            return frozenset(value.split())
+    return None
+
+
+def bf16_warning(cfg: Config, flags: frozenset[str] | None) -> str | None:
+    """A line for a bfloat16 update on a CPU without bfloat16 matrix instructions, where torch emulates
+    it: the update ran 0.06x as fast as fp32 on such a CPU (docs/results/throughput.md)."""
+    if not cfg.ppo.mixed_precision or cfg.device != "cpu" or flags is None or flags & BF16_FLAGS:
+        return None
+    return ("warning: ppo.mixed_precision=true on a CPU without bfloat16 matrix instructions "
+            f"(none of {', '.join(sorted(BF16_FLAGS))} among its flags): the update will be many times slower "
+            "than fp32, not faster")
 
 
 def check_device(cfg: Config) -> None:

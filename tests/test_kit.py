@@ -54,7 +54,23 @@ def test_a_kit_of_nothing_unfinished_or_of_a_missing_source_says_so_in_one_line(
     broken = _job(tmp_path / "other", "gait=pace", [3])
     (broken / "run.json").unlink()
     assert main([str(tmp_path / "other"), "--out", str(tmp_path / "kit")]) == 2
-    assert capsys.readouterr().err == f"error: {broken / 'run.json'}: missing, so the job cannot be resumed elsewhere\n"
+    assert capsys.readouterr().err == (f"error: {broken / 'run.json'}: missing, so the job cannot be resumed elsewhere\n"
+                                       "error: 1 of 1 jobs not kept (see above)\n")
+
+
+def test_a_damaged_job_costs_the_other_jobs_of_a_sweep_nothing(tmp_path, capsys):
+    sweep = tmp_path / "sweep"
+    broken = _job(sweep, "gait=canter", [3])
+    (broken / ".hydra" / "overrides.yaml").unlink()
+    _job(sweep, "gait=pace", [50, 100])
+    out = tmp_path / "kit"
+    assert main([str(sweep), "--out", str(out)]) == 2
+    captured = capsys.readouterr()
+    assert (out / "gait=pace" / "model_100.pt").read_bytes() == b"weights 100"
+    assert not (out / "gait=canter").exists()
+    assert f"error: {broken / '.hydra' / 'overrides.yaml'}: missing" in captured.err
+    assert captured.err.endswith("error: 1 of 2 jobs not kept (see above)\n")
+    assert "to resume elsewhere" in captured.out
 
 
 @pytest.mark.slow

@@ -58,13 +58,18 @@ def main(argv: list[str] | None = None) -> int:
     if not jobs:
         print(f"{', '.join(map(str, args.sources))}: no unfinished job with a checkpoint; nothing kept")
         return 0
-    try:
-        for job in jobs:
+    failed = 0
+    for job in jobs:  # one damaged job never costs the others their kit
+        try:
             print(f"kept {keep(job, args.out)}")
-    except OSError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        except OSError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            failed += 1
+    if failed < len(jobs):
+        print(f"to resume elsewhere: copy each folder of {args.out} into its sweep directory and run the sweep's command")
+    if failed:
+        print(f"error: {failed} of {len(jobs)} jobs not kept (see above)", file=sys.stderr)
         return 2
-    print(f"to resume elsewhere: copy each folder of {args.out} into its sweep directory and run the sweep's command")
     return 0
 
 

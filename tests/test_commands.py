@@ -67,13 +67,25 @@ def test_the_env_judges_each_ended_episode_by_its_share_of_steps_on_the_gait(com
     env.close()
 
 
-def test_a_gait_threshold_needs_the_curriculum_and_a_gait(compose):
+def test_an_env_without_a_reference_gait_is_promoted_on_its_tracking_alone(compose):
+    # the torque default's curriculum judges the gait; gait=none has none to judge, so it must still grow
+    cfg = compose(["gait=none", "env.episode_length_s=0.2", "env.command.vx=[0.0,3.0]",
+                   "env.command.vx_levels=[0.0,2.0]", "env.command.curriculum.enabled=true",
+                   "env.command.curriculum.start_max=0.5", "env.command.curriculum.threshold=0.5",
+                   "env.command.curriculum.gait_threshold=0.5"])
+    env = GaitEnv(cfg, num_envs=4, seed=0)
+    for _ in range(10):
+        env.step(torch.zeros(4, 12))
+    assert env.gait.episode_match().tolist() == [0.0] * 4  # nothing is ever on a reference that is not there
+    assert env.commands.judged[1] == 1.0 and env.commands.vx_max == 1.0
+    env.close()
+
+
+def test_a_gait_threshold_needs_the_curriculum(compose):
     from gait_sweep.config import ConfigError
 
     with pytest.raises(ConfigError, match="env.command.curriculum.gait_threshold: 0.5 judges .* the curriculum is off"):
         compose(["gait=trot", "env.command.curriculum.gait_threshold=0.5"])
-    with pytest.raises(ConfigError, match="env.command.curriculum.gait_threshold: 0.5 judges .* gait none has no reference"):
-        compose(["gait=none", "env.command.curriculum.enabled=true", "env.command.curriculum.gait_threshold=0.5"])
     with pytest.raises(ConfigError, match=r"env.command.curriculum.gait_threshold: must be in \[0, 1\]"):
         CurriculumConfig(gait_threshold=1.5)
     assert compose(["gait=all", "env.command.curriculum.enabled=true",

@@ -43,7 +43,7 @@ class CurriculumConfig:
     tracking (gait_sweep/sim/commands.py). With `gait_threshold` > 0 those episodes must also have
     matched the reference gait in at least that share of their steps (walk-these-ways widens a gait's
     speed range only once its contact reward is high), so a gait is formed before it is asked to run
-    faster."""
+    faster. An env with no reference gait (gait=none) is judged on its tracking alone."""
 
     enabled: bool = False
     start_max: float = 1.0  # m/s, the first top of the vx range

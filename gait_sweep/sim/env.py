@@ -287,8 +287,10 @@ class GaitEnv(StepObservers, TrainingLog, VecEnv):
         time_out = ep_len >= self.max_episode_length
         done = terminated | time_out
         if self.cfg.env.command.curriculum.enabled and self.fixed_command is None:
+            # an env with no reference gait (gait=none) is judged on its tracking alone
+            match = xp.where(self.gait.has_reference(), self.gait.episode_match(), 1.0)
             self.commands.record(ar.to_numpy(self.episode_sums["lin_vel"][done] / self.lin_vel_episode_best),
-                                 ar.to_numpy(self.gait.episode_match()[done]))
+                                 ar.to_numpy(match[done]))
 
         extras = {"time_outs": torch.as_tensor(time_out & ~terminated, device=self.device),
                   "log": self._log(done, aborts, signals)}

@@ -35,7 +35,9 @@ def lever_episodes(sources: list[str]) -> pd.DataFrame:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="gait-sweep levers", description=__doc__.splitlines()[0])
-    ap.add_argument("sweeps", nargs="+", help="[LABEL=]SOURCE, one per lever: a sweep directory or an episodes.csv")
+    ap.add_argument("sweeps", nargs="+", help="[LABEL=]SOURCE, one per lever: a sweep directory, a folder of exported "
+                                              "policies with their eval.json, or an episodes.csv; a label given twice "
+                                              "is one lever")
     ap.add_argument("--gaits", help="only these gait rows (comma-separated)")
     ap.add_argument("--mode", help="only this constraint mode (soft or hard)")
     ap.add_argument("--out", type=Path, help="write the Markdown here (and the per-seed CSV beside it)")
@@ -52,7 +54,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.mode:
         df = df[df["mode"] == args.mode]
     if df.empty:
-        raise FileNotFoundError(f"{', '.join(args.sweeps)}: no evaluated episode of the gaits and mode asked for")
+        print(f"error: {', '.join(args.sweeps)}: no evaluated episode of the gaits and mode asked for", file=sys.stderr)
+        return 2
     rows = seed_rows(df)
     if args.baseline and args.baseline not in set(rows["lever"]):
         print(f"error: --baseline: no lever labelled {args.baseline!r} (the levers: {', '.join(dict.fromkeys(rows['lever']))})",

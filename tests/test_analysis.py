@@ -42,6 +42,25 @@ def _eval(sweep: Path, gait: str) -> dict:
     return json.loads((job / "eval.json").read_text())
 
 
+def test_a_folder_of_committed_policies_reads_as_a_sweep_of_their_evaluations(tmp_path):
+    from analysis.levers import main as levers_main
+
+    committed = Path(__file__).resolve().parents[1] / "docs/results/convergence/policies"
+    for name in ("trot_100hz_s1", "pace_100hz_s1"):
+        shutil.copytree(committed / name, tmp_path / "kept" / name)
+    (tmp_path / "kept" / "pace_100hz_s1" / "eval.json").unlink()
+    sweep = load_sweep(tmp_path / "kept")
+    by_gait = {j.gait: j for j in sweep.jobs}
+    assert sorted(by_gait) == ["pace", "trot"] and by_gait["trot"].seed == 1 and by_gait["trot"].action == "torque"
+    assert by_gait["trot"].eval is not None and len(by_gait["trot"].eval.commands) == 3
+    assert by_gait["pace"].eval is None
+    assert by_gait["pace"].problem == f"no eval.json beside {tmp_path / 'kept' / 'pace_100hz_s1' / 'policy.json'}"
+    assert len(load_sweep(tmp_path / "kept" / "trot_100hz_s1").jobs) == 1  # one policy's own folder
+    out = tmp_path / "levers.md"
+    assert levers_main([f"kept={tmp_path / 'kept'}", "--gaits", "trot", "--out", str(out)]) == 0
+    assert "| kept | trot | 1 | 0.84 (trot); ran 5/5; 0.97 m/s, CoT 0.40 |" in out.read_text()
+
+
 @pytest.mark.slow
 def test_multirun_end_builds_the_report_and_every_file_parses(sweep):
     rep = sweep / "report"

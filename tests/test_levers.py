@@ -55,9 +55,9 @@ def test_the_levers_command_tabulates_a_reports_episodes_and_refuses_an_empty_ch
     assert "| mine | half bound | 0 | 0.81 (half bound); ran 2/2; 0.95 m/s, CoT 1.50 |" in text
     assert "| mine | half bound | 2 | 1/2 | 1/2 | 1/2 | 1/2 | 0/2 |" in text
     assert (tmp_path / "t.csv").is_file()
-    with pytest.raises(FileNotFoundError, match="no evaluated episode"):
-        main([str(csv), "--gaits", "trot"])
     capsys.readouterr()
+    assert main([str(csv), "--gaits", "trot"]) == 2
+    assert capsys.readouterr().err == f"error: {csv}: no evaluated episode of the gaits and mode asked for\n"
     assert main([f"x={tmp_path / 'nowhere'}"]) == 2  # one line naming the source, no traceback
     assert "nowhere: no such directory" in capsys.readouterr().err
 

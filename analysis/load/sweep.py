@@ -348,8 +348,13 @@ def load_sweep(root: Path, evaluation: str = "eval") -> Sweep:
     job_dirs = rundir.run_dirs(root)
     mr = root / "multirun.yaml"
     if not job_dirs and not mr.is_file():
-        raise SweepError(f"{root}: not a gait_sweep sweep or run directory (no multirun.yaml, and no "
-                         f"job directory with .hydra/config.yaml)")
+        from gait_sweep.policy.export import exported_policies
+
+        sidecars = exported_policies(root)
+        if not sidecars:
+            raise SweepError(f"{root}: not a gait_sweep sweep or run directory, nor a folder of exported policies "
+                             f"(no multirun.yaml, no job directory with .hydra/config.yaml, no policy.json)")
+        return Sweep(root=root, jobs=[exported_job(side, root, evaluation) for side in sidecars])
     jobs = [_load_job(d, evaluation) for d in job_dirs]
     sweep = Sweep(root=root, jobs=jobs)
     if mr.is_file():
@@ -366,7 +371,6 @@ def teachers_of(root: Path) -> Sweep:
     export/ folder, in the run directory above)."""
     import json
 
-    from gait_sweep.policy.export import load_exported
     from gait_sweep.run.distill import TEACHERS_RECORD
 
     student = load_sweep(root)
@@ -379,18 +383,26 @@ def teachers_of(root: Path) -> Sweep:
             path = Path(entry["sidecar"])
             if path not in sidecars:
                 sidecars.append(path)
-    jobs = []
-    for side in sidecars:
+    return Sweep(root=root, jobs=[exported_job(side, root) for side in sidecars])
+
+
+def exported_job(sidecar: Path, root: Path, evaluation: str = "eval") -> Job:
+    """An exported policy read as a job: its sidecar's config and the evaluation beside it (or, for a
+    run's export/ folder, in the run directory above), so committed policies are analysed like runs."""
+    from gait_sweep.policy.export import load_exported
+
+    try:
+        cfg, _ = load_exported(sidecar)
+    except ConfigError as exc:
+        raise SweepError(f"{root}: an exported policy does not load ({exc})") from None
+    folder, name = sidecar.parent, f"{evaluation}.json"
+    found = next((f / name for f in (folder, folder.parent) if (f / name).is_file()), None)
+    job = Job(dir=folder, overrides={}, config=cfg, evaluation=evaluation)
+    if found is None:
+        job.problem = f"no {name} beside {sidecar}"
+    else:
         try:
-            cfg, _ = load_exported(side)
-        except ConfigError as exc:
-            raise SweepError(f"{root}: a teacher does not load ({exc})") from None
-        folder = side.parent
-        found = next((f / rundir.EVAL_JSON for f in (folder, folder.parent) if (f / rundir.EVAL_JSON).is_file()), None)
-        job = Job(dir=folder, overrides={}, config=cfg)
-        if found is None:
-            job.problem = f"no {rundir.EVAL_JSON} beside {side}"
-        else:
             job.eval = rundir.read_eval(found)
-        jobs.append(job)
-    return Sweep(root=root, jobs=jobs)
+        except (OSError, OutcomeError) as exc:
+            job.problem = f"{found} unreadable ({exc})"
+    return job

@@ -26,8 +26,8 @@ COMMANDS: dict[str, Command] = {
                                                "command), each change's success, duration and speed dip"),
     "select": Command("gait_sweep.run.selection", "re-score a run's checkpoints and choose one (selection.json)"),
     "export": Command("gait_sweep.policy.export", "a run's policy as policy.onnx, policy.json (sidecar) and policy.xml"),
-    "kit": Command("gait_sweep.run.kit", "each unfinished job's config and last checkpoint, kept to resume it on another "
-                                     "machine"),
+    "kit": Command("gait_sweep.run.kit", "each job of a sweep kept to carry it on on another machine: unfinished "
+                                     "ones with their last checkpoint, finished ones with their results"),
     "replay": Command("gait_sweep.policy.replay", "run an exported policy in plain MuJoCo with onnxruntime"),
     "animate": Command("gait_sweep.policy.animate", "an MP4 or GIF of a run or exported policy at any command"),
     "report": Command("analysis.__main__", "Tables 2-3, figures, animations and report.html of a sweep or reports"),

@@ -1,5 +1,6 @@
 """A job's kit: an unfinished job kept as its config record and last checkpoint, resumed on another
-machine (another directory) by the same command."""
+machine (another directory) by the same command; a finished one kept as its records, evaluation, export
+and training log, skipped there by the same command."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from gait_sweep.run.kit import main, unfinished
+from gait_sweep.run.kit import finished, main, unfinished
 
 
 def _job(root: Path, name: str, saved: list[int], done: bool = False) -> Path:
@@ -23,38 +24,58 @@ def _job(root: Path, name: str, saved: list[int], done: bool = False) -> Path:
         (job / f"model_{it}.pt").write_bytes(f"weights {it}".encode())
     if done:
         (job / "done.json").write_text('{"config_hash": "0123456789abcdef"}')
+        for name in FINISHED:
+            (job / name).parent.mkdir(exist_ok=True)
+            (job / name).write_text(name)
+        (job / "train.mcap").write_text("the training log: not kept")
+        (job / "eval.mcap.part").write_text("an unfinished write: not kept")
     return job
 
 
-def test_a_kit_keeps_only_unfinished_jobs_and_their_last_checkpoint(tmp_path, capsys):
+FINISHED = ["selection.json", "eval.json", "eval_speed_sweep.json", "eval.mcap", "events.out.tfevents.1.host.2.0",
+            "export/policy.onnx", "export/policy.json", "export/policy.xml"]
+
+
+RECORDS = [".hydra/config.yaml", ".hydra/overrides.yaml", "run.json"]
+
+
+def _kept(out: Path, job: str) -> list[str]:
+    return sorted(str(p.relative_to(out / job)) for p in (out / job).rglob("*") if p.is_file())
+
+
+def test_a_kit_keeps_an_unfinished_jobs_last_checkpoint_and_a_finished_jobs_results(tmp_path, capsys):
     sweep = tmp_path / "sweep"
     cut = _job(sweep, "gait=pace", [0, 50, 100])
-    _job(sweep, "gait=trot", [0, 50], done=True)
+    done = _job(sweep, "gait=trot", [0, 50], done=True)
     _job(sweep, "gait=canter", [])  # never reached a checkpoint: nothing to resume from
-    assert unfinished(sweep) == [cut]
+    assert unfinished(sweep) == [cut] and finished(sweep) == [done]
     out = tmp_path / "kit"
-    (out / "gait=pace").mkdir(parents=True)
-    (out / "gait=pace" / "model_50.pt").write_bytes(b"an older kit")
-    assert main([str(sweep), "--out", str(out)]) == 0
-    kept = sorted(str(p.relative_to(out)) for p in out.rglob("*") if p.is_file())
-    assert kept == ["gait=pace/.hydra/config.yaml", "gait=pace/.hydra/overrides.yaml", "gait=pace/model_100.pt",
-                    "gait=pace/run.json"]
+    for job in ("gait=pace", "gait=trot"):  # what an older kit left there
+        (out / job).mkdir(parents=True)
+        (out / job / "model_50.pt").write_bytes(b"an older kit")
+    assert main([str(sweep), "--out", str(out), "--no-finished"]) == 0
+    assert _kept(out, "gait=pace") == sorted([*RECORDS, "model_100.pt"])
     assert (out / "gait=pace" / "model_100.pt").read_bytes() == b"weights 100"
+    assert _kept(out, "gait=trot") == ["model_50.pt"]
     assert f"kept {out / 'gait=pace' / 'model_100.pt'}" in capsys.readouterr().out
+    assert main([str(sweep), "--out", str(out)]) == 0
+    assert _kept(out, "gait=trot") == sorted([*RECORDS, "done.json", *FINISHED])  # no checkpoint, no train.mcap
+    assert (out / "gait=trot" / "export" / "policy.onnx").read_text() == "export/policy.onnx"
+    assert f"kept {out / 'gait=trot'} (finished)" in capsys.readouterr().out
 
 
-def test_a_kit_of_nothing_unfinished_or_of_a_missing_source_says_so_in_one_line(tmp_path, capsys):
+def test_a_kit_of_nothing_to_keep_or_of_a_missing_source_says_so_in_one_line(tmp_path, capsys):
     sweep = tmp_path / "sweep"
-    _job(sweep, "gait=trot", [0], done=True)
+    _job(sweep, "gait=trot", [])
     assert main([str(sweep), "--out", str(tmp_path / "kit")]) == 0
-    assert "no unfinished job with a checkpoint; nothing kept" in capsys.readouterr().out
+    assert "no job with a checkpoint or done.json; nothing kept" in capsys.readouterr().out
     assert not (tmp_path / "kit").exists()
     assert main([str(tmp_path / "gone"), "--out", str(tmp_path / "kit")]) == 2
     assert capsys.readouterr().err == f"error: {tmp_path / 'gone'}: no such run or sweep directory\n"
     broken = _job(tmp_path / "other", "gait=pace", [3])
     (broken / "run.json").unlink()
     assert main([str(tmp_path / "other"), "--out", str(tmp_path / "kit")]) == 2
-    assert capsys.readouterr().err == (f"error: {broken / 'run.json'}: missing, so the job cannot be resumed elsewhere\n"
+    assert capsys.readouterr().err == (f"error: {broken / 'run.json'}: missing, so the job cannot be carried on elsewhere\n"
                                        "error: 1 of 1 jobs not kept (see above)\n")
 
 
@@ -70,7 +91,7 @@ def test_a_damaged_job_costs_the_other_jobs_of_a_sweep_nothing(tmp_path, capsys)
     assert not (out / "gait=canter").exists()
     assert f"error: {broken / '.hydra' / 'overrides.yaml'}: missing" in captured.err
     assert captured.err.endswith("error: 1 of 2 jobs not kept (see above)\n")
-    assert "to resume elsewhere" in captured.out
+    assert "to carry on elsewhere" in captured.out
 
 
 @pytest.mark.slow
@@ -92,3 +113,11 @@ def test_a_kept_job_resumes_in_another_directory_from_its_checkpoint(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     assert "resuming from model_2.pt: iterations 3..3" in r.stdout
     assert (second / "model_3.pt").is_file() and (second / "done.json").is_file()
+    # finished, its kit carries it on to a third machine, where the same command skips it
+    assert main([str(second), "--out", str(tmp_path / "kit_done")]) == 0
+    third = tmp_path / "machine_c" / "job"
+    shutil.copytree(tmp_path / "kit_done" / "job", third)
+    assert not list(third.glob("model_*.pt"))
+    r = train(third)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "already complete (done.json, same config): skipped" in r.stdout

@@ -371,14 +371,12 @@ def teachers_of(root: Path) -> Sweep:
     export/ folder, in the run directory above)."""
     import json
 
-    from gait_sweep.run.distill import TEACHERS_RECORD
-
     student = load_sweep(root)
     sidecars: list[Path] = []
     for job in student.jobs:
-        record = job.dir / TEACHERS_RECORD
+        record = job.dir / rundir.TEACHERS_RECORD
         if not record.is_file():
-            raise SweepError(f"{job.dir}: no {TEACHERS_RECORD} (not a distilled run)")
+            raise SweepError(f"{job.dir}: no {rundir.TEACHERS_RECORD} (not a distilled run)")
         for entry in json.loads(record.read_text()).values():
             path = Path(entry["sidecar"])
             if path not in sidecars:

@@ -26,7 +26,6 @@ from gait_sweep.config import Config, ConfigError
 from gait_sweep.sim import observations
 
 TEACHER_CLASS = "gait_sweep.run.distill:TeacherSet"
-TEACHERS_RECORD = "teachers.json"  # RUN_DIR/teachers.json: what taught the run (sidecar, hashes)
 
 
 @dataclass(frozen=True)

@@ -1,12 +1,17 @@
-"""`gait-sweep kit SOURCE ... --out DIR`: what each unfinished job of a run or sweep needs to resume on
-another machine, kept as one small folder per job: its config record (.hydra/config.yaml,
-overrides.yaml), run.json and its last checkpoint. A training longer than one machine's life is then
-continued elsewhere: copy each kept folder into the sweep directory and run the sweep's command again.
+"""`gait-sweep kit SOURCE ... --out DIR`: what each job of a run or sweep needs to carry on on another
+machine, kept as one small folder per job.
 
-    gait-sweep kit runs/budget --out docs/results/budget/resume
-    cp -r docs/results/budget/resume/* runs/budget/    # on the next machine, then the same sweep command
+- An unfinished job: its config record (.hydra/config.yaml, overrides.yaml), run.json and its last
+  checkpoint, so the same command resumes it there.
+- A finished job (done.json): its records, its evaluations, its exported policy, its training log and
+  eval.mcap, but no checkpoint, so the same command skips it there and the sweep's report still has its
+  tables, footfall diagrams, animations and training curves. (--no-finished leaves them out.)
 
-Finished jobs (done.json) are not kept: their exported policies and evaluations go with their report.
+A sweep longer than one machine's life is then one sweep over several: copy the kept folders into the
+sweep directory on the next machine and run the sweep's command again.
+
+    gait-sweep kit runs/torque_grid --out docs/results/grid_kit
+    cp -r docs/results/grid_kit/* runs/torque_grid/    # on the next machine, then the same sweep command
 """
 
 from __future__ import annotations
@@ -16,9 +21,13 @@ import shutil
 import sys
 from pathlib import Path
 
+from gait_sweep.run import rundir
 from gait_sweep.run.rundir import CONFIG, DONE, OVERRIDES, RUN_RECORD, checkpoints, run_dirs
 
 KIT_FILES = (CONFIG, OVERRIDES, Path(RUN_RECORD))
+# what a finished job's report reads besides its records (the training log: TensorBoard's event files)
+FINISHED_GLOBS = (DONE, rundir.SELECTION, "eval*.json", rundir.EVAL_MCAP, rundir.TEACHERS_RECORD, "events.out.tfevents.*",
+                  *(f"{rundir.EXPORT_DIR}/{f}" for f in rundir.POLICY_FILES))
 
 
 def unfinished(root: Path) -> list[Path]:
@@ -26,47 +35,79 @@ def unfinished(root: Path) -> list[Path]:
     return [d for d in run_dirs(root) if checkpoints(d) and not (d / DONE).is_file()]
 
 
-def keep(run_dir: Path, out: Path) -> Path:
-    """run_dir's kit in out/<its name>/, its last checkpoint replacing any older one kept there."""
+def finished(root: Path) -> list[Path]:
+    return [d for d in run_dirs(root) if (d / DONE).is_file()]
+
+
+def _copy(src: Path, dest: Path) -> None:
+    """src to dest through a .part file, so that a kit cut off mid-copy never looks whole."""
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    partial = dest.with_name(dest.name + ".part")
+    shutil.copyfile(src, partial)
+    partial.replace(dest)
+
+
+def _records(run_dir: Path, dest: Path) -> None:
     missing = [str(run_dir / f) for f in KIT_FILES if not (run_dir / f).is_file()]
     if missing:
-        raise FileNotFoundError(f"{missing[0]}: missing, so the job cannot be resumed elsewhere")
-    last = checkpoints(run_dir)[-1]
-    dest = out / run_dir.name
+        raise FileNotFoundError(f"{missing[0]}: missing, so the job cannot be carried on elsewhere")
     for f in KIT_FILES:
-        (dest / f).parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(run_dir / f, dest / f)
-    partial = dest / (last.name + ".part")  # a kit cut off mid-copy never looks whole
-    shutil.copyfile(last, partial)
-    partial.replace(dest / last.name)
+        _copy(run_dir / f, dest / f)
+
+
+def keep(run_dir: Path, out: Path) -> Path:
+    """An unfinished run_dir's kit in out/<its name>/, its last checkpoint replacing any older one kept there."""
+    dest = out / run_dir.name
+    _records(run_dir, dest)
+    last = checkpoints(run_dir)[-1]
+    _copy(last, dest / last.name)
     for old in checkpoints(dest):
         if old.name != last.name:
             old.unlink()
     return dest / last.name
 
 
+def keep_finished(run_dir: Path, out: Path) -> Path:
+    """A finished run_dir's kit in out/<its name>/: its records, evaluations, export and training log;
+    a checkpoint kept there from when it was unfinished is dropped (the job is done)."""
+    dest = out / run_dir.name
+    _records(run_dir, dest)
+    for pattern in FINISHED_GLOBS:
+        for f in sorted(run_dir.glob(pattern)):
+            if f.is_file() and not f.name.endswith(".part"):
+                _copy(f, dest / f.relative_to(run_dir))
+    for old in checkpoints(dest):
+        old.unlink()
+    return dest
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="gait-sweep kit", description=__doc__.splitlines()[0])
     ap.add_argument("sources", nargs="+", type=Path, help="a run directory or a sweep directory")
     ap.add_argument("--out", type=Path, required=True, help="the folder that holds one kit per job")
+    ap.add_argument("--no-finished", action="store_true", help="keep only the unfinished jobs")
     args = ap.parse_args(argv)
     for source in args.sources:
         if not source.is_dir():
             print(f"error: {source}: no such run or sweep directory", file=sys.stderr)
             return 2
-    jobs = [job for source in args.sources for job in unfinished(source)]
+    jobs = [(job, keep) for source in args.sources for job in unfinished(source)]
+    if not args.no_finished:
+        jobs += [(job, keep_finished) for source in args.sources for job in finished(source)]
     if not jobs:
-        print(f"{', '.join(map(str, args.sources))}: no unfinished job with a checkpoint; nothing kept")
+        print(f"{', '.join(map(str, args.sources))}: no job with a checkpoint or done.json; nothing kept")
         return 0
     failed = 0
-    for job in jobs:  # one damaged job never costs the others their kit
+    for job, kept in jobs:  # one damaged job never costs the others their kit
         try:
-            print(f"kept {keep(job, args.out)}")
+            where = kept(job, args.out)
+            print(f"kept {where}" + (" (finished)" if kept is keep_finished else ""))
         except OSError as exc:
             print(f"error: {exc}", file=sys.stderr)
             failed += 1
     if failed < len(jobs):
-        print(f"to resume elsewhere: copy each folder of {args.out} into its sweep directory and run the sweep's command")
+        print(f"to carry on elsewhere: copy each folder of {args.out} into its sweep directory and run the sweep's "
+              "command (finished jobs are skipped, unfinished ones resume)")
     if failed:
         print(f"error: {failed} of {len(jobs)} jobs not kept (see above)", file=sys.stderr)
         return 2

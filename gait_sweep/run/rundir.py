@@ -34,6 +34,7 @@ EXPORT_DIR = "export"
 POLICY_ONNX, POLICY_XML, POLICY_SIDECAR = "policy.onnx", "policy.xml", "policy.json"
 POLICY_FILES = (POLICY_ONNX, POLICY_SIDECAR, POLICY_XML)
 RUN_RECORD, DONE, FAILED = "run.json", "done.json", "failed.txt"
+TEACHERS_RECORD = "teachers.json"  # a distilled run's teachers (sidecar, hashes): gait_sweep.run.distill
 LOCK = "lock"  # held by the process that runs the job (RunLock)
 HYDRA_DIR = Path(".hydra")
 

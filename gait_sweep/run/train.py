@@ -19,7 +19,7 @@ from gait_sweep.config import Config, config_json
 from gait_sweep.logs.mcap_log import KILLED_SUFFIX, PART_SUFFIX, McapLog, finalize_part
 from gait_sweep.logs.steplog import StepLogger
 from gait_sweep.run.resources import cpu_share
-from gait_sweep.run.rundir import checkpoints, write_text
+from gait_sweep.run.rundir import TEACHERS_RECORD, checkpoints, write_text
 from gait_sweep.run.training_writer import CLASS_NAME as TRAINING_WRITER
 from gait_sweep.sim.env import GaitEnv, env_device
 
@@ -228,7 +228,7 @@ def train(cfg: Config, run_dir: Path) -> None:
     runner, env = make_runner(cfg, run_dir, distill=distill)
     resume = None
     if distill:
-        from gait_sweep.run.distill import RESUME, TEACHERS_RECORD, load_teachers, teachers_record
+        from gait_sweep.run.distill import RESUME, load_teachers, teachers_record
 
         resume = RESUME
         write_text(run_dir / TEACHERS_RECORD, teachers_record(load_teachers(cfg)))

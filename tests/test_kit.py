@@ -28,11 +28,12 @@ def _job(root: Path, name: str, saved: list[int], done: bool = False) -> Path:
             (job / name).parent.mkdir(exist_ok=True)
             (job / name).write_text(name)
         (job / "train.mcap").write_text("the training log: not kept")
+        (job / "eval.mcap").write_text("eval.mcap")
         (job / "eval.mcap.part").write_text("an unfinished write: not kept")
     return job
 
 
-FINISHED = ["selection.json", "eval.json", "eval_speed_sweep.json", "eval.mcap", "events.out.tfevents.1.host.2.0",
+FINISHED = ["selection.json", "eval.json", "eval_speed_sweep.json", "events.out.tfevents.1.host.2.0",
             "export/policy.onnx", "export/policy.json", "export/policy.xml"]
 
 
@@ -60,6 +61,8 @@ def test_a_kit_keeps_an_unfinished_jobs_last_checkpoint_and_a_finished_jobs_resu
     assert f"kept {out / 'gait=pace' / 'model_100.pt'}" in capsys.readouterr().out
     assert main([str(sweep), "--out", str(out)]) == 0
     assert _kept(out, "gait=trot") == sorted([*RECORDS, "done.json", *FINISHED])  # no checkpoint, no train.mcap
+    assert main([str(sweep), "--out", str(out), "--mcap"]) == 0
+    assert _kept(out, "gait=trot") == sorted([*RECORDS, "done.json", *FINISHED, "eval.mcap"])
     assert (out / "gait=trot" / "export" / "policy.onnx").read_text() == "export/policy.onnx"
     assert f"kept {out / 'gait=trot'} (finished)" in capsys.readouterr().out
 

@@ -3,9 +3,11 @@ machine, kept as one small folder per job.
 
 - An unfinished job: its config record (.hydra/config.yaml, overrides.yaml), run.json and its last
   checkpoint, so the same command resumes it there.
-- A finished job (done.json): its records, its evaluations, its exported policy, its training log and
-  eval.mcap, but no checkpoint, so the same command skips it there and the sweep's report still has its
-  tables, footfall diagrams, animations and training curves. (--no-finished leaves them out.)
+- A finished job (done.json): its records, its evaluations, its exported policy and its training log
+  (about 1.6 MB for a torque job), but no checkpoint, so the same command skips it there and the sweep's
+  report still has its tables, policy and training curves. Its eval.mcap (about 35 MB), which the
+  footfall diagrams and animations are drawn from, only with --mcap: a report made before the move
+  keeps those pictures. (--no-finished leaves finished jobs out.)
 
 A sweep longer than one machine's life is then one sweep over several: copy the kept folders into the
 sweep directory on the next machine and run the sweep's command again.
@@ -17,6 +19,7 @@ sweep directory on the next machine and run the sweep's command again.
 from __future__ import annotations
 
 import argparse
+import functools
 import shutil
 import sys
 from pathlib import Path
@@ -26,7 +29,7 @@ from gait_sweep.run.rundir import CONFIG, DONE, OVERRIDES, RUN_RECORD, checkpoin
 
 KIT_FILES = (CONFIG, OVERRIDES, Path(RUN_RECORD))
 # what a finished job's report reads besides its records (the training log: TensorBoard's event files)
-FINISHED_GLOBS = (DONE, rundir.SELECTION, "eval*.json", rundir.EVAL_MCAP, rundir.TEACHERS_RECORD, "events.out.tfevents.*",
+FINISHED_GLOBS = (DONE, rundir.SELECTION, "eval*.json", rundir.TEACHERS_RECORD, "events.out.tfevents.*",
                   *(f"{rundir.EXPORT_DIR}/{f}" for f in rundir.POLICY_FILES))
 
 
@@ -67,12 +70,12 @@ def keep(run_dir: Path, out: Path) -> Path:
     return dest / last.name
 
 
-def keep_finished(run_dir: Path, out: Path) -> Path:
-    """A finished run_dir's kit in out/<its name>/: its records, evaluations, export and training log;
-    a checkpoint kept there from when it was unfinished is dropped (the job is done)."""
+def keep_finished(run_dir: Path, out: Path, mcap: bool = False) -> Path:
+    """A finished run_dir's kit in out/<its name>/: its records, evaluations, export and training log
+    (and with mcap its eval.mcap); a checkpoint kept there from when it was unfinished is dropped."""
     dest = out / run_dir.name
     _records(run_dir, dest)
-    for pattern in FINISHED_GLOBS:
+    for pattern in FINISHED_GLOBS + ((rundir.EVAL_MCAP,) if mcap else ()):
         for f in sorted(run_dir.glob(pattern)):
             if f.is_file() and not f.name.endswith(".part"):
                 _copy(f, dest / f.relative_to(run_dir))
@@ -86,6 +89,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("sources", nargs="+", type=Path, help="a run directory or a sweep directory")
     ap.add_argument("--out", type=Path, required=True, help="the folder that holds one kit per job")
     ap.add_argument("--no-finished", action="store_true", help="keep only the unfinished jobs")
+    ap.add_argument("--mcap", action="store_true", help="keep a finished job's eval.mcap too (its footfall "
+                                                        "diagrams and animations; about 35 MB a torque job)")
     args = ap.parse_args(argv)
     for source in args.sources:
         if not source.is_dir():
@@ -93,7 +98,8 @@ def main(argv: list[str] | None = None) -> int:
             return 2
     jobs = [(job, keep) for source in args.sources for job in unfinished(source)]
     if not args.no_finished:
-        jobs += [(job, keep_finished) for source in args.sources for job in finished(source)]
+        done = functools.partial(keep_finished, mcap=args.mcap)
+        jobs += [(job, done) for source in args.sources for job in finished(source)]
     if not jobs:
         print(f"{', '.join(map(str, args.sources))}: no job with a checkpoint or done.json; nothing kept")
         return 0
@@ -101,7 +107,7 @@ def main(argv: list[str] | None = None) -> int:
     for job, kept in jobs:  # one damaged job never costs the others their kit
         try:
             where = kept(job, args.out)
-            print(f"kept {where}" + (" (finished)" if kept is keep_finished else ""))
+            print(f"kept {where}" + ("" if kept is keep else " (finished)"))
         except OSError as exc:
             print(f"error: {exc}", file=sys.stderr)
             failed += 1

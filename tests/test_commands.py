@@ -42,12 +42,17 @@ def test_a_gait_threshold_holds_the_range_until_the_gait_is_matched():
     assert plain.vx_max == 1.5
 
 
-def test_the_env_judges_each_ended_episode_by_its_share_of_steps_on_the_gait(compose):
-    cfg = compose(["gait=trot", "env.episode_length_s=0.2", "env.command.vx=[0.0,3.0]",
+def _judged_env(compose, gait: str) -> GaitEnv:
+    """4 envs of 0.2 s episodes under a curriculum that judges the gait (gait_threshold 0.5)."""
+    cfg = compose([f"gait={gait}", "env.episode_length_s=0.2", "env.command.vx=[0.0,3.0]",
                    "env.command.vx_levels=[0.0,2.0]", "env.command.curriculum.enabled=true",
                    "env.command.curriculum.start_max=0.5", "env.command.curriculum.threshold=0.5",
                    "env.command.curriculum.gait_threshold=0.5"])
-    env = GaitEnv(cfg, num_envs=4, seed=0)
+    return GaitEnv(cfg, num_envs=4, seed=0)
+
+
+def test_the_env_judges_each_ended_episode_by_its_share_of_steps_on_the_gait(compose):
+    env = _judged_env(compose, "trot")
     on_gait = np.zeros(4)
     for _ in range(9):
         env.step(torch.zeros(4, 12))
@@ -69,11 +74,7 @@ def test_the_env_judges_each_ended_episode_by_its_share_of_steps_on_the_gait(com
 
 def test_an_env_without_a_reference_gait_is_promoted_on_its_tracking_alone(compose):
     # the torque default's curriculum judges the gait; gait=none has none to judge, so it must still grow
-    cfg = compose(["gait=none", "env.episode_length_s=0.2", "env.command.vx=[0.0,3.0]",
-                   "env.command.vx_levels=[0.0,2.0]", "env.command.curriculum.enabled=true",
-                   "env.command.curriculum.start_max=0.5", "env.command.curriculum.threshold=0.5",
-                   "env.command.curriculum.gait_threshold=0.5"])
-    env = GaitEnv(cfg, num_envs=4, seed=0)
+    env = _judged_env(compose, "none")
     for _ in range(10):
         env.step(torch.zeros(4, 12))
     assert env.gait.episode_match().tolist() == [0.0] * 4  # nothing is ever on a reference that is not there

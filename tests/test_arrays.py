@@ -42,6 +42,7 @@ def random_signals(rng: np.random.Generator) -> rewards.Signals:
         air_time=2.0 * rng.random((N, 4)), roll=0.2 * u(N), pitch=0.2 * u(N), base_height=0.5 + 0.1 * u(N),
         base_height_target=0.56, base_vz=u(N), prev_base_vz=u(N), gait_live=b(N),
         gait_desired=np.where(b(N, 1), contact, b(N, 4)),  # half the envs on their desired set
+        gait_next=b(N, 4),
         gait_set=b(N),
     )
 
@@ -54,6 +55,7 @@ def torch_signals(s: rewards.Signals) -> rewards.Signals:
     {}, {"foot_clearance_form": "product", "gait_form": "per_foot", "gait_gate": "tracking", "only_positive": True},
     {"gait_form": "signed", "v_scale_dt": False}, {"gait_gate": "linear", "gait_gate_floor": 0.2},
     {"gait_form": "per_foot", "gait_error_sigma": 0.25},
+    {"gait_error_sigma": 0.25, "gait_error_form": "transition"},
 ])
 def test_every_reward_term_and_the_table_agree_on_both_kinds(constants):
     from gait_sweep.config import RewardConfig

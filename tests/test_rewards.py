@@ -18,7 +18,8 @@ def signals(n: int = 2, **over) -> R.Signals:
         foot_height=z4.copy(), foot_vel=np.zeros((n, 4, 3)), contact=np.ones((n, 4), dtype=bool),
         touchdown=np.zeros((n, 4), dtype=bool), air_time=z4.copy(), roll=np.zeros(n), pitch=np.zeros(n),
         base_height=np.full(n, 0.56), base_height_target=0.56, base_vz=np.zeros(n), prev_base_vz=np.zeros(n),
-        gait_desired=np.zeros((n, 4), dtype=bool), gait_live=np.zeros(n, dtype=bool),
+        gait_desired=np.zeros((n, 4), dtype=bool), gait_next=np.zeros((n, 4), dtype=bool),
+        gait_live=np.zeros(n, dtype=bool),
     )
     base.update(over)
     base.setdefault("gait_set", base["gait_live"])
@@ -266,6 +267,24 @@ def test_a_gait_error_scales_every_reward_term_down_and_leaves_the_costs():
     assert np.all(plain["lin_vel"] > 0) and np.all(plain["joint_torque"] < 0)  # both kinds are exercised
     with pytest.raises(ConfigError, match="reward.constants.gait_error_sigma: must be >= 0"):
         RewardConstants(gait_error_sigma=-0.1)
+
+
+def test_a_transition_tolerant_gait_error_spares_the_overlaps_and_flights_between_two_beats():
+    lf_rh, rf_lh = [True, False, False, True], [False, True, True, False]  # a trot's two beats
+    contact = np.array([[True] * 4,  # the four-foot overlap between them
+                        [False] * 4,  # the flight between them
+                        [True, True, False, True],  # three feet: one off the overlap
+                        [True, False, False, False],  # one foot of the beat lifted early: one off
+                        rf_lh])  # the next beat before the tracker moved: every foot off the set
+    desired, nxt = np.array([lf_rh] * 5), np.array([rf_lh] * 5)
+    s = signals(5, contact=contact, gait_desired=desired, gait_next=nxt, gait_live=np.ones(5, dtype=bool))
+    on_set = R.gait_error_factor(s, RewardConstants(gait_error_sigma=0.25))
+    assert on_set.tolist() == pytest.approx(np.exp(-4.0 * np.array([0.5, 0.5, 0.25, 0.25, 1.0])))
+    tolerant = R.gait_error_factor(s, RewardConstants(gait_error_sigma=0.25, gait_error_form="transition"))
+    # the next beat is two feet off the overlap and the flight (in the env the tracker moves on it first)
+    assert tolerant.tolist() == pytest.approx(np.exp(-4.0 * np.array([0.0, 0.0, 0.25, 0.25, 0.5])))
+    with pytest.raises(ConfigError, match="reward.constants.gait_error_form"):
+        RewardConstants(gait_error_form="smooth")
 
 
 def test_swing_height_pays_feet_at_the_desired_sets_reference_height():

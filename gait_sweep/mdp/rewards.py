@@ -75,6 +75,11 @@ class RewardConstants:
     # the four feet off the desired contact set, so that a gait error scales all the pay down rather
     # than competing with it (walk-these-ways' positive x exp(negative / sigma)); 0: off
     gait_error_sigma: float = 0.0
+    # what that e counts a foot wrong against: "set", the desired set alone; "transition", the nearest
+    # of the desired set, its union with the next set (the overlap between two beats) and their
+    # intersection (the flight between them), so the sets a gait passes through between beats are no
+    # error, where "set" scales a trot's four-foot overlaps down by exp(-2 / sigma)
+    gait_error_form: str = "set"
     # swing_height's reference: the height (m) a foot the desired set leaves in the air should hold,
     # and the kernel's width (m^2 of summed squared error) over which its pay falls to 1/e
     swing_height_target: float = 0.08
@@ -92,6 +97,7 @@ class RewardConstants:
         one_of("reward.constants", self, "foot_clearance_form", ("printed", "product"))
         one_of("reward.constants", self, "gait_form", ("exact", "per_foot", "signed"))
         one_of("reward.constants", self, "gait_gate", ("none", "tracking", "linear"))
+        one_of("reward.constants", self, "gait_error_form", ("set", "transition"))
 
 
 class RewardSettings(Protocol):
@@ -128,6 +134,7 @@ class Signals:
     base_vz: Array  # (N,) world frame
     prev_base_vz: Array  # (N,)
     gait_desired: Array  # (N, 4) bool: the tracker's desired contact set (all False without a gait)
+    gait_next: Array  # (N, 4) bool: the set after it in the sequence (all False without a gait)
     gait_live: Array  # (N,) bool: a gait is set and the tracker is not parked (max_state_s)
     gait_set: Array  # (N,) bool: a gait is set, parked or not
 
@@ -278,15 +285,26 @@ def swing_height(s: Signals, k: RewardConstants) -> Array:
 
 
 def gait_error_factor(s: Signals, k: RewardConstants) -> Array:
-    """exp(-e / gait_error_sigma), e the share of feet whose contact differs from the desired set: 1
-    for the reference, e^(-1/sigma) with every foot wrong; 1 without a gait or with sigma 0. A parked
-    tracker (a policy that left the sequence) still judges the feet against its state: parking stops
-    r_gg's pay, not the error's scaling."""
+    """exp(-e / gait_error_sigma), e the share of feet whose contact differs from the desired set
+    (gait_error_form "set") or from the nearest of it, its overlap and its flight toward the next set
+    ("transition"): 1 for the reference, e^(-1/sigma) with every foot wrong; 1 without a gait or with
+    sigma 0. A parked tracker (a policy that left the sequence) still judges the feet against its
+    state: parking stops r_gg's pay, not the error's scaling."""
     xp = namespace(s.contact)
     if k.gait_error_sigma <= 0.0:
         return xp.ones_like(s.base_height)
-    error = xp.mean(xp.astype(s.contact != s.gait_desired, xp.float64), axis=1)
+    error = _share_off(s.contact, s.gait_desired)
+    if k.gait_error_form == "transition":
+        overlap = _share_off(s.contact, s.gait_desired | s.gait_next)
+        flight = _share_off(s.contact, s.gait_desired & s.gait_next)
+        error = xp.minimum(error, xp.minimum(overlap, flight))
     return xp.where(s.gait_set, xp.exp(-error / k.gait_error_sigma), 1.0)
+
+
+def _share_off(contact: Array, target: Array) -> Array:
+    """(N,) the share of the four feet whose contact differs from the target set's."""
+    xp = namespace(contact)
+    return xp.mean(xp.astype(contact != target, xp.float64), axis=1)
 
 
 REWARD, COST = "reward", "cost"

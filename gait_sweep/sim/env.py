@@ -366,6 +366,7 @@ class GaitEnv(StepObservers, TrainingLog, VecEnv):
             base_vz=a.copy(lin_vel_w[:, 2]),
             prev_base_vz=self.prev_base_vz,
             gait_desired=self.gait.desired() if self.gait.enabled else a.zeros((n, 4), dtype=a.xp.bool),
+            gait_next=self.gait.next_desired() if self.gait.enabled else a.zeros((n, 4), dtype=a.xp.bool),
             gait_live=ev.gait_live,
             gait_set=self.gait.has_reference(),
         )

@@ -189,6 +189,10 @@ class GaitTracker:
         """(N, 4) bool: each env's desired contact set (none for an env without a reference)."""
         return self.table[self.member, self.index]
 
+    def next_desired(self) -> Array:
+        """(N, 4) bool: the set after each env's desired one in its sequence (none without a reference)."""
+        return self.table[self.member, (self.index + 1) % self.arrays.xp.maximum(self._length(), 1)]
+
     def update(self, contact: Array) -> tuple[Array, Array]:
         """Advance on the measured contact set (N, 4) bool (after one policy step).
 
@@ -232,7 +236,7 @@ class GaitTracker:
             return self.arrays.zeros((n, 0))
         length = self._length()
         now = xp.astype(self.desired(), xp.float64)
-        nxt = xp.astype(self.table[self.member, (self.index + 1) % xp.maximum(length, 1)], xp.float64)
+        nxt = xp.astype(self.next_desired(), xp.float64)
         if self.mode == "clocked":
             angle = 2.0 * np.pi * self.phase()
             extra = xp.stack([xp.sin(angle), xp.cos(angle)], axis=1)

@@ -2,3 +2,23 @@
 studies (rows of overrides trained, selected, evaluated and tabulated) and the check of checkpoint
 selection against full-length re-scoring. They read and write run directories through gait_sweep and
 tabulate through analysis; analysis itself never simulates."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+
+
+def show_and_keep(table: pd.DataFrame, shown: pd.DataFrame, out: Path | None, stem: str) -> str:
+    """Print a probe's table (`shown`, rounded for reading) as Markdown and, with `out`, keep it as
+    out/<stem>.md beside the unrounded out/<stem>.csv; returns the Markdown."""
+    from analysis.render import markdown as md
+
+    text = "\n".join(md.table(list(shown.columns), shown.itertuples(index=False)))
+    print(text)
+    if out:
+        out.mkdir(parents=True, exist_ok=True)
+        table.to_csv(out / f"{stem}.csv", index=False)
+        (out / f"{stem}.md").write_text(text + "\n")
+    return text

@@ -22,10 +22,10 @@ import numpy as np
 import pandas as pd
 import torch
 
-from analysis.render import markdown as md
 from gait_sweep.config import ConfigError
 from gait_sweep.mdp.rewards import RewardConstants, Signals, gait_error_factor
 from gait_sweep.sim.records import StepRecord
+from studies import show_and_keep
 
 FORMS = ("set", "transition")
 CLASSES = ("on_set", "overlap", "flight", "other")
@@ -112,12 +112,7 @@ def main(argv: list[str] | None = None) -> int:
     rows = [row for p in sidecars for row in sorted(probe(p, args.sigma, args.duration), key=lambda r: r["vx"])]
     table = pd.DataFrame(rows)
     shown = table.round({c: 2 for c in (*CLASSES, *(f"factor_{f}" for f in FORMS))})
-    text = "\n".join(md.table(list(shown.columns), shown.itertuples(index=False)))
-    print(text)
-    if args.out:
-        args.out.mkdir(parents=True, exist_ok=True)
-        table.to_csv(args.out / "gait_error_probe.csv", index=False)
-        (args.out / "gait_error_probe.md").write_text(text + "\n")
+    show_and_keep(table, shown, args.out, "gait_error_probe")
     return 0
 
 

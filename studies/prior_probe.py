@@ -26,8 +26,8 @@ import torch
 from hydra.errors import HydraException
 from omegaconf.errors import OmegaConfBaseException
 
-from analysis.render import markdown as md
 from gait_sweep.config import ConfigError, compose_config
+from studies import show_and_keep
 
 
 @dataclass(frozen=True)
@@ -88,12 +88,7 @@ def main(argv: list[str] | None = None) -> int:
              for g in args.gaits.split(",") for f in args.flexion for p in args.period]
     table = pd.DataFrame([asdict(c) for c in cells])
     shown = table.round({"gait_match": 2, "swing_lift_m": 3})
-    text = "\n".join(md.table(list(shown.columns), shown.itertuples(index=False)))
-    print(text)
-    if args.out:
-        args.out.mkdir(parents=True, exist_ok=True)
-        table.to_csv(args.out / "prior_probe.csv", index=False)
-        (args.out / "prior_probe.md").write_text(text + "\n")
+    show_and_keep(table, shown, args.out, "prior_probe")
     return 0
 
 

@@ -84,6 +84,9 @@ class Config:
         if gate.gait_gate_ramp_iterations > 0 and gate.gait_gate == "none":
             raise ConfigError(f"reward.constants.gait_gate_ramp_iterations: {gate.gait_gate_ramp_iterations} ramps "
                               f"r_gg's gate in, but reward.constants.gait_gate is 'none'")
+        if gate.gait_error_form != "set" and gate.gait_error_sigma == 0.0:
+            raise ConfigError(f"reward.constants.gait_error_form: {gate.gait_error_form!r} shapes the gait-error "
+                              f"factor, but reward.constants.gait_error_sigma is 0 (the factor is off)")
         gated_from = gate.gait_gate_from_iteration + gate.gait_gate_ramp_iterations
         if gate.gait_gate != "none" and gated_from >= self.train.max_iterations:
             field = "gait_gate_ramp_iterations" if gate.gait_gate_ramp_iterations else "gait_gate_from_iteration"

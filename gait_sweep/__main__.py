@@ -110,6 +110,10 @@ def _run_claimed(cfg, dcfg: DictConfig, hc, run_dir: Path, multirun: bool) -> st
             from gait_sweep.run.distill import load_teachers
 
             load_teachers(cfg)
+        if cfg.train.init_policy:  # likewise the policy the actor starts from
+            from gait_sweep.run.warmstart import read_init_policy
+
+            read_init_policy(cfg)
         with RunLock(run_dir):
             if not job.claim(run_dir, cfg):
                 print(f"{run_dir}: already complete (done.json, same config): skipped", flush=True)

@@ -74,6 +74,7 @@ class Config:
                               f"(a shorter run: lower control.prior.end_iteration, or switch the prior off with "
                               f"control.prior.kp=0 control.prior.kd=0)")
         self._check_distill()
+        self._check_init_policy()
         gate = self.reward.constants
         if gate.gait_gate_from_iteration > 0 and gate.gait_gate == "none":
             raise ConfigError(f"reward.constants.gait_gate_from_iteration: {gate.gait_gate_from_iteration} delays "
@@ -100,6 +101,17 @@ class Config:
         if limit.enabled and limit.end_iteration >= self.train.max_iterations:
             raise ConfigError(f"control.torque_limit.end_iteration: {limit.end_iteration} must be below "
                               f"train.max_iterations ({self.train.max_iterations}), so training ends at the peak")
+
+    def _check_init_policy(self) -> None:
+        """A policy started from an exported one acts as it did: in the plain action space, at full torque."""
+        if not self.train.init_policy:
+            return
+        if self.control.prior.enabled:
+            raise ConfigError("train.init_policy: the exported policy acts in the plain action space, so the fading PD "
+                              "prior must be off (control.prior.kp=0 control.prior.kd=0; train=finetune does so)")
+        if self.control.torque_limit.enabled:
+            raise ConfigError("train.init_policy: the exported policy acts at the full torque limit, so the "
+                              "torque-limit curriculum must be off (control.torque_limit.start_fraction=1)")
 
     def _check_distill(self) -> None:
         """A distillation runs in the plain action space its teachers act in (which teacher teaches which

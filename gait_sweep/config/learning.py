@@ -103,6 +103,10 @@ class TrainConfig:
     log_envs: int = 1
     algorithm: str = "ppo"  # ppo | distill: taught by train.distill.teachers (conf/train/distill.yaml)
     distill: DistillConfig = field(default_factory=DistillConfig)
+    # an exported policy (its folder or policy.json) whose actor, weights and observation normaliser,
+    # starts PPO: a distilled student fine-tuned with the rewards, or a committed policy trained further
+    # (gait_sweep/run/warmstart.py); the critic, the action noise and the optimiser start fresh
+    init_policy: str = ""
 
     @property
     def distilling(self) -> bool:
@@ -120,6 +124,9 @@ class TrainConfig:
         if d.teachers and not self.distilling:
             raise ConfigError(f"train.distill.teachers: {len(d.teachers)} given, but train.algorithm is "
                               f"{self.algorithm} (train=distill, or train.algorithm=distill)")
+        if self.init_policy and self.distilling:
+            raise ConfigError(f"train.init_policy: {self.init_policy} would start PPO's actor, but train.algorithm "
+                              f"is distill (a student starts fresh; fine-tune it afterwards with train.init_policy)")
         if self.distilling and steps % d.gradient_length:
             raise ConfigError(f"train.distill.gradient_length: {d.gradient_length} must divide "
                               f"train.distill.num_learning_epochs x train.num_steps_per_env ({steps}), or the "

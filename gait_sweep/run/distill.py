@@ -42,9 +42,9 @@ def members(cfg: Config) -> list[str]:
     return [m.name for m in cfg.gait.members] if cfg.gait.is_set else [cfg.gait.name]
 
 
-def _fields(cfg: Config) -> dict:
-    """What a teacher must share with the student: the action space, the steps, what it observes besides
-    the gait, the robot."""
+def shared_fields(cfg: Config) -> dict:
+    """What a policy must share with a run to teach it or start it (gait_sweep.run.warmstart): the action
+    space, the steps, what it observes besides the gait, the robot."""
     from gait_sweep.policy.export import robot_hash
 
     c = cfg.control
@@ -98,7 +98,7 @@ def load_teachers(cfg: Config) -> list[Teacher]:
     (train.distill.teachers[i]) and the sidecar."""
     from gait_sweep.run.job import config_hash
 
-    trained, want, student = members(cfg), _fields(cfg), observations.layout(cfg)
+    trained, want, student = members(cfg), shared_fields(cfg), observations.layout(cfg)
     by_gait: dict[str, Teacher] = {}
     for i, path in enumerate(cfg.train.distill.teachers):
         key = f"train.distill.teachers[{i}]"
@@ -108,7 +108,7 @@ def load_teachers(cfg: Config) -> list[Teacher]:
             raise ConfigError(f"{key}: {sidecar}: a policy of {gait}, not a gait this run trains ({', '.join(trained)})")
         if gait in by_gait:
             raise ConfigError(f"{key}: {sidecar}: a second teacher of {gait} (the first: {by_gait[gait].sidecar})")
-        have = _fields(tcfg)
+        have = shared_fields(tcfg)
         for name, value in want.items():
             if have[name] != value:
                 raise ConfigError(f"{key}: {sidecar}: {name} is {have[name]!r}, the student's is {value!r}")

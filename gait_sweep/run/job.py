@@ -43,7 +43,8 @@ ADDED_FIELDS = {"control.torque_limit": lambda v: v["start_fraction"] >= 1.0, "e
                 "env.command.curriculum.gait_threshold": lambda v: v == 0.0,
                 "reward.constants.swing_height_target": lambda v: v == 0.08,
                 "reward.constants.swing_height_sigma": lambda v: v == 0.01,
-                "train.algorithm": lambda v: v == "ppo", "train.distill": lambda v: not v["teachers"]}
+                "train.algorithm": lambda v: v == "ppo", "train.init_policy": lambda v: not v,
+                "train.distill": lambda v: not v["teachers"]}
 
 
 def not_hashed() -> tuple[str, ...]:

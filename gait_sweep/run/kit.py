@@ -29,7 +29,7 @@ from gait_sweep.run.rundir import CONFIG, DONE, OVERRIDES, RUN_RECORD, checkpoin
 
 KIT_FILES = (CONFIG, OVERRIDES, Path(RUN_RECORD))
 # what a finished job's report reads besides its records (the training log: TensorBoard's event files)
-FINISHED_GLOBS = (DONE, rundir.SELECTION, "eval*.json", rundir.TEACHERS_RECORD, "events.out.tfevents.*",
+FINISHED_GLOBS = (DONE, rundir.SELECTION, "eval*.json", rundir.TEACHERS_RECORD, rundir.INIT_RECORD, "events.out.tfevents.*",
                   *(f"{rundir.EXPORT_DIR}/{f}" for f in rundir.POLICY_FILES))
 
 

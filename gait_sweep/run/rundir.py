@@ -35,6 +35,7 @@ POLICY_ONNX, POLICY_XML, POLICY_SIDECAR = "policy.onnx", "policy.xml", "policy.j
 POLICY_FILES = (POLICY_ONNX, POLICY_SIDECAR, POLICY_XML)
 RUN_RECORD, DONE, FAILED = "run.json", "done.json", "failed.txt"
 TEACHERS_RECORD = "teachers.json"  # a distilled run's teachers (sidecar, hashes): gait_sweep.run.distill
+INIT_RECORD = "init_policy.json"  # the exported policy a run's actor started from: gait_sweep.run.warmstart
 LOCK = "lock"  # held by the process that runs the job (RunLock)
 HYDRA_DIR = Path(".hydra")
 

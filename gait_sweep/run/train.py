@@ -19,7 +19,7 @@ from gait_sweep.config import Config, config_json
 from gait_sweep.logs.mcap_log import KILLED_SUFFIX, PART_SUFFIX, McapLog, finalize_part
 from gait_sweep.logs.steplog import StepLogger
 from gait_sweep.run.resources import cpu_share
-from gait_sweep.run.rundir import TEACHERS_RECORD, checkpoints, write_text
+from gait_sweep.run.rundir import INIT_RECORD, TEACHERS_RECORD, checkpoints, write_text
 from gait_sweep.run.training_writer import CLASS_NAME as TRAINING_WRITER
 from gait_sweep.sim.env import GaitEnv, env_device
 
@@ -242,6 +242,13 @@ def train(cfg: Config, run_dir: Path) -> None:
             print(f"resuming from {found[-1].name}: iterations {start}..{cfg.train.max_iterations - 1}", flush=True)
         else:
             print(f"training already complete ({found[-1].name})", flush=True)
+    elif cfg.train.init_policy:
+        from gait_sweep.run.warmstart import init_record, read_init_policy, start_actor
+
+        init = read_init_policy(cfg)
+        start_actor(runner.alg.get_policy(), init)
+        write_text(run_dir / INIT_RECORD, init_record(init))
+        print(f"actor started from {init.sidecar}", flush=True)
     remaining = cfg.train.max_iterations - start
     env.before_step = IterationClock(start, cfg.train.num_steps_per_env, training_schedules(cfg, env))
     # an earlier segment that was killed, or whose log failed to close: made whole, even when training

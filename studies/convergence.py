@@ -216,11 +216,14 @@ def _training_table(plain: pd.DataFrame) -> list[str]:
     speeds, per = _speeds(plain)
     rows = []
     for (gait, train_hz), g in plain[plain["setting"] == f"dt={REFERENCE:g}"].groupby(["gait", "train_hz"]):
-        by = g.groupby("vx")["cot"]
+        by, n = g.groupby("vx")["cot"], g["policy"].nunique()
         it_s = g.drop_duplicates("policy")["iteration_s"].dropna()
-        rows.append([gait, hz(1 / train_hz), g["policy"].nunique(),
-                     " / ".join("-" if pd.isna(m) else f"{m:.3f} ({lo:.3f}..{hi:.3f})" for m, lo, hi in
-                                zip(by.mean().reindex(speeds), by.min().reindex(speeds), by.max().reindex(speeds))),
+        # a policy with no full run at a speed has no CoT there: the cell says over how many it is
+        some = lambda k: "" if k == n else f"; {k} of {n}"  # noqa: E731
+        cells = zip(by.mean().reindex(speeds), by.min().reindex(speeds), by.max().reindex(speeds),
+                    by.count().reindex(speeds, fill_value=0))
+        rows.append([gait, hz(1 / train_hz), n,
+                     " / ".join("-" if pd.isna(m) else f"{m:.3f} ({lo:.3f}..{hi:.3f}{some(k)})" for m, lo, hi, k in cells),
                      f"{it_s.median():.2f}" if len(it_s) else "-"])
     return [f"CoT at {hz(REFERENCE)} by training step, mean (lowest..highest) over the policies trained there, "
             f"at {per} m/s.\n",

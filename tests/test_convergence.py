@@ -207,13 +207,15 @@ def test_the_summary_condenses_each_policy_variant_and_training_step():
     a = {"policy": "a", "gait": "trot", "train_hz": 100, "it_s": 2.0}
     b = {"policy": "b", "gait": "trot", "train_hz": 200}
     c = {"policy": "c", "gait": "trot", "train_hz": 100, "it_s": 3.0}
+    d = {"policy": "d", "gait": "trot", "train_hz": 200}  # a seed that fell at 1 and 3 m/s
     rows = (_rows(**a, setting="dt=0.01", cots=[1.1, 1.2, 1.3]) + _rows(**a, setting="dt=0.001", cots=[1.02, 1.0, 1.0])
             + _rows(**a, setting="dt=0.0005", cots=[1.0, 1.0, 1.0])
             + _rows(**a, setting="solver.iterations=4 @ dt=0.001", cots=[1.02 * 1.05, 1.0, 0.9])
             + _rows(**b, setting="dt=0.005", cots=[2.0, 2.0, 2.0]) + _rows(**b, setting="dt=0.001", cots=[2.0, 2.0, 2.0])
             + _rows(**b, setting="dt=0.0005", cots=[2.0, 2.0, None])
             + _rows(**c, setting="dt=0.01", cots=[1.0, 1.0, 1.0]) + _rows(**c, setting="dt=0.001", cots=[3.0, 3.0, 3.0])
-            + _rows(**c, setting="dt=0.0005", cots=[3.0, 3.0, 3.0]))
+            + _rows(**c, setting="dt=0.0005", cots=[3.0, 3.0, 3.0])
+            + _rows(**d, setting="dt=0.0005", cots=[None, 4.0, None]))
     text = summary(with_shifts(pd.DataFrame(rows)))
     lines = text.splitlines()
     assert "| a | 100 Hz | +10.0 / +20.0 / +30.0 | · | +2.0 / +0.0 / +0.0 | 1.000 / 1.000 / 1.000 | 5 / 5 / 5 | 2.00 |" in lines
@@ -225,7 +227,7 @@ def test_the_summary_condenses_each_policy_variant_and_training_step():
     assert "| solver.iterations=4 | 1 kHz | 1 | +5.0..+5.0 / +0.0..+0.0 / -10.0..-10.0 |" in lines
     # the training step: mean and range over the policies trained there, the median price of the priced
     assert "| trot | 100 Hz | 2 | 2.000 (1.000..3.000) / 2.000 (1.000..3.000) / 2.000 (1.000..3.000) | 2.50 |" in lines
-    assert "| trot | 200 Hz | 1 | 2.000 (2.000..2.000) / 2.000 (2.000..2.000) / - | - |" in lines
+    assert "| trot | 200 Hz | 2 | 2.000 (2.000..2.000; 1 of 2) / 3.000 (2.000..4.000) / - | - |" in lines
 
 
 def test_a_policys_price_is_kept_beside_its_evaluations_for_when_its_run_is_gone(tmp_path, monkeypatch):

@@ -66,7 +66,7 @@ def test_a_training_starts_from_the_policy_and_records_it(tmp_path, capsys):
     (["ppo.actor_hidden_dims=[64,64]"], f"train.init_policy: {POLICY / 'policy.json'}: ppo.actor_hidden_dims is "
                                         "[256, 128, 64], this run's is [64, 64]"),
     (["env.decimation=4", "env.timestep=0.005"], f"train.init_policy: {POLICY / 'policy.json'}: env.timestep is 0.01"),
-    (["train.init_policy=/nonexistent/policy"], "train.init_policy: /nonexistent/policy is not one exported policy"),
+    (["train.init_policy=/nonexistent/policy"], "train.init_policy: /nonexistent/policy does not exist"),
 ])
 def test_a_policy_that_does_not_fit_the_run_is_refused(over, message):
     with pytest.raises(ConfigError) as err:

@@ -190,6 +190,22 @@ def exported_policies(root: Path) -> list[Path]:
     return sorted(root.glob(f"*/{SIDECAR}"))
 
 
+def load_one_exported(key: str, source: Path) -> tuple[Config, Path, Path]:
+    """(config, sidecar, onnx) of the one exported policy a config field names (a policy.json or its
+    folder); a ConfigError starts with the field."""
+    source = Path(source)
+    if not source.exists():
+        raise ConfigError(f"{key}: {source} does not exist")
+    found = exported_policies(source)
+    if len(found) != 1:
+        raise ConfigError(f"{key}: {source} is not one exported policy (a policy.json or its folder)")
+    try:
+        cfg, onnx_path = load_exported(found[0])
+    except ConfigError as exc:
+        raise ConfigError(f"{key}: {exc}") from None
+    return cfg, found[0], onnx_path
+
+
 def load_exported(sidecar_path: Path) -> tuple[Config, Path]:
     """An exported policy's config (the sidecar's, checked like a run's) and its ONNX file; errors name the
     sidecar and the field."""

@@ -61,21 +61,13 @@ def _sequence(cfg: Config, gait: str) -> list:
 
 def _read_teacher(i: int, source: Path) -> tuple[Config, Path, Path]:
     """(config, sidecar, onnx) of train.distill.teachers[i]; a ConfigError names the field and the file."""
-    from gait_sweep.policy.export import exported_policies, load_exported
+    from gait_sweep.policy.export import load_one_exported
 
     key = f"train.distill.teachers[{i}]"
-    if not source.exists():
-        raise ConfigError(f"{key}: {source} does not exist")
-    found = exported_policies(source)
-    if len(found) != 1:
-        raise ConfigError(f"{key}: {source} is not one exported policy (a policy.json or its folder)")
-    try:
-        tcfg, onnx_path = load_exported(found[0])
-    except ConfigError as exc:
-        raise ConfigError(f"{key}: {exc}") from None
+    tcfg, sidecar, onnx_path = load_one_exported(key, source)
     if tcfg.gait.is_set:
-        raise ConfigError(f"{key}: {found[0]}: gait: a policy of the gait set {tcfg.gait.name!r}; a teacher runs one gait")
-    return tcfg, found[0], onnx_path
+        raise ConfigError(f"{key}: {sidecar}: gait: a policy of the gait set {tcfg.gait.name!r}; a teacher runs one gait")
+    return tcfg, sidecar, onnx_path
 
 
 def _columns(key: str, sidecar: Path, tcfg: Config, student: dict[str, slice]) -> list[int]:

@@ -39,20 +39,12 @@ def read_init_policy(cfg: Config) -> InitPolicy:
     import onnx
     from onnx import numpy_helper
 
-    from gait_sweep.policy.export import exported_policies, load_exported
+    from gait_sweep.policy.export import load_one_exported
     from gait_sweep.run.distill import shared_fields
     from gait_sweep.run.job import config_hash
     from gait_sweep.sim import observations
 
-    source = Path(cfg.train.init_policy)
-    found = exported_policies(source) if source.exists() else []
-    if len(found) != 1:
-        raise ConfigError(f"{KEY}: {source} is not one exported policy (a policy.json or its folder)")
-    try:
-        tcfg, onnx_path = load_exported(found[0])
-    except ConfigError as exc:
-        raise ConfigError(f"{KEY}: {exc}") from None
-    sidecar = found[0]
+    tcfg, sidecar, onnx_path = load_one_exported(KEY, Path(cfg.train.init_policy))
     want, have = shared_fields(cfg), shared_fields(tcfg)
     want.update({"ppo.actor_hidden_dims": list(cfg.ppo.actor_hidden_dims), "ppo.activation": cfg.ppo.activation})
     have.update({"ppo.actor_hidden_dims": list(tcfg.ppo.actor_hidden_dims), "ppo.activation": tcfg.ppo.activation})

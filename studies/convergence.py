@@ -211,6 +211,14 @@ def _variant_table(variants: pd.DataFrame, plain: pd.DataFrame) -> list[str]:
             f"lowest to highest over the policies, at {per} m/s.\n", *md.table(["variant", "at", "policies", "shift"], rows)]
 
 
+def _spread(mean: float, lo: float, hi: float, k: int, n: int) -> str:
+    """'mean (lo..hi)' over the policies; a policy with no full run at a speed has no CoT there, so a cell
+    over fewer than all n says over how many it is."""
+    if pd.isna(mean):
+        return "-"
+    return f"{mean:.3f} ({lo:.3f}..{hi:.3f}{'' if k == n else f'; {k} of {n}'})"
+
+
 def _training_table(plain: pd.DataFrame) -> list[str]:
     """One line per gait and training step: CoT at the finest step over the policies trained there."""
     speeds, per = _speeds(plain)
@@ -218,12 +226,9 @@ def _training_table(plain: pd.DataFrame) -> list[str]:
     for (gait, train_hz), g in plain[plain["setting"] == f"dt={REFERENCE:g}"].groupby(["gait", "train_hz"]):
         by, n = g.groupby("vx")["cot"], g["policy"].nunique()
         it_s = g.drop_duplicates("policy")["iteration_s"].dropna()
-        # a policy with no full run at a speed has no CoT there: the cell says over how many it is
-        some = lambda k: "" if k == n else f"; {k} of {n}"  # noqa: E731
         cells = zip(by.mean().reindex(speeds), by.min().reindex(speeds), by.max().reindex(speeds),
                     by.count().reindex(speeds, fill_value=0))
-        rows.append([gait, hz(1 / train_hz), n,
-                     " / ".join("-" if pd.isna(m) else f"{m:.3f} ({lo:.3f}..{hi:.3f}{some(k)})" for m, lo, hi, k in cells),
+        rows.append([gait, hz(1 / train_hz), n, " / ".join(_spread(*cell, n) for cell in cells),
                      f"{it_s.median():.2f}" if len(it_s) else "-"])
     return [f"CoT at {hz(REFERENCE)} by training step, mean (lowest..highest) over the policies trained there, "
             f"at {per} m/s.\n",

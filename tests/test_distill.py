@@ -117,6 +117,9 @@ def test_a_bad_teacher_is_refused_with_its_field_and_file(compose, tmp_path, cas
     (["control.prior.kp=50", "train.max_iterations=400"],
      "train.distill.teachers: the teachers act in the plain action space, so the fading PD prior must be off while "
      "distilling (control.prior.kp=0 control.prior.kd=0)"),
+    (["control.torque_limit.start_fraction=0.5"],
+     "train.distill.teachers: the teachers act at the full torque limit, so the torque-limit curriculum must be off "
+     "while distilling (control.torque_limit.start_fraction=1)"),
     (["train.distill.gradient_length=3"], "train.distill.gradient_length: 3 must divide "
                                           "train.distill.num_learning_epochs x train.num_steps_per_env (16), or the "
                                           "last steps of each update go untaught"),

@@ -77,6 +77,11 @@ def test_a_policy_that_does_not_fit_the_run_is_refused(over, message):
 def test_the_prior_and_distillation_do_not_go_with_a_started_actor():
     with pytest.raises(ConfigError, match="train.init_policy: the exported policy acts in the plain action space"):
         compose_config(["control=torque", "gait=trot", f"train.init_policy={POLICY}"])
+    with pytest.raises(ConfigError) as err:
+        compose_config(["train=finetune", "control=torque", "gait=trot", f"train.init_policy={POLICY}",
+                        "control.torque_limit.start_fraction=0.5"])
+    assert str(err.value).endswith("train.init_policy: the exported policy acts at the full torque limit, so the "
+                                   "torque-limit curriculum must be off (control.torque_limit.start_fraction=1)")
     with pytest.raises(ConfigError, match="train.init_policy: .* but train.algorithm is distill"):
         compose_config(["train=distill", "control=torque", "gait=trot", f"train.init_policy={POLICY}",
                         f"train.distill.teachers=[{POLICY}]"])

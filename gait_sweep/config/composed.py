@@ -104,26 +104,24 @@ class Config:
 
     def _check_init_policy(self) -> None:
         """A policy started from an exported one acts as it did: in the plain action space, at full torque."""
-        if not self.train.init_policy:
-            return
-        if self.control.prior.enabled:
-            raise ConfigError("train.init_policy: the exported policy acts in the plain action space, so the fading PD "
-                              "prior must be off (control.prior.kp=0 control.prior.kd=0; train=finetune does so)")
-        if self.control.torque_limit.enabled:
-            raise ConfigError("train.init_policy: the exported policy acts at the full torque limit, so the "
-                              "torque-limit curriculum must be off (control.torque_limit.start_fraction=1)")
+        if self.train.init_policy:
+            self._check_plain_action_space("train.init_policy", "the exported policy acts",
+                                           prior_hint="; train=finetune does so")
 
     def _check_distill(self) -> None:
         """A distillation runs in the plain action space its teachers act in (which teacher teaches which
         gait is read from their sidecars: gait_sweep.run.distill.load_teachers)."""
-        if not self.train.distilling:
-            return
+        if self.train.distilling:
+            self._check_plain_action_space("train.distill.teachers", "the teachers act", when=" while distilling")
+
+    def _check_plain_action_space(self, field: str, who: str, when: str = "", prior_hint: str = "") -> None:
+        """Policies trained elsewhere meet neither the fading PD prior nor the torque-limit curriculum."""
         if self.control.prior.enabled:
-            raise ConfigError("train.distill.teachers: the teachers act in the plain action space, so the fading PD "
-                              "prior must be off while distilling (control.prior.kp=0 control.prior.kd=0)")
+            raise ConfigError(f"{field}: {who} in the plain action space, so the fading PD prior must be off{when} "
+                              f"(control.prior.kp=0 control.prior.kd=0{prior_hint})")
         if self.control.torque_limit.enabled:
-            raise ConfigError("train.distill.teachers: the teachers act at the full torque limit, so the torque-limit "
-                              "curriculum must be off while distilling (control.torque_limit.start_fraction=1)")
+            raise ConfigError(f"{field}: {who} at the full torque limit, so the torque-limit curriculum must be "
+                              f"off{when} (control.torque_limit.start_fraction=1)")
 
 
 GROUPS = ("robot", "env", "control", "reward", "constraints", "gait", "ppo", "train", "eval")

@@ -172,6 +172,8 @@ def test_cli_rejects_robot_file_with_missing_field(tmp_path):
     ("reward.constants.swing_height_sigma=0.0", "reward/tuned.yaml", "reward.constants.swing_height_sigma: must be > 0"),
     ("reward.weights.swing_height=-1.0", "reward/tuned.yaml", "reward.weights.swing_height: a reward term's weight"),
     ("env.command.curriculum.gait_threshold=1.5", "env/flat.yaml", "env.command.curriculum.gait_threshold: must be in"),
+    ("env.command.curriculum.gait_threshold=0.5", "env/flat.yaml",
+     "env.command.curriculum.gait_threshold: 0.5 judges the gait before a promotion, but the curriculum is off"),
     ("ppo.min_std=1.5", "ppo/paper.yaml", "ppo.min_std: must be below ppo.init_noise_std"),
     ("ppo.min_std=-0.1", "ppo/paper.yaml", "ppo.min_std: must be >= 0"),
     ("ppo.compile_mode=reduce-overhead", "ppo/paper.yaml", "ppo.compile_mode: one of"),

@@ -59,10 +59,6 @@ class Config:
         if self.env.command.curriculum.enabled and self.reward.weights.lin_vel <= 0:
             raise ConfigError("env.command.curriculum.enabled: the curriculum judges tracking by the lin_vel "
                               f"reward, but reward.weights.lin_vel is {self.reward.weights.lin_vel}")
-        cur = self.env.command.curriculum
-        if cur.gait_threshold > 0 and not cur.enabled:
-            raise ConfigError(f"env.command.curriculum.gait_threshold: {cur.gait_threshold} judges the gait before "
-                              "a promotion, but the curriculum is off (env.command.curriculum.enabled)")
         prior = self.control.prior
         if prior.swing_flexion > 0 and not (prior.enabled and self.gait.has_reference):
             why = "the prior is off (control.prior.kp = 0)" if not prior.enabled else f"gait {self.gait.name} has no reference"

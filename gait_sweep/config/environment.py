@@ -55,6 +55,9 @@ class CurriculumConfig:
         positive("env.command.curriculum", self, "step")
         unit_interval("env.command.curriculum", self, "threshold")
         unit_interval("env.command.curriculum", self, "gait_threshold", closed_low=True)
+        if self.gait_threshold > 0 and not self.enabled:
+            raise ConfigError(f"env.command.curriculum.gait_threshold: {self.gait_threshold} judges the gait before "
+                              "a promotion, but the curriculum is off (env.command.curriculum.enabled)")
 
 
 @dataclass

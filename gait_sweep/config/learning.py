@@ -35,6 +35,11 @@ class PPOConfig:
     critic_hidden_dims: List[int] = field(default_factory=lambda: [256, 128, 64])
     activation: str = "elu"
     obs_normalization: bool = True
+    # > 1: the actor is a mixture of this many experts, each an MLP of actor_hidden_dims, blended by a
+    # softmax gate (an MLP of actor_gate_hidden_dims) over the same observation (gait_sweep.policy.mixture);
+    # 0: one MLP
+    actor_experts: int = 0
+    actor_gate_hidden_dims: List[int] = field(default_factory=lambda: [64])
     # How the PPO update is computed, not what it optimises; each still changes the rounding, so a run
     # with one switched on is another config (hashed) and a recipe change to measure:
     # rsl-rl's use_mixed_precision: the update's matrix products in bfloat16; faster only where the CPU
@@ -53,7 +58,11 @@ class PPOConfig:
         one_of("ppo", self, "schedule", ("adaptive", "fixed"))
         if self.compile_mode is not None:
             one_of("ppo", self, "compile_mode", COMPILE_MODES)
-        for name in ("actor_hidden_dims", "critic_hidden_dims"):
+        non_negative("ppo", self, "actor_experts")
+        if self.actor_experts == 1:
+            raise ConfigError("ppo.actor_experts: 1 is one MLP with a gate that always says 1 (0 for one MLP, "
+                              "2 or more for a mixture)")
+        for name in ("actor_hidden_dims", "critic_hidden_dims", "actor_gate_hidden_dims"):
             dims = getattr(self, name)
             if not dims or any(d < 1 for d in dims):
                 raise ConfigError(f"ppo.{name}: a non-empty list of positive layer widths, got {list(dims)}")

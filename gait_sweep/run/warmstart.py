@@ -46,8 +46,8 @@ def read_init_policy(cfg: Config) -> InitPolicy:
 
     tcfg, sidecar, onnx_path = load_one_exported(KEY, Path(cfg.train.init_policy))
     want, have = shared_fields(cfg), shared_fields(tcfg)
-    want.update({"ppo.actor_hidden_dims": list(cfg.ppo.actor_hidden_dims), "ppo.activation": cfg.ppo.activation})
-    have.update({"ppo.actor_hidden_dims": list(tcfg.ppo.actor_hidden_dims), "ppo.activation": tcfg.ppo.activation})
+    want.update(_actor_shape(cfg))
+    have.update(_actor_shape(tcfg))
     for name, value in want.items():
         if have[name] != value:
             raise ConfigError(f"{KEY}: {sidecar}: {name} is {have[name]!r}, this run's is {value!r}")
@@ -64,6 +64,12 @@ def read_init_policy(cfg: Config) -> InitPolicy:
     t = tcfg.train
     return InitPolicy(sidecar, onnx_path, config_hash(tcfg), weights, np.asarray(side["mean"], dtype=np.float32),
                       np.asarray(side["std"], dtype=np.float32), t.max_iterations * t.num_envs * t.num_steps_per_env)
+
+
+def _actor_shape(cfg: Config) -> dict:
+    p = cfg.ppo
+    return {"ppo.actor_hidden_dims": list(p.actor_hidden_dims), "ppo.activation": p.activation,
+            "ppo.actor_experts": p.actor_experts, "ppo.actor_gate_hidden_dims": list(p.actor_gate_hidden_dims)}
 
 
 def start_actor(actor: torch.nn.Module, init: InitPolicy) -> None:

@@ -45,6 +45,7 @@ COMMANDS: dict[str, Command] = {
     "prior-probe": Command("studies.prior_probe", "how much of each gait the gait-following prior runs alone"),
     "gait-error-probe": Command("studies.gait_error_probe", "what the gait-error factor makes of a policy's own gait, "
                                                         "in each form"),
+    "gate-use": Command("studies.gate_use", "which experts a mixture-of-experts policy uses for each gait"),
     "selection-check": Command("studies.selection_check", "re-score every checkpoint at full length"),
     "bench": Command("gait_sweep.tools.bench", "throughput: env and training against raw mujoco.rollout"),
     "tb-summary": Command("gait_sweep.run.tb_summary", "a finished run's config and metrics for TensorBoard's HParams"),

@@ -22,3 +22,18 @@ def show_and_keep(table: pd.DataFrame, shown: pd.DataFrame, out: Path | None, st
         table.to_csv(out / f"{stem}.csv", index=False)
         (out / f"{stem}.md").write_text(text + "\n")
     return text
+
+
+def sidecars_of(roots: list[Path]) -> list[Path]:
+    """Every exported policy's policy.json under the given folders or files, in order; a root with none
+    is a ConfigError naming it."""
+    from gait_sweep.config import ConfigError
+    from gait_sweep.policy.export import exported_policies
+
+    out = []
+    for root in roots:
+        found = exported_policies(root)
+        if not found:
+            raise ConfigError(f"{root}: no exported policy (a policy.json, its folder, or a folder of them)")
+        out += found
+    return out

@@ -25,7 +25,7 @@ import torch
 from gait_sweep.config import ConfigError
 from gait_sweep.mdp.rewards import RewardConstants, Signals, gait_error_factor
 from gait_sweep.sim.records import StepRecord
-from studies import show_and_keep
+from studies import show_and_keep, sidecars_of
 
 FORMS = ("set", "transition")
 CLASSES = ("on_set", "overlap", "flight", "other")
@@ -93,8 +93,6 @@ def probe(sidecar: Path, sigma: float, duration: float | None) -> list[dict]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from gait_sweep.policy.export import exported_policies
-
     parser = argparse.ArgumentParser(prog="gait-sweep gait-error-probe", description=__doc__.split("\n\n")[0])
     parser.add_argument("policies", nargs="+", type=Path, help="exported policies (folders or policy.json)")
     parser.add_argument("--sigma", type=float, default=0.25, help="reward.constants.gait_error_sigma")
@@ -103,12 +101,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.sigma <= 0 or (args.duration is not None and args.duration <= 0):
         raise ConfigError(f"--sigma and --duration: must be > 0, got {args.sigma} and {args.duration}")
-    sidecars = []
-    for root in args.policies:
-        found = exported_policies(root)
-        if not found:
-            raise ConfigError(f"{root}: no exported policy (a policy.json, its folder, or a folder of them)")
-        sidecars += found
+    sidecars = sidecars_of(args.policies)
     rows = [row for p in sidecars for row in sorted(probe(p, args.sigma, args.duration), key=lambda r: r["vx"])]
     table = pd.DataFrame(rows)
     shown = table.round({c: 2 for c in (*CLASSES, *(f"factor_{f}" for f in FORMS))})

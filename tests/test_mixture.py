@@ -8,6 +8,7 @@ import json
 
 import numpy as np
 import onnxruntime as ort
+import pandas as pd
 import pytest
 import torch
 
@@ -115,3 +116,30 @@ def test_a_plain_policy_does_not_start_a_mixture():
         read_init_policy(finetune("ppo.actor_experts=2"))
     assert str(err.value).startswith(f"train.init_policy: {POLICY / 'policy.json'}: ppo.actor_experts is 0, "
                                      "this run's is 2")
+
+
+def test_gate_use_reads_the_gate_of_every_gait_at_every_command(tmp_path):
+    from test_export import _checkpoint
+
+    from gait_sweep.policy.export import export_policy
+    from studies.gate_use import main
+
+    cfg = compose_config([*MIXTURE, "gait=all", "gait.gaits=[trot,pace]", "control.prior.kp=0", "control.prior.kd=0"])
+    export_policy(cfg, _checkpoint(cfg, tmp_path / "model_0.pt"), tmp_path / "policy")
+    assert main([str(tmp_path / "policy"), "--duration", "0.3", "--out", str(tmp_path / "out")]) == 0
+    table = pd.read_csv(tmp_path / "out" / "gate_use.csv")
+    assert list(zip(table["gait"], table["vx"])) == [(g, v) for g in ("trot", "pace") for v in (1.0, 2.0, 3.0)]
+    assert table[["w0", "w1", "w2"]].sum(axis=1).to_numpy() == pytest.approx(1.0)
+    assert table[["top0", "top1", "top2"]].sum(axis=1).to_numpy() == pytest.approx(1.0)
+    assert ((table["steps"] > 0) & (table["steps"] <= 5 * 15)).all()  # 5 episodes of 15 policy steps at most
+    assert f"| {tmp_path.name}/policy | trot | 1.0 |" in (tmp_path / "out" / "gate_use.md").read_text()
+
+
+def test_gate_use_refuses_one_mlp_in_one_line(capsys):
+    from test_warmstart import POLICY
+
+    from gait_sweep.cli import dispatch
+
+    assert dispatch(["gate-use", str(POLICY)]) == 2
+    assert capsys.readouterr().err.strip() == (f"error: {POLICY / 'policy.json'}: ppo.actor_experts: 0, one MLP; "
+                                               "gate-use reads a mixture's gate")

@@ -36,9 +36,6 @@ class InitPolicy:
 def read_init_policy(cfg: Config) -> InitPolicy:
     """The exported policy of train.init_policy, checked against the run: the same action space, steps,
     robot, observation terms and actor shape. A ConfigError names train.init_policy and the sidecar."""
-    import onnx
-    from onnx import numpy_helper
-
     from gait_sweep.policy.export import load_one_exported
     from gait_sweep.run.distill import shared_fields
     from gait_sweep.run.job import config_hash
@@ -56,14 +53,24 @@ def read_init_policy(cfg: Config) -> InitPolicy:
     for name, width in ours.items():
         if theirs[name] != width:
             raise ConfigError(f"{KEY}: {sidecar}: observation {name}: {theirs[name]} wide, this run's is {width}")
+    weights, mean, std = graph_actor(KEY, sidecar, onnx_path)
+    t = tcfg.train
+    return InitPolicy(sidecar, onnx_path, config_hash(tcfg), weights, mean, std,
+                      t.max_iterations * t.num_envs * t.num_steps_per_env)
+
+
+def graph_actor(key: str, sidecar: Path, onnx_path: Path) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray]:
+    """An exported policy's actor: its MLP parameters by state_dict name (from the policy.onnx graph) and
+    its observation normaliser's mean and std (from the sidecar); a ConfigError names key and the sidecar."""
+    import onnx
+    from onnx import numpy_helper
+
     side = json.loads(sidecar.read_text())["observation"]["normaliser"]
     if not side:
-        raise ConfigError(f"{KEY}: {sidecar}: observation.normaliser: none, but this run's actor normalises")
+        raise ConfigError(f"{key}: {sidecar}: observation.normaliser: none, but this run's actor normalises")
     graph = onnx.load(str(onnx_path)).graph
     weights = {i.name: numpy_helper.to_array(i) for i in graph.initializer if i.name.startswith("mlp.")}
-    t = tcfg.train
-    return InitPolicy(sidecar, onnx_path, config_hash(tcfg), weights, np.asarray(side["mean"], dtype=np.float32),
-                      np.asarray(side["std"], dtype=np.float32), t.max_iterations * t.num_envs * t.num_steps_per_env)
+    return weights, np.asarray(side["mean"], dtype=np.float32), np.asarray(side["std"], dtype=np.float32)
 
 
 def _actor_shape(cfg: Config) -> dict:

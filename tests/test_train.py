@@ -287,3 +287,23 @@ def test_an_iteration_with_no_episode_ended_is_printed_when_the_next_begins(tmp_
     w.stop()
     lines = w.out.getvalue().splitlines()
     assert len(lines) == 2 and "reward      n/a | ep len    n/a | vel err n/a m/s | lr" in lines[0]
+
+
+@pytest.mark.slow
+def test_a_resumed_run_goes_on_from_the_curriculum_its_checkpoint_reached(compose, tmp_path, capsys):
+    from gait_sweep.run.train import ENV_STATE, train
+
+    cfg = compose(["train=smoke", "gait=trot", "env.command.curriculum.enabled=true", "train.max_iterations=4",
+                   "train.save_interval=2"])
+    run = tmp_path / "run"
+    train(cfg, run)
+    state = torch.load(run / "model_3.pt", weights_only=True)["infos"][ENV_STATE]
+    assert state["curriculum_vx_max"] < 2.5 and len(state["gait_running_match"]) == 1
+    # as if the run had been killed after reaching 2.5 m/s by model_2
+    saved = torch.load(run / "model_2.pt", weights_only=True)
+    saved["infos"][ENV_STATE]["curriculum_vx_max"] = 2.5
+    torch.save(saved, run / "model_2.pt")
+    (run / "model_3.pt").unlink()
+    train(cfg, run)
+    assert "resuming from model_2.pt" in capsys.readouterr().out
+    assert torch.load(run / "model_3.pt", weights_only=True)["infos"][ENV_STATE]["curriculum_vx_max"] >= 2.5

@@ -119,6 +119,9 @@ class CheckpointError(Exception):
     """A checkpoint that cannot be loaded safely (names the file)."""
 
 
+ENV_STATE = "env_learning_state"  # a checkpoint's infos entry: GaitEnv.learning_state()
+
+
 class SafeCheckpoints:
     """A runner whose checkpoints are written atomically and read without executing code.
 
@@ -136,7 +139,7 @@ class SafeCheckpoints:
     def save(self, path: str, infos: dict | None = None) -> None:
         tmp = f"{path}.part"
         try:
-            super().save(tmp, infos)
+            super().save(tmp, {**(infos or {}), ENV_STATE: self.env.learning_state()})
         except RuntimeError as exc:  # torch's writer says only "iostream error": name the file and why
             Path(tmp).unlink(missing_ok=True)
             raise unwritable(tmp, exc) from exc
@@ -238,7 +241,9 @@ def train(cfg: Config, run_dir: Path) -> None:
     start = 0
     found = checkpoints(run_dir)
     if found:
-        runner.load(str(found[-1]), load_cfg=resume)
+        infos = runner.load(str(found[-1]), load_cfg=resume) or {}
+        if ENV_STATE in infos:  # older checkpoints: the curriculum starts again from its start
+            env.restore_learning_state(infos[ENV_STATE])
         start = runner.current_learning_iteration + 1
         runner.current_learning_iteration = start
         if start < cfg.train.max_iterations:

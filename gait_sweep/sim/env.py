@@ -380,6 +380,17 @@ class GaitEnv(StepObservers, TrainingLog, VecEnv):
                           base_height_init=self.base_height_init, base_xy=self.arrays.copy(self.qpos[:, :2]), yaw=yaw)
 
     # ------------------------------------------------------------------------------ observations
+    def learning_state(self) -> dict:
+        """What training has changed in the env itself, kept in every checkpoint (gait_sweep.run.train) so
+        that a resumed run goes on from it: the speed curriculum's top and the adaptive draw's running
+        gait match per member (NaN: not seen yet)."""
+        return {"curriculum_vx_max": float(self.commands.vx_max),
+                "gait_running_match": [float(m) for m in self.gait.running_match]}
+
+    def restore_learning_state(self, state: dict) -> None:
+        self.commands.vx_max = float(state["curriculum_vx_max"])
+        self.gait.running_match[:] = state["gait_running_match"]
+
     def gait_reference(self) -> Array:
         """The observation's gait-reference slot (N, gait.observation_dim); empty with gait=none."""
         return self.gait.observation()

@@ -57,4 +57,4 @@ hydra:
         # threads or another launcher finds (and skips or resumes) the same directories
         # (gait_sweep.run.job leaves the same keys out of the config hash)
         exclude_keys: [experiment, analysis_report, evaluate_after_training, torch_threads, env.nthread, gait.label,
-                       eval.min_speed_fraction]
+                       eval.min_speed_fraction, train.extend_from]

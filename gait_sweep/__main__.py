@@ -114,6 +114,10 @@ def _run_claimed(cfg, dcfg: DictConfig, hc, run_dir: Path, multirun: bool) -> st
             from gait_sweep.run.warmstart import read_init_policy
 
             read_init_policy(cfg)
+        if cfg.train.extend_from:  # and the run it goes on from
+            from gait_sweep.run.extend import read_source
+
+            read_source(cfg)
         with RunLock(run_dir):
             if not job.claim(run_dir, cfg):
                 print(f"{run_dir}: already complete (done.json, same config): skipped", flush=True)

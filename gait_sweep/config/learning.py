@@ -116,6 +116,10 @@ class TrainConfig:
     # starts PPO: a distilled student fine-tuned with the rewards, or a committed policy trained further
     # (gait_sweep/run/warmstart.py); the critic, the action noise and the optimiser start fresh
     init_policy: str = ""
+    # a shorter run directory of this same config (only max_iterations differs) whose training this run
+    # copies and goes on from, instead of training those iterations again (gait_sweep/run/extend.py);
+    # not hashed: the extended run is the longer run
+    extend_from: str = ""
 
     @property
     def distilling(self) -> bool:
@@ -136,6 +140,9 @@ class TrainConfig:
         if self.init_policy and self.distilling:
             raise ConfigError(f"train.init_policy: {self.init_policy} would start PPO's actor, but train.algorithm "
                               f"is distill (a student starts fresh; fine-tune it afterwards with train.init_policy)")
+        if self.extend_from and self.init_policy:
+            raise ConfigError(f"train.extend_from: {self.extend_from} goes on from a run's own checkpoint, so "
+                              f"train.init_policy ({self.init_policy}) has nothing to start")
         if self.distilling and steps % d.gradient_length:
             raise ConfigError(f"train.distill.gradient_length: {d.gradient_length} must divide "
                               f"train.distill.num_learning_epochs x train.num_steps_per_env ({steps}), or the "

@@ -240,6 +240,12 @@ def train(cfg: Config, run_dir: Path) -> None:
         write_text(run_dir / TEACHERS_RECORD, teachers_record(load_teachers(cfg)))
     start = 0
     found = checkpoints(run_dir)
+    if not found and cfg.train.extend_from:
+        from gait_sweep.run.extend import copy_source, read_source
+
+        copy_source(read_source(cfg), run_dir)
+        found = checkpoints(run_dir)
+        print(f"extended from {cfg.train.extend_from}", flush=True)
     if found:
         infos = runner.load(str(found[-1]), load_cfg=resume) or {}
         if ENV_STATE in infos:  # older checkpoints: the curriculum starts again from its start

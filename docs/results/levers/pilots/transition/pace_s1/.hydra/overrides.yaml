@@ -1,0 +1,12 @@
+- +experiment=laptop
+- control=torque
+- constraints=soft
+- gait=pace
+- seed=1
+- reward.constants.gait_error_sigma=0.25
+- reward.constants.gait_error_form=transition
+- env.command.curriculum.enabled=true
+- env.command.curriculum.threshold=0.3
+- env.command.curriculum.gait_threshold=0.5
+- torch_threads=1
+- env.nthread=1

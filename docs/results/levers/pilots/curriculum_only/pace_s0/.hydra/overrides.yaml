@@ -1,0 +1,10 @@
+- +experiment=laptop
+- control=torque
+- constraints=soft
+- gait=pace
+- seed=0
+- env.command.curriculum.enabled=true
+- env.command.curriculum.threshold=0.3
+- env.command.curriculum.gait_threshold=0.5
+- torch_threads=1
+- env.nthread=1

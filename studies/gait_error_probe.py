@@ -60,19 +60,15 @@ class _Tally:
 def probe(sidecar: Path, sigma: float, duration: float | None) -> list[dict]:
     """One row per eval command of the exported policy whose sidecar is `sidecar`."""
     from gait_sweep.policy.export import load_exported
-    from gait_sweep.run.evaluation import evaluation_env
+    from gait_sweep.run.evaluation import grid_env
 
     cfg, onnx = load_exported(sidecar)
     if not cfg.gait.sequence or cfg.gait.is_set:
         raise ConfigError(f"{sidecar}: gait: the probe takes a policy of one reference gait, this one runs "
                           f"{cfg.gait.name!r}")
-    grid, per = np.asarray(cfg.eval.grid, dtype=float), cfg.eval.num_envs
     duration = cfg.eval.duration_s if duration is None else duration
-    env, policy, cfg = evaluation_env(cfg, onnx, len(grid) * per, duration)
-    env.set_commands(np.repeat(grid, per, axis=0))
-    if cfg.eval.standstill_first:  # the evaluation's episodes: the paper's standstill start first
-        env.start_noise[::per] = 0.0
-    env.reset()
+    env, policy, cfg, grid, _ = grid_env(cfg, onnx, duration)  # the evaluation's episodes, standstill first
+    per = cfg.eval.num_envs
     tally = _Tally(env.num_envs, sigma)
     env.add_step_hook(tally.on_step)
     obs = env.get_observations()

@@ -42,24 +42,16 @@ def _actor(cfg, sidecar: Path, onnx: Path):
 def gate_use(sidecar: Path, duration: float | None) -> list[dict]:
     """One row per (gait, eval command) of the exported mixture policy whose sidecar is `sidecar`."""
     from gait_sweep.policy.export import load_exported
-    from gait_sweep.run.distill import members
-    from gait_sweep.run.evaluation import evaluation_env
+    from gait_sweep.run.evaluation import grid_env
 
     cfg, onnx = load_exported(sidecar)
     k = cfg.ppo.actor_experts
     if k < 2:
         raise ConfigError(f"{sidecar}: ppo.actor_experts: {k}, one MLP; gate-use reads a mixture's gate")
-    gaits, grid, per = members(cfg), np.asarray(cfg.eval.grid, dtype=float), cfg.eval.num_envs
     duration = cfg.eval.duration_s if duration is None else duration
     actor = _actor(cfg, sidecar, onnx)
-    cells = len(gaits) * len(grid)
-    env, _, ecfg = evaluation_env(cfg, onnx, cells * per, duration)
-    env.set_commands(np.repeat(np.tile(grid, (len(gaits), 1)), per, axis=0))
-    if cfg.gait.is_set:
-        env.gait.pin(np.repeat(np.arange(cells) // len(grid), per))
-    if ecfg.eval.standstill_first:
-        env.start_noise[::per] = 0.0
-    env.reset()
+    env, _, _, commands, gait_of = grid_env(cfg, onnx, duration)
+    gaits, per = [g or cfg.gait.name for g in gait_of], cfg.eval.num_envs
     alive = np.ones(env.num_envs, dtype=bool)
     weight, top, steps = np.zeros((env.num_envs, k)), np.zeros((env.num_envs, k)), np.zeros(env.num_envs)
     obs = env.get_observations()
@@ -75,11 +67,11 @@ def gate_use(sidecar: Path, duration: float | None) -> list[dict]:
                 break
     env.close()
     rows = []
-    for c in range(cells):
+    for c, cmd in enumerate(commands):
         ids = slice(c * per, (c + 1) * per)
         n = max(steps[ids].sum(), 1.0)
-        row = {"policy": f"{sidecar.parent.parent.name}/{sidecar.parent.name}", "gait": gaits[c // len(grid)],
-               "vx": float(grid[c % len(grid)][0]), "steps": int(steps[ids].sum())}
+        row = {"policy": f"{sidecar.parent.parent.name}/{sidecar.parent.name}", "gait": gaits[c],
+               "vx": float(cmd[0]), "steps": int(steps[ids].sum())}
         row.update({f"w{j}": weight[ids, j].sum() / n for j in range(k)})
         row.update({f"top{j}": top[ids, j].sum() / n for j in range(k)})
         rows.append(row)

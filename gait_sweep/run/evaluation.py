@@ -128,26 +128,33 @@ def evaluation_env(cfg: Config, checkpoint: Path, num_envs: int, duration_s: flo
     return env, load_policy(runner, Path(checkpoint)), cfg
 
 
+def grid_env(cfg: Config, checkpoint: Path, duration_s: float):
+    """(env, policy, cfg, commands, gait_of): evaluation_env set to the eval grid and reset. A gait set's
+    policy is evaluated on every member: the grid once per member, gait-major (gait_of[c] names command
+    c's member; None for a single gait), eval.num_envs envs per command, pinned to their member, the
+    first of each from the standstill (eval.standstill_first)."""
+    members = [m.name for m in cfg.gait.members] if cfg.gait.is_set else [None]
+    grid = np.asarray(cfg.eval.grid, dtype=float)
+    commands, per = np.tile(grid, (len(members), 1)), cfg.eval.num_envs
+    env, policy, cfg = evaluation_env(cfg, checkpoint, len(commands) * per, duration_s)
+    env.set_commands(np.repeat(commands, per, axis=0))
+    if cfg.gait.is_set:
+        env.gait.pin(np.repeat(np.arange(len(commands)) // len(grid), per))
+    if cfg.eval.standstill_first:
+        env.start_noise[::per] = 0.0
+    env.reset()
+    return env, policy, cfg, commands, [members[c // len(grid)] for c in range(len(commands))]
+
+
 def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None = None,
                         mcap_path: Path | None = None) -> EvalResult:
     """Roll the deterministic policy out at every eval command at once (eval.num_envs per command),
     under the final-evaluation abort set; with mcap_path, every step of every env goes to that file."""
     ev = cfg.eval
     duration = duration_s if duration_s is not None else ev.duration_s
-    # a gait set's policy is evaluated on every member: the command grid once per member, gait-major
-    members = [m.name for m in cfg.gait.members] if cfg.gait.is_set else [None]
-    grid = np.asarray(ev.grid, dtype=float)
-    commands = np.tile(grid, (len(members), 1))
-    gait_of = [members[c // len(grid)] for c in range(len(commands))]
-    per = ev.num_envs
+    per, grid_size = ev.num_envs, len(ev.grid)
     timestep, decimation = eval_decimation(cfg)
-    env, policy, cfg = evaluation_env(cfg, checkpoint, len(commands) * per, duration)
-    env.set_commands(np.repeat(commands, per, axis=0))
-    if cfg.gait.is_set:
-        env.gait.pin(np.repeat(np.arange(len(commands)) // len(grid), per))
-    if ev.standstill_first:
-        env.start_noise[::per] = 0.0
-    env.reset()
+    env, policy, cfg, commands, gait_of = grid_env(cfg, checkpoint, duration)
 
     n, steps = env.num_envs, int(round(duration / env.dt))
     mass = float(np.sum(env.model.body_mass))
@@ -173,7 +180,7 @@ def evaluate_checkpoint(cfg: Config, checkpoint: Path, duration_s: float | None 
     env.close()
 
     per_command = [_command_result(stats, np.arange(c * per, (c + 1) * per), cmd, env.dt, mass, ev.min_distance_m,
-                                   steps, gait_of[c], bool(tracked[c // len(grid)])) for c, cmd in enumerate(commands)]
+                                   steps, gait_of[c], bool(tracked[c // grid_size])) for c, cmd in enumerate(commands)]
     return EvalResult(
         checkpoint=str(checkpoint), duration_s=duration, physics_timestep=timestep, decimation=decimation,
         standstill_first=ev.standstill_first, min_speed_fraction=ev.min_speed_fraction,

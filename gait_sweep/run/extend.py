@@ -6,9 +6,10 @@ run directory, and training resumes from the last checkpoint as a killed run doe
 weights, optimiser and iteration count go on, and so does the env's learning state (the speed
 curriculum's top, the adaptive draw's running match), read from the checkpoint or, in one written
 before checkpoints held it, the curriculum's top from the source's TensorBoard log at that iteration.
-Nothing a run computes before its last iteration reads max_iterations, so a run extended from 650 to
-975 iterations is the 975-iteration run up to iteration 649, then differs from it only as any resumed
-run does: its envs start afresh. The source is left as it was; RUN_DIR/extended_from.json records it.
+What a run computes does not read max_iterations (a pace trained for 650 and for 975 iterations logged
+the same numbers at iteration 100), so a run extended from 650 to 975 iterations is the 975-iteration
+run up to iteration 649, then differs from it only as any resumed run does: its envs start afresh.
+The source is left as it was; RUN_DIR/extended_from.json records it.
 """
 
 from __future__ import annotations
@@ -46,9 +47,7 @@ def read_source(cfg: Config) -> Source:
     src = Path(cfg.train.extend_from)
     try:
         scfg = load_run_config(src)
-    except FileNotFoundError as exc:
-        raise ConfigError(f"{KEY}: {exc}") from None
-    except ConfigError as exc:
+    except (FileNotFoundError, ConfigError) as exc:
         raise ConfigError(f"{KEY}: {exc}") from None
     if scfg.train.max_iterations >= cfg.train.max_iterations:
         raise ConfigError(f"{KEY}: {src} trains {scfg.train.max_iterations} iterations; train.max_iterations "

@@ -50,7 +50,8 @@ def test_every_channel_round_trips(evaluated):
     assert len(step["joints"]["position"]) == 12 and len(step["feet"]["force"]) == 4
     assert np.array(step["substeps"]["joint_torque"]).shape == (cfg.env.decimation, 12)
     assert set(step["rewards"]) == {"lin_vel", "ang_vel", "joint_torque", "joint_speed", "foot_clearance",
-                                    "foot_slip", "smoothness", "orientation", "air_time", "z_acc", "gait", "swing_height"}
+                                    "foot_slip", "smoothness", "orientation", "air_time", "z_acc", "gait", "swing_height",
+                                    "stray_touchdown"}
     assert set(step["energy"]) == set(ENERGY_DEFINITIONS)
     assert len(step["desired_contact"]) == 4 and step["command"] == COMMANDS[0]
     steps = int(round(1.0 / cfg.env.dt))

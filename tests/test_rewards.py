@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from gait_sweep.config import ConfigError, RewardConfig, RewardConstants
+from gait_sweep.config.reward import RewardWeights
 from gait_sweep.mdp import rewards as R
 
 DT = 0.02
@@ -285,6 +286,25 @@ def test_a_transition_tolerant_gait_error_spares_the_overlaps_and_flights_betwee
     assert tolerant.tolist() == pytest.approx(np.exp(-4.0 * np.array([0.0, 0.0, 0.25, 0.25, 0.5])))
     with pytest.raises(ConfigError, match="reward.constants.gait_error_form"):
         RewardConstants(gait_error_form="smooth")
+
+
+def test_stray_touchdown_counts_the_feet_landing_off_both_the_desired_and_the_next_set():
+    rh, lh = [False, False, False, True], [False, False, True, False]  # a rotary gallop's RH, then LH
+    touchdown = np.array([[False, False, False, True],  # RH lands: its own beat
+                          [False, False, True, False],  # LH lands early: the next beat
+                          [True, True, False, True],  # both fore feet tap as RH lands: two strays
+                          [True, True, False, False],  # the same tap, the tracker parked: still counted
+                          [True, True, False, False]])  # the same with no gait: nothing
+    gait_set = np.array([True, True, True, True, False])
+    s = signals(5, touchdown=touchdown, gait_desired=np.array([rh] * 5), gait_next=np.array([lh] * 5),
+                gait_set=gait_set, gait_live=np.array([True, True, True, False, False]))
+    assert R.stray_touchdown(s, RewardConstants()).tolist() == [0.0, 0.0, 2.0, 2.0, 0.0]
+    assert R.RewardTable(RewardConfig(), DT).compute(s)[1]["stray_touchdown"].tolist() == [0.0] * 5
+    on = RewardConfig(scale=0.1)
+    on.weights.stray_touchdown = -10.0
+    assert R.RewardTable(on, DT).compute(s)[1]["stray_touchdown"].tolist() == pytest.approx([0, 0, -2, -2, 0])
+    with pytest.raises(ConfigError, match="reward.weights.stray_touchdown: a cost term's weight must be <= 0"):
+        RewardWeights(stray_touchdown=1.0)
 
 
 def test_swing_height_pays_feet_at_the_desired_sets_reference_height():

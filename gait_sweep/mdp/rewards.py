@@ -301,6 +301,16 @@ def gait_error_factor(s: Signals, k: RewardConstants) -> Array:
     return xp.where(s.gait_set, xp.exp(-error / k.gait_error_sigma), 1.0)
 
 
+def stray_touchdown(s: Signals, k: RewardConstants) -> Array:
+    """The feet that touch down in this step where neither the desired set nor the next one has them
+    down: a tap between a foot's beats (a rotary gallop's fore feet landing together as the right hind
+    lands), which breaks Hildebrand's one touchdown per stride while the set-based terms see it only for
+    the few steps it lasts. Counted while a gait is set, parked or not, as the gait-error factor is."""
+    xp = namespace(s.touchdown)
+    stray = s.touchdown & ~(s.gait_desired | s.gait_next)
+    return xp.where(s.gait_set, xp.sum(xp.astype(stray, xp.float64), axis=1), 0.0)
+
+
 def _share_off(contact: Array, target: Array) -> Array:
     """(N,) the share of the four feet whose contact differs from the target set's."""
     xp = namespace(contact)
@@ -333,6 +343,7 @@ TERMS: tuple[RewTerm, ...] = (
     RewTerm("z_acc", body_z_acceleration, -0.1, COST),
     RewTerm("gait", gait_generation, 0.5, REWARD),  # r_gg, eq. 15 (0 without a gait reference)
     RewTerm("swing_height", swing_height, 0.0, REWARD),  # not the paper's: a lever for forming a gait
+    RewTerm("stray_touchdown", stray_touchdown, 0.0, COST),  # not the paper's: a lever for a gait's timing
 )
 
 

@@ -39,6 +39,7 @@ ADDED_FIELDS = {"control.torque_limit": lambda v: v["start_fraction"] >= 1.0, "e
                 "reward.constants.gait_error_sigma": lambda v: v == 0.0,
                 "reward.constants.gait_error_form": lambda v: v == "set",
                 "reward.weights.swing_height": lambda v: v == 0.0,
+                "reward.weights.stray_touchdown": lambda v: v == 0.0,
                 "control.prior.swing_flexion": lambda v: v == 0.0,
                 "env.command.curriculum.gait_threshold": lambda v: v == 0.0,
                 "reward.constants.swing_height_target": lambda v: v == 0.08,

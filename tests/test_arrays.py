@@ -43,7 +43,7 @@ def random_signals(rng: np.random.Generator) -> rewards.Signals:
         base_height_target=0.56, base_vz=u(N), prev_base_vz=u(N), gait_live=b(N),
         gait_desired=np.where(b(N, 1), contact, b(N, 4)),  # half the envs on their desired set
         gait_next=b(N, 4),
-        gait_set=b(N),
+        gait_set=b(N), gait_state_time=0.08 * rng.random(N),
     )
 
 
@@ -56,6 +56,7 @@ def torch_signals(s: rewards.Signals) -> rewards.Signals:
     {"gait_form": "signed", "v_scale_dt": False}, {"gait_gate": "linear", "gait_gate_floor": 0.2},
     {"gait_form": "per_foot", "gait_error_sigma": 0.25},
     {"gait_error_sigma": 0.25, "gait_error_form": "transition"},
+    {"gait_error_sigma": 0.25, "gait_error_form": "transition", "gait_overlap_after_s": 0.04},
 ])
 def test_every_reward_term_and_the_table_agree_on_both_kinds(constants):
     from gait_sweep.config import RewardConfig

@@ -163,6 +163,11 @@ def test_cli_rejects_robot_file_with_missing_field(tmp_path):
     ("reward.constants.gait_error_form=smooth", "reward/tuned.yaml", "reward.constants.gait_error_form: one of"),
     ("reward.constants.gait_error_form=transition", "reward/tuned.yaml",
      "reward.constants.gait_error_form: 'transition' shapes the gait-error factor, but"),
+    ("reward.constants.gait_error_sigma=0.25 reward.constants.gait_overlap_after_s=0.04", "reward/tuned.yaml",
+     "reward.constants.gait_overlap_after_s: 0.04 delays the overlap's tolerance, which only the transition form"),
+    ("reward.constants.gait_error_sigma=0.25 reward.constants.gait_error_form=transition "
+     "reward.constants.gait_overlap_after_s=0.04 gait=trot gait.mode=clocked", "reward/tuned.yaml",
+     "reward.constants.gait_overlap_after_s: 0.04 times how long the free tracker has held its set, but gait.mode"),
     ("reward.constants.gait_gate_ramp_iterations=-1", "reward/tuned.yaml",
      "reward.constants.gait_gate_ramp_iterations: must be >= 0"),
     ("reward.constants.gait_gate=none reward.constants.gait_gate_ramp_iterations=150", "reward/tuned.yaml",

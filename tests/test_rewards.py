@@ -20,7 +20,7 @@ def signals(n: int = 2, **over) -> R.Signals:
         touchdown=np.zeros((n, 4), dtype=bool), air_time=z4.copy(), roll=np.zeros(n), pitch=np.zeros(n),
         base_height=np.full(n, 0.56), base_height_target=0.56, base_vz=np.zeros(n), prev_base_vz=np.zeros(n),
         gait_desired=np.zeros((n, 4), dtype=bool), gait_next=np.zeros((n, 4), dtype=bool),
-        gait_live=np.zeros(n, dtype=bool),
+        gait_live=np.zeros(n, dtype=bool), gait_state_time=np.zeros(n),
     )
     base.update(over)
     base.setdefault("gait_set", base["gait_live"])
@@ -286,6 +286,20 @@ def test_a_transition_tolerant_gait_error_spares_the_overlaps_and_flights_betwee
     assert tolerant.tolist() == pytest.approx(np.exp(-4.0 * np.array([0.0, 0.0, 0.25, 0.25, 0.5])))
     with pytest.raises(ConfigError, match="reward.constants.gait_error_form"):
         RewardConstants(gait_error_form="smooth")
+
+
+def test_a_delayed_overlap_is_an_error_until_the_desired_set_has_been_held():
+    rh, lh = [False, False, False, True], [False, False, True, False]  # a rotary gallop's RH, then LH
+    hind_pair = np.array([[False, False, True, True]] * 3)  # LH lands while RH is down: the overlap
+    held = np.array([0.02, 0.04, 0.1])  # s in the RH state: LH lands with it, after two steps, later
+    s = signals(3, contact=hind_pair, gait_desired=np.array([rh] * 3), gait_next=np.array([lh] * 3),
+                gait_live=np.ones(3, dtype=bool), gait_state_time=held)
+    at_once = RewardConstants(gait_error_sigma=0.25, gait_error_form="transition")
+    assert R.gait_error_factor(s, at_once).tolist() == pytest.approx([1.0, 1.0, 1.0])
+    delayed = RewardConstants(gait_error_sigma=0.25, gait_error_form="transition", gait_overlap_after_s=0.04)
+    assert R.gait_error_factor(s, delayed).tolist() == pytest.approx([np.exp(-1.0), 1.0, 1.0])
+    with pytest.raises(ConfigError, match="reward.constants.gait_overlap_after_s: must be >= 0"):
+        RewardConstants(gait_overlap_after_s=-0.1)
 
 
 def test_stray_touchdown_counts_the_feet_landing_off_both_the_desired_and_the_next_set():

@@ -84,6 +84,13 @@ class Config:
         if gate.gait_error_form != "set" and gate.gait_error_sigma == 0.0:
             raise ConfigError(f"reward.constants.gait_error_form: {gate.gait_error_form!r} shapes the gait-error "
                               f"factor, but reward.constants.gait_error_sigma is 0 (the factor is off)")
+        if gate.gait_overlap_after_s > 0 and gate.gait_error_form != "transition":
+            raise ConfigError(f"reward.constants.gait_overlap_after_s: {gate.gait_overlap_after_s} delays the "
+                              f"overlap's tolerance, which only the transition form has "
+                              f"(reward.constants.gait_error_form=transition)")
+        if gate.gait_overlap_after_s > 0 and self.gait.mode != "free":
+            raise ConfigError(f"reward.constants.gait_overlap_after_s: {gate.gait_overlap_after_s} times how long "
+                              f"the free tracker has held its set, but gait.mode is {self.gait.mode!r}")
         gated_from = gate.gait_gate_from_iteration + gate.gait_gate_ramp_iterations
         if gate.gait_gate != "none" and gated_from >= self.train.max_iterations:
             field = "gait_gate_ramp_iterations" if gate.gait_gate_ramp_iterations else "gait_gate_from_iteration"

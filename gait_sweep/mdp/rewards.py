@@ -80,6 +80,11 @@ class RewardConstants:
     # intersection (the flight between them), so the sets a gait passes through between beats are no
     # error, where "set" scales a trot's four-foot overlaps down by exp(-2 / sigma)
     gait_error_form: str = "set"
+    # > 0, transition form only: the overlap with the next set is no error only once the desired set
+    # has been held this long (s), so two successive beats of a four-beat gait cannot land together
+    # (Hildebrand's "together": within 1/8 of a stride) and still pay in full; 0: the overlap is
+    # tolerated at once
+    gait_overlap_after_s: float = 0.0
     # swing_height's reference: the height (m) a foot the desired set leaves in the air should hold,
     # and the kernel's width (m^2 of summed squared error) over which its pay falls to 1/e
     swing_height_target: float = 0.08
@@ -88,6 +93,7 @@ class RewardConstants:
     def __post_init__(self) -> None:
         non_negative("reward.constants", self, "gait_gate_from_iteration")
         non_negative("reward.constants", self, "gait_error_sigma")
+        non_negative("reward.constants", self, "gait_overlap_after_s")
         non_negative("reward.constants", self, "gait_gate_ramp_iterations")
         non_negative("reward.constants", self, "swing_height_target")
         positive("reward.constants", self, "swing_height_sigma")
@@ -137,6 +143,7 @@ class Signals:
     gait_next: Array  # (N, 4) bool: the set after it in the sequence (all False without a gait)
     gait_live: Array  # (N,) bool: a gait is set and the tracker is not parked (max_state_s)
     gait_set: Array  # (N,) bool: a gait is set, parked or not
+    gait_state_time: Array  # (N,) s the free tracker has held its desired set (0 without a gait)
 
 
 def logistic_kernel(x: Array) -> Array:
@@ -287,15 +294,18 @@ def swing_height(s: Signals, k: RewardConstants) -> Array:
 def gait_error_factor(s: Signals, k: RewardConstants) -> Array:
     """exp(-e / gait_error_sigma), e the share of feet whose contact differs from the desired set
     (gait_error_form "set") or from the nearest of it, its overlap and its flight toward the next set
-    ("transition"): 1 for the reference, e^(-1/sigma) with every foot wrong; 1 without a gait or with
-    sigma 0. A parked tracker (a policy that left the sequence) still judges the feet against its
-    state: parking stops r_gg's pay, not the error's scaling."""
+    ("transition"; with gait_overlap_after_s, the overlap only once the set has been held that long): 1
+    for the reference, e^(-1/sigma) with every foot wrong; 1 without a gait or with sigma 0. A parked
+    tracker (a policy that left the sequence) still judges the feet against its state: parking stops
+    r_gg's pay, not the error's scaling."""
     xp = namespace(s.contact)
     if k.gait_error_sigma <= 0.0:
         return xp.ones_like(s.base_height)
     error = _share_off(s.contact, s.gait_desired)
     if k.gait_error_form == "transition":
         overlap = _share_off(s.contact, s.gait_desired | s.gait_next)
+        if k.gait_overlap_after_s > 0.0:  # 1e-9: sums of dt are inexact
+            overlap = xp.where(s.gait_state_time >= k.gait_overlap_after_s - 1e-9, overlap, error)
         flight = _share_off(s.contact, s.gait_desired & s.gait_next)
         error = xp.minimum(error, xp.minimum(overlap, flight))
     return xp.where(s.gait_set, xp.exp(-error / k.gait_error_sigma), 1.0)

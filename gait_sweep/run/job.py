@@ -38,6 +38,7 @@ ADDED_FIELDS = {"control.torque_limit": lambda v: v["start_fraction"] >= 1.0, "e
                 "reward.constants.gait_gate_ramp_iterations": lambda v: v == 0,
                 "reward.constants.gait_error_sigma": lambda v: v == 0.0,
                 "reward.constants.gait_error_form": lambda v: v == "set",
+                "reward.constants.gait_overlap_after_s": lambda v: v == 0.0,
                 "reward.weights.swing_height": lambda v: v == 0.0,
                 "reward.weights.stray_touchdown": lambda v: v == 0.0,
                 "control.prior.swing_flexion": lambda v: v == 0.0,

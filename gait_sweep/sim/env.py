@@ -369,6 +369,7 @@ class GaitEnv(StepObservers, TrainingLog, VecEnv):
             gait_next=self.gait.next_desired() if self.gait.enabled else a.zeros((n, 4), dtype=a.xp.bool),
             gait_live=ev.gait_live,
             gait_set=self.gait.has_reference(),
+            gait_state_time=a.copy(self.gait.time_in_state) if self.gait.enabled else zero,
         )
 
     def _abort_state(self, s: Signals, yaw: Array) -> AbortState:

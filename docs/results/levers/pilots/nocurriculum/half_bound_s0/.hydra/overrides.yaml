@@ -1,0 +1,9 @@
+- +experiment=laptop
+- control=torque
+- constraints=soft
+- gait=half_bound
+- seed=0
+- reward.constants.gait_error_sigma=0.25
+- reward.constants.gait_error_form=transition
+- torch_threads=1
+- env.nthread=1

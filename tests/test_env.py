@@ -229,3 +229,20 @@ def test_the_memory_estimate_counts_the_configs_observation(compose):
     wide = compose(["train.num_envs=10", "train.num_steps_per_env=5", "gait=trot"])
     # rollout storage holds actor and critic observations, float32, per env and step: 9 more values each
     assert memory_estimate_bytes(wide) - memory_estimate_bytes(base) == 10 * 5 * 2 * 9 * 4
+
+
+def test_the_reward_reads_the_trackers_time_in_state_as_a_copy(compose):
+    e = GaitEnv(compose(["gait=rotary_gallop"]), num_envs=4, seed=0)
+    for _ in range(3):
+        e.step(torch.zeros(4, 12))
+    held = e.last_record.signals.gait_state_time
+    np.testing.assert_array_equal(held, e.gait.time_in_state)
+    assert held.max() > 0.0  # a standing robot holds some set for more than one step
+    before = held.copy()
+    e.step(torch.zeros(4, 12))  # the tracker moves on; the last step's reward inputs must not
+    np.testing.assert_array_equal(held, before)
+    e.close()
+    e = GaitEnv(compose(["gait=none"]), num_envs=2, seed=0)
+    e.step(torch.zeros(2, 12))
+    np.testing.assert_array_equal(e.last_record.signals.gait_state_time, 0.0)
+    e.close()

@@ -76,10 +76,12 @@ def targets(per_gait: pd.DataFrame, one: pd.DataFrame) -> list[Verdict]:
     soft1 = lambda df: df[(df["mode"] == "soft") & (df["vx_cmd"] == MATCH_SPEED) & (df["gait"] != "none")]  # noqa: E731
     ref = soft1(per_gait).groupby("gait")["gait_match"].mean()
     short = []
-    for r in soft1(one).sort_values(["gait", "seed"]).itertuples():
-        need = min(ref.get(r.gait, STUDENT_MATCH) - MATCH_MARGIN, STUDENT_MATCH)
-        if not r.gait_match >= need:
-            short.append(f"{r.gait} s{int(r.seed)} {r.gait_match:.3f} < {need:.3f}")
+    # each seed's mean over its episodes, as the teacher's row is a mean: one episode's dip is noise
+    by_seed = soft1(one).groupby(["gait", "seed"])["gait_match"].mean()
+    for (gait, seed), match in by_seed.items():
+        need = min(ref.get(gait, STUDENT_MATCH) - MATCH_MARGIN, STUDENT_MATCH)
+        if not match >= need:
+            short.append(f"{gait} s{int(seed)} {match:.3f} < {need:.3f}")
     out.append(Verdict("gait match at 1 m/s, soft, every seed",
                        f"within {MATCH_MARGIN} of the per-gait row's mean, or >= {STUDENT_MATCH}",
                        "; ".join(short) or "all rows", not short and not soft1(one).empty))

@@ -1,0 +1,9 @@
+- train=distill
+- control=torque
+- gait=all
+- gait.gaits=[trot,pace,half_bound,canter,rotary_gallop]
+- train.distill.teachers=[docs/results/convergence/policies/trot_100hz_s1,docs/results/convergence/policies/pace_100hz_s1,docs/results/levers/recipe/half_bound_s0,docs/results/levers/pilots/nocurriculum/canter_s0,docs/results/levers/pilots/nocurriculum/rotary_gallop_s1]
+- torch_threads=1
+- env.nthread=1
+- seed=2
+- train.max_iterations=500

@@ -34,12 +34,12 @@ def test_targets_pass_within_the_margin_or_above_the_floor_and_fail_otherwise():
     assert not v["gait match at 1 m/s"].met and "pace s0 0.600 < 0.650" in v["gait match at 1 m/s"].measured
     speed = v["speed at 1 and 2 m/s (cells that ran)"]
     assert not speed.met and "1.20 m/s" in speed.measured
-    dip = pd.DataFrame([_ep("soft", "trot", 0, 1.0, m) for m in (0.83, 0.90)])  # one episode below 0.85
+    dip = pd.DataFrame([_ep("soft", "pace", 0, 1.0, m) for m in (0.62, 0.70)])  # one episode below 0.65
     v = {x.name.split(",")[0]: x for x in P.targets(per_gait, dip)}
-    assert v["gait match at 1 m/s"].met  # the seed's mean, 0.865, is within 0.05
-    dip = pd.DataFrame([_ep("soft", "trot", 0, 1.0, m) for m in (0.80, 0.86)])
+    assert v["gait match at 1 m/s"].met  # the seed's mean, 0.66, is within 0.05 of 0.7
+    dip = pd.DataFrame([_ep("soft", "pace", 0, 1.0, m) for m in (0.60, 0.68)])
     v = {x.name.split(",")[0]: x for x in P.targets(per_gait, dip)}
-    assert not v["gait match at 1 m/s"].met and v["gait match at 1 m/s"].measured == "trot s0 0.830 < 0.850"
+    assert not v["gait match at 1 m/s"].met and v["gait match at 1 m/s"].measured == "pace s0 0.640 < 0.650"
     fewer = pd.DataFrame([_ep("soft", "trot", 0, 1.0, 0.9), _ep("soft", "trot", 1, 1.0, 0.9, success=False)])
     v = {x.name: x for x in P.targets(per_gait, fewer)}
     assert not v["cells run, soft"].met and v["cells run, soft"].measured == "1/2"

@@ -238,9 +238,10 @@ def test_the_reward_reads_the_trackers_time_in_state_as_a_copy(compose):
     held = e.last_record.signals.gait_state_time
     np.testing.assert_array_equal(held, e.gait.time_in_state)
     assert held.max() > 0.0  # a standing robot holds some set for more than one step
-    before = held.copy()
-    e.step(torch.zeros(4, 12))  # the tracker moves on; the last step's reward inputs must not
-    np.testing.assert_array_equal(held, before)
+    e.state[1, e.qpos_slice.start + 2] = 0.2  # env 1 aborts in this step; its reset zeroes the tracker in place
+    _, _, done, _ = e.step(torch.zeros(4, 12))
+    assert done[1] and e.gait.time_in_state[1] == 0.0
+    assert e.last_record.signals.gait_state_time[1] > 0.0  # the step's reward inputs kept the time it was paid on
     e.close()
     e = GaitEnv(compose(["gait=none"]), num_envs=2, seed=0)
     e.step(torch.zeros(2, 12))

@@ -113,6 +113,27 @@ def test_a_bad_teacher_is_refused_with_its_field_and_file(compose, tmp_path, cas
                                             pace200=POLICIES / "pace_200hz_s0")
 
 
+CLOCKED_RG = REPO / "docs" / "results" / "levers" / "pilots" / "clocked" / "rotary_gallop_s0"  # clocked at 0.3 s
+
+
+@pytest.mark.parametrize("timing, message", [
+    (["gait.mode=clocked", "gait.period_s=0.5"], "gait.period_s is 0.3, the student's rotary_gallop has 0.5"),
+    ([], "gait.mode is 'clocked', the student's rotary_gallop has 'free'"),
+])
+def test_a_teacher_timed_otherwise_than_its_student_member_is_refused(compose, timing, message):
+    cfg = compose([*STUDENT[:3], "gait.gaits=[rotary_gallop]", *STUDENT[4:], teachers(CLOCKED_RG), *timing])
+    with pytest.raises(ConfigError) as err:
+        load_teachers(cfg)
+    assert str(err.value) == f"train.distill.teachers[0]: {CLOCKED_RG}/policy.json: {message}"
+
+
+def test_a_clocked_teacher_teaches_a_student_clocked_at_its_period(compose):
+    cfg = compose([*STUDENT[:3], "gait.gaits=[rotary_gallop]", *STUDENT[4:], teachers(CLOCKED_RG),
+                   "gait.mode=clocked", "gait.period_s=0.3"])
+    (teacher,) = load_teachers(cfg)
+    assert teacher.gait == "rotary_gallop" and len(teacher.columns) == 64
+
+
 @pytest.mark.parametrize("extra, message", [
     (["control.prior.kp=50", "train.max_iterations=400"],
      "train.distill.teachers: the teachers act in the plain action space, so the fading PD prior must be off while "

@@ -23,6 +23,7 @@ import torch
 from torch import nn
 
 from gait_sweep.config import Config, ConfigError
+from gait_sweep.config.gait import GaitConfig
 from gait_sweep.sim import observations
 
 TEACHER_CLASS = "gait_sweep.run.distill:TeacherSet"
@@ -54,9 +55,16 @@ def shared_fields(cfg: Config) -> dict:
             "env.observe_heading": cfg.env.observe_heading, "robot": robot_hash(cfg)}
 
 
-def _sequence(cfg: Config, gait: str) -> list:
-    m = next(m for m in (cfg.gait.members if cfg.gait.is_set else [cfg.gait]) if m.name == gait)
-    return [sorted(s) for s in m.sequence]
+def _member(cfg: Config, gait: str) -> GaitConfig:
+    return next(m for m in (cfg.gait.members if cfg.gait.is_set else [cfg.gait]) if m.name == gait)
+
+
+def _timing(g: GaitConfig) -> dict:
+    """What sets a tracker's state and its observation besides the sequence: a teacher read at another
+    stride period (clocked) or time-in-state scale (free) would act on a phase it was not trained on."""
+    if g.mode == "clocked":
+        return {"gait.mode": g.mode, "gait.period_s": g.period_s}
+    return {"gait.mode": g.mode, "gait.max_state_s": g.max_state_s, "gait.max_skip": g.max_skip}
 
 
 def _read_teacher(i: int, source: Path) -> tuple[Config, Path, Path]:
@@ -104,8 +112,13 @@ def load_teachers(cfg: Config) -> list[Teacher]:
         for name, value in want.items():
             if have[name] != value:
                 raise ConfigError(f"{key}: {sidecar}: {name} is {have[name]!r}, the student's is {value!r}")
-        if [sorted(s) for s in tcfg.gait.sequence] != _sequence(cfg, gait):
+        ours = _member(cfg, gait)
+        if [sorted(s) for s in tcfg.gait.sequence] != [sorted(s) for s in ours.sequence]:
             raise ConfigError(f"{key}: {sidecar}: gait.sequence: not the contact sequence of the student's {gait}")
+        for name, value in _timing(ours).items():
+            if _timing(tcfg.gait).get(name) != value:
+                raise ConfigError(f"{key}: {sidecar}: {name} is {getattr(tcfg.gait, name[5:])!r}, the student's "
+                                  f"{gait} has {value!r}")
         by_gait[gait] = Teacher(gait, sidecar, onnx_path, _columns(key, sidecar, tcfg, student), config_hash(tcfg))
     missing = [g for g in trained if g not in by_gait]
     if missing:

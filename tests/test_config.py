@@ -262,3 +262,18 @@ def test_the_laptop_grids_share_the_papers_rows_and_the_torque_grid_its_budget()
     assert torque.env.command.resample_s == [3.0, 7.0]  # control=torque's within-episode commands
     assert torque.env.nthread == 1 and torque.torch_threads == 1
     assert laptop.control.mode == "pd" and laptop.train.max_iterations == 350
+
+
+def test_torque_output_tracks_the_gait_on_a_clock_with_the_gait_error_unless_a_gait_file_says_otherwise(
+        compose, tmp_path):
+    """control=torque's gait recipe: the clock at 0.3 s and the gait-error factor (transition form,
+    sigma 0.25); control=pd keeps the paper's free tracker and no factor; a gait file that names its own
+    mode keeps it (the gait group merges after control's)."""
+    (tmp_path / "gait").mkdir()
+    (tmp_path / "gait" / "free_pace.yaml").write_text("name: free_pace\nsequence: [[LF, LH], [RF, RH]]\nmode: free\n")
+    torque, pd = compose(["control=torque", "gait=pace"]), compose(["gait=pace"])
+    own = compose(["control=torque", "gait=free_pace", f"hydra.searchpath=[file://{tmp_path}]"])
+    assert (torque.gait.mode, torque.gait.period_s) == ("clocked", 0.3)
+    assert (torque.reward.constants.gait_error_sigma, torque.reward.constants.gait_error_form) == (0.25, "transition")
+    assert (pd.gait.mode, pd.reward.constants.gait_error_sigma, pd.reward.constants.gait_error_form) == ("free", 0.0, "set")
+    assert own.gait.mode == "free" and own.reward.constants.gait_error_sigma == 0.25

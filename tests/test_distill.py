@@ -24,7 +24,7 @@ POLICIES = REPO / "docs" / "results" / "convergence" / "policies"
 TROT, PACE = POLICIES / "trot_100hz_s1", POLICIES / "pace_100hz_s1"
 HALF_BOUND = next((REPO / "docs" / "results" / "levers" / "report" / "policies").glob("*gait=half_bound*seed=0"))
 STUDENT = ["train=smoke", "control=torque", "gait=all", "gait.gaits=[trot,pace]", "control.prior.kp=0",
-           "control.prior.kd=0", "train.algorithm=distill"]
+           "control.prior.kd=0", "train.algorithm=distill", "gait.mode=free"]  # the teachers' tracker
 
 
 def teachers(*paths) -> str:
@@ -118,18 +118,17 @@ CLOCKED_RG = REPO / "docs" / "results" / "levers" / "pilots" / "clocked" / "rota
 
 @pytest.mark.parametrize("timing, message", [
     (["gait.mode=clocked", "gait.period_s=0.5"], "gait.period_s is 0.3, the student's rotary_gallop has 0.5"),
-    ([], "gait.mode is 'clocked', the student's rotary_gallop has 'free'"),
+    (["gait.mode=free"], "gait.mode is 'clocked', the student's rotary_gallop has 'free'"),
 ])
 def test_a_teacher_timed_otherwise_than_its_student_member_is_refused(compose, timing, message):
-    cfg = compose([*STUDENT[:3], "gait.gaits=[rotary_gallop]", *STUDENT[4:], teachers(CLOCKED_RG), *timing])
+    cfg = compose([*STUDENT[:3], "gait.gaits=[rotary_gallop]", *STUDENT[4:-1], teachers(CLOCKED_RG), *timing])
     with pytest.raises(ConfigError) as err:
         load_teachers(cfg)
     assert str(err.value) == f"train.distill.teachers[0]: {CLOCKED_RG}/policy.json: {message}"
 
 
-def test_a_clocked_teacher_teaches_a_student_clocked_at_its_period(compose):
-    cfg = compose([*STUDENT[:3], "gait.gaits=[rotary_gallop]", *STUDENT[4:], teachers(CLOCKED_RG),
-                   "gait.mode=clocked", "gait.period_s=0.3"])
+def test_a_teacher_at_the_torque_default_teaches_a_student_at_it(compose):
+    cfg = compose([*STUDENT[:3], "gait.gaits=[rotary_gallop]", *STUDENT[4:-1], teachers(CLOCKED_RG)])  # the default
     (teacher,) = load_teachers(cfg)
     assert teacher.gait == "rotary_gallop" and len(teacher.columns) == 64
 

@@ -111,7 +111,7 @@ def test_the_runner_reproduces_the_envs_episode_from_the_standstill(exported):
     (lambda s: s.pop("action"), "action: missing"),
     (lambda s: s.pop("decimation"), "decimation: missing"),
     (lambda s: s["observation"]["terms"][3].update(width=11), "observation.terms[3].width: joint_pos takes 12, got 11"),
-    (lambda s: s["observation"].update(size=70), "observation.size: 70, but its terms add up to 63"),
+    (lambda s: s["observation"].update(size=70), "observation.size: 70, but its terms add up to 64"),
     (lambda s: s["observation"]["terms"][0].update(name="lidar"), "observation.terms[0].name: unknown term 'lidar'"),
     (lambda s: s["action"].update(mode="velocity"), "action.mode: torque or pd, got 'velocity'"),
     (lambda s: s.update(decimation=3), "decimation: 3 physics steps of 0.01 s do not make the policy step 0.02 s"),

@@ -24,8 +24,10 @@ SMALL = ["train.num_envs=16", "train.num_steps_per_env=8", "train.max_iterations
 
 
 def finetune(*over: str):
+    # the policy was trained on the free tracker, before control=torque clocked the gait
+    mode = [] if any(o.startswith("gait.mode=") for o in over) else ["gait.mode=free"]
     return compose_config(["train=finetune", "control=torque", "gait=trot", f"train.init_policy={POLICY}",
-                           *SMALL, *over])
+                           *SMALL, *mode, *over])
 
 
 def test_the_started_actor_acts_as_the_exported_graph():
@@ -67,6 +69,8 @@ def test_a_training_starts_from_the_policy_and_records_it(tmp_path, capsys):
                                         "[256, 128, 64], this run's is [64, 64]"),
     (["env.decimation=4", "env.timestep=0.005"], f"train.init_policy: {POLICY / 'policy.json'}: env.timestep is 0.01"),
     (["train.init_policy=/nonexistent/policy"], "train.init_policy: /nonexistent/policy does not exist"),
+    (["gait.mode=clocked"], f"train.init_policy: {POLICY / 'policy.json'}: gait.mode is 'free', this run's is 'clocked'"),
+    (["gait.max_state_s=0.4"], f"train.init_policy: {POLICY / 'policy.json'}: gait.max_state_s is 0.5, this run's is 0.4"),
 ])
 def test_a_policy_that_does_not_fit_the_run_is_refused(over, message):
     with pytest.raises(ConfigError) as err:

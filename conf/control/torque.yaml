@@ -28,6 +28,13 @@ control:
   torque_limit:
     start_fraction: 1.0
     end_iteration: 100
+# The gait reference is tracked on a clock: the desired contact set follows a 0.3 s stride, an equal
+# share per set, where the paper's free tracker leaves the timing to the policy; under torque output the
+# free tracker formed neither the half bound nor the rotary gallop (docs/results/levers.md). A gait
+# file's own mode or period_s wins (the gait group merges after this one).
+gait:
+  mode: clocked
+  period_s: 0.3
 # Torque policies train on commands that change within the episode (a new one every 3-7 s): without
 # them every torque trot but one fell at 3 m/s within 0.7 s of a standstill
 env:

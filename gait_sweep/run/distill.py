@@ -59,7 +59,7 @@ def _member(cfg: Config, gait: str) -> GaitConfig:
     return next(m for m in (cfg.gait.members if cfg.gait.is_set else [cfg.gait]) if m.name == gait)
 
 
-def _timing(g: GaitConfig) -> dict:
+def gait_timing(g: GaitConfig) -> dict:
     """What sets a tracker's state and its observation besides the sequence: a teacher read at another
     stride period (clocked) or time-in-state scale (free) would act on a phase it was not trained on."""
     if g.mode == "clocked":
@@ -115,8 +115,8 @@ def load_teachers(cfg: Config) -> list[Teacher]:
         ours = _member(cfg, gait)
         if [sorted(s) for s in tcfg.gait.sequence] != [sorted(s) for s in ours.sequence]:
             raise ConfigError(f"{key}: {sidecar}: gait.sequence: not the contact sequence of the student's {gait}")
-        for name, value in _timing(ours).items():
-            if _timing(tcfg.gait).get(name) != value:
+        for name, value in gait_timing(ours).items():
+            if gait_timing(tcfg.gait).get(name) != value:
                 raise ConfigError(f"{key}: {sidecar}: {name} is {getattr(tcfg.gait, name[5:])!r}, the student's "
                                   f"{gait} has {value!r}")
         by_gait[gait] = Teacher(gait, sidecar, onnx_path, _columns(key, sidecar, tcfg, student), config_hash(tcfg))

@@ -37,7 +37,7 @@ def read_init_policy(cfg: Config) -> InitPolicy:
     """The exported policy of train.init_policy, checked against the run: the same action space, steps,
     robot, observation terms and actor shape. A ConfigError names train.init_policy and the sidecar."""
     from gait_sweep.policy.export import load_one_exported
-    from gait_sweep.run.distill import shared_fields
+    from gait_sweep.run.distill import gait_timing, shared_fields
     from gait_sweep.run.job import config_hash
     from gait_sweep.sim import observations
 
@@ -45,9 +45,12 @@ def read_init_policy(cfg: Config) -> InitPolicy:
     want, have = shared_fields(cfg), shared_fields(tcfg)
     want.update(_actor_shape(cfg))
     have.update(_actor_shape(tcfg))
+    if cfg.gait.has_reference and tcfg.gait.has_reference:
+        want.update(gait_timing(cfg.gait))
+        have.update(gait_timing(tcfg.gait))
     for name, value in want.items():
-        if have[name] != value:
-            raise ConfigError(f"{KEY}: {sidecar}: {name} is {have[name]!r}, this run's is {value!r}")
+        if have.get(name) != value:
+            raise ConfigError(f"{KEY}: {sidecar}: {name} is {have.get(name)!r}, this run's is {value!r}")
     ours = {k: s.stop - s.start for k, s in observations.layout(cfg).items()}
     theirs = {k: s.stop - s.start for k, s in observations.layout(tcfg).items()}
     for name, width in ours.items():

@@ -62,13 +62,17 @@ def test_the_torque_default_fades_the_pd_gains_out_before_the_default_budget_end
 
 @pytest.mark.slow
 def test_torque_output_trains_with_the_sharper_tracking_kernel_unless_a_reward_is_named(compose):
-    """control=torque picks reward=tuned_torque: reward=tuned with only c_v2 sharper; a reward named on
-    the command line wins, and the torque study's base keeps reward=tuned so its rows keep their meaning."""
+    """control=torque picks reward=tuned_torque: reward=tuned with c_v2 sharper and the gait-error factor
+    on, nothing else; a reward named on the command line wins, and the torque study's base keeps
+    reward=tuned so its rows keep their meaning."""
     torque, pd = compose(["control=torque"]).reward, compose([]).reward
     assert torque.name == "tuned_torque" and pd.name == "tuned"
     assert torque.constants.c_v2 == -8.0 and pd.constants.c_v2 == -5.0
     assert torque.weights == pd.weights
-    assert dataclasses.replace(torque.constants, c_v2=pd.constants.c_v2) == pd.constants
+    k = torque.constants
+    assert (k.gait_error_sigma, k.gait_error_form) == (0.25, "transition")
+    assert dataclasses.replace(k, c_v2=pd.constants.c_v2, gait_error_sigma=pd.constants.gait_error_sigma,
+                               gait_error_form=pd.constants.gait_error_form) == pd.constants
     assert compose(["control=torque", "reward=tuned"]).reward == pd
     assert compose(["control=torque", "reward=paper"]).reward.name == "paper"
     assert compose([SEARCHPATH, "+experiment=torque_study"]).reward.name == "tuned"

@@ -115,10 +115,10 @@ def load_teachers(cfg: Config) -> list[Teacher]:
         ours = _member(cfg, gait)
         if [sorted(s) for s in tcfg.gait.sequence] != [sorted(s) for s in ours.sequence]:
             raise ConfigError(f"{key}: {sidecar}: gait.sequence: not the contact sequence of the student's {gait}")
+        theirs = gait_timing(tcfg.gait)  # the same keys once the mode (the first) agrees
         for name, value in gait_timing(ours).items():
-            if gait_timing(tcfg.gait).get(name) != value:
-                raise ConfigError(f"{key}: {sidecar}: {name} is {getattr(tcfg.gait, name[5:])!r}, the student's "
-                                  f"{gait} has {value!r}")
+            if theirs[name] != value:
+                raise ConfigError(f"{key}: {sidecar}: {name} is {theirs[name]!r}, the student's {gait} has {value!r}")
         by_gait[gait] = Teacher(gait, sidecar, onnx_path, _columns(key, sidecar, tcfg, student), config_hash(tcfg))
     missing = [g for g in trained if g not in by_gait]
     if missing:

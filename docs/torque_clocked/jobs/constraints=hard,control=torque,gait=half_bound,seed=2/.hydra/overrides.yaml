@@ -1,0 +1,5 @@
+- gait=half_bound
+- constraints=hard
+- seed=2
+- +experiment=laptop
+- control=torque

@@ -146,6 +146,26 @@ def test_evaluate_takes_an_exported_policy_at_another_physics_step(exported, cap
     assert out["checkpoint"] == "policy.onnx" and len(out["commands"]) == 3  # beside it, named relative
 
 
+def test_a_job_kept_without_its_checkpoints_acts_from_its_policy(tmp_path):
+    """A committed job holds its config record, selection and policy, no model_*.pt: evaluate, schedule and
+    animate take it, alone or as a folder of such jobs, as the exported policy it is."""
+    import shutil
+
+    from gait_sweep.policy.export import policy_source
+    from gait_sweep.run import evaluate
+
+    job = "constraints=soft,control=torque,gait=trot,seed=0"
+    kept = shutil.copytree(REPO / "docs/torque_clocked/jobs" / job, tmp_path / "grid" / job)
+    assert (kept / ".hydra/config.yaml").is_file() and (kept / "selection.json").is_file()
+    name, _, policy = policy_source(kept)
+    assert (name, policy) == (job, kept / "policy.onnx")
+    for source in (kept, kept.parent):
+        evaluate.main([str(source), "eval.duration_s=0.3", "eval.num_envs=1", "--no-mcap"])
+        out = kept / "eval_duration_s=0.3_num_envs=1.json"
+        assert json.loads(out.read_text())["checkpoint"] == "policy.onnx"
+        out.unlink()
+
+
 @pytest.mark.slow
 def test_the_runner_needs_neither_torch_nor_rsl_rl_nor_gait_sweep(exported):
     """Run as a copied file would be: those modules cannot even be imported."""

@@ -48,6 +48,7 @@ from gait_sweep.run.rundir import (
     POLICY_SIDECAR,
     POLICY_XML,
     chosen_checkpoint,
+    kept_policy,
     load_run_config,
     write_json,
     write_text,
@@ -233,7 +234,7 @@ def policy_source(source: Path) -> tuple[str, Config, Path]:
     """(name, config, checkpoint or policy.onnx) of a run directory (its chosen checkpoint) or of one
     exported policy (its policy.json or folder; named after its run where it is RUN_DIR/export)."""
     source = Path(source)
-    if (source / CONFIG).is_file():
+    if (source / CONFIG).is_file() and not kept_policy(source):
         return source.name, load_run_config(source), chosen_checkpoint(source)
     sidecars = exported_policies(source)
     if len(sidecars) != 1:

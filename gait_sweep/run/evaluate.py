@@ -35,10 +35,12 @@ from gait_sweep.run.rundir import (
     DONE,
     EVAL_JSON,
     EVAL_MCAP,
+    POLICY_SIDECAR,
     RunDirBusy,
     RunLock,
     chosen_checkpoint,
     evaluation_stem,
+    kept_policy,
     load_run_config,
     run_dirs,
     write_eval,
@@ -139,9 +141,14 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--config-dir", type=Path, default=None, help="where gait=<name> looks first (DIR/gait/<name>.yaml)")
     args = ap.parse_args(argv)
     root = args.run_dir
-    single = (root / CONFIG).is_file()
-    runs = run_dirs(root) if root.is_dir() else []
-    if not runs:
+    found = run_dirs(root) if root.is_dir() else []
+    # a job kept without its checkpoints acts from its exported policy
+    kept = [d / POLICY_SIDECAR for d in found if kept_policy(d)]
+    runs = [d for d in found if not kept_policy(d)]
+    single = (root / CONFIG).is_file() and not kept
+    if kept:
+        evaluate_exported(kept, args)
+    if not found:
         from gait_sweep.policy.export import exported_policies
 
         sidecars = exported_policies(root)

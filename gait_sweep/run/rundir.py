@@ -111,6 +111,12 @@ def checkpoints(run_dir: Path) -> list[Path]:
     return sorted(Path(run_dir).glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
 
 
+def kept_policy(folder: Path) -> bool:
+    """A job kept without its checkpoints (a committed job, a report's policies/<job>/): its config record
+    and exported policy beside its results. Whatever acts from it acts from its policy.onnx."""
+    return (Path(folder) / POLICY_SIDECAR).is_file() and not checkpoints(folder)
+
+
 def last_checkpoint(run_dir: Path) -> Path:
     found = checkpoints(run_dir)
     if not found:

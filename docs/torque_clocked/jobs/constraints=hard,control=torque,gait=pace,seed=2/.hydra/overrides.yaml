@@ -1,0 +1,5 @@
+- gait=pace
+- constraints=hard
+- seed=2
+- +experiment=laptop
+- control=torque

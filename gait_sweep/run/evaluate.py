@@ -143,11 +143,11 @@ def main(argv: list[str] | None = None) -> None:
     root = args.run_dir
     found = run_dirs(root) if root.is_dir() else []
     # a job kept without its checkpoints acts from its exported policy
-    kept = [d / POLICY_SIDECAR for d in found if kept_policy(d)]
-    runs = [d for d in found if not kept_policy(d)]
+    kept = [d for d in found if kept_policy(d)]
+    runs = [d for d in found if d not in kept]
     single = (root / CONFIG).is_file() and not kept
     if kept:
-        evaluate_exported(kept, args)
+        evaluate_exported([d / POLICY_SIDECAR for d in kept], args)
     if not found:
         from gait_sweep.policy.export import exported_policies
 

@@ -112,8 +112,8 @@ def checkpoints(run_dir: Path) -> list[Path]:
 
 
 def kept_policy(folder: Path) -> bool:
-    """A job kept without its checkpoints (a committed job, a report's policies/<job>/): its config record
-    and exported policy beside its results. Whatever acts from it acts from its policy.onnx."""
+    """A job kept without its checkpoints (a committed grid job or student): its config record and exported
+    policy beside its results. Whatever acts from it acts from its policy.onnx."""
     return (Path(folder) / POLICY_SIDECAR).is_file() and not checkpoints(folder)
 
 

@@ -48,9 +48,9 @@ def read_init_policy(cfg: Config) -> InitPolicy:
     if cfg.gait.has_reference and tcfg.gait.has_reference:
         want.update(gait_timing(cfg.gait))
         have.update(gait_timing(tcfg.gait))
-    for name, value in want.items():
-        if have.get(name) != value:
-            raise ConfigError(f"{KEY}: {sidecar}: {name} is {have.get(name)!r}, this run's is {value!r}")
+    for name, value in want.items():  # the timing keys agree once gait.mode, the first of them, does
+        if have[name] != value:
+            raise ConfigError(f"{KEY}: {sidecar}: {name} is {have[name]!r}, this run's is {value!r}")
     ours = {k: s.stop - s.start for k, s in observations.layout(cfg).items()}
     theirs = {k: s.stop - s.start for k, s in observations.layout(tcfg).items()}
     for name, width in ours.items():

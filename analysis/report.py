@@ -18,6 +18,7 @@ from analysis.load.paper import GAIT_LABELS, GAITS, PAPER_COMMANDS
 from analysis.load.parts import job_media
 from analysis.load.results import episodes, read_episodes, with_energy
 from analysis.load.sweep import Sweep, load_sweep, setting_order
+from analysis.load.trainlog import save_training
 from analysis.render import animation, figures
 from analysis.render import speedcurve as speedcurve_render
 from analysis.render import targets as targets_render
@@ -221,8 +222,9 @@ def tables_from_episodes(csvs: list[Path], out_dir: Path | None = None, energy: 
 
 def keep_policies(sweep: Sweep, out_dir: Path) -> tuple[dict[str, Path], list[str]]:
     """Each evaluated job's exported policy (RUN_DIR/export, written when the job finished) copied into
-    out_dir/policies/<job>/ with the evaluation it made (eval.json), so the report's numbers can be
-    evaluated again, rendered again or taught from with no run directory; returns the folders by job and
+    out_dir/policies/<job>/ with the evaluation it made (eval.json) and its training curves (training.csv),
+    so the report's numbers can be evaluated again, its figures drawn again or its policies taught from
+    with no run directory; returns the folders by job and
     the jobs that have none."""
     kept, problems = {}, []
     for job in sweep.jobs:
@@ -241,6 +243,7 @@ def keep_policies(sweep: Sweep, out_dir: Path) -> tuple[dict[str, Path], list[st
             record = json.loads(evaluation.read_text())
             record["checkpoint"] = Path(str(record.get("checkpoint", ""))).name
             (folder / evaluation.name).write_text(json.dumps(record, indent=2))
+        save_training(job.dir, folder)
         kept[job.name] = folder
     return kept, problems
 

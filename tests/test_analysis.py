@@ -86,6 +86,20 @@ def test_multirun_end_builds_the_report_and_every_file_parses(sweep):
 
 
 @pytest.mark.slow
+def test_a_reports_kept_policies_draw_its_training_figures_again(sweep, tmp_path):
+    from analysis.load.trainlog import scalars
+
+    policies = sweep / "report" / "policies"
+    job = next(policies.glob("*gait=trot*"))
+    assert not list(job.glob("events.out.tfevents.*"))
+    ours, theirs = scalars(job)["Loss/value"], scalars(sweep / job.name)["Loss/value"]
+    assert ours.index.tolist() == theirs.index.tolist()
+    assert ours.to_numpy() == pytest.approx(theirs.to_numpy(), rel=1e-5)
+    build_report(policies, tmp_path / "again", policies=False)
+    assert (tmp_path / "again" / "training_soft_pd.png").is_file()
+
+
+@pytest.mark.slow
 def test_the_report_holds_every_section_in_both_formats_and_no_absolute_path(sweep):
     """report.html holds the sections report.md holds; the sweep is named relative to where the report
     was built (the sweep's parent here); every episode's footfalls are named."""
@@ -519,9 +533,38 @@ def test_each_gait_keeps_one_colour_and_a_resume_is_found_where_its_event_file_b
         w = SummaryWriter(str(tmp_path))
         for i in steps:
             w.add_scalar("Train/mean_reward", float(i), i)
+            w.add_scalar("Train/mean_reward/time", float(i), i - steps[0])  # against seconds of this sitting
         w.close()
         time.sleep(1.1)  # event file names carry the second they were opened
     assert len(list(tmp_path.glob("events.out.tfevents.*"))) == 2 and resume_points(tmp_path) == [3]
+
+
+@pytest.mark.slow
+def test_a_kept_jobs_training_csv_gives_back_its_curves_and_resume_points(tmp_path):
+    import time
+
+    from torch.utils.tensorboard import SummaryWriter
+
+    from analysis.load.trainlog import TRAINING_CSV, resume_points, save_training, scalars
+
+    run, kept = tmp_path / "run", tmp_path / "kept"
+    kept.mkdir()
+    for steps in (range(0, 5), range(3, 7)):
+        w = SummaryWriter(str(run))
+        for i in steps:
+            w.add_scalar("Loss/value", 1.0 / (i + 1), i)
+            w.add_scalar("Train/mean_reward/time", float(i), i - steps[0])
+        w.add_scalar("eval/success", 1.0, steps[-1])
+        w.close()
+        time.sleep(1.1)
+    assert save_training(run, kept) == kept / TRAINING_CSV
+    back = scalars(kept)
+    assert sorted(back) == ["Loss/value"]  # neither the wall-time tag nor the evaluation's point
+    assert back["Loss/value"].index.tolist() == list(range(7))
+    assert back["Loss/value"].to_numpy() == pytest.approx(scalars(run)["Loss/value"].to_numpy(), rel=1e-5)
+    assert resume_points(kept) == resume_points(run) == [3]
+    (tmp_path / "silent").mkdir()  # a run that logged nothing
+    assert save_training(tmp_path / "silent", kept) is None
 
 
 def test_trainlog_prints_a_tags_windowed_means_and_names_a_missing_run(tmp_path, capsys):

@@ -4,7 +4,8 @@ questions about how a metric moved during training).
     python -m analysis.load.trainlog RUN_DIR [RUN_DIR ...] --tags 'Gait/*/gait_match' --at 200 600 [--window 10]
 
 prints, per run and tag, the tag's mean over iterations [at - window, at] for each `at`: how a
-training metric moved, without TensorBoard.
+training metric moved, without TensorBoard. A job kept without its run directory (a report's
+`policies/<job>/`) keeps its curves as `training.csv` (save_training), which is read back the same way.
 """
 
 from __future__ import annotations
@@ -23,10 +24,29 @@ from analysis.load.sweep import load_sweep
 
 logging.getLogger("tensorboard").setLevel(logging.WARNING)  # its directory watcher chats at INFO
 
+TRAINING_CSV = "training.csv"
+RESUMED = "resumed"  # training.csv's column: 1 at each iteration where a later sitting began
+
+
+def _event_files(run_dir: Path) -> list[Path]:
+    return sorted(f for f in Path(run_dir).glob("events.out.tfevents.*") if not f.name.endswith(".summary"))
+
+
+def _kept(run_dir: Path) -> pd.DataFrame | None:
+    """A kept job's training.csv where the job has no event files, else None."""
+    path = Path(run_dir) / TRAINING_CSV
+    if _event_files(run_dir) or not path.is_file():
+        return None
+    return pd.read_csv(path, index_col="iteration")
+
 
 def scalars(run_dir: Path) -> dict[str, pd.Series]:
     """Every scalar of a run's TensorBoard event files, tag -> Series indexed by iteration (every event
-    is kept: no reservoir down-sampling; a resumed run's repeated steps keep their last value)."""
+    is kept: no reservoir down-sampling; a resumed run's repeated steps keep their last value); a kept
+    job's from its training.csv."""
+    kept = _kept(run_dir)
+    if kept is not None:
+        return {tag: kept[tag].dropna().rename(tag) for tag in kept.columns if tag != RESUMED}
     ea = EventAccumulator(str(run_dir), size_guidance={"scalars": 0})  # 0: keep all events
     ea.Reload()
     out = {}
@@ -41,16 +61,35 @@ def resume_points(run_dir: Path) -> list[int]:
     """The iterations at which a training was resumed from a checkpoint: where each event file after the
     first begins. Just after one, every env starts a fresh episode, so the few episodes that end in the
     first iterations are the short ones (falls): the mean episode reward dips there."""
+    kept = _kept(run_dir)
+    if kept is not None:
+        return [int(i) for i in kept.index[kept[RESUMED] == 1]] if RESUMED in kept else []
     starts = []
-    for f in sorted(Path(run_dir).glob("events.out.tfevents.*")):
-        if f.name.endswith(".summary"):
-            continue
+    for f in _event_files(run_dir):
         ea = EventAccumulator(str(f), size_guidance={"scalars": 0})
         ea.Reload()
-        steps = [e.step for tag in ea.Tags().get("scalars", []) for e in ea.Scalars(tag)]
+        # a tag logged against wall time (".../time") has seconds for steps, not iterations
+        steps = [e.step for tag in ea.Tags().get("scalars", []) if not tag.endswith("/time") for e in ea.Scalars(tag)]
         if steps:
             starts.append(min(steps))
     return sorted(set(starts))[1:]
+
+
+def save_training(run_dir: Path, folder: Path) -> Path | None:
+    """A run's training curves as folder/training.csv: every scalar logged per iteration (not the
+    evaluation's one-off points, not those logged against wall time), one row per iteration, with the
+    resume points, so the training figures can be drawn again once the run directory is gone. None
+    where the run logged no scalars."""
+    per_iteration = {tag: s for tag, s in scalars(run_dir).items()
+                     if not tag.startswith("eval/") and not tag.endswith("/time")}
+    if not per_iteration:
+        return None
+    frame = pd.DataFrame(per_iteration).sort_index()
+    frame.index.name = "iteration"
+    frame[RESUMED] = frame.index.isin(resume_points(run_dir)).astype(int)
+    path = Path(folder) / TRAINING_CSV
+    frame.to_csv(path, float_format="%.6g")
+    return path
 
 
 def windowed(series: pd.Series, at: int, window: int) -> float | None:

@@ -1,0 +1,5 @@
+- gait=rotary_gallop
+- constraints=hard
+- seed=1
+- +experiment=laptop
+- control=torque

@@ -1,0 +1,5 @@
+- gait=rotary_gallop
+- constraints=hard
+- seed=2
+- +experiment=laptop
+- control=torque

@@ -1,0 +1,5 @@
+- gait=trot
+- constraints=soft
+- seed=2
+- +experiment=laptop
+- control=torque

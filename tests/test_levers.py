@@ -43,6 +43,19 @@ def test_each_seed_is_judged_on_every_gait_target_and_the_misses_named():
     assert not np.any(lenient.set_index("seed").loc[1, ["match", "named"]].to_numpy(bool))
 
 
+def test_the_row_without_reference_is_judged_on_its_cells_and_speed_alone():
+    eps = _episodes().assign(gait="none", gait_match=0.0)
+    v = seed_verdicts(seed_rows(eps)).set_index("seed")
+    assert v.loc[1, "match"] is None and v.loc[1, "named"] is None and bool(v.loc[1, "met"])
+    assert v.loc[1, "misses"] == "" and "speed off at 3 m/s 20%" in v.loc[0, "misses"]
+    from analysis.render.levers import seed_table, verdict_table
+
+    rows = seed_rows(eps)
+    table = "\n".join(seed_table(rows, seed_verdicts(rows)) + verdict_table(seed_verdicts(rows)))
+    assert "| x | none | 1 | no reference (trot); ran 2/2; 0.95 m/s, CoT 1.50 |" in table
+    assert "| x | none | 2 | n/a | n/a | 1/2 | 1/2 | 1/2 |" in table
+
+
 def test_the_levers_command_tabulates_a_reports_episodes_and_refuses_an_empty_choice(tmp_path, capsys):
     from analysis.levers import main
 

@@ -16,6 +16,7 @@ import pandas as pd
 from analysis.compute.cells import commonest
 from analysis.compute.targets import TORQUE
 
+NO_REFERENCE = "none"  # the gait row of Tables 2-3 trained without a contact sequence
 SEED_COLUMNS = ["lever", "gait", "seed", "vx_cmd", "episodes", "ran", "gait_match", "runs_gait", "speed",
                 "speed_error", "cot", "cot_n"]
 
@@ -47,7 +48,8 @@ def seed_rows(episodes: pd.DataFrame) -> pd.DataFrame:
 
 
 def seed_verdicts(rows: pd.DataFrame, t: GaitTargets = GaitTargets()) -> pd.DataFrame:
-    """Per (lever, gait, seed): each target met or not, and what missed."""
+    """Per (lever, gait, seed): each target met or not (None where it does not apply: the gait targets of
+    the row without reference), and what missed."""
     tolerance = dict(t.speed_tolerances)
     out = []
     for (lever, gait, seed), r in rows.groupby(["lever", "gait", "seed"], sort=False):
@@ -57,14 +59,17 @@ def seed_verdicts(rows: pd.DataFrame, t: GaitTargets = GaitTargets()) -> pd.Data
         ran = r["ran"].sum() / max(r["episodes"].sum(), 1)
         judged = r[r["vx_cmd"].isin(list(tolerance)) & (r["ran"] > 0)]
         slow = [f"{v:g} m/s {e:.0%}" for v, e in zip(judged["vx_cmd"], judged["speed_error"]) if e > tolerance[v]]
-        checks = {"match": match >= t.match, "named": named >= t.named_speeds, "ran": ran >= t.ran_share,
-                  "speed": not slow}
-        misses = [f"match {match:.2f} < {t.match:.2f}"] if not checks["match"] else []
-        misses += [f"named {named}/{len(r)}"] if not checks["named"] else []
+        # the row without reference has no gait to match or name: only its cells and speed are judged
+        referenced = gait != NO_REFERENCE
+        checks = {"match": match >= t.match if referenced else None,
+                  "named": named >= t.named_speeds if referenced else None,
+                  "ran": ran >= t.ran_share, "speed": not slow}
+        misses = [f"match {match:.2f} < {t.match:.2f}"] if checks["match"] is False else []
+        misses += [f"named {named}/{len(r)}"] if checks["named"] is False else []
         misses += [f"ran {ran:.0%}"] if not checks["ran"] else []
         misses += [f"speed off at {', '.join(slow)}"] if slow else []
-        out.append({"lever": lever, "gait": gait, "seed": seed, **checks, "met": all(checks.values()),
-                    "misses": "; ".join(misses)})
+        out.append({"lever": lever, "gait": gait, "seed": seed, **checks,
+                    "met": all(c for c in checks.values() if c is not None), "misses": "; ".join(misses)})
     return pd.DataFrame(out)
 
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from analysis.compute.levers import NO_REFERENCE
 from analysis.render import markdown as md
 
 
@@ -14,7 +15,8 @@ def _cell(r) -> str:
     named = str(r.runs_gait).replace("_", " ") if isinstance(r.runs_gait, str) else "-"
     speed = f"{r.speed:.2f} m/s" if np.isfinite(r.speed) else "no full run"
     cot = f", CoT {r.cot:.2f}" if np.isfinite(r.cot) else ""
-    return f"{r.gait_match:.2f} ({named}); ran {r.ran}/{r.episodes}; {speed}{cot}"
+    match = "no reference" if r.gait == NO_REFERENCE else f"{r.gait_match:.2f}"
+    return f"{match} ({named}); ran {r.ran}/{r.episodes}; {speed}{cot}"
 
 
 def seed_table(rows: pd.DataFrame, verdicts: pd.DataFrame) -> list[str]:
@@ -28,11 +30,17 @@ def seed_table(rows: pd.DataFrame, verdicts: pd.DataFrame) -> list[str]:
     return out
 
 
+def _count(checks: pd.Series) -> str:
+    """Seeds that meet a target, of those it applies to; n/a where it applies to none."""
+    judged = checks.dropna()
+    return f"{int(judged.astype(bool).sum())}/{len(judged)}" if len(judged) else "n/a"
+
+
 def verdict_table(verdicts: pd.DataFrame) -> list[str]:
     out = md.head(["lever", "gait", "seeds", "match", "named", "ran", "speed", "all targets"])
     for (lever, gait), v in verdicts.groupby(["lever", "gait"], sort=False):
         n = len(v)
-        out.append(md.row([lever, gait.replace("_", " "), n, *(f"{int(v[c].sum())}/{n}" for c in
+        out.append(md.row([lever, gait.replace("_", " "), n, *(_count(v[c]) for c in
                                                                ("match", "named", "ran", "speed", "met"))]))
     return out
 

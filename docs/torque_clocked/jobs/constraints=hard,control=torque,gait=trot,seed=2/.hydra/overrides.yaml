@@ -1,0 +1,5 @@
+- gait=trot
+- constraints=hard
+- seed=2
+- +experiment=laptop
+- control=torque

@@ -1,0 +1,5 @@
+- gait=none
+- constraints=soft
+- seed=1
+- +experiment=laptop
+- control=torque

@@ -224,8 +224,7 @@ def keep_policies(sweep: Sweep, out_dir: Path) -> tuple[dict[str, Path], list[st
     """Each evaluated job's exported policy (RUN_DIR/export, written when the job finished) copied into
     out_dir/policies/<job>/ with the evaluation it made (eval.json) and its training curves (training.csv),
     so the report's numbers can be evaluated again, its figures drawn again or its policies taught from
-    with no run directory; returns the folders by job and
-    the jobs that have none."""
+    with no run directory; returns the folders by job and the jobs that have none."""
     kept, problems = {}, []
     for job in sweep.jobs:
         if job.eval is None:

@@ -5,6 +5,7 @@ import pandas as pd
 import pytest
 
 from analysis.compute.levers import GaitTargets, seed_rows, seed_verdicts
+from analysis.render.levers import seed_table, verdict_table
 
 
 def _episodes() -> pd.DataFrame:
@@ -48,8 +49,6 @@ def test_the_row_without_reference_is_judged_on_its_cells_and_speed_alone():
     v = seed_verdicts(seed_rows(eps)).set_index("seed")
     assert v.loc[1, "match"] is None and v.loc[1, "named"] is None and bool(v.loc[1, "met"])
     assert v.loc[1, "misses"] == "" and "speed off at 3 m/s 20%" in v.loc[0, "misses"]
-    from analysis.render.levers import seed_table, verdict_table
-
     rows = seed_rows(eps)
     table = "\n".join(seed_table(rows, seed_verdicts(rows)) + verdict_table(seed_verdicts(rows)))
     assert "| x | none | 1 | no reference (trot); ran 2/2; 0.95 m/s, CoT 1.50 |" in table

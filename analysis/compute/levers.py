@@ -15,8 +15,8 @@ import pandas as pd
 
 from analysis.compute.cells import commonest
 from analysis.compute.targets import TORQUE
+from analysis.load.paper import NO_REFERENCE
 
-NO_REFERENCE = "none"  # the gait row of Tables 2-3 trained without a contact sequence
 SEED_COLUMNS = ["lever", "gait", "seed", "vx_cmd", "episodes", "ran", "gait_match", "runs_gait", "speed",
                 "speed_error", "cot", "cot_n"]
 

@@ -10,6 +10,7 @@ from gait_sweep.config import EvalConfig, discover_gaits
 # (gait config name, its label)
 GAITS = [(g.name, g.display_name) for g in discover_gaits()]
 GAIT_LABELS = dict(GAITS)
+NO_REFERENCE = "none"  # the row of Tables 2-3 trained without a contact sequence
 MODES = {"soft": "Table 2 (soft constraints)", "hard": "Table 3 (hard constraints)"}
 
 

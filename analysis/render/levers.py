@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from analysis.compute.levers import NO_REFERENCE
+from analysis.load.paper import NO_REFERENCE
 from analysis.render import markdown as md
 
 

@@ -1,0 +1,5 @@
+- gait=none
+- constraints=hard
+- seed=0
+- +experiment=laptop
+- control=torque

@@ -1,0 +1,5 @@
+- gait=none
+- constraints=soft
+- seed=2
+- +experiment=laptop
+- control=torque

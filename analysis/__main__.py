@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from analysis.load.sweep import SweepError
-from analysis.report import build_report, html_from_markdown, tables_from_episodes
+from analysis.report import ANIMATION_FORMATS, build_report, html_from_markdown, tables_from_episodes
 from gait_sweep.mdp.energy import ENERGY_DEFINITIONS
 
 
@@ -34,6 +34,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--diagram-speed", type=float, default=1.0, help="command (m/s) of the gait diagrams")
     ap.add_argument("--no-policies", action="store_true",
                     help="leave out the jobs' exported policies (REPORT/policies/<job>/, about 0.3 MB a job)")
+    ap.add_argument("--animations", choices=ANIMATION_FORMATS, default="gif",
+                    help="the animations' format: gif (plays wherever Markdown does) or mp4 (H.264, about a quarter "
+                         "of the size; the HTML page plays it)")
     args = ap.parse_args(argv)
     source = args.source or ("mcap" if (args.energy or args.success != "no_abort") else "eval")
     csvs = [p for p in args.sweep_dir if p.suffix == ".csv"]
@@ -67,7 +70,8 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     try:
         rep = build_report(args.sweep_dir, args.out, energy=args.energy, success=args.success, source=source,
-                           diagram_speed=args.diagram_speed, policies=not args.no_policies)
+                           diagram_speed=args.diagram_speed, policies=not args.no_policies,
+                           animation_format=args.animations)
     except (SweepError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

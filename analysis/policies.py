@@ -22,7 +22,7 @@ import pandas as pd
 
 from analysis.compute.policies import comparison_rows, targets
 from analysis.load.results import episodes
-from analysis.load.sweep import load_sweep, teachers_of
+from analysis.load.sweep import load_sweep, teacher_seeds, teachers_of
 from analysis.render.policies import render
 
 
@@ -63,14 +63,14 @@ def main(argv: list[str] | None = None) -> None:
         if args.per_gait or args.one_policy:
             ap.error("--teachers DISTILLED takes the place of PER_GAIT and ONE_POLICY")
         args.one_policy = args.teachers
-        per_gait = episodes(teachers_of(args.teachers))
+        per_gait, pairs = episodes(teachers_of(args.teachers)), teacher_seeds(args.teachers)
     elif args.one_policy is None:
         ap.error("PER_GAIT and ONE_POLICY, or --teachers DISTILLED")
     else:
-        per_gait = load_episodes(args.per_gait)
+        per_gait, pairs = load_episodes(args.per_gait), None
     one = load_episodes(args.one_policy)
     held = held_out_rows(args.one_policy, args.held_out) if args.held_out and args.one_policy.is_dir() else []
-    text = render(comparison_rows(per_gait, one), targets(per_gait, one), held, args.held_out)
+    text = render(comparison_rows(per_gait, one), targets(per_gait, one, pairs), held, args.held_out)
     if args.out:
         args.out.write_text(text)
         print(f"wrote {args.out}")

@@ -31,6 +31,7 @@ from analysis.render.tables import (
     render_separation_markdown,
     write_tables,
 )
+from gait_sweep.logs.mcap_log import is_complete
 from gait_sweep.mdp.energy import ENERGY_DEFINITIONS
 from gait_sweep.run import rundir
 from gait_sweep.run.progress import sittings
@@ -66,15 +67,19 @@ def _sweep_config(sweep: Sweep) -> list[str]:
 
 
 ANIMATION_SPEEDS = tuple(sorted(float(c[0]) for c in PAPER_COMMANDS))  # 1, 2, 3 m/s
+# GIF plays everywhere Markdown does; H.264 MP4 is about a quarter of its size, for a grid's 108 clips
+ANIMATION_FORMATS = ("gif", "mp4")
 
 
-def _animations(sweep: Sweep, out_dir: Path) -> tuple[list[tuple[str, Path]], dict[str, int]]:
+def _animations(sweep: Sweep, out_dir: Path, fmt: str = "gif") -> tuple[list[tuple[str, Path]], dict[str, int]]:
     """Each job's evaluation episode at each of the paper's speeds it has, animated from its eval.mcap
-    (analysis.render.animation); the captions and files, and how many each renderer drew."""
+    (analysis.render.animation) as a GIF or an MP4; the captions and files, and how many each renderer drew."""
+    if fmt not in ANIMATION_FORMATS:
+        raise ValueError(f"animation format {fmt!r}: one of {', '.join(ANIMATION_FORMATS)}")
     jobs = [(j, g) for j in figures.gait_order(sweep.jobs) if j.mcap is not None for g in j.gaits]
     out, renderers = [], {}
     for speed in ANIMATION_SPEEDS:
-        items = [(j.log, out_dir / f"anim_{j.setting.slug}_{g}_s{j.seed}_{speed:g}ms.gif", g if j.is_gait_set else None)
+        items = [(j.mcap, out_dir / f"anim_{j.setting.slug}_{g}_s{j.seed}_{speed:g}ms.{fmt}", g if j.is_gait_set else None)
                  for j, g in jobs]
         done = animation.animate_all(items, speed)
         for (job, gait), (_, gif, _) in zip(jobs, items):
@@ -291,9 +296,8 @@ def _add_problems(rep: Report, sweep: Sweep, df) -> None:
             rep.problems.append(f"{job.name}: {job.problem}")
         rep.problems += [f"{job.name}: {note}" for note in job.damaged_events]
         if job.mcap is not None:
-            log = job.log
-            if not log.complete:
-                rep.problems.append(f"{job.name}: {job.mcap.name} damaged: {log.note}")
+            if not is_complete(job.mcap):  # only a damaged log is decoded here, for what it still holds
+                rep.problems.append(f"{job.name}: {job.mcap.name} damaged: {job.log.note}")
         elif job.eval is not None:
             rep.problems.append(f"{job.name}: no eval.mcap (gait diagram and re-analysis unavailable)")
     for m in sweep.missing:
@@ -341,7 +345,7 @@ def _write_pages(rep: Report, sweep: Sweep, md: list[str], settings: dict, rende
 
 def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | None = None,
                  success: str = "no_abort", source: str = "eval", diagram_speed: float = 1.0,
-                 policies: bool = True) -> Report:
+                 policies: bool = True, animation_format: str = "gif") -> Report:
     sweep = load_sweep(sweep_dir)
     if out_dir is None:
         default = energy is None and success == "no_abort" and source == "eval"
@@ -369,7 +373,7 @@ def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | Non
         if kept:
             rep.files["policies"] = out_dir / "policies"
     speed_md = _speed_sweep(Path(sweep_dir), rep, energy_name, success, source)
-    rep.animations, renderers = _animations(sweep, out_dir)
+    rep.animations, renderers = _animations(sweep, out_dir, animation_format)
     _add_problems(rep, sweep, df)
 
     settings = f"energy definition: {energy_name}; success rule: {success}; numbers from: " + (

@@ -312,6 +312,29 @@ def test_report_animates_each_jobs_episode_and_says_which_renderer(sweep):
 
 
 @pytest.mark.slow
+def test_a_report_can_animate_as_mp4_with_the_frames_of_its_gifs(sweep, tmp_path):
+    import imageio.v2 as imageio
+
+    from analysis.render.animation import animate_all
+    from analysis.report import build_report
+
+    rep = build_report(sweep, tmp_path / "report", policies=False, animation_format="mp4")
+    assert len(rep.animations) == 3 * len(GAITS) and all(p.suffix == ".mp4" for _, p in rep.animations)
+    for gait, speed in ((g, v) for g in GAITS for v in (1, 2, 3)):
+        mp4 = tmp_path / "report" / f"anim_soft_pd_{gait}_s0_{speed}ms.mp4"
+        job = next(p for p in sweep.iterdir() if f"gait={gait}" in p.name)
+        with imageio.get_reader(mp4) as reader:
+            assert reader.count_frames() == _expected_frames(job / "eval.mcap", speed)
+            assert reader.get_data(0).shape == (240 + 4 * 7 + 2, 320, 3)
+    page = (tmp_path / "report" / "report.html").read_text()
+    assert page.count("<video src='data:video/mp4;base64,") == 3 * len(GAITS)
+    trot = next(p for p in sweep.iterdir() if "gait=trot" in p.name) / "eval.mcap"
+    both = animate_all([(trot, tmp_path / "trot.gif"), (trot, tmp_path / "trot.mp4")], 1.0)
+    assert both[tmp_path / "trot.gif"].renderer == both[tmp_path / "trot.mp4"].renderer
+    assert (tmp_path / "trot.mp4").stat().st_size < (tmp_path / "trot.gif").stat().st_size / 2
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("renderer", ["matplotlib", "mujoco"])
 def test_both_renderers_write_the_expected_frames(sweep, tmp_path, renderer):
     from PIL import Image

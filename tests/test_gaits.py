@@ -3,6 +3,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -432,3 +433,20 @@ def test_env_with_an_adaptive_draw_logs_each_gaits_share(compose):
     shares = [log[f"Gait/{name}/draw_share"] for name in env.gait.names]
     assert abs(sum(shares) - 1.0) < 1e-9 and not np.isnan(env.gait.running_match[:-1]).any()
     env.close()
+
+
+def test_a_gait_swapped_in_for_evaluation_is_tracked_as_the_run_tracks_its_own(tmp_path):
+    from gait_sweep.config import compose_config
+    from gait_sweep.run.evaluate import apply_gait_override
+
+    examples = Path(__file__).resolve().parents[1] / "examples"
+    clocked_set = compose_config(["control=torque", "gait=all", "gait.gaits=[trot,pace]"])
+    member = apply_gait_override(clocked_set, "bound", examples).gait.members[0]
+    assert member.name == "bound" and (member.mode, member.period_s) == ("clocked", clocked_set.gait.period_s)
+    single = apply_gait_override(compose_config(["control=torque", "gait=trot"]), "bound", examples).gait
+    assert (single.mode, single.period_s) == ("clocked", 0.3)
+    (tmp_path / "gait").mkdir()
+    (tmp_path / "gait" / "free_bound.yaml").write_text("name: free_bound\nmode: free\nsequence: [[LH, RH], [LF, RF]]\n")
+    stated = apply_gait_override(compose_config(["control=torque", "gait=trot"]), "free_bound", tmp_path).gait
+    assert stated.mode == "free"  # a single gait's file that states its timing keeps it, as at training
+    assert apply_gait_override(compose_config(["control=pd", "gait=trot"]), "bound", examples).gait.mode == "free"

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 
-from gait_sweep.logs.mcap_log import PART_SUFFIX, STEP_SCHEMA, McapLog, logged_episodes, read_mcap
+from gait_sweep.logs.mcap_log import PART_SUFFIX, STEP_SCHEMA, McapLog, is_complete, logged_episodes, read_mcap
 from gait_sweep.mdp.energy import ENERGY_DEFINITIONS, cost_of_transport, logged_energy
 from gait_sweep.run.outcome import to_json
 
@@ -191,9 +191,28 @@ def test_a_truncated_file_is_read_up_to_its_last_complete_chunk(tmp_path, evalua
     cut.write_bytes(data[: len(data) // 2])
     log = read_mcap(cut)
     assert not log.complete and "recovered" in log.note
+    assert is_complete(full) and not is_complete(cut)  # told from the index alone
     assert 0 < log.message_count < results.mcap_messages
     first = read_mcap(full).messages["/env0/step"]
     assert log.messages["/env0/step"] == first[: len(log.messages["/env0/step"])]  # a clean prefix
+
+
+def test_a_log_is_decoded_once_while_recent_and_never_every_jobs_at_once(tmp_path, evaluated):
+    import shutil
+
+    from analysis.load.sweep import Job, _decoded
+
+    jobs = []
+    for k in range(3):
+        (tmp_path / f"job{k}").mkdir()
+        shutil.copyfile(evaluated[0] / "eval.mcap", tmp_path / f"job{k}" / "eval.mcap")
+        jobs.append(Job(dir=tmp_path / f"job{k}", overrides={}, config=None))
+    _decoded.cache_clear()
+    first = jobs[0].log
+    assert jobs[0].log is first and first.complete  # decoded once while it is recent
+    for job in jobs[1:]:
+        assert job.log.message_count == first.message_count
+    assert _decoded.cache_info().currsize == 2 and jobs[0].log is not first  # the oldest let go, read again
 
 
 def test_a_failed_block_leaves_a_finished_part_file(tmp_path):

@@ -32,7 +32,7 @@ def test_targets_pass_within_the_margin_or_above_the_floor_and_fail_otherwise():
     bad = pd.DataFrame([_ep("soft", "trot", 0, 1.0, 0.84), _ep("soft", "pace", 0, 1.0, 0.6, speed=1.2)])
     v = {x.name.split(",")[0]: x for x in P.targets(per_gait, bad)}
     assert not v["gait match at 1 m/s"].met and "pace s0 0.600 < 0.650" in v["gait match at 1 m/s"].measured
-    speed = v["speed at 1 and 2 m/s (cells that ran)"]
+    speed = v["speed at 1 and 2 m/s (episodes that ran)"]
     assert not speed.met and "1.20 m/s" in speed.measured
     dip = pd.DataFrame([_ep("soft", "pace", 0, 1.0, m) for m in (0.62, 0.70)])  # one episode below 0.65
     v = {x.name.split(",")[0]: x for x in P.targets(per_gait, dip)}
@@ -43,6 +43,28 @@ def test_targets_pass_within_the_margin_or_above_the_floor_and_fail_otherwise():
     fewer = pd.DataFrame([_ep("soft", "trot", 0, 1.0, 0.9), _ep("soft", "trot", 1, 1.0, 0.9, success=False)])
     v = {x.name: x for x in P.targets(per_gait, fewer)}
     assert not v["cells run, soft"].met and v["cells run, soft"].measured == "1/2"
+
+
+def test_a_student_seed_is_held_against_its_own_teacher_when_the_pairing_is_known():
+    # teachers of one gait: seed 0 matches 0.9, seed 1 0.6; their mean 0.75
+    per_gait = pd.DataFrame([_ep("soft", "canter", 0, 1.0, 0.9), _ep("soft", "canter", 1, 1.0, 0.6)])
+    student = pd.DataFrame([_ep("soft", "canter", 0, 1.0, 0.86), _ep("soft", "canter", 1, 1.0, 0.58)])
+    by_row = {x.name.split(",")[0]: x for x in P.targets(per_gait, student)}["gait match at 1 m/s"]
+    assert not by_row.met and by_row.measured == "canter s1 0.580 < 0.700"  # the row's mean 0.75 - 0.05
+    own = {x.name.split(",")[0]: x for x in P.targets(per_gait, student, {("canter", 0): 0, ("canter", 1): 1})}
+    assert own["gait match at 1 m/s"].met and "its own teacher's" in own["gait match at 1 m/s"].required
+    crossed = {x.name.split(",")[0]: x for x in P.targets(per_gait, student, {("canter", 0): 1, ("canter", 1): 0})}
+    assert crossed["gait match at 1 m/s"].measured == "canter s1 0.580 < 0.800"  # taught by the 0.9 seed: the floor
+
+
+def test_a_cell_off_the_speed_target_is_named_once_with_its_episodes():
+    per_gait = pd.DataFrame([_ep("soft", "trot", 0, 1.0, 0.9)])
+    slow = pd.DataFrame([_ep("soft", "trot", 0, 1.0, 0.9, speed=v) for v in (0.85, 0.81, 0.95)]
+                        + [_ep("soft", "trot", 1, 2.0, 0.9, speed=1.7)])
+    speed = {x.name: x for x in P.targets(per_gait, slow)}["speed at 1 and 2 m/s (episodes that ran)"]
+    assert not speed.met and speed.measured == ("worst 19.0% over 4 episodes; soft trot s0 at 1 m/s: 2 of 3 episodes, "
+                                                "the worst 0.81 m/s; soft trot s1 at 2 m/s: 1 of 1 episodes, the worst "
+                                                "1.70 m/s")
 
 
 def test_cot_must_lie_within_the_per_gait_cells_seed_spread():

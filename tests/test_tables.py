@@ -123,3 +123,17 @@ def test_a_pipe_in_a_gait_label_keeps_every_table_and_page_cell_in_place(tmp_pat
     assert md.cells(line) == ["trot | fast", "0.50"]
     page = markdown_page("\n".join([*md.head(["gait", "CoT"]), line]), "t", tmp_path)
     assert re.findall(r"<td[^>]*>(.*?)</td>", page) == ["trot | fast", "0.50"]
+
+
+def test_an_animation_plays_in_the_page_as_an_image_or_a_video_inlined_or_linked(tmp_path):
+    from analysis.render.page import markdown_page
+
+    (tmp_path / "a.gif").write_bytes(b"GIF89a")
+    (tmp_path / "a.mp4").write_bytes(b"\x00\x00\x00\x18ftypmp42")
+    md = "## Animations\n\n- [Trot at 1 m/s](a.gif)\n- [Pace at 2 m/s](a.mp4)\n"
+    inlined = markdown_page(md, "t", tmp_path, inline=True)
+    assert "<img src='data:image/gif;base64," in inlined
+    assert "<video src='data:video/mp4;base64," in inlined and "autoplay loop muted" in inlined
+    linked = markdown_page(md, "t", tmp_path, inline=False)
+    assert "<img src='a.gif'" in linked and "<video src='a.mp4' title='Pace at 2 m/s'" in linked
+    assert "<figcaption>Pace at 2 m/s</figcaption>" in linked

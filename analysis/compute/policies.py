@@ -71,19 +71,24 @@ class Verdict:
     met: bool
 
 
-def targets(per_gait: pd.DataFrame, one: pd.DataFrame) -> list[Verdict]:
+def targets(per_gait: pd.DataFrame, one: pd.DataFrame, teacher_seed: dict | None = None) -> list[Verdict]:
+    """The comparison's targets; with teacher_seed ((gait, seed) -> its teacher's seed) each seed's
+    match is held against its own teacher's, else against the per-gait row's mean over its seeds."""
     out = []
     soft1 = lambda df: df[(df["mode"] == "soft") & (df["vx_cmd"] == MATCH_SPEED) & (df["gait"] != "none")]  # noqa: E731
     ref = soft1(per_gait).groupby("gait")["gait_match"].mean()
+    ref_seed = soft1(per_gait).groupby(["gait", "seed"])["gait_match"].mean()
     short = []
     # each seed's mean over its episodes, as the teacher's row is a mean: one episode's dip is noise
     by_seed = soft1(one).groupby(["gait", "seed"])["gait_match"].mean()
     for (gait, seed), match in by_seed.items():
-        need = min(ref.get(gait, STUDENT_MATCH) - MATCH_MARGIN, STUDENT_MATCH)
+        own = (teacher_seed or {}).get((gait, int(seed)))
+        base = ref_seed.get((gait, own)) if own is not None else ref.get(gait)
+        need = min((STUDENT_MATCH if base is None else base) - MATCH_MARGIN, STUDENT_MATCH)
         if not match >= need:
             short.append(f"{gait} s{int(seed)} {match:.3f} < {need:.3f}")
-    out.append(Verdict("gait match at 1 m/s, soft, every seed",
-                       f"within {MATCH_MARGIN} of the per-gait row's mean, or >= {STUDENT_MATCH}",
+    whose = "its own teacher's (teachers.json)" if teacher_seed else "the per-gait row's mean"
+    out.append(Verdict("gait match at 1 m/s, soft, every seed", f"within {MATCH_MARGIN} of {whose}, or >= {STUDENT_MATCH}",
                        "; ".join(short) or "all rows", not short and not soft1(one).empty))
     for mode in mode_order(set(one["mode"])):
         k_ref = int(per_gait[per_gait["mode"] == mode]["success"].astype(bool).sum())
@@ -96,13 +101,23 @@ def targets(per_gait: pd.DataFrame, one: pd.DataFrame) -> list[Verdict]:
     out.append(cot_within_spread(per_gait, one))
     ran = one[one["success"].astype(bool) & one["vx_cmd"].isin(SPEED_COMMANDS)]
     err = ((ran["mean_forward_speed"] - ran["vx_cmd"]).abs() / ran["vx_cmd"])
-    worst = ran.assign(err=err).sort_values("err", ascending=False)
-    bad = [f"{r.mode} {r.gait} s{int(r.seed)} at {r.vx_cmd:g}: {r.mean_forward_speed:.2f} m/s"
-           for r in worst.itertuples() if r.err > SPEED_TOLERANCE]
-    out.append(Verdict("speed at 1 and 2 m/s (cells that ran)", f"within {SPEED_TOLERANCE:.0%} of the command",
-                       f"worst {err.max():.1%} over {len(ran)} cells" + ("; " + "; ".join(bad) if bad else "")
-                       if len(ran) else "no cell ran", not bad and len(ran) > 0))
+    bad = _speed_misses(ran.assign(err=err))
+    out.append(Verdict("speed at 1 and 2 m/s (episodes that ran)", f"within {SPEED_TOLERANCE:.0%} of the command",
+                       f"worst {err.max():.1%} over {len(ran)} episodes" + ("; " + "; ".join(bad) if bad else "")
+                       if len(ran) else "no episode ran", not bad and len(ran) > 0))
     return out
+
+
+def _speed_misses(ran: pd.DataFrame) -> list[str]:
+    """Each (constraints, gait, seed, command) with episodes off the speed target, once, the worst first."""
+    out = []
+    for (mode, gait, seed, vx), eps in ran.groupby(["mode", "gait", "seed", "vx_cmd"]):
+        off = eps[eps["err"] > SPEED_TOLERANCE]
+        if len(off):
+            worst = off.loc[off["err"].idxmax()]
+            out.append((worst.err, f"{mode} {gait} s{int(seed)} at {vx:g} m/s: {len(off)} of {len(eps)} episodes, "
+                                   f"the worst {worst.mean_forward_speed:.2f} m/s"))
+    return [text for _, text in sorted(out, key=lambda x: -x[0])]
 
 
 def spread(cell: pd.DataFrame) -> tuple[float, float] | None:
@@ -123,7 +138,7 @@ def spread(cell: pd.DataFrame) -> tuple[float, float] | None:
 def cot_within_spread(per_gait: pd.DataFrame, one: pd.DataFrame) -> Verdict:
     """The one policy's mean CoT per cell (over its seeds' counted runs) inside the per-gait cell's spread."""
     outside, n = [], 0
-    for (mode, gait, vx), cell in one[one["gait"] != "none"].groupby(["mode", "gait", "vx_cmd"], sort=True):
+    for (mode, gait, vx), cell in one.groupby(["mode", "gait", "vx_cmd"], sort=True):
         ref = per_gait[(per_gait["mode"] == mode) & (per_gait["gait"] == gait) & (per_gait["vx_cmd"] == vx)]
         band, ran = spread(ref), cell[cell["success"].astype(bool) & cell["cot"].notna()]
         if band is None or ran.empty:

@@ -143,10 +143,14 @@ class Job:
     def setting(self) -> Setting:
         return Setting(self.mode, self.action)
 
-    @functools.cached_property
+    @property
     def log(self) -> McapContents | None:
-        """The evaluation's per-step log, decoded once per report (None without eval.mcap)."""
-        return read_mcap(self.mcap) if self.mcap is not None else None
+        """The evaluation's per-step log, decoded (None without eval.mcap); the last logs decoded are kept,
+        not every job's, since one torque job's is about half a gigabyte."""
+        if self.mcap is None:
+            return None
+        stat = self.mcap.stat()
+        return _decoded(self.mcap, stat.st_mtime_ns, stat.st_size)
 
     @property
     def mcap(self) -> Path | None:
@@ -154,6 +158,12 @@ class Job:
             if (self.dir / name).is_file():
                 return self.dir / name
         return None
+
+
+@functools.lru_cache(maxsize=2)
+def _decoded(path: Path, mtime_ns: int, size: int) -> McapContents:
+    """A log decoded once while it is among the last two asked for (a changed file is read again)."""
+    return read_mcap(path)
 
 
 @dataclass
@@ -382,6 +392,20 @@ def teachers_of(root: Path) -> Sweep:
             if path not in sidecars:
                 sidecars.append(path)
     return Sweep(root=root, jobs=[exported_job(side, root) for side in sidecars])
+
+
+def teacher_seeds(root: Path) -> dict[tuple[str, int], int]:
+    """(gait, student seed) -> the seed of the teacher that taught that gait to that student, as each
+    student's teachers.json names it, so that a student is measured against its own teacher."""
+    import json
+
+    pairs = {}
+    for job in load_sweep(root).jobs:
+        record = job.dir / rundir.TEACHERS_RECORD
+        if record.is_file():
+            for gait, entry in json.loads(record.read_text()).items():
+                pairs[(gait, job.seed)] = exported_job(Path(entry["sidecar"]), root).seed
+    return pairs
 
 
 def exported_job(sidecar: Path, root: Path, evaluation: str = "eval") -> Job:

@@ -2,8 +2,8 @@
 
 markdown-it-py parses the report's own Markdown (analysis/report.py writes it: headings, pipe tables,
 paragraphs, lists, fenced blocks). Two things are the report's own: a figure `![caption](file.png)`
-(its `*caption*` line below it shown once) and an animation link `- [caption](file.gif)` become
-figures, their images inlined (a self-contained page) or linked to the files beside the page (a
+(its `*caption*` line below it shown once) and an animation link `- [caption](file.gif)` (or `.mp4`,
+a looping video) become figures, their images inlined (a self-contained page) or linked to the files beside the page (a
 committed example stays small); and a table cell's status (success / partial / abort / stood k/n,
 missing) colours it as Tables 2-3 colour theirs, hatched where the policy does not run its gait.
 """
@@ -21,10 +21,11 @@ from analysis.render.tables import NOT_GAIT_MARK, NOT_GAIT_STYLE, STATUS_COLOUR
 
 STYLE = """body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em}
 table{border-collapse:collapse;margin:0.5em 0 1em}td,th{border:1px solid #999;padding:3px 8px;text-align:center;font-size:90%}
-img{max-width:100%}figure{margin:1.5em 0}figure.anim{display:inline-block;width:320px;margin:0.5em;vertical-align:top}
+img,video{max-width:100%}figure{margin:1.5em 0}figure.anim{display:inline-block;width:320px;margin:0.5em;vertical-align:top}
 figcaption{font-size:90%;color:#333}pre{background:#f4f4f4;padding:8px;overflow:auto}code{background:#f4f4f4}"""
 IMAGE = re.compile(r"^!\[(?P<cap>[^\]]*)\]\((?P<src>[^)]+)\)$")
-LINKED_GIF = re.compile(r"^- \[(?P<cap>[^\]]*)\]\((?P<src>[^)]+\.gif)\)$")
+LINKED_ANIMATION = re.compile(r"^- \[(?P<cap>[^\]]*)\]\((?P<src>[^)]+\.(?:gif|mp4))\)$")
+MIME = {".gif": "image/gif", ".mp4": "video/mp4", ".png": "image/png"}
 STATUS = re.compile(r"\((" + "|".join(k for k in STATUS_COLOUR if k != "missing") + r") \d+/\d+")
 
 
@@ -35,15 +36,18 @@ def _parser() -> MarkdownIt:
 def _src(src: str, base: Path, inline: bool) -> str:
     path = base / src
     if inline and path.is_file():
-        mime = "image/gif" if path.suffix == ".gif" else "image/png"
-        return f"data:{mime};base64,{base64.b64encode(path.read_bytes()).decode()}"
+        return f"data:{MIME.get(path.suffix.lower(), 'image/png')};base64,{base64.b64encode(path.read_bytes()).decode()}"
     return html.escape(src, quote=True)
 
 
 def _figure(cap: str, src: str, css: str, parser: MarkdownIt) -> str:
     """A figure as one raw HTML block (a blank line ends it), its caption rendered as Markdown."""
     klass = f" class='{css}'" if css else ""
-    return (f"<figure{klass}><img src='{src}' alt='{html.escape(cap, quote=True)}'>"
+    alt = html.escape(cap, quote=True)
+    # a video names its type in the data URI or its file's suffix; it plays on its own, silent, looping
+    media = (f"<video src='{src}' title='{alt}' autoplay loop muted playsinline></video>"
+             if src.startswith("data:video/") or src.lower().endswith(".mp4") else f"<img src='{src}' alt='{alt}'>")
+    return (f"<figure{klass}>{media}"
             f"<figcaption>{parser.renderInline(cap)}</figcaption></figure>\n")
 
 
@@ -51,9 +55,9 @@ def _with_figures(markdown: str, base: Path, inline: bool, parser: MarkdownIt) -
     """The Markdown with its figure and animation lines as HTML figures."""
     out, caption = [], None
     for line in markdown.splitlines():
-        gif, image = LINKED_GIF.match(line), IMAGE.match(line)
-        if gif:
-            out.append(_figure(gif["cap"], _src(gif["src"], base, inline), "anim", parser))
+        anim, image = LINKED_ANIMATION.match(line), IMAGE.match(line)
+        if anim:
+            out.append(_figure(anim["cap"], _src(anim["src"], base, inline), "anim", parser))
         elif image:
             caption = image["cap"]
             out.append(_figure(caption, _src(image["src"], base, inline), "", parser))

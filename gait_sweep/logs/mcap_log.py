@@ -216,6 +216,16 @@ def read_mcap(path: Path) -> McapContents:
     return _recover(path, out)
 
 
+def is_complete(path: Path) -> bool:
+    """Whether an MCAP file was finished (its summary section reads), without decoding a message:
+    `read_mcap` of a torque job's 1 kHz evaluation holds about half a gigabyte."""
+    try:
+        with open(path, "rb") as f:
+            return make_reader(f).get_summary() is not None
+    except Exception:  # noqa: BLE001 - whatever the index cannot give is an unfinished file
+        return False
+
+
 def _add(out: McapContents, schema: str, topic: str, message: Message) -> None:
     out.schemas.setdefault(topic, schema)
     out.messages.setdefault(topic, []).append((message.log_time, json.loads(message.data)))

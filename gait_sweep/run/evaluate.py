@@ -23,6 +23,7 @@ import sys
 import time
 from pathlib import Path
 
+import yaml
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
@@ -47,6 +48,8 @@ from gait_sweep.run.rundir import (
 )
 from gait_sweep.run.train import CheckpointError
 
+GAIT_TIMING = ("mode", "period_s")  # how a gait is tracked: free or on a clock, and the clock's period
+
 
 def apply_gait_override(cfg: Config, name: str, config_dir: Path | None = None) -> Config:
     """The run's config evaluated on gait `name` (module docstring); errors name the file and field."""
@@ -58,6 +61,10 @@ def apply_gait_override(cfg: Config, name: str, config_dir: Path | None = None) 
     gait = load_gait(path)
     if gait.is_set:
         raise ConfigError(f"command-line override gait={name}: {path} is a gait set; evaluate one gait at a time")
+    # tracked as the run tracks its own gait (a set's members: in the set's timing, as at training),
+    # unless a single gait's file states its own, as it would at training
+    stated = {} if cfg.gait.is_set else (yaml.safe_load(path.read_text()) or {})
+    gait = dataclasses.replace(gait, **{k: getattr(cfg.gait, k) for k in GAIT_TIMING if k not in stated})
     if cfg.gait.is_set:
         gait = dataclasses.replace(cfg.gait, gaits=[gait.name], weights=[], members=[gait])
     return dataclasses.replace(cfg, gait=gait)

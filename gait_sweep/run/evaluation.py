@@ -26,6 +26,7 @@ from gait_sweep.logs.steplog import StepLogger
 from gait_sweep.mdp.energy import ENERGY_DEFINITIONS, cost_of_transport
 from gait_sweep.mdp.footfall import classify
 from gait_sweep.run.outcome import CommandResult, EpisodeResult, EvalResult, command_label
+from gait_sweep.run.resources import cpu_share
 from gait_sweep.run.train import make_runner
 from gait_sweep.sim.records import StepRecord
 
@@ -97,10 +98,12 @@ def _mean_defined(values: list) -> float | None:
 class OnnxPolicy:
     """An exported policy (gait_sweep.policy.export's policy.onnx) as the env's policy: observations in, actions out."""
 
-    def __init__(self, path: Path):
+    def __init__(self, path: Path, threads: int = 1):
         import onnxruntime as ort
 
-        self.session = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+        options = ort.SessionOptions()
+        options.intra_op_num_threads = options.inter_op_num_threads = threads  # the job's CPU share, as torch's
+        self.session = ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
         self.input = self.session.get_inputs()[0].name
 
     def __call__(self, obs) -> torch.Tensor:
@@ -108,11 +111,11 @@ class OnnxPolicy:
         return torch.from_numpy(self.session.run(None, {self.input: x})[0])
 
 
-def load_policy(runner, checkpoint: Path):
+def load_policy(runner, checkpoint: Path, threads: int = 1):
     """The deterministic policy of a checkpoint (model_N.pt, through the runner) or of an exported
-    policy.onnx (through onnxruntime, the runner unused)."""
+    policy.onnx (through onnxruntime on `threads` threads, the runner unused)."""
     if checkpoint.suffix == ".onnx":
-        return OnnxPolicy(checkpoint)
+        return OnnxPolicy(checkpoint, threads)
     runner.load(str(checkpoint), load_cfg={"actor": True}, strict=True)
     return runner.get_inference_policy()
 
@@ -125,7 +128,8 @@ def evaluation_env(cfg: Config, checkpoint: Path, num_envs: int, duration_s: flo
     env_cfg = dataclasses.replace(cfg.env, episode_length_s=duration_s + 1.0, timestep=timestep, decimation=decimation)
     cfg = dataclasses.replace(cfg, env=env_cfg, constraints=cfg.eval.aborts)
     runner, env = make_runner(cfg, run_dir=None, num_envs=num_envs, env_seed=cfg.eval.seed)
-    return env, load_policy(runner, Path(checkpoint)), cfg
+    # onnxruntime keeps to the job's CPU share, as make_runner keeps torch to it
+    return env, load_policy(runner, Path(checkpoint), cfg.torch_threads or cpu_share()), cfg
 
 
 def grid_env(cfg: Config, checkpoint: Path, duration_s: float):

@@ -63,7 +63,8 @@ def main(argv: list[str] | None = None) -> None:
         if args.per_gait or args.one_policy:
             ap.error("--teachers DISTILLED takes the place of PER_GAIT and ONE_POLICY")
         args.one_policy = args.teachers
-        per_gait, pairs = episodes(teachers_of(args.teachers)), teacher_seeds(args.teachers)
+        teachers = teachers_of(args.teachers)
+        per_gait, pairs = episodes(teachers), teacher_seeds(args.teachers, teachers)
     elif args.one_policy is None:
         ap.error("PER_GAIT and ONE_POLICY, or --teachers DISTILLED")
     else:

@@ -42,7 +42,7 @@ class Report:
     out_dir: Path
     files: dict[str, Path] = field(default_factory=dict)
     figures: list[tuple[str, Path]] = field(default_factory=list)  # (caption, png)
-    animations: list[tuple[str, Path]] = field(default_factory=list)  # (caption, gif)
+    animations: list[tuple[str, Path]] = field(default_factory=list)  # (caption, GIF or MP4)
     problems: list[str] = field(default_factory=list)
 
 
@@ -74,20 +74,18 @@ ANIMATION_FORMATS = ("gif", "mp4")
 def _animations(sweep: Sweep, out_dir: Path, fmt: str = "gif") -> tuple[list[tuple[str, Path]], dict[str, int]]:
     """Each job's evaluation episode at each of the paper's speeds it has, animated from its eval.mcap
     (analysis.render.animation) as a GIF or an MP4; the captions and files, and how many each renderer drew."""
-    if fmt not in ANIMATION_FORMATS:
-        raise ValueError(f"animation format {fmt!r}: one of {', '.join(ANIMATION_FORMATS)}")
     jobs = [(j, g) for j in figures.gait_order(sweep.jobs) if j.mcap is not None for g in j.gaits]
     out, renderers = [], {}
     for speed in ANIMATION_SPEEDS:
         items = [(j.mcap, out_dir / f"anim_{j.setting.slug}_{g}_s{j.seed}_{speed:g}ms.{fmt}", g if j.is_gait_set else None)
                  for j, g in jobs]
         done = animation.animate_all(items, speed)
-        for (job, gait), (_, gif, _) in zip(jobs, items):
-            a = done.get(gif)
+        for (job, gait), (_, clip, _) in zip(jobs, items):
+            a = done.get(clip)
             if a is not None:
                 renderers[a.renderer] = renderers.get(a.renderer, 0) + 1
                 out.append((f"{GAIT_LABELS.get(gait, gait)} ({job.setting.caption}, seed {job.seed}) at "
-                            f"{speed:g} m/s, the episode's last {a.seconds:.1f} s", gif))
+                            f"{speed:g} m/s, the episode's last {a.seconds:.1f} s", clip))
     return out, renderers
 
 
@@ -346,6 +344,8 @@ def _write_pages(rep: Report, sweep: Sweep, md: list[str], settings: dict, rende
 def build_report(sweep_dir: Path, out_dir: Path | None = None, energy: str | None = None,
                  success: str = "no_abort", source: str = "eval", diagram_speed: float = 1.0,
                  policies: bool = True, animation_format: str = "gif") -> Report:
+    if animation_format not in ANIMATION_FORMATS:  # before any file is written
+        raise ValueError(f"animation format {animation_format!r}: one of {', '.join(ANIMATION_FORMATS)}")
     sweep = load_sweep(sweep_dir)
     if out_dir is None:
         default = energy is None and success == "no_abort" and source == "eval"

@@ -375,37 +375,32 @@ def load_sweep(root: Path, evaluation: str = "eval") -> Sweep:
     return sweep
 
 
-def teachers_of(root: Path) -> Sweep:
-    """The teachers of a distilled sweep or run (each job's teachers.json, gait_sweep.run.distill), each
-    an exported policy read as a job: its sidecar's config and the eval.json beside it (or, for a run's
-    export/ folder, in the run directory above)."""
+def _teachings(root: Path) -> list[tuple[Job, str, Path]]:
+    """(student job, gait, teacher's sidecar) for every gait each job of a distilled sweep or run was
+    taught, from its teachers.json (gait_sweep.run.distill)."""
     import json
 
-    student = load_sweep(root)
-    sidecars: list[Path] = []
-    for job in student.jobs:
+    out = []
+    for job in load_sweep(root).jobs:
         record = job.dir / rundir.TEACHERS_RECORD
         if not record.is_file():
             raise SweepError(f"{job.dir}: no {rundir.TEACHERS_RECORD} (not a distilled run)")
-        for entry in json.loads(record.read_text()).values():
-            path = Path(entry["sidecar"])
-            if path not in sidecars:
-                sidecars.append(path)
+        out += [(job, gait, Path(entry["sidecar"])) for gait, entry in json.loads(record.read_text()).items()]
+    return out
+
+
+def teachers_of(root: Path) -> Sweep:
+    """The teachers of a distilled sweep or run, each an exported policy read as a job: its sidecar's
+    config and the eval.json beside it (or, for a run's export/ folder, in the run directory above)."""
+    sidecars = dict.fromkeys(side for _, _, side in _teachings(root))
     return Sweep(root=root, jobs=[exported_job(side, root) for side in sidecars])
 
 
-def teacher_seeds(root: Path) -> dict[tuple[str, int], int]:
-    """(gait, student seed) -> the seed of the teacher that taught that gait to that student, as each
-    student's teachers.json names it, so that a student is measured against its own teacher."""
-    import json
-
-    pairs = {}
-    for job in load_sweep(root).jobs:
-        record = job.dir / rundir.TEACHERS_RECORD
-        if record.is_file():
-            for gait, entry in json.loads(record.read_text()).items():
-                pairs[(gait, job.seed)] = exported_job(Path(entry["sidecar"]), root).seed
-    return pairs
+def teacher_seeds(root: Path, teachers: Sweep) -> dict[tuple[str, int], int]:
+    """(gait, student seed) -> the seed of the teacher (one of `teachers`, teachers_of(root)) that taught
+    that gait to that student, so that a student is measured against its own teacher."""
+    by_dir = {job.dir: job for job in teachers.jobs}  # exported_job's dir is its sidecar's folder
+    return {(gait, student.seed): by_dir[side.parent].seed for student, gait, side in _teachings(root)}
 
 
 def exported_job(sidecar: Path, root: Path, evaluation: str = "eval") -> Job:

@@ -3,8 +3,8 @@
 markdown-it-py parses the report's own Markdown (analysis/report.py writes it: headings, pipe tables,
 paragraphs, lists, fenced blocks). Two things are the report's own: a figure `![caption](file.png)`
 (its `*caption*` line below it shown once) and an animation link `- [caption](file.gif)` (or `.mp4`,
-a looping video) become figures, their images inlined (a self-contained page) or linked to the files beside the page (a
-committed example stays small); and a table cell's status (success / partial / abort / stood k/n,
+a looping video) become figures, their images inlined (a self-contained page) or linked to the files
+beside the page (a committed example stays small); and a table cell's status (success / partial / abort / stood k/n,
 missing) colours it as Tables 2-3 colour theirs, hatched where the policy does not run its gait.
 """
 

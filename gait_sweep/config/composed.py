@@ -19,7 +19,7 @@ from omegaconf.errors import OmegaConfBaseException
 from gait_sweep.config.checks import ConfigError, finite_tree
 from gait_sweep.config.control import ControlConfig
 from gait_sweep.config.environment import EnvConfig
-from gait_sweep.config.gait import GaitConfig
+from gait_sweep.config.gait import GAIT_TIMING, GaitConfig
 from gait_sweep.config.learning import EvalConfig, PPOConfig, TrainConfig
 from gait_sweep.config.reward import ConstraintsConfig, RewardConfig
 from gait_sweep.config.robot import RobotConfig
@@ -249,7 +249,7 @@ def fill_gait_members(cfg: DictConfig) -> None:
         # one policy reads one kind of gait slot: the members are tracked in the set's mode (and, clocked,
         # at the set's stride period)
         members.append(OmegaConf.structured(dataclasses.replace(
-            member, mode=gait.get("mode", member.mode), period_s=gait.get("period_s", member.period_s))))
+            member, **{k: gait.get(k, getattr(member, k)) for k in GAIT_TIMING})))
     with open_dict(cfg):
         cfg.gait.members = members
 

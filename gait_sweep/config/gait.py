@@ -41,6 +41,10 @@ class AdaptiveDrawConfig:
         unit_interval("gait.adaptive", self, "floor", "rate")
 
 
+# how a gait is tracked (free or on a clock, and the clock's period): a set's members take the set's
+GAIT_TIMING = ("mode", "period_s")
+
+
 @dataclass
 class GaitConfig:
     """A reference gait: a cyclic list of foot-ground contact sets (Section 2.3), and how it is tracked.

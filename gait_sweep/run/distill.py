@@ -145,13 +145,11 @@ class TeacherSet(nn.Module):
     def __init__(self, obs, obs_groups: dict, obs_set: str, output_dim: int, onnx: list[str],
                  columns: list[list[int]], threads: int = 1):
         super().__init__()
-        import onnxruntime as ort
+        from gait_sweep.run.resources import onnx_session
 
         self.policy_group, self.member_group = obs_groups[obs_set]
         self.output_dim = output_dim
-        options = ort.SessionOptions()
-        options.intra_op_num_threads = options.inter_op_num_threads = threads  # the job's CPU share
-        self.sessions = [ort.InferenceSession(p, options, providers=["CPUExecutionProvider"]) for p in onnx]
+        self.sessions = [onnx_session(p, threads) for p in onnx]  # the job's CPU share
         self.inputs = [s.get_inputs()[0].name for s in self.sessions]
         self.columns = [np.asarray(c, dtype=np.int64) for c in columns]
 

@@ -29,6 +29,7 @@ from omegaconf.errors import OmegaConfBaseException
 
 from gait_sweep.config import CONF_DIR, Config, ConfigError, EvalConfig, compose_config, load_gait
 from gait_sweep.config.composed import find_gait_file
+from gait_sweep.config.gait import GAIT_TIMING
 from gait_sweep.run.evaluation import evaluate_checkpoint, print_report
 from gait_sweep.run.outcome import OutcomeError
 from gait_sweep.run.rundir import (
@@ -47,8 +48,6 @@ from gait_sweep.run.rundir import (
     write_eval,
 )
 from gait_sweep.run.train import CheckpointError
-
-GAIT_TIMING = ("mode", "period_s")  # how a gait is tracked: free or on a clock, and the clock's period
 
 
 def apply_gait_override(cfg: Config, name: str, config_dir: Path | None = None) -> Config:

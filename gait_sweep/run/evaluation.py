@@ -26,7 +26,7 @@ from gait_sweep.logs.steplog import StepLogger
 from gait_sweep.mdp.energy import ENERGY_DEFINITIONS, cost_of_transport
 from gait_sweep.mdp.footfall import classify
 from gait_sweep.run.outcome import CommandResult, EpisodeResult, EvalResult, command_label
-from gait_sweep.run.resources import cpu_share
+from gait_sweep.run.resources import cpu_share, onnx_session
 from gait_sweep.run.train import make_runner
 from gait_sweep.sim.records import StepRecord
 
@@ -99,11 +99,7 @@ class OnnxPolicy:
     """An exported policy (gait_sweep.policy.export's policy.onnx) as the env's policy: observations in, actions out."""
 
     def __init__(self, path: Path, threads: int = 1):
-        import onnxruntime as ort
-
-        options = ort.SessionOptions()
-        options.intra_op_num_threads = options.inter_op_num_threads = threads  # the job's CPU share, as torch's
-        self.session = ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
+        self.session = onnx_session(path, threads)
         self.input = self.session.get_inputs()[0].name
 
     def __call__(self, obs) -> torch.Tensor:
@@ -128,7 +124,6 @@ def evaluation_env(cfg: Config, checkpoint: Path, num_envs: int, duration_s: flo
     env_cfg = dataclasses.replace(cfg.env, episode_length_s=duration_s + 1.0, timestep=timestep, decimation=decimation)
     cfg = dataclasses.replace(cfg, env=env_cfg, constraints=cfg.eval.aborts)
     runner, env = make_runner(cfg, run_dir=None, num_envs=num_envs, env_seed=cfg.eval.seed)
-    # onnxruntime keeps to the job's CPU share, as make_runner keeps torch to it
     return env, load_policy(runner, Path(checkpoint), cfg.torch_threads or cpu_share()), cfg
 
 

@@ -53,6 +53,16 @@ def cpu_share(parallel_jobs: int = 1) -> int:
     return max(1, available_cpus() // max(1, parallel_jobs))
 
 
+def onnx_session(path: str | Path, threads: int):
+    """An onnxruntime CPU session on `threads` threads: a job's share, as torch keeps to it (onnxruntime's
+    own default is every core, which two jobs side by side oversubscribe)."""
+    import onnxruntime as ort
+
+    options = ort.SessionOptions()
+    options.intra_op_num_threads = options.inter_op_num_threads = threads
+    return ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
+
+
 def concurrent_jobs(launcher: dict, multirun: bool) -> int:
     """How many jobs of this sweep run side by side on this machine: joblib's n_jobs (-1: one per CPU),
     every job of the sweep for submitit's local launcher, else 1 (SLURM and Ray give each job its own

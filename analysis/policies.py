@@ -43,10 +43,9 @@ def held_out_rows(one_sweep: Path, name: str) -> list[dict]:
         for path in sorted(job.dir.glob(f"eval*_gait_{name}.json")):
             ev = read_eval(path)
             for c in ev.commands:
-                cot = [r.cot[ev.energy_default] for r in c.runs if not r.aborted and r.cot[ev.energy_default] is not None]
                 rows.append({"job": job.name, "mode": job.mode, "seed": job.seed, "vx": c.vx,
                              "match": c.gait_match, "ran": f"{c.success}/{c.episodes}", "speed": c.mean_forward_speed,
-                             "cot": sum(cot) / len(cot) if cot else None, "file": path.name})
+                             "cot": c.tracked_cot(ev.energy_default, ev.speed_fraction), "file": path.name})
     return rows
 
 

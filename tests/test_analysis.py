@@ -552,6 +552,9 @@ def test_each_gait_keeps_one_colour_and_a_resume_is_found_where_its_event_file_b
     rows = [gait_colour(g) for g in GAITS]
     assert len(set(rows)) == len(GAITS) and gait_colour("pace") == rows[GAITS.index("pace")]
     assert gait_colour("bound") == gait_colour("bound") and gait_colour("bound") not in rows
+    from analysis.render.ramp import CHEAPEST, COMMAND
+
+    assert {CHEAPEST, COMMAND}.isdisjoint(gait_colour(g) for g in [*GAITS, "bound", "all"])
     for steps in (range(0, 5), range(3, 7)):  # a first sitting, then one resumed from iteration 3
         w = SummaryWriter(str(tmp_path))
         for i in steps:

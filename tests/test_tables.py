@@ -6,6 +6,7 @@ from __future__ import annotations
 import re
 
 import pandas as pd
+import pytest
 
 from analysis.compute.cells import _measured
 from analysis.render.tables import _cell_text, speed_trends
@@ -137,3 +138,35 @@ def test_an_animation_plays_in_the_page_as_an_image_or_a_video_inlined_or_linked
     linked = markdown_page(md, "t", tmp_path, inline=False)
     assert "<img src='a.gif'" in linked and "<video src='a.mp4' title='Pace at 2 m/s'" in linked
     assert "<figcaption>Pace at 2 m/s</figcaption>" in linked
+
+
+def _episode(aborted: bool, speed: float, cot: float):
+    from gait_sweep.run.outcome import EpisodeResult
+
+    return EpisodeResult(aborted=aborted, abort_time_s=0.4 if aborted else None, abort_reason="height" if aborted else "",
+                         time_s=0.4 if aborted else 10.0, mean_forward_speed=speed, mean_tracking_error=abs(1 - speed),
+                         gait_match=0.8, distance_m=10 * speed, energy_j={"signed": 1.0}, cot={"signed": cot},
+                         duty_factor=[0.5] * 4, stride_frequency_hz=2.0)
+
+
+def test_the_terminal_report_and_tensorboard_give_the_tables_cot_and_successes(capsys):
+    # a fall (CoT 4.7), a standing run (-0.43) and two that track: the tables' cell is their mean, 0.8
+    from gait_sweep.run.evaluation import print_report
+    from gait_sweep.run.outcome import CommandResult, EvalResult
+    from gait_sweep.run.tb_summary import metrics_of
+
+    runs = [_episode(True, 0.3, 4.7), _episode(False, 0.01, -0.43), _episode(False, 0.98, 0.7), _episode(False, 1.0, 0.9)]
+    cmd = CommandResult(command=[1.0, 0.0, 0.0], episodes=4, success=3, aborted=1, mean_forward_speed=0.6,
+                        mean_tracking_error=0.4, survived_fraction=0.76, abort_times_s=[0.4], abort_reasons=["height"],
+                        distance_m=6.0, energy_j={"signed": 1.0}, cot={"signed": 1.22}, duty_factor=[0.5] * 4,
+                        stride_frequency_hz=2.0, footfall_order=[], contact_diagram=[], runs=runs, gait_match=0.8)
+    result = EvalResult(checkpoint="model_9.pt", duration_s=10.0, aborts=["height"], gait="trot", gait_sequence=[],
+                        mass_kg=50.0, energy_definitions=["signed"], energy_default="signed", min_distance_m=0.5,
+                        mcap=None, commands=[cmd], min_speed_fraction=0.5)
+    assert cmd.tracked_cot("signed", 0.5) == pytest.approx(0.8) and len(cmd.tracked(0.5)) == 2
+    metrics = metrics_of(result)
+    assert metrics["eval/vx1/cot_signed"] == pytest.approx(0.8) and metrics["eval/vx1/success"] == 0.5
+    print_report(result)
+    line = next(x for x in capsys.readouterr().out.splitlines() if x.strip().startswith("{1, 0, 0}"))
+    assert "   0.800 " in line and " 2/4, stood 1 (below 0.5 of the command), abort at 0.40 s (height)" in line
+    assert "1.22" not in line

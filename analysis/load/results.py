@@ -27,6 +27,7 @@ from gait_sweep.logs.mcap_log import logged_episodes
 from gait_sweep.mdp.energy import ENERGY_DEFINITIONS, cost_of_transport, logged_energy
 from gait_sweep.mdp.footfall import classify
 from gait_sweep.run.outcome import command_label
+from gait_sweep.run.outcome import stood as run_stood
 
 STOOD_FRACTION = EvalConfig().min_speed_fraction  # runs whose eval.json predates eval.min_speed_fraction
 
@@ -37,9 +38,8 @@ COLUMNS = ["mode", "action", "gait", "seed", "job", "command", "vx_cmd", "episod
 
 
 def stood(aborted, speed, command, fraction: float = STOOD_FRACTION):
-    """Ran the full duration but at less than `fraction` of a forward command (elementwise too); 0: never."""
-    slow = (np.asarray(speed, dtype=float) < fraction * np.asarray(command, dtype=float)) & (fraction > 0)
-    return ~np.asarray(aborted, dtype=bool) & slow
+    """gait_sweep.run.outcome.stood, at the default fraction of files that predate it."""
+    return run_stood(aborted, speed, command, fraction)
 
 
 def parse_success(rule: str):

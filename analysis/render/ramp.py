@@ -6,6 +6,9 @@ import numpy as np
 
 from analysis.render.figures import gait_colour
 
+# the cheapest-gait run in a colour no gait has (the gaits take tab10's), the command beside it in grey
+CHEAPEST, COMMAND = "#000000", "#9a9a9a"
+
 
 def _mean(values: list) -> float:
     defined = [v for v in values if v is not None]
@@ -24,9 +27,9 @@ def figure(results: dict, path) -> None:
     fig, (ax_v, ax_g, ax_c) = plt.subplots(3, 1, figsize=(10, 8), sharex=True, constrained_layout=True)
     cheap = results["cheapest"]
     t = [(w.start_s + w.end_s) / 2 for w in cheap.windows]
-    ax_v.plot(t, [w.command for w in cheap.windows], color="k", lw=1, label="command")
+    ax_v.plot(t, [w.command for w in cheap.windows], color=COMMAND, lw=1, ls=":", label="command")
     for run, r in results.items():
-        style = {"lw": 2.0} if run == "cheapest" else {"lw": 1.0, "ls": "--", "color": gait_colour(run)}
+        style = {"lw": 2.0, "color": CHEAPEST} if run == "cheapest" else {"lw": 1.0, "ls": "--", "color": gait_colour(run)}
         ts = [(w.start_s + w.end_s) / 2 for w in r.windows]
         ax_v.plot(ts, [_mean(w.speed) for w in r.windows], label=f"{run} (speed)", **style)
         ax_c.plot(ts, [_mean(w.cot) for w in r.windows], label=run, **style)

@@ -261,16 +261,21 @@ def print_report(result: EvalResult) -> None:
           f"aborts {result.aborts})")
     cot_heads = " ".join(f"{'CoT ' + k[:3]:>8}" for k in result.energy_definitions)
     print(f"{'command':>14} {'mean vx':>8} {'trk err':>8} {cot_heads} {'gait':>6} {'stride':>7}  success")
+    fraction = result.speed_fraction
     for r in result.commands:
-        ab = f"{r.success}/{r.episodes}" + (f" [{r.gait}]" if r.gait is not None else "")
+        tracked = len(r.tracked(fraction))
+        ab = f"{tracked}/{r.episodes}" + (f" [{r.gait}]" if r.gait is not None else "")
+        if r.success > tracked:
+            ab += f", stood {r.success - tracked} (below {fraction:g} of the command)"
         if r.abort_times_s:
             ab += f", abort at {min(r.abort_times_s):.2f} s ({r.abort_reasons[0]})"
         match = f"{r.gait_match:6.3f}" if r.gait_match is not None else f"{'-':>6}"
-        cots = " ".join(_fmt(r.cot[k]) for k in result.energy_definitions)
+        cots = " ".join(_fmt(r.tracked_cot(k, fraction)) for k in result.energy_definitions)
         print(f"{command_label(r.command):>14} {r.mean_forward_speed:8.3f} {r.mean_tracking_error:8.3f} "
               f"{cots} {match} {r.stride_frequency_hz:5.2f}Hz  {ab}")
     print(f"CoT = E / (m g d), eq. 21-23, energy as {', '.join(result.energy_definitions)} work "
-          f"(gait_sweep.mdp.energy); n/d: travelled < {result.min_distance_m:g} m, not defined")
+          f"(gait_sweep.mdp.energy), over the successes as in the tables; n/d: none, or travelled < "
+          f"{result.min_distance_m:g} m")
     if result.gait_sequence:
         print("reference: " + " > ".join("+".join(s) or "-" for s in result.gait_sequence))
     for r in result.commands:

@@ -13,6 +13,8 @@ import typing
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 
 class OutcomeError(ValueError):
     """An eval.json or selection.json that does not have the record's shape."""
@@ -81,6 +83,17 @@ class CommandResult:
         """Every episode ran the full duration."""
         return self.success == self.episodes
 
+    def tracked(self, min_speed_fraction: float) -> list[EpisodeResult]:
+        """The successes: the episodes that ran the full duration and did not stand (`stood`)."""
+        return [r for r in self.runs if not r.aborted and not stood(False, r.mean_forward_speed, self.vx,
+                                                                        min_speed_fraction)]
+
+    def tracked_cot(self, energy: str, min_speed_fraction: float) -> float | None:
+        """The CoT the tables give this command: the mean over its successes where defined. A fall's CoT is
+        a start's energy over a short distance, so it is left out rather than averaged in."""
+        cots = [r.cot[energy] for r in self.tracked(min_speed_fraction) if r.cot[energy] is not None]
+        return float(np.mean(cots)) if cots else None
+
 
 @dataclass(frozen=True)
 class EvalResult:
@@ -115,6 +128,15 @@ class EvalResult:
         """The gaits evaluated: a gait set's members in their order, else the run's own gait."""
         named = list(dict.fromkeys(c.gait for c in self.commands if c.gait is not None))
         return named or [self.gait]
+
+    @property
+    def speed_fraction(self) -> float:
+        """Below this fraction of its command a full-length run stood: the file's, else the default's."""
+        if self.min_speed_fraction is not None:
+            return self.min_speed_fraction
+        from gait_sweep.config import EvalConfig
+
+        return EvalConfig().min_speed_fraction
 
     @property
     def commands_run_full(self) -> int:
@@ -190,6 +212,13 @@ def from_json(cls: type, data: Any, where: str = "") -> Any:
             value = [from_json(nested, v, f"{path}: {f.name}[{i}]") for i, v in enumerate(value)]
         kwargs[f.name] = value
     return cls(**kwargs)
+
+
+def stood(aborted, speed, command, fraction: float):
+    """Ran the full duration but slower than `fraction` of a forward command, elementwise; 0: never. Such a
+    run did not track its command: no success and no CoT."""
+    slow = (np.asarray(speed, dtype=float) < fraction * np.asarray(command, dtype=float)) & (fraction > 0)
+    return ~np.asarray(aborted, dtype=bool) & slow
 
 
 def command_label(cmd) -> str:

@@ -4,9 +4,9 @@ one session; point TensorBoard at the sweep directory). Runs made before this wa
 `gait-sweep tb-summary RUN_OR_SWEEP_DIR`.
 
 Metrics, per evaluation command (`vx<v>` is its forward speed): `eval/vx<v>/speed_error` (m/s),
-`eval/vx<v>/success` (fraction of episodes that ran the full duration), `eval/vx<v>/gait_match` (with
-a reference gait) and `eval/vx<v>/cot_<energy>` (each energy definition, where defined); and
-`eval/success` over all commands.
+`eval/vx<v>/success` (fraction of episodes that ran the full duration without standing, as in the
+tables), `eval/vx<v>/gait_match` (with a reference gait) and `eval/vx<v>/cot_<energy>` (each energy
+definition, over the successes, where defined); and `eval/success` over all commands.
 """
 
 from __future__ import annotations
@@ -48,16 +48,19 @@ def hparams_of(cfg: Config) -> dict[str, float | int | str | bool]:
 
 def metrics_of(result: EvalResult) -> dict[str, float]:
     out: dict[str, float] = {}
+    fraction = result.speed_fraction
     for c in result.commands:
         key = f"eval/vx{c.command[0]:g}"
         out[f"{key}/speed_error"] = c.mean_tracking_error
-        out[f"{key}/success"] = c.success / c.episodes
+        out[f"{key}/success"] = len(c.tracked(fraction)) / c.episodes
         if c.gait_match is not None:
             out[f"{key}/gait_match"] = c.gait_match
-        for energy, cot in c.cot.items():
+        for energy in c.cot:
+            cot = c.tracked_cot(energy, fraction)
             if cot is not None:
                 out[f"{key}/cot_{energy}"] = cot
-    out["eval/success"] = sum(c.success for c in result.commands) / max(1, sum(c.episodes for c in result.commands))
+    successes = sum(len(c.tracked(fraction)) for c in result.commands)
+    out["eval/success"] = successes / max(1, sum(c.episodes for c in result.commands))
     return out
 
 

@@ -53,3 +53,30 @@ def test_profile_parts_add_up_to_the_iteration():
     assert p["collect"]["runner loop, the rest"] > -0.05 * p["collect_s"]  # timer overhead at most
     assert abs(sum(p["collect"].values()) - p["collect_s"]) < 1e-9
     assert abs(sum(p["learn"].values()) - p["learn_s"]) < 1e-9
+
+
+def test_onnx_spinning_benchmark_runs_a_distillation_both_ways(capsys):
+    """The committed teachers' sessions reopened spinning (onnxruntime's default) and asleep (ours), and
+    a distillation's iterations measured under each."""
+    from pathlib import Path
+
+    policies = Path(__file__).resolve().parents[1] / "docs" / "results" / "convergence" / "policies"
+    teachers = ",".join(f"'{policies / name}'" for name in ("trot_100hz_s1", "pace_100hz_s1"))
+    bench.main(["--num-envs", "8", "--threads", "1", "--iterations", "1", "--onnx-spinning", "train=smoke",
+                "train.num_steps_per_env=4", "control=torque", "gait=all", "gait.gaits=[trot,pace]",
+                "control.prior.kp=0", "control.prior.kd=0", "train.algorithm=distill", "gait.mode=free",
+                f"train.distill.teachers=[{teachers}]"])
+    out = capsys.readouterr().out
+    assert "distillation, 2 teachers on 1 thread(s)" in out and "speed-up: " in out
+
+
+def test_onnx_sessions_sleep_when_idle_unless_asked_to_spin():
+    from pathlib import Path
+
+    from gait_sweep.run.resources import onnx_session
+
+    onnx = Path(__file__).resolve().parents[1] / "docs" / "results" / "convergence" / "policies" / "trot_100hz_s1" / "policy.onnx"
+    for spinning, flag in ((False, "0"), (True, "1")):
+        options = onnx_session(onnx, 2, spinning).get_session_options()
+        assert options.get_session_config_entry("session.intra_op.allow_spinning") == flag
+        assert options.intra_op_num_threads == 2

@@ -145,13 +145,19 @@ class TeacherSet(nn.Module):
     def __init__(self, obs, obs_groups: dict, obs_set: str, output_dim: int, onnx: list[str],
                  columns: list[list[int]], threads: int = 1):
         super().__init__()
-        from gait_sweep.run.resources import onnx_session
-
         self.policy_group, self.member_group = obs_groups[obs_set]
         self.output_dim = output_dim
-        self.sessions = [onnx_session(p, threads) for p in onnx]  # the job's CPU share
-        self.inputs = [s.get_inputs()[0].name for s in self.sessions]
+        self.onnx, self.threads = list(onnx), threads
+        self.open_sessions()
         self.columns = [np.asarray(c, dtype=np.int64) for c in columns]
+
+    def open_sessions(self, spinning: bool = False) -> None:
+        """One onnxruntime session per teacher on the job's CPU share (spinning: the benchmark's baseline,
+        gait_sweep.run.resources.onnx_session)."""
+        from gait_sweep.run.resources import onnx_session
+
+        self.sessions = [onnx_session(p, self.threads, spinning) for p in self.onnx]
+        self.inputs = [s.get_inputs()[0].name for s in self.sessions]
 
     def forward(self, obs) -> torch.Tensor:
         x = obs[self.policy_group].detach().cpu().numpy().astype(np.float32, copy=False)

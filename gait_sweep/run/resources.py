@@ -53,13 +53,17 @@ def cpu_share(parallel_jobs: int = 1) -> int:
     return max(1, available_cpus() // max(1, parallel_jobs))
 
 
-def onnx_session(path: str | Path, threads: int):
+def onnx_session(path: str | Path, threads: int, spinning: bool = False):
     """An onnxruntime CPU session on `threads` threads: a job's share, as torch keeps to it (onnxruntime's
-    own default is every core, which two jobs side by side oversubscribe)."""
+    own default is every core, which two jobs side by side oversubscribe). Its idle threads sleep unless
+    `spinning` (onnxruntime's default): spinning between the small batches of a rollout they starve the
+    simulation's threads (`gait-sweep bench --onnx-spinning` measures it)."""
     import onnxruntime as ort
 
     options = ort.SessionOptions()
     options.intra_op_num_threads = options.inter_op_num_threads = threads
+    for pool in ("intra", "inter"):
+        options.add_session_config_entry(f"session.{pool}_op.allow_spinning", "1" if spinning else "0")
     return ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
 
 

@@ -12,6 +12,8 @@
 --backend warp: only the physics backends side by side: raw physics, env and training under MuJoCo Warp
    against the mujoco backend at each N of --backend-envs, as the ratio warp / mujoco (on a GPU:
    `gait-sweep bench --backend warp --threads 16 device=cuda`);
+--onnx-spinning: a distillation's iterations with its teachers' onnxruntime threads asleep when idle
+   against spinning (onnxruntime's default), as a ratio;
 --learn-variants: training under each way of computing the PPO update (torch.compile, bfloat16), as a
    ratio against the plain fp32 update; --profile: where one iteration's time goes (gait_sweep.tools.profiling);
 5. side by side (--side-by-side K): K trainings at once, first with every job at --threads (what each job
@@ -19,7 +21,7 @@
    ratio of the two; this is the case of one more busy process on the machine.
 
     gait-sweep bench [--num-envs 1024] [--threads 2] [--steps 20] [--rounds 7] [--iterations 3]
-                               [--log-envs 1] [--side-by-side 0] [--learn-variants] [--profile]
+                               [--log-envs 1] [--side-by-side 0] [--learn-variants] [--profile] [--onnx-spinning]
                                [--backend warp --backend-envs 1024,4096,16384] [overrides...]
 """
 
@@ -106,14 +108,15 @@ def bench_raw(env: GaitEnv, record: list[tuple[np.ndarray, np.ndarray]]) -> floa
 
 
 def bench_train(cfg: Config, iterations: int, log_envs: int = 0, warmed: Callable[[], None] | None = None,
-                replay: bool = False) -> dict:
+                replay: bool = False, onnx_spinning: bool = False) -> dict:
     """Training iterations end to end, as `gait_sweep.run.train` runs them (episode lengths randomised at the
     start, the same runner and logger), after one warm-up iteration; the figure is the one the training
     line prints, env-steps over collect + learn. With log_envs, that many envs write every step to an
     MCAP file (as `train.log_envs` does in a real run) and the logger's own time is measured too.
     `warmed` is called after the warm-up iteration (side-by-side jobs wait there for each other). With
     replay, the start state and controls of every measured step are kept and then replayed through
-    mujoco.rollout alone ("raw_steps_per_s"): the same physics work the training did."""
+    mujoco.rollout alone ("raw_steps_per_s"): the same physics work the training did. With onnx_spinning,
+    a distillation's teachers run with onnxruntime's idle threads spinning (its default)."""
     import contextlib
     import io
     import tempfile
@@ -125,7 +128,9 @@ def bench_train(cfg: Config, iterations: int, log_envs: int = 0, warmed: Callabl
     record: list[tuple[np.ndarray, np.ndarray]] = []
     with tempfile.TemporaryDirectory() as tmp:
         with contextlib.redirect_stdout(io.StringIO()):
-            runner, env = make_runner(cfg, Path(tmp))
+            runner, env = make_runner(cfg, Path(tmp), distill=cfg.train.distilling)
+            if onnx_spinning:
+                runner.alg.teacher.open_sessions(spinning=True)
             log = McapLog(Path(tmp) / "train.mcap") if log_envs else None
             steplog = StepLogger(env, log, np.arange(log_envs)) if log_envs else None
             runner.learn(1, init_at_random_ep_len=True)  # warm-up: allocations, first normaliser update
@@ -222,6 +227,26 @@ def print_learn_variants(overrides: list[str], iterations: int) -> None:
     for name, r in rows.items():
         print(f"  {name:26s} learn {r['learn_s']:.3f} s/iteration ({b_learn / r['learn_s']:.2f}x), training "
               f"{r['steps_per_s']:8.0f} env-steps/s ({r['steps_per_s'] / b_rate:.2f}x)")
+
+
+def print_onnx_spinning(cfg: Config, iterations: int, rounds: int = 2) -> None:
+    """A distillation's iterations with its teachers' idle onnxruntime threads asleep (ours) and spinning
+    (onnxruntime's default), alternated `rounds` times; the ratio of the medians."""
+    if not cfg.train.distilling:
+        raise SystemExit("gait-sweep bench --onnx-spinning: a distillation's config, e.g. train=distill "
+                         "gait=all \"gait.gaits=[trot,pace]\" \"train.distill.teachers=[A,B]\"")
+    runs = {False: [], True: []}
+    for _ in range(rounds):
+        for spinning in (False, True):
+            runs[spinning].append(bench_train(cfg, iterations, onnx_spinning=spinning))
+    (rate, collect), (base, base_collect) = [
+        (float(np.median([r["steps_per_s"] for r in runs[k]])), float(np.median([r["collect_s"] for r in runs[k]])))
+        for k in (False, True)]
+    print(f"distillation, {len(cfg.train.distill.teachers)} teachers on {cfg.torch_threads} thread(s) "
+          f"(medians of {rounds} alternated runs of {iterations} iterations):")
+    print(f"  onnxruntime threads spinning (its default): {base:8.0f} env-steps/s, collect {base_collect:.2f} s/iteration")
+    print(f"  asleep when idle (ours)                   : {rate:8.0f} env-steps/s, collect {collect:.2f} s/iteration")
+    print(f"  speed-up: {rate / base:.2f}x (collect {base_collect / collect:.2f}x)")
 
 
 def print_env_raw(cfg: Config, num_envs: int, threads: int, steps: int, rounds: int) -> None:
@@ -330,6 +355,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--learn-variants", action="store_true",
                     help="also train under each LEARN_VARIANTS setting, as a ratio against the plain one")
     ap.add_argument("--profile", action="store_true", help="also print where one iteration's time goes")
+    ap.add_argument("--onnx-spinning", action="store_true",
+                    help="only a distillation's iterations with its teachers' onnxruntime threads asleep when idle "
+                         "(ours) against spinning (onnxruntime's default); overrides: a train=distill config")
     ap.add_argument("--backend", choices=[b for b in BACKENDS if b != "mujoco"],
                     help="only compare this physics backend with mujoco: raw physics, env and training at each "
                          "--backend-envs N (on a GPU: device=cuda, and --threads = the CPU cores for mujoco's pool)")
@@ -340,6 +368,9 @@ def main(argv: list[str] | None = None) -> None:
                                   f"torch_threads={args.threads}"]
     cfg = compose_config(overrides)
     torch.set_num_threads(args.threads)
+    if args.onnx_spinning:
+        print_onnx_spinning(cfg, max(args.iterations, 1))
+        return
     if args.backend:
         sizes = [int(s) for s in args.backend_envs.split(",")]
         print_backends(overrides, args.backend, sizes, args.steps, args.iterations)

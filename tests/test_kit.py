@@ -27,14 +27,26 @@ def _job(root: Path, name: str, saved: list[int], done: bool = False) -> Path:
         for name in FINISHED:
             (job / name).parent.mkdir(exist_ok=True)
             (job / name).write_text(name)
+        _training_log(job)
         (job / "train.mcap").write_text("the training log: not kept")
         (job / "eval.mcap").write_text("eval.mcap")
         (job / "eval.mcap.part").write_text("an unfinished write: not kept")
     return job
 
 
-FINISHED = ["selection.json", "eval.json", "eval_speed_sweep.json", "events.out.tfevents.1.host.2.0",
-            "export/policy.onnx", "export/policy.json", "export/policy.xml"]
+def _training_log(job: Path) -> None:
+    """Three iterations of a real TensorBoard log, and one evaluation point the curves leave out."""
+    from torch.utils.tensorboard import SummaryWriter
+
+    w = SummaryWriter(str(job))
+    for i in range(3):
+        w.add_scalar("Train/mean_reward", 10.0 * i, i)
+    w.add_scalar("eval/success", 1.0, 2)
+    w.close()
+
+
+FINISHED = ["selection.json", "eval.json", "eval_speed_sweep.json", "export/policy.onnx", "export/policy.json",
+            "export/policy.xml"]
 
 
 RECORDS = [".hydra/config.yaml", ".hydra/overrides.yaml", "run.json"]
@@ -59,10 +71,19 @@ def test_a_kit_keeps_an_unfinished_jobs_last_checkpoint_and_a_finished_jobs_resu
     assert (out / "gait=pace" / "model_100.pt").read_bytes() == b"weights 100"
     assert _kept(out, "gait=trot") == ["model_50.pt"]
     assert f"kept {out / 'gait=pace' / 'model_100.pt'}" in capsys.readouterr().out
-    assert main([str(sweep), "--out", str(out)]) == 0
-    assert _kept(out, "gait=trot") == sorted([*RECORDS, "done.json", *FINISHED])  # no checkpoint, no train.mcap
+    assert main([str(sweep), "--out", str(out), "--events"]) == 0
+    events = [p.name for p in done.glob("events.out.tfevents.*")]
+    assert _kept(out, "gait=trot") == sorted([*RECORDS, "done.json", *FINISHED, *events])  # no checkpoint, no train.mcap
+    assert main([str(sweep), "--out", str(out)]) == 0  # the curves alone, in place of the event files
+    assert _kept(out, "gait=trot") == sorted([*RECORDS, "done.json", *FINISHED, "training.csv"])
+    from analysis.load.trainlog import scalars
+
+    assert scalars(out / "gait=trot")["Train/mean_reward"].tolist() == [0.0, 10.0, 20.0]
+    assert "eval/success" not in scalars(out / "gait=trot")
+    assert main([str(out), "--out", str(tmp_path / "kit2")]) == 0  # a kit of a kit keeps the curves
+    assert scalars(tmp_path / "kit2" / "gait=trot")["Train/mean_reward"].tolist() == [0.0, 10.0, 20.0]
     assert main([str(sweep), "--out", str(out), "--mcap"]) == 0
-    assert _kept(out, "gait=trot") == sorted([*RECORDS, "done.json", *FINISHED, "eval.mcap"])
+    assert _kept(out, "gait=trot") == sorted([*RECORDS, "done.json", *FINISHED, "training.csv", "eval.mcap"])
     assert (out / "gait=trot" / "export" / "policy.onnx").read_text() == "export/policy.onnx"
     assert f"kept {out / 'gait=trot'} (finished)" in capsys.readouterr().out
 

@@ -3,11 +3,12 @@ machine, kept as one small folder per job.
 
 - An unfinished job: its config record (.hydra/config.yaml, overrides.yaml), run.json and its last
   checkpoint, so the same command resumes it there.
-- A finished job (done.json): its records, its evaluations, its exported policy and its training log
-  (about 1.6 MB for a torque job), but no checkpoint, so the same command skips it there and the sweep's
-  report still has its tables, policy and training curves. Its eval.mcap (about 35 MB), which the
-  footfall diagrams and animations are drawn from, only with --mcap: a report made before the move
-  keeps those pictures. (--no-finished leaves finished jobs out.)
+- A finished job (done.json): its records, its evaluations, its exported policy and its training curves
+  as training.csv (about 0.5 MB for a torque job; --events keeps TensorBoard's event files instead, about
+  1.3 MB more), but no checkpoint, so the same command skips it there and the sweep's report still has
+  its tables, policy and training curves. Its eval.mcap (about 35 MB), which the footfall diagrams and
+  animations are drawn from, only with --mcap: a report made before the move keeps those pictures.
+  (--no-finished leaves finished jobs out.)
 
 A sweep longer than one machine's life is then one sweep over several: copy the kept folders into the
 sweep directory on the next machine and run the sweep's command again.
@@ -28,9 +29,10 @@ from gait_sweep.run import rundir
 from gait_sweep.run.rundir import CONFIG, DONE, OVERRIDES, RUN_RECORD, checkpoints, run_dirs
 
 KIT_FILES = (CONFIG, OVERRIDES, Path(RUN_RECORD))
-# what a finished job's report reads besides its records (the training log: TensorBoard's event files)
-FINISHED_GLOBS = (DONE, rundir.SELECTION, "eval*.json", rundir.TEACHERS_RECORD, rundir.INIT_RECORD, "events.out.tfevents.*",
+# what a finished job's report reads besides its records and its training curves
+FINISHED_GLOBS = (DONE, rundir.SELECTION, "eval*.json", rundir.TEACHERS_RECORD, rundir.INIT_RECORD,
                   *(f"{rundir.EXPORT_DIR}/{f}" for f in rundir.POLICY_FILES))
+EVENTS = "events.out.tfevents.*"
 
 
 def unfinished(root: Path) -> list[Path]:
@@ -70,15 +72,22 @@ def keep(run_dir: Path, out: Path) -> Path:
     return dest / last.name
 
 
-def keep_finished(run_dir: Path, out: Path, mcap: bool = False) -> Path:
-    """A finished run_dir's kit in out/<its name>/: its records, evaluations, export and training log
-    (and with mcap its eval.mcap); a checkpoint kept there from when it was unfinished is dropped."""
+def keep_finished(run_dir: Path, out: Path, mcap: bool = False, events: bool = False) -> Path:
+    """A finished run_dir's kit in out/<its name>/: its records, evaluations, export and training curves
+    (training.csv, or with events the event files themselves; with mcap its eval.mcap too); a checkpoint
+    or an event file kept there from before is dropped."""
+    from analysis.load.trainlog import save_training
+
     dest = out / run_dir.name
     _records(run_dir, dest)
-    for pattern in FINISHED_GLOBS + ((rundir.EVAL_MCAP,) if mcap else ()):
+    for pattern in FINISHED_GLOBS + ((EVENTS,) if events else ()) + ((rundir.EVAL_MCAP,) if mcap else ()):
         for f in sorted(run_dir.glob(pattern)):
             if f.is_file() and not f.name.endswith(".part"):
                 _copy(f, dest / f.relative_to(run_dir))
+    if not events:
+        for old in dest.glob(EVENTS):
+            old.unlink()
+        save_training(run_dir, dest)  # from the events, or a kept job's own training.csv
     for old in checkpoints(dest):
         old.unlink()
     return dest
@@ -89,6 +98,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("sources", nargs="+", type=Path, help="a run directory or a sweep directory")
     ap.add_argument("--out", type=Path, required=True, help="the folder that holds one kit per job")
     ap.add_argument("--no-finished", action="store_true", help="keep only the unfinished jobs")
+    ap.add_argument("--events", action="store_true", help="keep a finished job's TensorBoard event files "
+                                                          "instead of its training.csv")
     ap.add_argument("--mcap", action="store_true", help="keep a finished job's eval.mcap too (its footfall "
                                                         "diagrams and animations; about 35 MB a torque job)")
     args = ap.parse_args(argv)
@@ -98,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
             return 2
     jobs = [(job, keep) for source in args.sources for job in unfinished(source)]
     if not args.no_finished:
-        done = functools.partial(keep_finished, mcap=args.mcap)
+        done = functools.partial(keep_finished, mcap=args.mcap, events=args.events)
         jobs += [(job, done) for source in args.sources for job in finished(source)]
     if not jobs:
         print(f"{', '.join(map(str, args.sources))}: no job with a checkpoint or done.json; nothing kept")

@@ -15,6 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from gait_sweep.config import EvalConfig
+
 
 class OutcomeError(ValueError):
     """An eval.json or selection.json that does not have the record's shape."""
@@ -132,11 +134,7 @@ class EvalResult:
     @property
     def speed_fraction(self) -> float:
         """Below this fraction of its command a full-length run stood: the file's, else the default's."""
-        if self.min_speed_fraction is not None:
-            return self.min_speed_fraction
-        from gait_sweep.config import EvalConfig
-
-        return EvalConfig().min_speed_fraction
+        return EvalConfig().min_speed_fraction if self.min_speed_fraction is None else self.min_speed_fraction
 
     @property
     def commands_run_full(self) -> int:

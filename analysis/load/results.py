@@ -26,20 +26,12 @@ from gait_sweep.config import EvalConfig
 from gait_sweep.logs.mcap_log import logged_episodes
 from gait_sweep.mdp.energy import ENERGY_DEFINITIONS, cost_of_transport, logged_energy
 from gait_sweep.mdp.footfall import classify
-from gait_sweep.run.outcome import command_label
-from gait_sweep.run.outcome import stood as run_stood
-
-STOOD_FRACTION = EvalConfig().min_speed_fraction  # runs whose eval.json predates eval.min_speed_fraction
+from gait_sweep.run.outcome import STOOD_FRACTION, command_label, stood
 
 COLUMNS = ["mode", "action", "gait", "seed", "job", "command", "vx_cmd", "episode", "success", "aborted", "abort_reason",
            "abort_time_s", "time_s", "mean_forward_speed", "distance_m", "energy_j", "cot", "gait_match",
            "runs_gait", "source", "flag", "stood", *(f"energy_{k}_j" for k in ENERGY_DEFINITIONS),
            *(f"cot_{k}" for k in ENERGY_DEFINITIONS)]
-
-
-def stood(aborted, speed, command, fraction: float = STOOD_FRACTION):
-    """gait_sweep.run.outcome.stood, at the default fraction of files that predate it."""
-    return run_stood(aborted, speed, command, fraction)
 
 
 def parse_success(rule: str):

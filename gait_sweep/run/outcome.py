@@ -17,6 +17,8 @@ import numpy as np
 
 from gait_sweep.config import EvalConfig
 
+STOOD_FRACTION = EvalConfig().min_speed_fraction  # records that predate eval.min_speed_fraction
+
 
 class OutcomeError(ValueError):
     """An eval.json or selection.json that does not have the record's shape."""
@@ -134,7 +136,7 @@ class EvalResult:
     @property
     def speed_fraction(self) -> float:
         """Below this fraction of its command a full-length run stood: the file's, else the default's."""
-        return EvalConfig().min_speed_fraction if self.min_speed_fraction is None else self.min_speed_fraction
+        return STOOD_FRACTION if self.min_speed_fraction is None else self.min_speed_fraction
 
     @property
     def commands_run_full(self) -> int:
@@ -212,7 +214,7 @@ def from_json(cls: type, data: Any, where: str = "") -> Any:
     return cls(**kwargs)
 
 
-def stood(aborted, speed, command, fraction: float):
+def stood(aborted, speed, command, fraction: float = STOOD_FRACTION):
     """Ran the full duration but slower than `fraction` of a forward command, elementwise; 0: never. Such a
     run did not track its command: no success and no CoT."""
     slow = (np.asarray(speed, dtype=float) < fraction * np.asarray(command, dtype=float)) & (fraction > 0)

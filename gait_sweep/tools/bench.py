@@ -239,9 +239,12 @@ def print_onnx_spinning(cfg: Config, iterations: int, rounds: int = 2) -> None:
     for _ in range(rounds):
         for spinning in (False, True):
             runs[spinning].append(bench_train(cfg, iterations, onnx_spinning=spinning))
-    (rate, collect), (base, base_collect) = [
-        (float(np.median([r["steps_per_s"] for r in runs[k]])), float(np.median([r["collect_s"] for r in runs[k]])))
-        for k in (False, True)]
+
+    def median(spinning: bool, key: str) -> float:
+        return float(np.median([r[key] for r in runs[spinning]]))
+
+    rate, collect = median(False, "steps_per_s"), median(False, "collect_s")
+    base, base_collect = median(True, "steps_per_s"), median(True, "collect_s")
     print(f"distillation, {len(cfg.train.distill.teachers)} teachers on {cfg.torch_threads} thread(s) "
           f"(medians of {rounds} alternated runs of {iterations} iterations):")
     print(f"  onnxruntime threads spinning (its default): {base:8.0f} env-steps/s, collect {base_collect:.2f} s/iteration")

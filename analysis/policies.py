@@ -16,13 +16,14 @@ Reads records only: nothing here simulates.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 import pandas as pd
 
 from analysis.compute.policies import comparison_rows, targets
 from analysis.load.results import episodes
-from analysis.load.sweep import load_sweep, teacher_seeds, teachers_of
+from analysis.load.sweep import SweepError, load_sweep, teacher_seeds, teachers_of
 from analysis.render.policies import render
 
 
@@ -49,7 +50,7 @@ def held_out_rows(one_sweep: Path, name: str) -> list[dict]:
     return rows
 
 
-def main(argv: list[str] | None = None) -> None:
+def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m analysis.policies", description=__doc__.splitlines()[0])
     ap.add_argument("per_gait", type=Path, nargs="?", help="the per-gait grid: a sweep directory or an episodes.csv")
     ap.add_argument("one_policy", type=Path, nargs="?", help="the one-policy grid: a sweep directory or an episodes.csv")
@@ -62,21 +63,32 @@ def main(argv: list[str] | None = None) -> None:
         if args.per_gait or args.one_policy:
             ap.error("--teachers DISTILLED takes the place of PER_GAIT and ONE_POLICY")
         args.one_policy = args.teachers
-        teachers = teachers_of(args.teachers)
-        per_gait, pairs = episodes(teachers), teacher_seeds(args.teachers, teachers)
     elif args.one_policy is None:
         ap.error("PER_GAIT and ONE_POLICY, or --teachers DISTILLED")
+    try:
+        text = _comparison(args)
+        if args.out:
+            args.out.write_text(text)
+    except (SweepError, OSError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    if args.out:
+        print(f"wrote {args.out}")
+    else:
+        print(text, end="")
+    return 0
+
+
+def _comparison(args: argparse.Namespace) -> str:
+    if args.teachers is not None:
+        teachers = teachers_of(args.teachers)
+        per_gait, pairs = episodes(teachers), teacher_seeds(args.teachers, teachers)
     else:
         per_gait, pairs = load_episodes(args.per_gait), None
     one = load_episodes(args.one_policy)
     held = held_out_rows(args.one_policy, args.held_out) if args.held_out and args.one_policy.is_dir() else []
-    text = render(comparison_rows(per_gait, one), targets(per_gait, one, pairs), held, args.held_out)
-    if args.out:
-        args.out.write_text(text)
-        print(f"wrote {args.out}")
-    else:
-        print(text, end="")
+    return render(comparison_rows(per_gait, one), targets(per_gait, one, pairs), held, args.held_out)
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

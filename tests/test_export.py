@@ -217,6 +217,14 @@ def test_a_policy_is_animated_at_any_command_and_duration(exported, tmp_path):
     assert done[tmp_path / "a.mp4"].frames == len(clip.time_s)
 
 
+def test_an_animation_to_an_unknown_format_is_refused_before_any_episode_runs(tmp_path, capsys):
+    from gait_sweep.policy.animate import main
+
+    with pytest.raises(SystemExit, match=r"out\.xyz: the output is a \.gif or an \.mp4"):
+        main([str(COMMITTED / "policies" / "trot_100hz_s0"), str(tmp_path / "out.xyz")])
+    assert capsys.readouterr().out == "" and list(tmp_path.iterdir()) == []  # no env was built
+
+
 COMMITTED = REPO / "docs" / "results" / "convergence"
 
 

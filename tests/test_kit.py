@@ -82,6 +82,10 @@ def test_a_kit_keeps_an_unfinished_jobs_last_checkpoint_and_a_finished_jobs_resu
     assert "eval/success" not in scalars(out / "gait=trot")
     assert main([str(out), "--out", str(tmp_path / "kit2")]) == 0  # a kit of a kit keeps the curves
     assert scalars(tmp_path / "kit2" / "gait=trot")["Train/mean_reward"].tolist() == [0.0, 10.0, 20.0]
+    assert main([str(out), "--out", str(tmp_path / "kit3"), "--events"]) == 0  # no event files: the curves stay
+    assert scalars(tmp_path / "kit3" / "gait=trot")["Train/mean_reward"].tolist() == [0.0, 10.0, 20.0]
+    assert main([str(sweep), "--out", str(out), "--events"]) == 0  # over the curves: no stale training.csv
+    assert _kept(out, "gait=trot") == sorted([*RECORDS, "done.json", *FINISHED, *events])
     assert main([str(sweep), "--out", str(out), "--mcap"]) == 0
     assert _kept(out, "gait=trot") == sorted([*RECORDS, "done.json", *FINISHED, "training.csv", "eval.mcap"])
     assert (out / "gait=trot" / "export" / "policy.onnx").read_text() == "export/policy.onnx"
@@ -94,6 +98,10 @@ def test_a_kit_of_nothing_to_keep_or_of_a_missing_source_says_so_in_one_line(tmp
     assert main([str(sweep), "--out", str(tmp_path / "kit")]) == 0
     assert "no job with a checkpoint or done.json; nothing kept" in capsys.readouterr().out
     assert not (tmp_path / "kit").exists()
+    (tmp_path / "afile").write_text("mine")
+    assert main([str(sweep), "--out", str(tmp_path / "afile")]) == 2
+    assert capsys.readouterr().err == f"error: {tmp_path / 'afile'}: not a directory, so no kit can be kept there\n"
+    assert (tmp_path / "afile").read_text() == "mine"
     assert main([str(tmp_path / "gone"), "--out", str(tmp_path / "kit")]) == 2
     assert capsys.readouterr().err == f"error: {tmp_path / 'gone'}: no such run or sweep directory\n"
     broken = _job(tmp_path / "other", "gait=pace", [3])

@@ -105,3 +105,13 @@ def test_a_distilled_run_is_compared_with_its_own_teachers(tmp_path):
     shutil.copytree(run / ".hydra", tmp_path / "plain" / ".hydra")
     with pytest.raises(Exception, match="no teachers.json"):
         teachers_of(tmp_path / "plain")
+
+
+def test_a_missing_or_untaught_run_is_one_line_and_writes_nothing(tmp_path, capsys):
+    from analysis.policies import main
+
+    out = tmp_path / "comparison.md"
+    assert main(["--teachers", str(tmp_path / "gone"), "--out", str(out)]) == 2
+    assert capsys.readouterr().err == f"error: {tmp_path / 'gone'}: no such directory\n"
+    assert main([str(tmp_path / "gone"), str(tmp_path / "also_gone"), "--out", str(out)]) == 2
+    assert capsys.readouterr().err.count("\n") == 1 and not out.exists()

@@ -365,11 +365,16 @@ def main(argv: list[str] | None = None) -> None:
     animate_one(mcap, out, args.speed, args.duration, args.renderer)
 
 
+def check_output(out: Path) -> None:
+    """One line of error (exit 2) unless out names a format written here, before any episode is run."""
+    if out.suffix.lower() not in (".gif", ".mp4"):
+        sys.exit(f"error: {out}: the output is a .gif or an .mp4")
+
+
 def animate_one(mcap: Path, out: Path, speed: float, duration: float, renderer: str) -> None:
     """One animation of a log's episode at `speed`, its last `duration` s, with a line saying what was
     written (or one line of error, exit 2)."""
-    if out.suffix.lower() not in (".gif", ".mp4"):
-        sys.exit(f"error: {out}: the output is a .gif or an .mp4")
+    check_output(out)
     a = animate_all([(mcap, out)], speed, renderer, clip_s=duration).get(out)
     if a is None:
         sys.exit(f"error: {mcap}: no logged episode at {speed:g} m/s")

@@ -17,7 +17,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from analysis.render.animation import CLIP_S, RENDERERS, animate_one
+from analysis.render.animation import CLIP_S, RENDERERS, animate_one, check_output
 from gait_sweep.config import ConfigError
 from gait_sweep.policy.export import policy_source
 from gait_sweep.run.evaluate import apply_gait_override
@@ -54,6 +54,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--gait", default=None, help="run the policy on this gait (conf/gait/<name>.yaml)")
     ap.add_argument("--renderer", choices=RENDERERS, default="mujoco")
     args = ap.parse_args(argv)
+    check_output(args.out)
     duration = args.duration or (CLIP_S if args.source.suffix == ".mcap" else POLICY_EPISODE_S)
     with tempfile.TemporaryDirectory() as tmp:
         try:

@@ -74,9 +74,9 @@ def keep(run_dir: Path, out: Path) -> Path:
 
 def keep_finished(run_dir: Path, out: Path, mcap: bool = False, events: bool = False) -> Path:
     """A finished run_dir's kit in out/<its name>/: its records, evaluations, export and training curves
-    (training.csv, or with events the event files themselves; with mcap its eval.mcap too); a checkpoint
-    or an event file kept there from before is dropped."""
-    from analysis.load.trainlog import save_training
+    (training.csv, or with events the event files themselves where it has them; with mcap its eval.mcap
+    too); a checkpoint, event file or training.csv kept there from before is dropped or replaced."""
+    from analysis.load.trainlog import TRAINING_CSV, save_training
 
     dest = out / run_dir.name
     _records(run_dir, dest)
@@ -84,9 +84,13 @@ def keep_finished(run_dir: Path, out: Path, mcap: bool = False, events: bool = F
         for f in sorted(run_dir.glob(pattern)):
             if f.is_file() and not f.name.endswith(".part"):
                 _copy(f, dest / f.relative_to(run_dir))
-    if not events:
-        for old in dest.glob(EVENTS):
+    sources = {f.name for f in run_dir.glob(EVENTS)} if events else set()
+    for old in dest.glob(EVENTS):  # an older kit's, or ones this kit replaces with training.csv
+        if old.name not in sources:
             old.unlink()
+    if sources:
+        (dest / TRAINING_CSV).unlink(missing_ok=True)  # the event files are the curves now
+    else:
         save_training(run_dir, dest)  # from the events, or a kept job's own training.csv
     for old in checkpoints(dest):
         old.unlink()
@@ -103,6 +107,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--mcap", action="store_true", help="keep a finished job's eval.mcap too (its footfall "
                                                         "diagrams and animations; about 35 MB a torque job)")
     args = ap.parse_args(argv)
+    if args.out.exists() and not args.out.is_dir():
+        print(f"error: {args.out}: not a directory, so no kit can be kept there", file=sys.stderr)
+        return 2
     for source in args.sources:
         if not source.is_dir():
             print(f"error: {source}: no such run or sweep directory", file=sys.stderr)

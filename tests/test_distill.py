@@ -43,6 +43,11 @@ def test_teachers_come_in_member_order_and_read_the_whole_observation(compose):
     assert found[0].sidecar == TROT / "policy.json"
 
 
+def test_a_student_told_its_gait_gives_its_teachers_none_of_the_slot(compose):
+    cfg = student(compose, TROT, PACE, extra=["env.gait_slots=[trot,pace]"])  # columns 63-64: the student's own
+    assert all(t.columns == list(range(63)) for t in load_teachers(cfg))
+
+
 def test_a_gaitless_teacher_reads_the_student_observation_without_the_gait_slot(compose):
     from gait_sweep.run.distill import _columns
     from gait_sweep.sim import observations

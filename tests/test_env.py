@@ -1,5 +1,7 @@
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 import torch
@@ -202,7 +204,8 @@ def test_yaw_sin_cos_equals_the_yaw_of_quat_to_rpy_under_roll_and_pitch():
 
 @pytest.mark.parametrize("overrides, width", [([], 54), (["gait=trot"], 63), (["env.observe_heading=false"], 52),
                                               (["gait=pace", "gait.mode=clocked", "gait.period_s=0.4"], 64),
-                                              (["gait=all"], 63)])
+                                              (["gait=all"], 63),
+                                              (["gait=all", "env.gait_slots=[trot,pace,none]"], 66)])
 def test_the_observation_is_its_table_of_terms(compose, overrides, width):
     """The env's observation is the concatenation of gait_sweep.sim.observations' terms: its width is the
     table's size (counted by hand here: 52 + 2 heading + 9 free or 10 clocked gait slot), and every
@@ -220,6 +223,29 @@ def test_the_observation_is_its_table_of_terms(compose, overrides, width):
             np.testing.assert_array_equal(obs["policy"][:, cols[t.name]].numpy(),
                                           np.asarray(t.fn(e), dtype=np.float32), err_msg=t.name)
     e.close()
+
+
+def test_the_gait_slot_is_each_envs_gait_one_hot_and_zeros_for_a_gait_without_one(compose):
+    cfg = compose(["gait=all", "gait.gaits=[trot,pace,half_bound]", "env.gait_slots=[pace,trot]"])
+    e = GaitEnv(cfg, num_envs=4, seed=0)
+    e.set_gaits(np.array([0, 1, 2, 1]))  # trot, pace, half bound (no slot), pace
+    np.testing.assert_array_equal(e.gait_slot(), [[0, 1], [1, 0], [0, 0], [1, 0]])
+    e.step(torch.zeros(4, 12))
+    from gait_sweep.sim.observations import layout
+
+    assert layout(cfg)["gait_slot"] == slice(63, 65)  # the observation's last columns
+    np.testing.assert_array_equal(e.get_observations()["policy"][:, 63:].numpy(), e.gait_slot())
+    e.close()
+
+
+@pytest.mark.parametrize("slots, message", [
+    ("[trot,trot]", "env.gait_slots[1]: a gait name given once, got 'trot'"),
+    ("[trot,gallop]", "env.gait_slots[1]: 'gallop' is not a gait this run trains (trot, pace)")])
+def test_a_gait_slot_named_twice_or_of_no_gait_of_the_run_is_refused_with_the_field(compose, slots, message):
+    from gait_sweep.config import ConfigError
+
+    with pytest.raises(ConfigError, match=re.escape(f"command-line override env.gait_slots={slots}: {message}")):
+        compose(["gait=all", "gait.gaits=[trot,pace]", f"env.gait_slots={slots}"])
 
 
 def test_the_memory_estimate_counts_the_configs_observation(compose):

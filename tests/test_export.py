@@ -5,6 +5,7 @@ exported policy with no run directory."""
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -87,6 +88,60 @@ def test_the_sidecar_says_what_a_runner_needs(exported):
     assert side["joints"][:3] == ["LF_HAA", "LF_HFE", "LF_KFE"] and len(side["robot_config_hash"]) == 16
     total = sum(p.stat().st_size for p in files.values())
     assert total < 500_000
+
+
+@pytest.fixture(scope="module")
+def exported_slots(tmp_path_factory):
+    """A two-gait policy told its gait by the gait slot, exported."""
+    from gait_sweep.config import compose_config
+
+    out = tmp_path_factory.mktemp("export_slots")
+    cfg = compose_config(["train=smoke", "gait=all", "gait.gaits=[trot,pace]", "env.gait_slots=[pace,trot]",
+                          "control=torque", "control.prior.end_iteration=1", "eval.physics_timestep=0.001",
+                          "eval.num_envs=2", "eval.duration_s=1.0", "eval.commands=[[1.0,0.0,0.0]]"])
+    return cfg, export_policy(cfg, _checkpoint(cfg, out / "model_0.pt"), out / "export")
+
+
+def test_the_runner_reads_the_gait_slot_as_the_env_does(exported_slots):
+    """The sidecar names the slots; the runner's episode of each gait is the env's, slot included."""
+    from gait_sweep.run.evaluation import evaluate_checkpoint
+
+    _, files = exported_slots
+    side = load_sidecar(files["sidecar"])
+    (slot,) = [t for t in side["observation"]["terms"] if t["name"] == "gait_slot"]
+    assert slot["slots"] == ["pace", "trot"] and slot["columns"] == [64, 66]
+    cfg, onnx_path = load_exported(files["sidecar"])
+    runs = {c.gait: c.runs[0] for c in evaluate_checkpoint(cfg, onnx_path).commands}
+    for gait in ("trot", "pace"):
+        ours = Replay(files["sidecar"], gait=gait).run((1.0, 0.0, 0.0), 1.0)
+        assert ours["mean_forward_speed"] == pytest.approx(runs[gait].mean_forward_speed, rel=1e-4, abs=1e-6)
+        assert ours["energy_j"]["absolute"] == pytest.approx(runs[gait].energy_j["absolute"], rel=1e-4)
+    trot, pace = (Replay(files["sidecar"], gait=g).run((1.0, 0.0, 0.0), 1.0) for g in ("trot", "pace"))
+    assert trot["energy_j"]["absolute"] != pace["energy_j"]["absolute"]  # the slot reaches the policy
+
+
+def test_a_policy_told_its_gait_starts_a_run_only_with_its_slots_in_their_order(exported_slots):
+    from gait_sweep.config import ConfigError, compose_config
+    from gait_sweep.run.warmstart import read_init_policy
+
+    _, files = exported_slots
+
+    def run(slots: str):
+        return compose_config(["train=finetune", "control=torque", "gait=all", "gait.gaits=[trot,pace]",
+                               f"env.gait_slots={slots}", f"train.init_policy={files['sidecar'].parent}"])
+
+    assert read_init_policy(run("[pace,trot]")).sidecar == files["sidecar"]
+    with pytest.raises(ConfigError, match=re.escape("env.gait_slots is ['pace', 'trot'], this run's is ['trot', 'pace']")):
+        read_init_policy(run("[trot,pace]"))
+
+
+def test_a_gait_slot_wider_than_its_slots_is_refused(exported_slots, tmp_path):
+    side = json.loads(exported_slots[1]["sidecar"].read_text())
+    side["observation"]["terms"][-1]["slots"] = ["pace"]
+    bad = tmp_path / "policy.json"
+    bad.write_text(json.dumps(side))
+    with pytest.raises(SidecarError, match=re.escape(f"{bad}: observation.terms[10].width: one column per slot (1), got 2")):
+        load_sidecar(bad)
 
 
 def test_the_runner_reproduces_the_envs_episode_from_the_standstill(exported):

@@ -173,6 +173,8 @@ def test_config_hash_ignores_run_settings_and_switched_off_added_fields(compose)
     assert config_hash(compose(["reward.constants.gait_gate_ramp_iterations=150"])) != base
     assert config_hash(compose(["reward.constants.gait_error_sigma=0.0"])) == base
     assert config_hash(compose(["reward.constants.gait_error_sigma=0.25"])) != base
+    assert config_hash(compose(["env.gait_slots=[]"])) == base
+    assert config_hash(compose(["env.gait_slots=[none]"])) != base
 
 
 def test_a_gait_set_hashes_as_before_its_adaptive_draw_existed(compose, monkeypatch):

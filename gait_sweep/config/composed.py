@@ -259,7 +259,18 @@ def validate(cfg: DictConfig) -> Config:
     fill_gait_members(cfg)
     obj = _to_object(lambda: OmegaConf.to_object(cfg), _source)
     assert isinstance(obj, Config)
+    _check_gait_slots(obj)
     return obj
+
+
+def _check_gait_slots(cfg: Config) -> None:
+    """Every slot names a gait the run trains (a slot of no gait would be a column of zeros). Checked
+    where a config is composed, not in Config itself: an evaluation on a held-out gait keeps the slots."""
+    names = [m.name for m in cfg.gait.members] if cfg.gait.is_set else [cfg.gait.name]
+    for i, name in enumerate(cfg.env.gait_slots):
+        if name not in names:
+            raise ConfigError(f"{_source('env.gait_slots')}: env.gait_slots[{i}]: {name!r} is not a gait this run "
+                              f"trains ({', '.join(names)})")
 
 
 def load_group_file(path: str | Path, schema: type, key: str) -> Any:

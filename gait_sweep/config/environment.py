@@ -115,6 +115,10 @@ class EnvConfig:
     # append sin and cos of the base yaw relative to the episode's start heading to the observation
     # (a state estimator's quantity): without it the policy cannot see a heading it has drifted into
     observe_heading: bool = True
+    # gait names, each a column of a one-hot slot at the observation's end: 1 in the column of the gait an
+    # env runs (a gait set's member), zeros for a gait not named, so one policy is told which gait it runs
+    # rather than left to tell it from the reference's pattern (empty: no slot)
+    gait_slots: list[str] = field(default_factory=list)
 
     @property
     def dt(self) -> float:
@@ -130,5 +134,8 @@ class EnvConfig:
         if self.nthread < 0:
             raise ConfigError(f"env.nthread: must be >= 0 (0: this job's share of the CPUs), got {self.nthread}")
         non_negative("env", self, "init_joint_noise", "init_velocity_noise")
+        for i, name in enumerate(self.gait_slots):
+            if not isinstance(name, str) or not name or name in self.gait_slots[:i]:
+                raise ConfigError(f"env.gait_slots[{i}]: a gait name given once, got {name!r}")
         if self.episode_length_s < self.dt:
             raise ConfigError(f"env.episode_length_s: shorter than one policy step ({self.dt} s)")

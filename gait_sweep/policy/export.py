@@ -102,6 +102,9 @@ def sidecar(cfg: Config, checkpoint: Path, normaliser: tuple[np.ndarray, np.ndar
     cols = observations.layout(cfg)
     terms = [{"name": t.name, "width": t.size(cfg), "columns": [cols[t.name].start, cols[t.name].stop],
               "scale": OBS_SCALE, "doc": t.doc} for t in observations.OBS_TERMS if t.size(cfg)]
+    for term in terms:
+        if term["name"] == "gait_slot":  # which gait each column stands for
+            term["slots"] = list(cfg.env.gait_slots)
     return {
         "format": FORMAT, "onnx": ONNX, "model_xml": XML,
         "checkpoint": checkpoint.name, "config_hash": config_hash(cfg), "robot_config_hash": robot_hash(cfg),

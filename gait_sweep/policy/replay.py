@@ -11,7 +11,8 @@ definitions, gait match, and whether and why the final-evaluation aborts ended i
 
 Per policy step: the observation is built term by term in the sidecar's order (base-frame linear and
 angular velocity, gravity in the base frame, joint positions less the stance, joint velocities, foot
-contacts, the command, the last action, the heading's sin and cos, the gait-reference slot); the action
+contacts, the command, the last action, the heading's sin and cos, the gait-reference slot, and where
+the sidecar has one the gait slot: 1 in the column of the gait run, among the term's `slots`); the action
 is clipped, turned into actuator inputs as `action.meaning` says and held for `decimation` physics steps.
 The gait reference follows the measured contact sets through the reference sequence (free mode: it
 advances when the next set, or one of the `max_skip` after it, is measured; clocked: by the clock).
@@ -64,6 +65,14 @@ def load_sidecar(path: Path) -> dict:
         raise SidecarError(f"{path}: observation.terms: missing or empty")
     for i, t in enumerate(terms):
         name, width = t.get("name"), t.get("width")
+        if name == "gait_slot":  # one column per gait the sidecar's slots name
+            slots = t.get("slots")
+            if not isinstance(slots, list) or not slots or not all(isinstance(g, str) for g in slots):
+                raise SidecarError(f"{path}: observation.terms[{i}].slots: a list of gait names, got {slots!r}")
+            if width != len(slots):
+                raise SidecarError(f"{path}: observation.terms[{i}].width: one column per slot ({len(slots)}), "
+                                   f"got {width!r}")
+            continue
         want = TERM_WIDTHS.get(name, None if name == "gait_reference" else -1)
         if want == -1:
             raise SidecarError(f"{path}: observation.terms[{i}].name: unknown term {name!r}")
@@ -250,6 +259,10 @@ class Replay:
         if has_ref:
             width = next(t["width"] for t in self.side["observation"]["terms"] if t["name"] == "gait_reference")
             parts["gait_reference"] = ref.observation() if ref is not None else np.zeros(width)
+        for t in self.side["observation"]["terms"]:
+            if t["name"] == "gait_slot":
+                gait = self.gait_member["name"] if self.gait_member else None
+                parts["gait_slot"] = np.array([float(gait == slot) for slot in t["slots"]])
         return np.concatenate([parts[t["name"]] for t in self.side["observation"]["terms"]]).astype(np.float32)
 
     @staticmethod

@@ -33,6 +33,7 @@ ADDED_FIELDS = {"control.torque_limit": lambda v: v["start_fraction"] >= 1.0, "e
                 "gait.adaptive": lambda v: v["goal"] == 0.0, "gait.members.*.adaptive": lambda v: v["goal"] == 0.0,
                 "gait.stages": lambda v: not v, "gait.members.*.stages": lambda v: not v,
                 "env.command.resample_s": lambda v: not v, "env.backend": lambda v: v == "mujoco",
+                "env.gait_slots": lambda v: not v,
                 "reward.constants.gait_gate_from_iteration": lambda v: v == 0,
                 "reward.constants.gait_gate_floor": lambda v: v == 0.0,
                 "reward.constants.gait_gate_ramp_iterations": lambda v: v == 0,

@@ -56,6 +56,8 @@ def read_init_policy(cfg: Config) -> InitPolicy:
     for name, width in ours.items():
         if theirs[name] != width:
             raise ConfigError(f"{KEY}: {sidecar}: observation {name}: {theirs[name]} wide, this run's is {width}")
+    if tcfg.env.gait_slots != cfg.env.gait_slots:  # as wide, but a column would stand for another gait
+        raise ConfigError(f"{KEY}: {sidecar}: env.gait_slots is {tcfg.env.gait_slots}, this run's is {cfg.env.gait_slots}")
     weights, mean, std = graph_actor(KEY, sidecar, onnx_path)
     t = tcfg.train
     return InitPolicy(sidecar, onnx_path, config_hash(tcfg), weights, mean, std,

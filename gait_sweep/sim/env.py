@@ -104,6 +104,9 @@ class GaitEnv(StepObservers, TrainingLog, VecEnv):
         self.actuation = Actuation(self.model, cfg, on_change=self.physics.sync_model, arrays=a)
         # a gait set's per-episode draw has its own stream, so single-gait runs keep theirs unchanged
         self.gait = GaitTracker(cfg.gait, num_envs, self.dt, rng=np.random.default_rng([seed, 1]), arrays=a)
+        # member -> its one-hot among env.gait_slots (zeros for a gait without a slot)
+        slots = [[name == slot for slot in cfg.env.gait_slots] for name in self.gait.names]
+        self._slot_table = a.asarray(np.array(slots, dtype=np.float32).reshape(len(slots), -1))
         columns = observations.layout(cfg)
         self._obs_columns = [(t, columns[t.name]) for t in observations.OBS_TERMS if t.size(cfg)]
         self.obs_size = observations.size(cfg)
@@ -395,6 +398,10 @@ class GaitEnv(StepObservers, TrainingLog, VecEnv):
     def gait_reference(self) -> Array:
         """The observation's gait-reference slot (N, gait.observation_dim); empty with gait=none."""
         return self.gait.observation()
+
+    def gait_slot(self) -> Array:
+        """The observation's gait slot (N, len(env.gait_slots)): each env's gait, one-hot."""
+        return self._slot_table[self.gait.member]
 
     def heading(self) -> Array:
         """The observation's heading slot (N, 2): sin, cos of the yaw since the start; (N, 0) when off.

@@ -50,6 +50,11 @@ def _heading_width(cfg: Config) -> int:
     return 2 if cfg.env.observe_heading else 0
 
 
+def _slot_width(cfg: Config) -> int:
+    """len(env.gait_slots): one column a named gait, 0 by default"""
+    return len(cfg.env.gait_slots)
+
+
 def _gait_width(cfg: Config) -> int:
     """9 (free) or 10 (clocked) with a gait or a gait set, 0 with gait=none"""
     return reference_width(cfg.gait)
@@ -72,6 +77,9 @@ OBS_TERMS: tuple[ObsTerm, ...] = (
     ObsTerm("gait_reference", _gait_width, lambda e: e.gait_reference(),
             "GaitTracker.observation(): the desired and the next contact set (4 + 4, 0/1), then the time in "
             "state (free, 1) or the stride phase's sin, cos (clocked, 2)"),
+    ObsTerm("gait_slot", _slot_width, lambda e: e.gait_slot(),
+            "1 in the column of the gait the env runs among env.gait_slots, else 0 (the sidecar's term lists "
+            "the slots)"),
 )
 
 

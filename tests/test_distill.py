@@ -173,16 +173,17 @@ def test_runs_from_before_distillation_keep_their_config_hash(compose):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("experts", [0, 3])  # the plain MLP student and the mixture of experts
-def test_a_distilled_run_learns_and_its_checkpoints_read_as_ppo_ones(compose, tmp_path, capsys, experts):
+@pytest.mark.parametrize("actor", [["ppo.actor_experts=0"], ["ppo.actor_experts=3"],
+                                   ["env.gait_slots=[trot,pace]", "ppo.actor_heads=true"]],
+                         ids=["mlp", "mixture", "heads"])
+def test_a_distilled_run_learns_and_its_checkpoints_read_as_ppo_ones(compose, tmp_path, capsys, actor):
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
     from gait_sweep.run.evaluation import load_policy
     from gait_sweep.run.train import make_runner, train
 
     cfg = student(compose, TROT, PACE, extra=["train.num_envs=128", "train.num_steps_per_env=24",
-                                              "train.max_iterations=24", "train.save_interval=8",
-                                              f"ppo.actor_experts={experts}"])
+                                              "train.max_iterations=24", "train.save_interval=8", *actor])
     run = tmp_path / "run"
     train(cfg, run)
     record = json.loads((run / "teachers.json").read_text())

@@ -49,6 +49,15 @@ def _checkpoint(cfg, path: Path) -> Path:
     return path
 
 
+def exported_policy(overrides: list[str], out: Path) -> tuple:
+    """(config, checkpoint, export files) of an untrained policy of these overrides, its normaliser fed."""
+    from gait_sweep.config import compose_config
+
+    cfg = compose_config(overrides)
+    ckpt = _checkpoint(cfg, out / "model_0.pt")
+    return cfg, ckpt, export_policy(cfg, ckpt, out / "export")
+
+
 @pytest.fixture(scope="module")
 def exported(tmp_path_factory):
     from gait_sweep.config import compose_config

@@ -42,14 +42,9 @@ def test_the_actor_is_a_mixture_and_the_critic_one_mlp():
 
 @pytest.fixture(scope="module")
 def exported(tmp_path_factory):
-    from test_export import _checkpoint
+    from test_export import exported_policy
 
-    from gait_sweep.policy.export import export_policy
-
-    out = tmp_path_factory.mktemp("mixture")
-    cfg = compose_config(MIXTURE)
-    ckpt = _checkpoint(cfg, out / "model_0.pt")
-    return cfg, ckpt, export_policy(cfg, ckpt, out / "export")
+    return exported_policy(MIXTURE, tmp_path_factory.mktemp("mixture"))
 
 
 def _onnx_actions(onnx_path, obs: np.ndarray) -> np.ndarray:

@@ -56,6 +56,9 @@ class Config:
             raise ConfigError(f"device: cpu, cuda or cuda:N, got {self.device!r}")
         if not 0 <= self.seed < 2**32:
             raise ConfigError(f"seed: must be in [0, 2^32) (numpy's seed range), got {self.seed}")
+        if self.ppo.actor_heads and not self.env.gait_slots:
+            raise ConfigError("ppo.actor_heads: the heads are chosen by the gait slot, so env.gait_slots must name "
+                              "the gaits")
         if self.env.command.curriculum.enabled and self.reward.weights.lin_vel <= 0:
             raise ConfigError("env.command.curriculum.enabled: the curriculum judges tracking by the lin_vel "
                               f"reward, but reward.weights.lin_vel is {self.reward.weights.lin_vel}")

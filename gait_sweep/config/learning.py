@@ -40,6 +40,9 @@ class PPOConfig:
     # 0: one MLP
     actor_experts: int = 0
     actor_gate_hidden_dims: List[int] = field(default_factory=lambda: [64])
+    # the actor's hidden layers shared, then one output layer per gait slot (env.gait_slots), the one the
+    # observation's slot names (gait_sweep.policy.heads); off: one MLP
+    actor_heads: bool = False
     # How the PPO update is computed, not what it optimises; each still changes the rounding, so a run
     # with one switched on is another config (hashed) and a recipe change to measure:
     # rsl-rl's use_mixed_precision: the update's matrix products in bfloat16; faster only where the CPU
@@ -62,6 +65,8 @@ class PPOConfig:
         if self.actor_experts == 1:
             raise ConfigError("ppo.actor_experts: 1 is one MLP with a gate that always says 1 (0 for one MLP, "
                               "2 or more for a mixture)")
+        if self.actor_heads and self.actor_experts:
+            raise ConfigError("ppo.actor_heads: per-gait heads or a mixture of experts (ppo.actor_experts), not both")
         for name in ("actor_hidden_dims", "critic_hidden_dims", "actor_gate_hidden_dims"):
             dims = getattr(self, name)
             if not dims or any(d < 1 for d in dims):

@@ -47,6 +47,7 @@ ADDED_FIELDS = {"control.torque_limit": lambda v: v["start_fraction"] >= 1.0, "e
                 "reward.constants.swing_height_target": lambda v: v == 0.08,
                 "reward.constants.swing_height_sigma": lambda v: v == 0.01,
                 "ppo.actor_experts": lambda v: v == 0, "ppo.actor_gate_hidden_dims": lambda v: v == [64],
+                "ppo.actor_heads": lambda v: v is False,
                 "train.algorithm": lambda v: v == "ppo", "train.init_policy": lambda v: not v,
                 "train.distill": lambda v: not v["teachers"]}
 

@@ -18,10 +18,12 @@ from rsl_rl.runners import DistillationRunner, OnPolicyRunner
 from gait_sweep.config import Config, config_json
 from gait_sweep.logs.mcap_log import KILLED_SUFFIX, PART_SUFFIX, McapLog, finalize_part
 from gait_sweep.logs.steplog import StepLogger
+from gait_sweep.policy.heads import CLASS_NAME as HEADS
 from gait_sweep.policy.mixture import CLASS_NAME as MIXTURE
 from gait_sweep.run.resources import cpu_share
 from gait_sweep.run.rundir import INIT_RECORD, TEACHERS_RECORD, checkpoints, write_text
 from gait_sweep.run.training_writer import CLASS_NAME as TRAINING_WRITER
+from gait_sweep.sim import observations
 from gait_sweep.sim.env import GaitEnv, env_device
 
 
@@ -34,6 +36,9 @@ def runner_config(cfg: Config) -> dict:
              "obs_normalization": p.obs_normalization}
         if stochastic and p.actor_experts:
             m.update(class_name=MIXTURE, experts=p.actor_experts, gate_hidden_dims=list(p.actor_gate_hidden_dims))
+        if stochastic and p.actor_heads:
+            slot = observations.layout(cfg)["gait_slot"]
+            m.update(class_name=HEADS, slot_columns=[slot.start, slot.stop])
         if stochastic:
             m["distribution_cfg"] = {"class_name": "GaussianDistribution", "init_std": p.init_noise_std}
             if p.min_std > 0:  # rsl-rl clamps the std into std_range when it builds the distribution

@@ -81,7 +81,8 @@ def graph_actor(key: str, sidecar: Path, onnx_path: Path) -> tuple[dict[str, np.
 def _actor_shape(cfg: Config) -> dict:
     p = cfg.ppo
     return {"ppo.actor_hidden_dims": list(p.actor_hidden_dims), "ppo.activation": p.activation,
-            "ppo.actor_experts": p.actor_experts, "ppo.actor_gate_hidden_dims": list(p.actor_gate_hidden_dims)}
+            "ppo.actor_experts": p.actor_experts, "ppo.actor_gate_hidden_dims": list(p.actor_gate_hidden_dims),
+            "ppo.actor_heads": p.actor_heads}
 
 
 def start_actor(actor: torch.nn.Module, init: InitPolicy) -> None:

@@ -1,0 +1,11 @@
+- train=distill
+- control=torque
+- gait=all
+- gait.gaits=[trot,pace,half_bound,canter,rotary_gallop,none]
+- env.gait_slots=[trot,pace,half_bound,canter,rotary_gallop,none]
+- ppo.actor_heads=true
+- train.distill.teachers=['docs/torque_clocked/jobs/constraints=soft,control=torque,gait=trot,seed=2','docs/torque_clocked/jobs/constraints=soft,control=torque,gait=pace,seed=2','docs/torque_clocked/jobs/constraints=soft,control=torque,gait=half_bound,seed=2','docs/torque_clocked/jobs/constraints=soft,control=torque,gait=canter,seed=2','docs/torque_clocked/jobs/constraints=soft,control=torque,gait=rotary_gallop,seed=2','docs/torque_clocked/jobs/constraints=soft,control=torque,gait=none,seed=2']
+- train.max_iterations=500
+- torch_threads=1
+- env.nthread=1
+- seed=2

@@ -515,6 +515,7 @@ ppo:
   actor_experts: 0
   actor_gate_hidden_dims:
   - 64
+  actor_heads: false
   mixed_precision: false
   compile_mode: null
 train:

@@ -60,15 +60,9 @@ def exported_policy(overrides: list[str], out: Path) -> tuple:
 
 @pytest.fixture(scope="module")
 def exported(tmp_path_factory):
-    from gait_sweep.config import compose_config
-
-    out = tmp_path_factory.mktemp("export")
     # the evaluation at the default 1 kHz (train=smoke alone evaluates at the training step)
-    cfg = compose_config(["train=smoke", "gait=trot", "control=torque", "control.prior.end_iteration=1",
-                          "eval.physics_timestep=0.001", "eval.num_envs=5"])
-    ckpt = _checkpoint(cfg, out / "model_0.pt")
-    files = export_policy(cfg, ckpt, out / "export")
-    return cfg, ckpt, files
+    return exported_policy(["train=smoke", "gait=trot", "control=torque", "control.prior.end_iteration=1",
+                            "eval.physics_timestep=0.001", "eval.num_envs=5"], tmp_path_factory.mktemp("export"))
 
 
 def test_the_onnx_policy_equals_the_torch_policy(exported):
@@ -102,38 +96,34 @@ def test_the_sidecar_says_what_a_runner_needs(exported):
 @pytest.fixture(scope="module")
 def exported_slots(tmp_path_factory):
     """A two-gait policy told its gait by the gait slot, exported."""
-    from gait_sweep.config import compose_config
-
-    out = tmp_path_factory.mktemp("export_slots")
-    cfg = compose_config(["train=smoke", "gait=all", "gait.gaits=[trot,pace]", "env.gait_slots=[pace,trot]",
-                          "control=torque", "control.prior.end_iteration=1", "eval.physics_timestep=0.001",
-                          "eval.num_envs=2", "eval.duration_s=1.0", "eval.commands=[[1.0,0.0,0.0]]"])
-    return cfg, export_policy(cfg, _checkpoint(cfg, out / "model_0.pt"), out / "export")
+    return exported_policy(["train=smoke", "gait=all", "gait.gaits=[trot,pace]", "env.gait_slots=[pace,trot]",
+                            "control=torque", "control.prior.end_iteration=1", "eval.physics_timestep=0.001",
+                            "eval.num_envs=2", "eval.duration_s=1.0", "eval.commands=[[1.0,0.0,0.0]]"],
+                           tmp_path_factory.mktemp("export_slots"))
 
 
 def test_the_runner_reads_the_gait_slot_as_the_env_does(exported_slots):
     """The sidecar names the slots; the runner's episode of each gait is the env's, slot included."""
     from gait_sweep.run.evaluation import evaluate_checkpoint
 
-    _, files = exported_slots
+    files = exported_slots[2]
     side = load_sidecar(files["sidecar"])
     (slot,) = [t for t in side["observation"]["terms"] if t["name"] == "gait_slot"]
     assert slot["slots"] == ["pace", "trot"] and slot["columns"] == [64, 66]
     cfg, onnx_path = load_exported(files["sidecar"])
     runs = {c.gait: c.runs[0] for c in evaluate_checkpoint(cfg, onnx_path).commands}
-    for gait in ("trot", "pace"):
-        ours = Replay(files["sidecar"], gait=gait).run((1.0, 0.0, 0.0), 1.0)
-        assert ours["mean_forward_speed"] == pytest.approx(runs[gait].mean_forward_speed, rel=1e-4, abs=1e-6)
-        assert ours["energy_j"]["absolute"] == pytest.approx(runs[gait].energy_j["absolute"], rel=1e-4)
-    trot, pace = (Replay(files["sidecar"], gait=g).run((1.0, 0.0, 0.0), 1.0) for g in ("trot", "pace"))
-    assert trot["energy_j"]["absolute"] != pace["energy_j"]["absolute"]  # the slot reaches the policy
+    ours = {gait: Replay(files["sidecar"], gait=gait).run((1.0, 0.0, 0.0), 1.0) for gait in ("trot", "pace")}
+    for gait, run in ours.items():
+        assert run["mean_forward_speed"] == pytest.approx(runs[gait].mean_forward_speed, rel=1e-4, abs=1e-6)
+        assert run["energy_j"]["absolute"] == pytest.approx(runs[gait].energy_j["absolute"], rel=1e-4)
+    assert ours["trot"]["energy_j"]["absolute"] != ours["pace"]["energy_j"]["absolute"]  # the slot reaches the policy
 
 
 def test_a_policy_told_its_gait_starts_a_run_only_with_its_slots_in_their_order(exported_slots):
     from gait_sweep.config import ConfigError, compose_config
     from gait_sweep.run.warmstart import read_init_policy
 
-    _, files = exported_slots
+    files = exported_slots[2]
 
     def run(slots: str):
         return compose_config(["train=finetune", "control=torque", "gait=all", "gait.gaits=[trot,pace]",
@@ -145,7 +135,7 @@ def test_a_policy_told_its_gait_starts_a_run_only_with_its_slots_in_their_order(
 
 
 def test_a_gait_slot_wider_than_its_slots_is_refused(exported_slots, tmp_path):
-    side = json.loads(exported_slots[1]["sidecar"].read_text())
+    side = json.loads(exported_slots[2]["sidecar"].read_text())
     side["observation"]["terms"][-1]["slots"] = ["pace"]
     bad = tmp_path / "policy.json"
     bad.write_text(json.dumps(side))

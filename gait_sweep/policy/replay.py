@@ -182,6 +182,10 @@ class Replay:
         if gait is not None and gait not in members:
             raise SidecarError(f"--gait {gait}: not among the sidecar's gait.members ({', '.join(members) or 'none'})")
         self.gait_member = members.get(gait) if gait else next(iter(members.values()), None)
+        # the gait slot's one-hot is fixed for the runner's one gait
+        name = self.gait_member["name"] if self.gait_member else None
+        self.gait_slot = next((np.array([float(name == slot) for slot in t["slots"]])
+                               for t in side["observation"]["terms"] if t["name"] == "gait_slot"), None)
         sensor = lambda name: slice(self.model.sensor_adr[self.model.sensor(name).id],  # noqa: E731
                                     self.model.sensor_adr[self.model.sensor(name).id] + self.model.sensor(name).dim[0])
         sens = side["sensors"]
@@ -259,10 +263,8 @@ class Replay:
         if has_ref:
             width = next(t["width"] for t in self.side["observation"]["terms"] if t["name"] == "gait_reference")
             parts["gait_reference"] = ref.observation() if ref is not None else np.zeros(width)
-        for t in self.side["observation"]["terms"]:
-            if t["name"] == "gait_slot":
-                gait = self.gait_member["name"] if self.gait_member else None
-                parts["gait_slot"] = np.array([float(gait == slot) for slot in t["slots"]])
+        if self.gait_slot is not None:
+            parts["gait_slot"] = self.gait_slot
         return np.concatenate([parts[t["name"]] for t in self.side["observation"]["terms"]]).astype(np.float32)
 
     @staticmethod

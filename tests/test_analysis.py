@@ -566,7 +566,7 @@ def test_each_gait_keeps_one_colour_and_a_resume_is_found_where_its_event_file_b
 
 
 @pytest.mark.slow
-def test_a_kept_jobs_training_csv_gives_back_its_curves_and_resume_points(tmp_path):
+def test_a_kept_jobs_training_csv_gives_back_its_curves_and_resume_points(tmp_path, caplog):
     import time
 
     from torch.utils.tensorboard import SummaryWriter
@@ -575,10 +575,10 @@ def test_a_kept_jobs_training_csv_gives_back_its_curves_and_resume_points(tmp_pa
 
     run, kept = tmp_path / "run", tmp_path / "kept"
     kept.mkdir()
-    for steps in (range(0, 5), range(3, 7)):
-        w = SummaryWriter(str(run))
+    for sitting, steps in enumerate((range(0, 5), range(3, 7)), start=1):
+        w = SummaryWriter(str(run), purge_step=steps[0] if sitting > 1 else None)  # as the trainer resumes
         for i in steps:
-            w.add_scalar("Loss/value", 1.0 / (i + 1), i)
+            w.add_scalar("Loss/value", sitting / (i + 1), i)
             w.add_scalar("Train/mean_reward/time", float(i), i - steps[0])
         w.add_scalar("eval/success", 1.0, steps[-1])
         w.close()
@@ -589,6 +589,8 @@ def test_a_kept_jobs_training_csv_gives_back_its_curves_and_resume_points(tmp_pa
     assert back["Loss/value"].index.tolist() == list(range(7))
     assert back["Loss/value"].to_numpy() == pytest.approx(scalars(run)["Loss/value"].to_numpy(), rel=1e-5)
     assert resume_points(kept) == resume_points(run) == [3]
+    assert back["Loss/value"][4] == pytest.approx(2 / 5)  # the resumed sitting's value, not the first's
+    assert "out of order" not in caplog.text  # the purge that keeps it is wanted, not worth a warning
     (tmp_path / "silent").mkdir()  # a run that logged nothing
     assert save_training(tmp_path / "silent", kept) is None
 

@@ -89,6 +89,10 @@ def test_a_lever_keeps_a_gait_when_no_seed_falls_below_the_baselines_lowest():
     assert list(reg["gait"]) == ["trot"] * 3  # the half bound has no baseline: not judged
     assert reg["baseline_low"].tolist() == [0.74] * 3 and reg.loc[1, "baseline_same_seed"] == 0.91
     assert reg["kept"].tolist() == [True, False, True]  # 0.70 < 0.74
+    from analysis.render.levers import regression_table
+
+    table = "\n".join(regression_table(reg.reset_index(), "grid", 1.0))
+    assert "| 0.700 | 0.910 | 0.740 | **no** (0.040 short) |" in table and table.count("| yes |") == 2
 
 
 def test_the_levers_command_names_an_unknown_baseline(tmp_path, capsys):

@@ -22,7 +22,18 @@ from tensorboard.backend.event_processing.event_accumulator import EventAccumula
 
 from analysis.load.sweep import load_sweep
 
-logging.getLogger("tensorboard").setLevel(logging.WARNING)  # its directory watcher chats at INFO
+
+class _ResumePurges(logging.Filter):
+    """Drops the accumulator's warning that it purged the steps a resumed sitting logs again: keeping the
+    later sitting's values is what `scalars` wants, and a kit build would print one per tag per resume."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return not record.getMessage().startswith("Detected out of order event.step")
+
+
+_TB_LOG = logging.getLogger("tensorboard")
+_TB_LOG.setLevel(logging.WARNING)  # its directory watcher chats at INFO
+_TB_LOG.addFilter(_ResumePurges())
 
 TRAINING_CSV = "training.csv"
 RESUMED = "resumed"  # training.csv's column: 1 at each iteration where a later sitting began

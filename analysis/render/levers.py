@@ -49,7 +49,9 @@ def regression_table(reg: pd.DataFrame, baseline: str, speed: float) -> list[str
     out = md.head(["lever", "gait", "seed", f"match at {speed:g} m/s", f"{baseline}: same seed",
                    f"{baseline}: lowest seed", "kept"])
     for r in reg.itertuples():
-        same = f"{r.baseline_same_seed:.2f}" if np.isfinite(r.baseline_same_seed) else "-"
-        out.append(md.row([r.lever, r.gait.replace("_", " "), r.seed, f"{r.match:.2f}", same,
-                           f"{r.baseline_low:.2f}", "yes" if r.kept else "**no**"]))
+        # three places: a miss of a few thousandths must not read as equal matches marked "no"
+        same = f"{r.baseline_same_seed:.3f}" if np.isfinite(r.baseline_same_seed) else "-"
+        kept = "yes" if r.kept else f"**no** ({r.baseline_low - r.match:.3f} short)"
+        out.append(md.row([r.lever, r.gait.replace("_", " "), r.seed, f"{r.match:.3f}", same,
+                           f"{r.baseline_low:.3f}", kept]))
     return out

@@ -88,13 +88,10 @@ def _curriculum_log(source: Source) -> dict[int, float]:
     """The source's curriculum top by iteration, from its TensorBoard events ({} without a curriculum)."""
     if not source.config.env.command.curriculum.enabled:
         return {}
-    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+    from analysis.load.trainlog import scalars
 
-    ea = EventAccumulator(str(source.run_dir), size_guidance={"scalars": 0})
-    ea.Reload()
-    if CURRICULUM_TAG not in ea.Tags().get("scalars", []):
-        return {}
-    return {e.step: e.value for e in ea.Scalars(CURRICULUM_TAG)}
+    top = scalars(source.run_dir).get(CURRICULUM_TAG)
+    return {} if top is None else {int(it): float(v) for it, v in top.items()}
 
 
 def _fill_learning_state(checkpoint: Path, curriculum: dict[int, float], gaits: int) -> None:

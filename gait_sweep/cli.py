@@ -28,6 +28,8 @@ COMMANDS: dict[str, Command] = {
     "export": Command("gait_sweep.policy.export", "a run's policy as policy.onnx, policy.json (sidecar) and policy.xml"),
     "kit": Command("gait_sweep.run.kit", "each job of a sweep kept to carry it on on another machine: unfinished "
                                      "ones with their last checkpoint, finished ones with their results"),
+    "status": Command("gait_sweep.run.status", "where a sweep stands: each job finished, running, failed, "
+                                           "interrupted or not started, and the time left"),
     "replay": Command("gait_sweep.policy.replay", "run an exported policy in plain MuJoCo with onnxruntime"),
     "animate": Command("gait_sweep.policy.animate", "an MP4 or GIF of a run or exported policy at any command"),
     "report": Command("analysis.__main__", "Tables 2-3, figures, animations and report.html of a sweep or reports"),

@@ -18,6 +18,7 @@ from mcap.reader import make_reader
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from gait_sweep.logs.mcap_log import PART_SUFFIX, read_mcap
+from gait_sweep.run.status import sweep_states
 
 ITERATIONS = 12
 
@@ -59,9 +60,14 @@ def test_killed_job_resumes_finished_job_is_skipped(tmp_path):
     before = read_mcap(pace / ("train.mcap" + PART_SUFFIX))  # the killed run's log, unfinished
     assert not before.complete and before.message_count > 0
     trot_mtime = (trot / "done.json").stat().st_mtime
+    # `gait-sweep status` reads the same from the directories and the sweep's multirun.yaml
+    states = {s.name: s for s in sweep_states(root)}
+    assert list(states) == [trot.name, pace.name] and states[trot.name].state == "finished"
+    assert (states[pace.name].state, states[pace.name].checkpoint) == ("interrupted", killed_at)
 
     r = subprocess.run(_sweep_cmd(root), cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
+    assert [s.state for s in sweep_states(root)] == ["finished", "finished"]
     assert "already complete" in r.stdout and "resuming from model_" in r.stdout
     assert (trot / "done.json").stat().st_mtime == trot_mtime  # untouched
     assert (pace / "done.json").is_file()
@@ -123,6 +129,9 @@ def test_a_failing_job_is_recorded_and_the_sweep_goes_on(tmp_path):
         job = _job(root, gait)
         assert (job / "failed.txt").is_file() and not (job / "done.json").is_file()
         assert "Traceback" in (job / "failed.txt").read_text()
+    states = sweep_states(root)
+    assert [s.state for s in states] == ["failed", "failed"]
+    assert all("CheckpointError" in s.detail and "model_0.pt" in s.detail for s in states)
     report = json.loads((root / "report" / "report.json").read_text())
     assert sum("failed:" in p for p in report["problems"]) == 2
 

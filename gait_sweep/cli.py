@@ -9,6 +9,7 @@ one line, `error: ...`, and exit 2.
 from __future__ import annotations
 
 import importlib
+import os
 import sys
 from typing import NamedTuple
 
@@ -90,4 +91,7 @@ def dispatch(argv: list[str]) -> int | None:
     except (ConfigError, OutcomeError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader left (`| head`): what it wanted was printed
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # so the exit's flush cannot fail again
+        return 0
     return int(code or 0)

@@ -107,3 +107,18 @@ def test_a_damaged_record_is_one_line_naming_its_file(tmp_path, capsys):
     assert err.startswith(f"error: {tmp_path / 'multirun.yaml'}: hydra.overrides") and err.count("\n") == 1
     (tmp_path / "multirun.yaml").write_text("hydra: 3\n")
     assert main([str(tmp_path)]) == 2 and "hydra is not a mapping" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_a_reader_that_leaves_early_ends_the_command_quietly(tmp_path):
+    import subprocess
+    import sys
+
+    for i in range(800):  # more lines than a pipe holds, so the command still writes when the reader leaves
+        _job(tmp_path, f"seed={i}")
+    p = subprocess.Popen([sys.executable, "-m", "gait_sweep", "status", str(tmp_path), "--json"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert json.loads(p.stdout.readline())["state"] == "claimed"
+    p.stdout.close()  # as `| head -1` does
+    assert p.wait(timeout=120) == 0
+    assert p.stderr.read() == ""

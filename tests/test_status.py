@@ -122,3 +122,14 @@ def test_a_reader_that_leaves_early_ends_the_command_quietly(tmp_path):
     p.stdout.close()  # as `| head -1` does
     assert p.wait(timeout=120) == 0
     assert p.stderr.read() == ""
+
+
+def test_a_run_directory_is_its_one_job_and_a_kept_policy_is_no_work_left(tmp_path, capsys):
+    run = _job(tmp_path, "run", saved=(3,))
+    assert main([str(run)]) == 0
+    assert capsys.readouterr().out.splitlines() == [
+        f"{run}:", "  interrupted  resumes from model_3 of 10 iterations", "  1 job: 1 interrupted",
+        "  0.6 jobs' work left; no finished job's wall time recorded yet to price it"]
+    kept = _job(tmp_path / "report", "seed=0")
+    (kept / "policy.json").write_text("{}")
+    assert job_state(kept) == JobState("seed=0", "kept", None, 10) and job_state(kept).work_left == 0

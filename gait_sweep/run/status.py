@@ -27,10 +27,11 @@ from pathlib import Path
 from omegaconf import OmegaConf
 
 from gait_sweep.run.progress import PROGRESS_FILE
-from gait_sweep.run.rundir import CONFIG, DONE, FAILED, LOCK, checkpoints, run_dirs
+from gait_sweep.run.rundir import CONFIG, DONE, FAILED, LOCK, checkpoints, kept_policy, run_dirs
 
 MULTIRUN = "multirun.yaml"
-STATES = ("finished", "running", "failed", "interrupted", "claimed", "not started")
+# kept: a job kept as its exported policy and evaluation, without checkpoints or done.json (a report's copy)
+STATES = ("finished", "kept", "running", "failed", "interrupted", "claimed", "not started")
 SUBDIR_BY_OVERRIDES = "${hydra.job.override_dirname}"  # conf/config.yaml's hydra.sweep.subdir
 PROC_LOCKS = Path("/proc/locks")  # Linux: every lock held, with its holder's pid and the file's inode
 
@@ -47,7 +48,7 @@ class JobState:
     @property
     def work_left(self) -> float:
         """The fraction of a whole job still to train."""
-        if self.state == "finished":
+        if self.state in ("finished", "kept"):
             return 0.0
         if self.checkpoint is None or not self.iterations:
             return 1.0
@@ -101,6 +102,8 @@ def job_state(run_dir: Path) -> JobState:
     if failed.is_file():
         lines = [x for x in failed.read_text(errors="replace").splitlines() if x.strip()]
         return JobState(name, "failed", last, iterations, detail=lines[-1].strip() if lines else "")
+    if kept_policy(run_dir):
+        return JobState(name, "kept", None, iterations)
     return JobState(name, "interrupted" if found else "claimed", last, iterations)
 
 
@@ -163,7 +166,9 @@ def parallel_jobs(sweep_dir: Path) -> int:
 
 def sweep_states(sweep_dir: Path) -> list[JobState]:
     """Every job: the sweep's expected ones in its order, then any other job directory found in it
-    (one of an earlier sitting's)."""
+    (one of an earlier sitting's); a run directory given for a sweep is its one job."""
+    if (Path(sweep_dir) / CONFIG).is_file():
+        return [job_state(sweep_dir)]
     found = {d.name: d for d in run_dirs(sweep_dir) if d.parent == Path(sweep_dir)}
     expected = expected_jobs(sweep_dir) or []
     states = [job_state(found[n]) if n in found else JobState(n, "not started") for n in expected]
@@ -217,12 +222,14 @@ def describe(job: JobState) -> str:
         return job.detail
     if job.state == "claimed":
         return "starts afresh"
+    if job.state == "kept":
+        return "its exported policy and evaluation, no checkpoint"
     return ""
 
 
 def summary(states: list[JobState], wall_s: list[float], parallel: int) -> list[str]:
     counts = {s: sum(j.state == s for j in states) for s in STATES}
-    head = f"{len(states)} jobs: " + ", ".join(f"{counts[s]} {s}" for s in STATES if counts[s])
+    head = f"{len(states)} job{'s' * (len(states) != 1)}: " + ", ".join(f"{counts[s]} {s}" for s in STATES if counts[s])
     left = sum(j.work_left for j in states)
     if not left:
         return [head, "nothing left to train"]
@@ -236,7 +243,7 @@ def summary(states: list[JobState], wall_s: list[float], parallel: int) -> list[
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="gait-sweep status", description=__doc__.splitlines()[0])
-    ap.add_argument("sweeps", nargs="+", type=Path, help="a sweep directory (hydra.sweep.dir)")
+    ap.add_argument("sweeps", nargs="+", type=Path, help="a sweep directory (hydra.sweep.dir), or one run's")
     ap.add_argument("--all", action="store_true", help="list the finished jobs too")
     ap.add_argument("--json", action="store_true", help="one JSON object per job and line, nothing else")
     args = ap.parse_args(argv)
@@ -260,8 +267,9 @@ def main(argv: list[str] | None = None) -> int:
         keys = varying_keys([j.name for j in states])
         print(f"{sweep}:")
         for job in states:
-            if args.all or job.state != "finished":
-                print(f"  {job.state:<12} {label(job.name, keys):<48} {describe(job)}".rstrip())
+            if args.all or job.state not in ("finished", "kept"):
+                shown = f"{label(job.name, keys):<48} " if len(states) > 1 else ""  # one run: its name heads the lines
+                print(f"  {job.state:<12} {shown}{describe(job)}".rstrip())
         for line in summary(states, finished_wall_s(sweep), parallel_jobs(sweep)):
             print(f"  {line}")
     return 0

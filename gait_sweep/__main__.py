@@ -36,8 +36,10 @@ def run(dcfg: DictConfig) -> None:
     from gait_sweep.run import progress, resources
 
     multirun = hc.mode == RunMode.MULTIRUN
-    if multirun and "JoblibLauncher" in str(hc.launcher.get("_target_", "")):
-        resources.die_with_parent()  # a joblib worker: it must not outlive a killed sweep
+    if multirun and "JoblibLauncher" in str(hc.launcher.get("_target_", "")) and not progress.in_sweep_process():
+        # a joblib worker must not outlive a killed sweep; the sweep's own process (one job at a time
+        # runs there) must not die with the shell that started it
+        resources.die_with_parent()
     cfg = resources.with_threads(cfg, resources.concurrent_jobs(hc.launcher, multirun))
     _raise_on_sigterm()
     status, t0, interrupted = "failed", time.time(), None

@@ -86,3 +86,26 @@ def test_a_killed_parallel_sweep_leaves_no_orphan_workers(tmp_path):
     while any(alive(w) for w in workers) and time.time() < deadline:
         time.sleep(0.2)
     assert not any(alive(w) for w in workers), "a worker trained on after its sweep was killed"
+
+
+@pytest.mark.slow
+def test_a_one_job_sweep_outlives_the_shell_that_started_it(tmp_path):
+    """One job at a time runs in the sweep's own process, which must not die with its parent (a worker's
+    guard against orphans): started from a shell that exits once the job holds its lock, it trains to
+    its end."""
+    import shlex
+    import time
+
+    root = tmp_path / "sweep"
+    cmd = shlex.join([sys.executable, "-m", "gait_sweep", "-m", "hydra/launcher=parallel", "hydra.launcher.n_jobs=1",
+                      "gait=trot", "train=smoke", "train.max_iterations=150", "evaluate_after_training=false",
+                      "analysis_report=false", f"hydra.sweep.dir={root}"])
+    shell = subprocess.run(["sh", "-c", f'{cmd} > {tmp_path}/log 2>&1 &\necho $!\n'
+                                        f'until [ -s {root}/*/lock ]; do sleep 0.2; done'],
+                           cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert shell.returncode == 0  # the shell has exited, with the job under way
+    sweep = int(shell.stdout.split()[0])
+    deadline = time.time() + 300
+    while not list(root.glob("*/done.json")) and Path(f"/proc/{sweep}").exists() and time.time() < deadline:
+        time.sleep(0.5)
+    assert list(root.glob("*/done.json")), (tmp_path / "log").read_text()[-2000:]

@@ -17,6 +17,7 @@ from pathlib import Path
 SWEEP_JOBS_ENV = "GAIT_SWEEP_SWEEP_JOBS"
 SWEEP_START_ENV = "GAIT_SWEEP_SWEEP_START"
 SWEEP_DIR_ENV = "GAIT_SWEEP_SWEEP_DIR"
+SWEEP_PID_ENV = "GAIT_SWEEP_SWEEP_PID"  # the sweep's own process: a job run there is no launcher's worker
 PROGRESS_FILE = "progress.jsonl"
 SITTINGS_FILE = "sittings.jsonl"  # one line per sitting of the sweep: its start and its command line
 # refused: the job never started (its directory held by another process, or by another config's run);
@@ -41,6 +42,7 @@ def announce_sweep(jobs: int, sweep_dir: Path | None = None, overrides: list[str
     start = time.time()
     os.environ[SWEEP_JOBS_ENV] = str(jobs)
     os.environ[SWEEP_START_ENV] = repr(start)
+    os.environ[SWEEP_PID_ENV] = str(os.getpid())
     if sweep_dir is None:
         return
     os.environ[SWEEP_DIR_ENV] = str(sweep_dir)
@@ -50,6 +52,12 @@ def announce_sweep(jobs: int, sweep_dir: Path | None = None, overrides: list[str
             f.write(json.dumps({"start": start, "jobs": jobs, "overrides": list(overrides or [])}) + "\n")
     except OSError:
         pass  # a record only: the sweep runs without it
+
+
+def in_sweep_process() -> bool:
+    """Whether this job runs in the sweep's own process (a one-job launcher runs it there), not in a
+    worker the launcher started."""
+    return os.environ.get(SWEEP_PID_ENV) == str(os.getpid())
 
 
 def sittings(sweep_dir: Path) -> list[dict]:

@@ -199,6 +199,12 @@ def test_a_failure_on_a_full_disk_is_returned_in_one_line_and_leaves_no_half_fil
     assert "FileNotFoundError" in trace and "not recorded in" in trace and "No space left on device" in trace
     assert not list(tmp_path.glob("failed.txt*"))
     assert cause == f"No such file or directory: {tmp_path / 'missing' / 'events.out'}"
+    assert trace.splitlines()[-2] == f"error: {cause}"  # the traceback, then its cause's one line
+    try:
+        open(tmp_path / "missing" / "events.out", "rb")
+    except FileNotFoundError:
+        assert job.mark_failed(tmp_path) is None
+    assert (tmp_path / "failed.txt").read_text().splitlines()[-1] == f"error: {cause}"
 
 
 def test_a_slurm_job_uses_no_more_cpus_than_it_was_given(monkeypatch):

@@ -131,7 +131,7 @@ def test_a_failing_job_is_recorded_and_the_sweep_goes_on(tmp_path):
         assert "Traceback" in (job / "failed.txt").read_text()
     states = sweep_states(root)
     assert [s.state for s in states] == ["failed", "failed"]
-    assert all("CheckpointError" in s.detail and "model_0.pt" in s.detail for s in states)
+    assert all(s.detail.startswith("error: CheckpointError: ") and "model_0.pt" in s.detail for s in states)
     report = json.loads((root / "report" / "report.json").read_text())
     assert sum("failed:" in p for p in report["problems"]) == 2
 

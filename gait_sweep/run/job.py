@@ -205,10 +205,10 @@ def mark_done(run_dir: Path, cfg: Config, summary: dict | None = None) -> None:
 
 
 def mark_failed(run_dir: Path) -> str | None:
-    """Record the exception being handled in RUN_DIR/failed.txt; None when it is recorded there, else
-    (the directory read-only, the disk full) its traceback, with why it is not recorded at its end, and
-    no half-written file is left."""
-    text = traceback.format_exc()
+    """Record the exception being handled in RUN_DIR/failed.txt, its traceback then its cause's one line
+    (what `gait-sweep status` shows); None when it is recorded there, else (the directory read-only, the
+    disk full) that text, with why it is not recorded at its end, and no half-written file is left."""
+    text = traceback.format_exc() + f"error: {failure_cause()}\n"
     try:
         write_text(run_dir / FAILED, text)
     except OSError as exc:

@@ -19,6 +19,7 @@ from hydra.types import RunMode
 from omegaconf import DictConfig
 
 from gait_sweep.config import CONF_DIR, ConfigError, register_schemas, validate
+from gait_sweep.run.stopping import Interrupted, raise_on_sigterm
 
 register_schemas()
 
@@ -41,7 +42,7 @@ def run(dcfg: DictConfig) -> None:
         # runs there) must not die with the shell that started it
         resources.die_with_parent()
     cfg = resources.with_threads(cfg, resources.concurrent_jobs(hc.launcher, multirun))
-    _raise_on_sigterm()
+    raise_on_sigterm()
     status, t0, interrupted = "failed", time.time(), None
     try:
         status = _run_claimed(cfg, dcfg, hc, run_dir, multirun)
@@ -63,27 +64,6 @@ def run(dcfg: DictConfig) -> None:
         sys.stdout.flush()
         sys.stderr.flush()
         os._exit(128 + (interrupted.signum if isinstance(interrupted, Interrupted) else signal.SIGINT))
-
-
-class Interrupted(BaseException):
-    """SIGTERM (what a scheduler sends before it pre-empts or cancels a job), raised in the main thread
-    so that training's cleanup runs as for Ctrl-C."""
-
-    def __init__(self, signum: int):
-        super().__init__(signum)
-        self.signum = signum
-
-
-def _raise_on_sigterm() -> None:
-    """SIGTERM ends the job like Ctrl-C, unless a launcher (submitit) installed its own handler."""
-    def handler(signum, frame):
-        raise Interrupted(signum)
-
-    try:
-        if signal.getsignal(signal.SIGTERM) in (signal.SIG_DFL, None):
-            signal.signal(signal.SIGTERM, handler)
-    except ValueError:  # not the main thread: leave the default
-        pass
 
 
 def _interrupted_line(exc: BaseException | None, run_dir: Path, cfg) -> str:

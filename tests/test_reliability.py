@@ -401,23 +401,29 @@ def _default_sigint() -> None:
 @pytest.mark.slow
 @pytest.mark.parametrize("sig, code, name", [(signal.SIGTERM, 143, "SIGTERM"), (signal.SIGINT, 130, "Ctrl-C")])
 def test_a_signal_ends_a_job_in_one_line_and_the_same_command_resumes(tmp_path, sig, code, name):
+    """The signal stops training at the end of its iteration with a checkpoint there, far from the
+    save interval's next one, and the same command resumes from it."""
     root = tmp_path / "sweep"
     cmd = [sys.executable, "-m", "gait_sweep", "-m", "seed=0", "train=smoke", "train.max_iterations=400",
-           "train.save_interval=5", "evaluate_after_training=false", f"hydra.sweep.dir={root}"]
+           "train.save_interval=1000", "evaluate_after_training=false", f"hydra.sweep.dir={root}"]
     # a suite started in the background (`nohup ... &`) passes SIGINT on ignored, and Python then turns
     # Ctrl-C into nothing: the job gets the default disposition back, as a terminal's foreground job has
     p = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                          preexec_fn=_default_sigint)
-    job = root / "seed=0,train.max_iterations=400,train.save_interval=5,train=smoke"
+    job = root / "seed=0,train.max_iterations=400,train.save_interval=1000,train=smoke"
     deadline = time.time() + 120
-    while not list(job.glob("model_5.pt")) and time.time() < deadline and p.poll() is None:
+    while not list(job.glob("model_0.pt")) and time.time() < deadline and p.poll() is None:
         time.sleep(0.2)
-    assert p.poll() is None, "the job ended before its first checkpoint was seen"
+    time.sleep(2.0)  # some iterations past the only checkpoint the save interval makes
+    assert p.poll() is None, "the job ended before it was signalled"
     p.send_signal(sig)
     out, err = p.communicate(timeout=60)
     assert p.returncode == code, f"stderr: {err[-1500:]}\nstdout: {out[-1500:]}"
-    assert f"interrupted ({name})" in err and "last checkpoint model_" in err and "the same command resumes" in err
-    assert "Traceback" not in err
+    saved = sorted(int(c.stem.split("_")[1]) for c in job.glob("model_*.pt"))
+    assert saved[0] == 0 and len(saved) == 2 and 0 < saved[1] < 399, saved
+    assert "stopping at the end of this iteration, with a checkpoint" in err
+    assert f"interrupted ({name})" in err and f"last checkpoint model_{saved[1]}.pt of 400" in err
+    assert "the same command resumes" in err and "Traceback" not in err
     ends = [json.loads(line) for line in (root / "progress.jsonl").read_text().splitlines()]
     assert ends[-1]["status"] == "interrupted"
     with RunLock(job):  # the lock went with the process
@@ -428,7 +434,31 @@ def test_a_signal_ends_a_job_in_one_line_and_the_same_command_resumes(tmp_path, 
         first += again.stdout.readline()
     again.send_signal(signal.SIGTERM)
     again.communicate(timeout=60)
-    assert "resuming from model_" in first
+    assert f"resuming from model_{saved[1]}.pt: iterations {saved[1] + 1}..399" in first
+
+
+def test_a_second_signal_stops_training_at_once_and_a_late_one_when_the_loop_ends(monkeypatch):
+    import os
+
+    from gait_sweep.run.stopping import StopAtIteration
+
+    monkeypatch.setattr(signal, "getsignal", signal.getsignal)  # restored handlers are the test's own
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        saved = []
+        with pytest.raises(KeyboardInterrupt), StopAtIteration() as stop:
+            stop.check(lambda: saved.append("early"))  # no signal yet: nothing saved, training goes on
+            os.kill(os.getpid(), signal.SIGINT)
+            assert stop.signum == signal.SIGINT and not saved  # remembered, not raised
+            with pytest.raises(KeyboardInterrupt):  # the second one is not deferred
+                os.kill(os.getpid(), signal.SIGINT)
+            stop.check(lambda: saved.append("checkpoint"))
+        assert saved == ["checkpoint"]
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handed back
+        with pytest.raises(KeyboardInterrupt), StopAtIteration():
+            os.kill(os.getpid(), signal.SIGINT)  # after the loop's last check: raised on leaving
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 @pytest.mark.slow

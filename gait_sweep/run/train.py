@@ -22,6 +22,7 @@ from gait_sweep.policy.heads import CLASS_NAME as HEADS
 from gait_sweep.policy.mixture import CLASS_NAME as MIXTURE
 from gait_sweep.run.resources import cpu_share
 from gait_sweep.run.rundir import INIT_RECORD, TEACHERS_RECORD, checkpoints, write_text
+from gait_sweep.run.stopping import StopAtIteration
 from gait_sweep.run.training_writer import CLASS_NAME as TRAINING_WRITER
 from gait_sweep.sim import observations
 from gait_sweep.sim.env import GaitEnv, env_device
@@ -136,10 +137,23 @@ class SafeCheckpoints:
     """
 
     on_save: tuple = ()  # called before each checkpoint is published (the training MCAP log flushes its chunk)
+    stop: StopAtIteration | None = None  # while set, a signal stops training at its iteration's end
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
-        self.logger.log = quiet(self.logger.log)
+        self.logger.log = self._at_iteration_end(quiet(self.logger.log))
+
+    def _at_iteration_end(self, log):
+        """rsl-rl logs each iteration after its update: the state is whole there, so a stop asked for
+        during the iteration checkpoints it and ends training."""
+        @functools.wraps(log)
+        def logged(*args, **kwargs):
+            out = log(*args, **kwargs)
+            if self.stop is not None and self.logger.writer is not None:
+                it = kwargs["it"]
+                self.stop.check(lambda: self.save(os.path.join(self.logger.log_dir, f"model_{it}.pt")))
+            return out
+        return logged
 
     def save(self, path: str, infos: dict | None = None) -> None:
         tmp = f"{path}.part"
@@ -289,9 +303,11 @@ def train(cfg: Config, run_dir: Path) -> None:
     t0 = time.time()
     finished = False
     try:
-        runner.learn(remaining, init_at_random_ep_len=True)
-        finished = True
+        with StopAtIteration() as runner.stop:
+            runner.learn(remaining, init_at_random_ep_len=True)
+            finished = True
     finally:
+        runner.stop = None
         env.close()
         if log is not None:
             log.close(complete=finished)

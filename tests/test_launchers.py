@@ -109,3 +109,39 @@ def test_a_one_job_sweep_outlives_the_shell_that_started_it(tmp_path):
     while not list(root.glob("*/done.json")) and Path(f"/proc/{sweep}").exists() and time.time() < deadline:
         time.sleep(0.5)
     assert list(root.glob("*/done.json")), (tmp_path / "log").read_text()[-2000:]
+
+
+@pytest.mark.slow
+def test_a_parallel_sweep_stopped_by_sigterm_checkpoints_its_running_jobs_and_resumes(tmp_path):
+    """SIGTERM to the sweep's own process goes on to its workers' jobs: each checkpoints the iteration it
+    is in and ends, and the sweep ends in one line, not the launcher's lost-worker traceback."""
+    import signal
+    import time
+
+    root = tmp_path / "sweep"
+    cmd = [sys.executable, "-m", "gait_sweep", "-m", "hydra/launcher=parallel", "gait=trot,pace", "train=smoke",
+           "train.max_iterations=3000", "train.save_interval=1000", "evaluate_after_training=false",
+           "analysis_report=false", f"hydra.sweep.dir={root}"]
+    p = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while len(list(root.glob("*/model_0.pt"))) < 2 and time.time() < deadline and p.poll() is None:
+        time.sleep(0.2)
+    time.sleep(3.0)  # iterations past the only checkpoint the save interval makes
+    assert p.poll() is None, "the sweep ended before it was signalled"
+    p.send_signal(signal.SIGTERM)
+    out, err = p.communicate(timeout=180)
+    assert p.returncode == 143, err[-2000:]
+    assert "sweep stopped (SIGTERM): 2 running job(s) checkpointed where they were; the same command resumes" in err
+    assert "Traceback" not in err and err.count("interrupted (SIGTERM)") == 2
+    saved = {}
+    for job in root.glob("gait=*"):
+        its = sorted(int(c.stem.split("_")[1]) for c in job.glob("model_*.pt"))
+        assert its[0] == 0 and len(its) == 2 and its[1] > 0, its
+        saved[job.name] = its[1]
+    again = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    seen = ""
+    while seen.count("resuming from") < 2 and again.poll() is None:
+        seen += again.stdout.readline()
+    again.send_signal(signal.SIGTERM)
+    again.communicate(timeout=180)
+    assert all(f"resuming from model_{it}.pt" in seen for it in saved.values()), seen[-2000:]

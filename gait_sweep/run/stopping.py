@@ -4,13 +4,21 @@ Outside training the job stops at once. While it trains, the first signal asks t
 iteration it is in and checkpoint it, so a stop costs at most that iteration, where it had cost up to a
 save interval (50 iterations, about 2 minutes of a torque job here); a second signal stops at once. The
 same command resumes either way.
+
+A sweep whose launcher runs its jobs in worker processes (joblib) passes a SIGTERM on to its running
+jobs, waits for each to checkpoint and end, and ends in one line.
 """
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
+import time
 from collections.abc import Callable
+from pathlib import Path
+
+SWEEP_STOP_WAIT_S = 120.0  # how long a stopped sweep waits for its jobs' last iterations
 
 
 class Interrupted(BaseException):
@@ -80,3 +88,31 @@ class StopAtIteration:
         self._previous = {}
         if exc_type is None and self.signum is not None:
             raise stopped_by(self.signum)
+
+
+def stop_sweep_on_sigterm(sweep_dir: Path) -> None:
+    """In the sweep's own process, whose launcher runs the jobs in workers: a SIGTERM goes on to every
+    running job (the holders of the job directories' locks), each checkpoints its iteration and ends,
+    and then the sweep ends in one line, where the launcher would report its lost workers in a
+    traceback. A second SIGTERM, passed on as well, stops the jobs at once."""
+    def handler(signum, frame):
+        from gait_sweep.run.rundir import run_dirs
+        from gait_sweep.run.status import lock_holder
+
+        held = [(d, lock_holder(d)) for d in run_dirs(sweep_dir)]
+        jobs = [(d, pid) for d, pid in held if pid is not None and pid > 0 and pid != os.getpid()]
+        for _, pid in jobs:
+            try:
+                os.kill(pid, signum)
+            except ProcessLookupError:
+                pass
+        deadline = time.time() + SWEEP_STOP_WAIT_S
+        while any(lock_holder(d) is not None for d, _ in jobs) and time.time() < deadline:
+            time.sleep(0.2)
+        left = sum(lock_holder(d) is not None for d, _ in jobs)
+        late = f"; {left} still running after {SWEEP_STOP_WAIT_S:.0f} s, ended with the sweep" if left else ""
+        print(f"sweep stopped ({signal.Signals(signum).name}): {len(jobs) - left} running job(s) checkpointed "
+              f"where they were{late}; the same command resumes", file=sys.stderr, flush=True)
+        os._exit(128 + signum)  # the workers go with it (they die with their parent)
+
+    signal.signal(signal.SIGTERM, handler)

@@ -249,15 +249,25 @@ def train(cfg: Config, run_dir: Path) -> None:
     one, train_from_<it>.mcap.
     """
     run_dir.mkdir(parents=True, exist_ok=True)
-    distill = cfg.train.distilling
-    runner, env = make_runner(cfg, run_dir, distill=distill)
+    runner, env = make_runner(cfg, run_dir, distill=cfg.train.distilling)
+    start = _starting_point(cfg, run_dir, runner, env)
+    env.before_step = IterationClock(start, cfg.train.num_steps_per_env, training_schedules(cfg, env))
+    _finalise_earlier_logs(run_dir)
+    if start >= cfg.train.max_iterations:
+        env.close()
+        return
+    _learn(cfg, run_dir, runner, env, start)
+
+
+def _starting_point(cfg: Config, run_dir: Path, runner, env: GaitEnv) -> int:
+    """The first iteration to train: after the run's last checkpoint (its own, or the one a shorter run
+    it extends left), else 0 with the actor started from train.init_policy where one is named."""
     resume = None
-    if distill:
+    if cfg.train.distilling:
         from gait_sweep.run.distill import RESUME, load_teachers, teachers_record
 
         resume = RESUME
         write_text(run_dir / TEACHERS_RECORD, teachers_record(load_teachers(cfg)))
-    start = 0
     found = checkpoints(run_dir)
     if not found and cfg.train.extend_from:
         from gait_sweep.run.extend import copy_source, read_source
@@ -275,23 +285,28 @@ def train(cfg: Config, run_dir: Path) -> None:
             print(f"resuming from {found[-1].name}: iterations {start}..{cfg.train.max_iterations - 1}", flush=True)
         else:
             print(f"training already complete ({found[-1].name})", flush=True)
-    elif cfg.train.init_policy:
+        return start
+    if cfg.train.init_policy:
         from gait_sweep.run.warmstart import init_record, read_init_policy, start_actor
 
         init = read_init_policy(cfg)
         start_actor(runner.alg.get_policy(), init)
         write_text(run_dir / INIT_RECORD, init_record(init))
         print(f"actor started from {init.sidecar}", flush=True)
-    remaining = cfg.train.max_iterations - start
-    env.before_step = IterationClock(start, cfg.train.num_steps_per_env, training_schedules(cfg, env))
-    # an earlier segment that was killed, or whose log failed to close: made whole, even when training
-    # itself is complete (a failure at the log's close must not leave the .part for good)
+    return 0
+
+
+def _finalise_earlier_logs(run_dir: Path) -> None:
+    """An earlier segment's MCAP log that was killed, or failed to close, made whole; also when training
+    itself is complete (a failure at the log's close must not leave the .part for good)."""
     unfinished = sorted(run_dir.glob("*.mcap" + PART_SUFFIX)) + sorted(run_dir.glob(f"*.mcap{PART_SUFFIX}{KILLED_SUFFIX}"))
     for part in unfinished:
         print(f"finalised {finalize_part(part).name} from the earlier run's {part.name}", flush=True)
-    if remaining <= 0:
-        env.close()
-        return
+
+
+def _learn(cfg: Config, run_dir: Path, runner, env: GaitEnv, start: int) -> None:
+    """Iterations start..max_iterations-1, with this segment's MCAP log of train.log_envs envs, stopped by
+    a signal at an iteration's end."""
     log = steps = None
     if cfg.train.log_envs > 0:
         name = "train.mcap" if start == 0 else f"train_from_{start}.mcap"
@@ -304,7 +319,7 @@ def train(cfg: Config, run_dir: Path) -> None:
     finished = False
     try:
         with StopAtIteration() as runner.stop:
-            runner.learn(remaining, init_at_random_ep_len=True)
+            runner.learn(cfg.train.max_iterations - start, init_at_random_ep_len=True)
             finished = True
     finally:
         runner.stop = None

@@ -98,7 +98,7 @@ def test_a_one_job_sweep_outlives_the_shell_that_started_it(tmp_path):
 
     root = tmp_path / "sweep"
     cmd = shlex.join([sys.executable, "-m", "gait_sweep", "-m", "hydra/launcher=parallel", "hydra.launcher.n_jobs=1",
-                      "gait=trot", "train=smoke", "train.max_iterations=150", "evaluate_after_training=false",
+                      "gait=trot", "train=smoke", "train.max_iterations=60", "evaluate_after_training=false",
                       "analysis_report=false", f"hydra.sweep.dir={root}"])
     shell = subprocess.run(["sh", "-c", f'{cmd} > {tmp_path}/log 2>&1 &\necho $!\n'
                                         f'until [ -s {root}/*/lock ]; do sleep 0.2; done'],

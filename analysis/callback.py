@@ -19,8 +19,11 @@ class ReportCallback(Callback):
         if not config.get("analysis_report", True):
             return
         from analysis.report import build_report
+        from gait_sweep.run.stopping import sweep_stopping
 
         sweep_dir = Path(config.hydra.sweep.dir)
+        if sweep_stopping(sweep_dir):
+            return  # stopped: its report comes when the same command has finished it
         try:
             rep = build_report(sweep_dir)
             print(f"sweep report: {rep.files['report.html']}", flush=True)

@@ -19,7 +19,7 @@ from hydra.types import RunMode
 from omegaconf import DictConfig
 
 from gait_sweep.config import CONF_DIR, ConfigError, register_schemas, validate
-from gait_sweep.run.stopping import Interrupted, raise_on_sigterm
+from gait_sweep.run.stopping import Interrupted, raise_on_sigterm, stopped_sweep, sweep_stopping
 
 register_schemas()
 
@@ -41,6 +41,9 @@ def run(dcfg: DictConfig) -> None:
         # a joblib worker must not outlive a killed sweep; the sweep's own process (one job at a time
         # runs there) must not die with the shell that started it
         resources.die_with_parent()
+    if multirun and sweep_stopping(hc.sweep.dir):  # the sweep is being stopped: this job waits for the next sitting
+        _drop_if_empty(run_dir)
+        return
     cfg = resources.with_threads(cfg, resources.concurrent_jobs(hc.launcher, multirun))
     raise_on_sigterm()
     status, t0, interrupted = "failed", time.time(), None
@@ -60,6 +63,8 @@ def run(dcfg: DictConfig) -> None:
     finally:
         if multirun:  # job k of n, and an ETA from the sweep's jobs so far
             print(progress.job_ended(Path(hc.sweep.dir), run_dir.name, status, time.time() - t0), flush=True)
+    if multirun and sweep_stopping(hc.sweep.dir):
+        return  # the worker lives on: a launcher that lost it would kill the others mid-iteration
     if interrupted is not None:  # the lock went with the job's exit; the same command resumes
         sys.stdout.flush()
         sys.stderr.flush()
@@ -233,6 +238,12 @@ def main() -> None:
     _refuse_file_as_directory(sys.argv[1:])
     _refuse_unreadable_yaml(sys.argv[1:])
     run()
+    if stopped := stopped_sweep():
+        sweep_dir, signum = stopped
+        saved = sum(e.status == "interrupted" for e in this_sitting())
+        print(f"sweep stopped ({signal.Signals(signum).name}): {saved} running job(s) checkpointed where they were; "
+              f"the same command resumes", file=sys.stderr, flush=True)
+        sys.exit(128 + signum)
     code, line = sweep_verdict(this_sitting())  # a multirun's jobs each returned; say if any did not run
     if code:
         print(line, file=sys.stderr, flush=True)

@@ -114,14 +114,15 @@ def test_a_one_job_sweep_outlives_the_shell_that_started_it(tmp_path):
 @pytest.mark.slow
 def test_a_parallel_sweep_stopped_by_sigterm_checkpoints_its_running_jobs_and_resumes(tmp_path):
     """SIGTERM to the sweep's own process goes on to its workers' jobs: each checkpoints the iteration it
-    is in and ends, and the sweep ends in one line, not the launcher's lost-worker traceback."""
+    is in and returns, no other job starts, no report is built, and the sweep ends in one line (where
+    joblib, losing a worker, had killed the others mid-iteration and printed a traceback)."""
     import signal
     import time
 
     root = tmp_path / "sweep"
-    cmd = [sys.executable, "-m", "gait_sweep", "-m", "hydra/launcher=parallel", "gait=trot,pace", "train=smoke",
-           "train.max_iterations=3000", "train.save_interval=1000", "evaluate_after_training=false",
-           "analysis_report=false", f"hydra.sweep.dir={root}"]
+    cmd = [sys.executable, "-m", "gait_sweep", "-m", "hydra/launcher=parallel", "gait=trot,pace,canter",
+           "train=smoke", "train.max_iterations=3000", "train.save_interval=1000", "evaluate_after_training=false",
+           f"hydra.sweep.dir={root}"]
     p = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 120
     while len(list(root.glob("*/model_0.pt"))) < 2 and time.time() < deadline and p.poll() is None:
@@ -131,13 +132,16 @@ def test_a_parallel_sweep_stopped_by_sigterm_checkpoints_its_running_jobs_and_re
     p.send_signal(signal.SIGTERM)
     out, err = p.communicate(timeout=180)
     assert p.returncode == 143, err[-2000:]
-    assert "sweep stopped (SIGTERM): 2 running job(s) checkpointed where they were; the same command resumes" in err
-    assert "Traceback" not in err and err.count("interrupted (SIGTERM)") == 2
+    assert err.splitlines()[-1] == ("sweep stopped (SIGTERM): 2 running job(s) checkpointed where they were; "
+                                    "the same command resumes"), err[-3000:]
+    assert "Traceback" not in err and "warn" not in err and err.count("interrupted (SIGTERM)") == 2, err[-3000:]
     saved = {}
     for job in root.glob("gait=*"):
         its = sorted(int(c.stem.split("_")[1]) for c in job.glob("model_*.pt"))
         assert its[0] == 0 and len(its) == 2 and its[1] > 0, its
         saved[job.name] = its[1]
+    assert len(saved) == 2 and not list(root.glob("gait=canter*"))  # the third job never started
+    assert not (root / "report").exists() and not (root / "stopping").exists()
     again = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     seen = ""
     while seen.count("resuming from") < 2 and again.poll() is None:

@@ -11,9 +11,9 @@ from pathlib import Path
 
 import pytest
 
-from gait_sweep.run import status
-from gait_sweep.run.rundir import RunLock
-from gait_sweep.run.status import JobState, job_state, lock_holder, main, summary
+from gait_sweep.run import rundir
+from gait_sweep.run.rundir import RunLock, lock_holder
+from gait_sweep.run.status import JobState, job_state, main, summary
 
 NAME = "constraints={c},gait={g},seed=0"
 MULTIRUN = """hydra:
@@ -51,8 +51,8 @@ def _job(root: Path, name: str, saved: tuple[int, ...] = (), iterations: int = 1
 
 @pytest.mark.parametrize("proc_locks", [True, False], ids=["proc-locks", "probe"])
 def test_a_held_lock_is_running_and_a_checkpoint_without_one_resumes(tmp_path, monkeypatch, proc_locks):
-    if not proc_locks or not status.PROC_LOCKS.is_file():
-        monkeypatch.setattr(status, "PROC_LOCKS", tmp_path / "no_proc_locks")
+    if not proc_locks or not rundir.PROC_LOCKS.is_file():
+        monkeypatch.setattr(rundir, "PROC_LOCKS", tmp_path / "no_proc_locks")
     job = _job(tmp_path, "a", saved=(0, 5))
     with RunLock(job):
         assert lock_holder(job) == os.getpid()

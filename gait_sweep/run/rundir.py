@@ -37,6 +37,7 @@ RUN_RECORD, DONE, FAILED = "run.json", "done.json", "failed.txt"
 TEACHERS_RECORD = "teachers.json"  # a distilled run's teachers (sidecar, hashes): gait_sweep.run.distill
 INIT_RECORD = "init_policy.json"  # the exported policy a run's actor started from: gait_sweep.run.warmstart
 LOCK = "lock"  # held by the process that runs the job (RunLock)
+PROC_LOCKS = Path("/proc/locks")  # Linux: every lock held, with its holder's pid and the file's inode
 HYDRA_DIR = Path(".hydra")
 
 
@@ -197,3 +198,36 @@ class RunLock:
         if self._file is not None:
             self._file.close()  # closing the descriptor releases the flock
             self._file = None
+
+
+def lock_holder(run_dir: Path) -> int | None:
+    """The pid holding run_dir's lock (RunLock), None when nobody does. Linux's /proc/locks is read,
+    which takes nothing; elsewhere the lock is tried for an instant, shared, and let go."""
+    path = Path(run_dir) / LOCK
+    try:
+        st = path.stat()
+    except OSError:
+        return None
+    try:
+        lines = PROC_LOCKS.read_text().splitlines()
+    except OSError:
+        return _probe(path)
+    for line in lines:
+        fields = line.split()
+        if "->" in fields or len(fields) < 6 or fields[1] != "FLOCK":
+            continue  # a waiter's line, or another kind of lock
+        major, minor, inode = fields[5].split(":")
+        if int(inode) == st.st_ino and os.makedev(int(major, 16), int(minor, 16)) == st.st_dev:
+            return int(fields[4])
+    return None
+
+
+def _probe(path: Path) -> int | None:
+    with open(path) as f:
+        try:
+            fcntl.flock(f, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        except BlockingIOError:
+            words = f.read().split()  # "pid N since ...", written by the holder
+            return int(words[1]) if len(words) > 1 and words[0] == "pid" and words[1].isdigit() else -1
+        fcntl.flock(f, fcntl.LOCK_UN)
+    return None

@@ -15,9 +15,7 @@ work left, spread over the launcher's parallel jobs: an estimate, said as one.
 from __future__ import annotations
 
 import argparse
-import fcntl
 import json
-import os
 import re
 import statistics
 import sys
@@ -27,13 +25,12 @@ from pathlib import Path
 from omegaconf import OmegaConf
 
 from gait_sweep.run.progress import PROGRESS_FILE
-from gait_sweep.run.rundir import CONFIG, DONE, FAILED, LOCK, checkpoints, kept_policy, run_dirs
+from gait_sweep.run.rundir import CONFIG, DONE, FAILED, checkpoints, kept_policy, lock_holder, run_dirs
 
 MULTIRUN = "multirun.yaml"
 # kept: a job kept as its exported policy and evaluation, without checkpoints or done.json (a report's copy)
 STATES = ("finished", "kept", "running", "failed", "interrupted", "claimed", "not started")
 SUBDIR_BY_OVERRIDES = "${hydra.job.override_dirname}"  # conf/config.yaml's hydra.sweep.subdir
-PROC_LOCKS = Path("/proc/locks")  # Linux: every lock held, with its holder's pid and the file's inode
 
 
 @dataclass(frozen=True)
@@ -53,39 +50,6 @@ class JobState:
         if self.checkpoint is None or not self.iterations:
             return 1.0
         return max(0.0, 1.0 - (self.checkpoint + 1) / self.iterations)
-
-
-def lock_holder(run_dir: Path) -> int | None:
-    """The pid holding run_dir's lock (RunLock), None when nobody does. Linux's /proc/locks is read,
-    which takes nothing; elsewhere the lock is tried for an instant, shared, and let go."""
-    path = Path(run_dir) / LOCK
-    try:
-        st = path.stat()
-    except OSError:
-        return None
-    try:
-        lines = PROC_LOCKS.read_text().splitlines()
-    except OSError:
-        return _probe(path)
-    for line in lines:
-        fields = line.split()
-        if "->" in fields or len(fields) < 6 or fields[1] != "FLOCK":
-            continue  # a waiter's line, or another kind of lock
-        major, minor, inode = fields[5].split(":")
-        if int(inode) == st.st_ino and os.makedev(int(major, 16), int(minor, 16)) == st.st_dev:
-            return int(fields[4])
-    return None
-
-
-def _probe(path: Path) -> int | None:
-    with open(path) as f:
-        try:
-            fcntl.flock(f, fcntl.LOCK_SH | fcntl.LOCK_NB)
-        except BlockingIOError:
-            words = f.read().split()  # "pid N since ...", written by the holder
-            return int(words[1]) if len(words) > 1 and words[0] == "pid" and words[1].isdigit() else -1
-        fcntl.flock(f, fcntl.LOCK_UN)
-    return None
 
 
 def job_state(run_dir: Path) -> JobState:

@@ -6,7 +6,7 @@ save interval (50 iterations, about 2 minutes of a torque job here); a second si
 same command resumes either way.
 
 A sweep whose launcher runs its jobs in worker processes (joblib) passes a SIGTERM on to its running
-jobs, waits for each to checkpoint and end, and ends in one line.
+jobs, starts no other, and ends in one line once they have checkpointed.
 """
 
 from __future__ import annotations
@@ -14,11 +14,8 @@ from __future__ import annotations
 import os
 import signal
 import sys
-import time
 from collections.abc import Callable
 from pathlib import Path
-
-SWEEP_STOP_WAIT_S = 120.0  # how long a stopped sweep waits for its jobs' last iterations
 
 
 class Interrupted(BaseException):
@@ -91,28 +88,41 @@ class StopAtIteration:
 
 
 def stop_sweep_on_sigterm(sweep_dir: Path) -> None:
-    """In the sweep's own process, whose launcher runs the jobs in workers: a SIGTERM goes on to every
-    running job (the holders of the job directories' locks), each checkpoints its iteration and ends,
-    and then the sweep ends in one line, where the launcher would report its lost workers in a
-    traceback. A second SIGTERM, passed on as well, stops the jobs at once."""
+    """In the sweep's own process, whose launcher runs the jobs in workers: a SIGTERM leaves the marker
+    that no job is to start, and goes on to every running job (the holders of the job directories'
+    locks), which checkpoints its iteration and returns to the launcher. Its worker lives on, so the
+    launcher never takes it for lost and kills the others mid-iteration. The sweep then ends, and
+    `stopped_sweep` says so. A second SIGTERM, passed on as well, stops the jobs at once."""
     def handler(signum, frame):
-        from gait_sweep.run.rundir import run_dirs
-        from gait_sweep.run.status import lock_holder
+        from gait_sweep.run.rundir import lock_holder, run_dirs, write_text
 
-        held = [(d, lock_holder(d)) for d in run_dirs(sweep_dir)]
-        jobs = [(d, pid) for d, pid in held if pid is not None and pid > 0 and pid != os.getpid()]
-        for _, pid in jobs:
-            try:
-                os.kill(pid, signum)
-            except ProcessLookupError:
-                pass
-        deadline = time.time() + SWEEP_STOP_WAIT_S
-        while any(lock_holder(d) is not None for d, _ in jobs) and time.time() < deadline:
-            time.sleep(0.2)
-        left = sum(lock_holder(d) is not None for d, _ in jobs)
-        late = f"; {left} still running after {SWEEP_STOP_WAIT_S:.0f} s, ended with the sweep" if left else ""
-        print(f"sweep stopped ({signal.Signals(signum).name}): {len(jobs) - left} running job(s) checkpointed "
-              f"where they were{late}; the same command resumes", file=sys.stderr, flush=True)
-        os._exit(128 + signum)  # the workers go with it (they die with their parent)
+        if _STOPPED.get("signum") is None:
+            print(f"{signal.Signals(signum).name}: the sweep's running jobs checkpoint the iteration they are in "
+                  "and no other job starts (again to stop them at once)", file=sys.stderr, flush=True)
+        _STOPPED.update(sweep_dir=Path(sweep_dir), signum=signum)
+        write_text(Path(sweep_dir) / STOP_MARKER, f"{signum}\n")
+        for pid in (lock_holder(d) for d in run_dirs(sweep_dir)):
+            if pid is not None and pid > 0 and pid != os.getpid():
+                try:
+                    os.kill(pid, signum)
+                except ProcessLookupError:
+                    pass
 
     signal.signal(signal.SIGTERM, handler)
+
+
+STOP_MARKER = "stopping"  # in a sweep directory while its stop is under way: no job of it starts
+_STOPPED: dict = {}  # this process's stopped sweep: its directory and the signal
+
+
+def sweep_stopping(sweep_dir: Path) -> bool:
+    return (Path(sweep_dir) / STOP_MARKER).is_file()
+
+
+def stopped_sweep() -> tuple[Path, int] | None:
+    """The sweep this process stopped and the signal that stopped it (its marker removed), once the
+    launcher has returned; None when it was not stopped."""
+    if _STOPPED.get("signum") is None:
+        return None
+    (_STOPPED["sweep_dir"] / STOP_MARKER).unlink(missing_ok=True)
+    return _STOPPED["sweep_dir"], _STOPPED["signum"]

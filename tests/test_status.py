@@ -66,7 +66,7 @@ def test_the_sweep_names_its_jobs_not_started_and_prices_what_is_left(tmp_path, 
     (tmp_path / "multirun.yaml").write_text(MULTIRUN.format(root=tmp_path))
     _job(tmp_path, NAME.format(c="soft", g="trot"), saved=(9,))
     (tmp_path / NAME.format(c="soft", g="trot") / "done.json").write_text("{}")
-    (tmp_path / "progress.jsonl").write_text("\n".join(json.dumps(e) for e in (
+    (tmp_path / "progress.jsonl").write_text("\n".join(json.dumps({"sweep_start": 1.0, "ended": 2.0, **e}) for e in (
         {"job": "x", "status": "finished", "wall_s": 600.0}, {"job": "y", "status": "skipped", "wall_s": 0.1},
         {"job": "z", "status": "finished", "wall_s": 1800.0}, {"job": "w", "status": "finished", "wall_s": 1200.0})))
     failed = _job(tmp_path, NAME.format(c="hard", g="trot"), saved=(0,))

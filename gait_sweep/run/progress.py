@@ -78,17 +78,21 @@ def sittings(sweep_dir: Path) -> list[dict]:
     return out
 
 
+def job_ends(sweep_dir: Path) -> list[JobEnd]:
+    """Every job end SWEEP_DIR/progress.jsonl records, every sitting's; [] where it is missing or damaged."""
+    try:
+        lines = (Path(sweep_dir) / PROGRESS_FILE).read_text().splitlines()
+        return [JobEnd(**json.loads(line)) for line in lines if line.strip()]
+    except (OSError, ValueError, TypeError):
+        return []
+
+
 def this_sitting() -> list[JobEnd]:
     """The job ends recorded by the sweep this process announced (none outside a multirun)."""
     sweep_dir, start = os.environ.get(SWEEP_DIR_ENV), os.environ.get(SWEEP_START_ENV)
     if not sweep_dir or not start:
         return []
-    try:
-        lines = (Path(sweep_dir) / PROGRESS_FILE).read_text().splitlines()
-        ends = [JobEnd(**json.loads(line)) for line in lines if line.strip()]
-    except (OSError, ValueError, TypeError):
-        return []
-    return [e for e in ends if e.sweep_start == float(start)]
+    return [e for e in job_ends(Path(sweep_dir)) if e.sweep_start == float(start)]
 
 
 def sweep_verdict(ends: list[JobEnd]) -> tuple[int, str]:
@@ -122,7 +126,7 @@ def job_ended(sweep_dir: Path, job: str, status: str, wall_s: float) -> str:
     try:
         with open(path, "a") as f:  # one short line per write: appends from parallel jobs do not interleave
             f.write(json.dumps(asdict(end)) + "\n")
-        ends = [JobEnd(**json.loads(line)) for line in path.read_text().splitlines() if line.strip()]
-    except (OSError, ValueError, TypeError):
-        ends = [end]
+    except OSError:
+        pass
+    ends = job_ends(Path(sweep_dir)) or [end]
     return progress_line([e for e in ends if e.sweep_start == start], total, end.ended)

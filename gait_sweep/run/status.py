@@ -24,7 +24,7 @@ from pathlib import Path
 
 from omegaconf import OmegaConf
 
-from gait_sweep.run.progress import PROGRESS_FILE
+from gait_sweep.run.progress import job_ends
 from gait_sweep.run.rundir import CONFIG, DONE, FAILED, checkpoints, kept_policy, lock_holder, run_dirs
 
 MULTIRUN = "multirun.yaml"
@@ -141,19 +141,7 @@ def sweep_states(sweep_dir: Path) -> list[JobState]:
 
 def finished_wall_s(sweep_dir: Path) -> list[float]:
     """The wall times progress.jsonl recorded for the jobs that trained to their end."""
-    try:
-        lines = (Path(sweep_dir) / PROGRESS_FILE).read_text().splitlines()
-    except OSError:
-        return []
-    out = []
-    for line in lines:
-        try:
-            entry = json.loads(line)
-        except ValueError:
-            continue
-        if isinstance(entry, dict) and entry.get("status") == "finished" and isinstance(entry.get("wall_s"), (int, float)):
-            out.append(float(entry["wall_s"]))
-    return out
+    return [e.wall_s for e in job_ends(sweep_dir) if e.status == "finished"]
 
 
 def _items(name: str) -> dict[str, str]:

@@ -61,7 +61,7 @@ def run(dcfg: DictConfig) -> None:
             print(_interrupted_line(None, run_dir, cfg), file=sys.stderr, flush=True)
         raise
     finally:
-        if multirun:  # job k of n, and an ETA from the sweep's jobs so far
+        if multirun:  # job k of n, and the time left as `gait-sweep status` prices it
             print(progress.job_ended(Path(hc.sweep.dir), run_dir.name, status, time.time() - t0), flush=True)
     if multirun and sweep_stopping(hc.sweep.dir):
         return  # the worker lives on: a launcher that lost it would kill the others mid-iteration

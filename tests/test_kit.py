@@ -126,6 +126,49 @@ def test_a_damaged_job_costs_the_other_jobs_of_a_sweep_nothing(tmp_path, capsys)
     assert "to carry on elsewhere" in captured.out
 
 
+SWEEP_RECORD = """hydra:
+  sweep: {dir: sweep, subdir: '${hydra.job.override_dirname}'}
+  launcher: {n_jobs: 2}
+  sweeper: {params: {gait: 'trot,pace,canter'}}
+  overrides: {task: [seed=0]}
+  job: {config: {override_dirname: {kv_sep: '=', item_sep: ',', exclude_keys: []}}}
+  runtime: {cwd: /home/someone/gait_sweep, config_sources: [{path: /home/someone/gait_sweep/conf}]}
+"""
+
+
+def test_a_sweeps_kit_keeps_its_record_without_this_machines_paths_so_status_reads_the_kit(tmp_path, capsys):
+    from gait_sweep.run import status
+
+    sweep = tmp_path / "sweep"
+    _job(sweep, "gait=trot,seed=0", [0, 50], done=True)
+    _job(sweep, "gait=pace,seed=0", [50])
+    (sweep / "multirun.yaml").write_text(SWEEP_RECORD)
+    (sweep / "progress.jsonl").write_text('{"sweep_start": 1.0, "job": "gait=trot,seed=0", "status": "finished", '
+                                          '"wall_s": 1200.0, "ended": 2.0}\n')
+    out = tmp_path / "kit"
+    assert main([str(sweep), "--out", str(out)]) == 0
+    assert f"kept {out / 'multirun.yaml'}" in capsys.readouterr().out
+    kept = (out / "multirun.yaml").read_text()
+    assert "/home/someone" not in kept and "runtime" not in kept and "override_dirname" in kept
+    assert (out / "progress.jsonl").read_text() == (sweep / "progress.jsonl").read_text()
+    assert status.main([str(out)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert [line.split()[0] for line in lines[1:-2]] == ["interrupted", "not"]
+    assert "gait=canter" in lines[2]
+    # the config records name no max_iterations, so each job left is a whole job's work
+    assert lines[-1].startswith("  time left: about 0.3 h (2.0 jobs' work at 20 min a job, the median of 1 finished")
+    other = _job(tmp_path / "other", "gait=walk", [5])
+    (other.parent / "progress.jsonl").write_text("")
+    assert main([str(sweep), str(other.parent), "--out", str(tmp_path / "kit2")]) == 0
+    said = capsys.readouterr().out
+    assert "several sweeps' records" in said and not (tmp_path / "kit2" / "multirun.yaml").exists()
+    (sweep / "multirun.yaml").write_text("hydra: [unclosed\n")
+    assert main([str(sweep), "--out", str(tmp_path / "kit3")]) == 2  # the jobs are kept all the same
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: {sweep / 'multirun.yaml'}: not kept (") and err.count("\n") == 1
+    assert (tmp_path / "kit3" / "gait=pace,seed=0" / "model_50.pt").is_file()
+
+
 @pytest.mark.slow
 def test_a_kept_job_resumes_in_another_directory_from_its_checkpoint(tmp_path):
     def train(run_dir: Path) -> subprocess.CompletedProcess:

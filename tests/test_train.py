@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -102,7 +103,8 @@ def test_two_job_multirun_trains_selects_and_evaluates_each(tmp_path):
                        cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     jobs = sorted(p.name for p in sweep.iterdir() if p.is_dir() and p.name != "report")
-    assert "sweep: job 1 of 2 done (1 finished, 0 skipped, 0 failed), ETA " in r.stdout
+    one_left = r"sweep: job 1 of 2 done \(1 finished, 0 skipped, 0 failed\), about [\d.]+ h left \(gait-sweep status\)\n"
+    assert re.search(one_left, r.stdout)
     assert "sweep: job 2 of 2 done (2 finished, 0 skipped, 0 failed)\n" in r.stdout
     # every command-line override names the directory, so runs with another budget never collide
     common = "eval.duration_s=0.3,eval.select.duration_s=0.2"

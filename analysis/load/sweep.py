@@ -356,7 +356,7 @@ def load_sweep(root: Path, evaluation: str = "eval") -> Sweep:
     if (root / rundir.CONFIG).is_file():  # a single run
         return Sweep(root=root, jobs=[_load_job(root, evaluation)])
     job_dirs = rundir.run_dirs(root)
-    mr = root / "multirun.yaml"
+    mr = root / rundir.MULTIRUN
     if not job_dirs and not mr.is_file():
         from gait_sweep.policy.export import exported_policies
 

@@ -10,6 +10,10 @@ machine, kept as one small folder per job.
   animations are drawn from, only with --mcap: a report made before the move keeps those pictures.
   (--no-finished leaves finished jobs out.)
 
+A sweep directory's own records come too: its multirun.yaml (less hydra.runtime, which names this
+machine's paths), progress.jsonl and sittings.jsonl, so `gait-sweep status` on the kit names the jobs not
+started and prices the time left, and the next machine's sweep keeps the wall times of the earlier ones.
+
 A sweep longer than one machine's life is then one sweep over several: copy the kept folders into the
 sweep directory on the next machine and run the sweep's command again.
 
@@ -25,14 +29,18 @@ import shutil
 import sys
 from pathlib import Path
 
+from omegaconf import OmegaConf
+
 from gait_sweep.run import rundir
-from gait_sweep.run.rundir import CONFIG, DONE, OVERRIDES, RUN_RECORD, checkpoints, run_dirs
+from gait_sweep.run.progress import PROGRESS_FILE, SITTINGS_FILE
+from gait_sweep.run.rundir import CONFIG, DONE, MULTIRUN, OVERRIDES, RUN_RECORD, checkpoints, run_dirs
 
 KIT_FILES = (CONFIG, OVERRIDES, Path(RUN_RECORD))
 # what a finished job's report reads besides its records and its training curves
 FINISHED_GLOBS = (DONE, rundir.SELECTION, "eval*.json", rundir.TEACHERS_RECORD, rundir.INIT_RECORD,
                   *(f"{rundir.EXPORT_DIR}/{f}" for f in rundir.POLICY_FILES))
 EVENTS = "events.out.tfevents.*"
+SWEEP_RECORDS = (MULTIRUN, PROGRESS_FILE, SITTINGS_FILE)
 
 
 def unfinished(root: Path) -> list[Path]:
@@ -58,6 +66,20 @@ def _records(run_dir: Path, dest: Path) -> None:
         raise FileNotFoundError(f"{missing[0]}: missing, so the job cannot be carried on elsewhere")
     for f in KIT_FILES:
         _copy(run_dir / f, dest / f)
+
+
+def keep_sweep_record(src: Path, out: Path) -> Path:
+    """One of a sweep's own records kept in out; multirun.yaml without hydra.runtime (this machine's paths)."""
+    if src.name != MULTIRUN:
+        _copy(src, out / src.name)
+        return out / src.name
+    record = OmegaConf.load(src)
+    record.hydra.pop("runtime", None)
+    out.mkdir(parents=True, exist_ok=True)
+    partial = out / (src.name + ".part")
+    OmegaConf.save(record, partial)
+    partial.replace(out / src.name)
+    return out / src.name
 
 
 def keep(run_dir: Path, out: Path) -> Path:
@@ -121,6 +143,7 @@ def main(argv: list[str] | None = None) -> int:
     if not jobs:
         print(f"{', '.join(map(str, args.sources))}: no job with a checkpoint or done.json; nothing kept")
         return 0
+    records_failed = _sweep_records(args.sources, args.out)
     failed = 0
     for job, kept in jobs:  # one damaged job never costs the others their kit
         try:
@@ -130,12 +153,30 @@ def main(argv: list[str] | None = None) -> int:
             print(f"error: {exc}", file=sys.stderr)
             failed += 1
     if failed < len(jobs):
-        print(f"to carry on elsewhere: copy each folder of {args.out} into its sweep directory and run the sweep's "
+        print(f"to carry on elsewhere: copy what {args.out} holds into its sweep directory and run the sweep's "
               "command (finished jobs are skipped, unfinished ones resume)")
     if failed:
         print(f"error: {failed} of {len(jobs)} jobs not kept (see above)", file=sys.stderr)
-        return 2
-    return 0
+    return 2 if failed or records_failed else 0
+
+
+def _sweep_records(sources: list[Path], out: Path) -> bool:
+    """The one sweep's records kept (several sweeps' would overwrite each other: left out, said so);
+    whether one could not be kept."""
+    found = [[s / name for name in SWEEP_RECORDS if (s / name).is_file()] for s in sources]
+    found = [f for f in found if f]
+    if len(found) > 1:
+        print(f"{', '.join(str(f[0].parent) for f in found)}: several sweeps' records (multirun.yaml, "
+              f"progress.jsonl) would overwrite each other in {out}; none kept")
+        return False
+    failed = False
+    for src in found[0] if found else ():
+        try:
+            print(f"kept {keep_sweep_record(src, out)}")
+        except Exception as exc:  # noqa: BLE001 - omegaconf's and yaml's errors share no base; the jobs go on
+            print(f"error: {src}: not kept ({type(exc).__name__}: {' '.join(str(exc).split())})", file=sys.stderr)
+            failed = True
+    return failed
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
 """Where a sweep stands: each job, when it ends, appends a line to SWEEP_DIR/progress.jsonl and prints
-"sweep: job k of n done (... finished, ... skipped, ... failed), ETA ...", the ETA from the pace of the
-jobs this sweep has trained so far (elapsed time / jobs trained, so parallel launchers count right).
+"sweep: job k of n done (... finished, ... skipped, ... failed), about ... h left", the time left as
+`gait-sweep status` prices it: the work left (a resumed job counts only what it has still to train) at
+the median wall time of the sweep's finished jobs, spread over the launcher's parallel jobs.
 
 The sweep's validation callback (gait_sweep.run.sweepcheck) announces the job count and start time in
 environment variables, which every launcher's job processes inherit.
@@ -105,16 +106,24 @@ def sweep_verdict(ends: list[JobEnd]) -> tuple[int, str]:
     return 1, f"sweep ended with {' and '.join(parts)}; the other jobs ran, and the same command resumes"
 
 
-def progress_line(ends: list[JobEnd], total: int | None, now: float) -> str:
+def progress_line(ends: list[JobEnd], total: int | None, left_h: float | None = None) -> str:
     counts = {s: sum(e.status == s for e in ends) for s in STATUSES}
     done = len(ends)
     head = f"sweep: job {done} of {total} done" if total else f"sweep: job {done} done"
     line = f"{head} ({', '.join(f'{counts[s]} {s}' for s in STATUSES if s in ALWAYS_SHOWN or counts[s])})"
-    trained = counts["finished"] + counts["failed"]
-    if total and done < total and trained:
-        eta = (now - ends[0].sweep_start) / trained * (total - done)
-        line += f", ETA {eta / 60:.0f} min at this sweep's pace"
+    if left_h is not None and (not total or done < total):
+        line += f", about {left_h:.1f} h left (gait-sweep status)"
     return line
+
+
+def _hours_left(sweep_dir: Path) -> float | None:
+    from gait_sweep.run.status import sweep_time_left  # status reads this module's records
+
+    try:
+        priced = sweep_time_left(sweep_dir)
+    except (OSError, ValueError):  # a damaged multirun.yaml costs the line its estimate only
+        return None
+    return priced.hours if priced else None
 
 
 def job_ended(sweep_dir: Path, job: str, status: str, wall_s: float) -> str:
@@ -129,4 +138,4 @@ def job_ended(sweep_dir: Path, job: str, status: str, wall_s: float) -> str:
     except OSError:
         pass
     ends = job_ends(Path(sweep_dir)) or [end]
-    return progress_line([e for e in ends if e.sweep_start == start], total, end.ended)
+    return progress_line([e for e in ends if e.sweep_start == start], total, _hours_left(Path(sweep_dir)))

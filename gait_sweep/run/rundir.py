@@ -39,6 +39,7 @@ INIT_RECORD = "init_policy.json"  # the exported policy a run's actor started fr
 LOCK = "lock"  # held by the process that runs the job (RunLock)
 PROC_LOCKS = Path("/proc/locks")  # Linux: every lock held, with its holder's pid and the file's inode
 HYDRA_DIR = Path(".hydra")
+MULTIRUN = "multirun.yaml"  # a sweep directory's Hydra record: its overrides, sweeper and launcher
 
 
 def write_text(path: Path, text: str) -> None:

@@ -25,9 +25,8 @@ from pathlib import Path
 from omegaconf import OmegaConf
 
 from gait_sweep.run.progress import job_ends
-from gait_sweep.run.rundir import CONFIG, DONE, FAILED, checkpoints, kept_policy, lock_holder, run_dirs
+from gait_sweep.run.rundir import CONFIG, DONE, FAILED, MULTIRUN, checkpoints, kept_policy, lock_holder, run_dirs
 
-MULTIRUN = "multirun.yaml"
 # kept: a job kept as its exported policy and evaluation, without checkpoints or done.json (a report's copy)
 STATES = ("finished", "kept", "running", "failed", "interrupted", "claimed", "not started")
 SUBDIR_BY_OVERRIDES = "${hydra.job.override_dirname}"  # conf/config.yaml's hydra.sweep.subdir
@@ -52,14 +51,16 @@ class JobState:
         return max(0.0, 1.0 - (self.checkpoint + 1) / self.iterations)
 
 
-def job_state(run_dir: Path) -> JobState:
+def job_state(run_dir: Path, locks: bool = True) -> JobState:
+    """run_dir's state; without locks, a running job reads as the interrupted or claimed one it would
+    be (the same work left), and no lock file is looked at."""
     name = Path(run_dir).name
     found = checkpoints(run_dir)
     last = int(found[-1].stem.split("_")[1]) if found else None
     iterations = _max_iterations(run_dir)
     if (Path(run_dir) / DONE).is_file():
         return JobState(name, "finished", last, iterations)
-    pid = lock_holder(run_dir)
+    pid = lock_holder(run_dir) if locks else None
     if pid is not None:
         return JobState(name, "running", last, iterations, pid=pid)
     failed = Path(run_dir) / FAILED
@@ -128,15 +129,15 @@ def parallel_jobs(sweep_dir: Path) -> int:
     return n if isinstance(n, int) and n > 0 else 1
 
 
-def sweep_states(sweep_dir: Path) -> list[JobState]:
+def sweep_states(sweep_dir: Path, locks: bool = True) -> list[JobState]:
     """Every job: the sweep's expected ones in its order, then any other job directory found in it
     (one of an earlier sitting's); a run directory given for a sweep is its one job."""
     if (Path(sweep_dir) / CONFIG).is_file():
-        return [job_state(sweep_dir)]
+        return [job_state(sweep_dir, locks)]
     found = {d.name: d for d in run_dirs(sweep_dir) if d.parent == Path(sweep_dir)}
     expected = expected_jobs(sweep_dir) or []
-    states = [job_state(found[n]) if n in found else JobState(n, "not started") for n in expected]
-    return states + [job_state(d) for n, d in sorted(found.items()) if n not in set(expected)]
+    states = [job_state(found[n], locks) if n in found else JobState(n, "not started") for n in expected]
+    return states + [job_state(d, locks) for n, d in sorted(found.items()) if n not in set(expected)]
 
 
 def finished_wall_s(sweep_dir: Path) -> list[float]:
@@ -179,18 +180,46 @@ def describe(job: JobState) -> str:
     return ""
 
 
+@dataclass(frozen=True)
+class TimeLeft:
+    jobs: float  # whole jobs' work left
+    per_job_s: float  # the median wall time of the finished jobs
+    finished: int  # how many finished jobs that median is of
+    parallel: int  # jobs at a time
+
+    @property
+    def hours(self) -> float:
+        return self.jobs * self.per_job_s / self.parallel / 3600
+
+    def __str__(self) -> str:
+        return (f"about {self.hours:.1f} h ({self.jobs:.1f} jobs' work at {self.per_job_s / 60:.0f} min a job, the "
+                f"median of {self.finished} finished, {self.parallel} at a time)")
+
+
+def time_left(states: list[JobState], wall_s: list[float], parallel: int) -> TimeLeft | None:
+    """The work left priced at the finished jobs' median wall time; None with nothing left or no price."""
+    left = sum(j.work_left for j in states)
+    if not left or not wall_s:
+        return None
+    at_once = min(parallel, max(1, sum(j.state != "finished" for j in states)))
+    return TimeLeft(left, statistics.median(wall_s), len(wall_s), at_once)
+
+
+def sweep_time_left(sweep_dir: Path) -> TimeLeft | None:
+    """The time left of the sweep in sweep_dir, read without looking at its locks (a job may call it)."""
+    return time_left(sweep_states(sweep_dir, locks=False), finished_wall_s(sweep_dir), parallel_jobs(sweep_dir))
+
+
 def summary(states: list[JobState], wall_s: list[float], parallel: int) -> list[str]:
     counts = {s: sum(j.state == s for j in states) for s in STATES}
     head = f"{len(states)} job{'s' * (len(states) != 1)}: " + ", ".join(f"{counts[s]} {s}" for s in STATES if counts[s])
     left = sum(j.work_left for j in states)
     if not left:
         return [head, "nothing left to train"]
-    if not wall_s:
+    priced = time_left(states, wall_s, parallel)
+    if priced is None:
         return [head, f"{left:.1f} jobs' work left; no finished job's wall time recorded yet to price it"]
-    per_job = statistics.median(wall_s)
-    hours = left * per_job / min(parallel, max(1, sum(j.state != "finished" for j in states))) / 3600
-    return [head, f"time left: about {hours:.1f} h ({left:.1f} jobs' work at {per_job / 60:.0f} min a job, the "
-                  f"median of {len(wall_s)} finished, {parallel} at a time)"]
+    return [head, f"time left: {priced}"]
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -428,6 +428,7 @@ def test_a_speed_sweep_of_a_finished_sweep_reanalyses_from_mcap_and_reports(swee
         np.testing.assert_allclose(logged["energy_j"], saved["energy_j"], rtol=1e-6, atol=1e-9)
         np.testing.assert_allclose(logged["cot"].astype(float), saved["cot"].astype(float), rtol=1e-6)
         assert list(logged["aborted"]) == list(saved["aborted"])
+        assert list(logged["runs_gait"]) == list(saved["runs_gait"])  # both from the physics steps' contacts
     curve = curves(episodes(runs))
     assert len(curve) == 2 * len(GAITS) and set(curve["vx_cmd"]) == {0.5, 1.0}
 

@@ -105,3 +105,16 @@ def test_unevenly_spaced_pairs_keep_their_two_beat_name():
     outside the scheme."""
     assert name_gait({"LH": 0.0, "RF": 0.02, "LF": 0.58, "RH": 0.66}) == "trot"
     assert name_gait({"LH": 0.0, "LF": 0.03, "RF": 0.4, "RH": 0.7}) == "unnamed"
+
+
+def test_touchdowns_at_the_physics_step_name_a_pace_that_the_policy_step_cannot():
+    """A 0.3 s pace whose lateral pairs land 33 ms (0.11 of a stride) apart: together by SYNC's 0.125.
+    Sampled every 20 ms policy step, a touchdown's time is rounded up to the step's end, so one pair
+    reads 40 ms apart and the name is lost; sampled every 1 ms physics step, both pairs read 0.11."""
+    phase = {"LH": 0.0, "LF": 0.11, "RH": 0.5, "RF": 0.61}
+    physics = history(phase, 0.45, period=300.0, steps=10_000)  # 1 ms samples
+    policy = physics[19::20]  # the contacts at each 20 ms step's last physics step
+    fine, coarse = classify(physics, 0.001), classify(policy, DT)
+    assert fine.gait == "pace" and fine.sample_s == 0.001 and coarse.sample_s == DT
+    assert all(abs(fine.phase[leg] - phase[leg]) < 0.005 for leg in LEGS)
+    assert coarse.gait != "pace" and abs(coarse.phase["RF"] - coarse.phase["RH"] - 0.11) > 0.02

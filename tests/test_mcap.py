@@ -49,6 +49,11 @@ def test_every_channel_round_trips(evaluated):
     assert set(step) == set(STEP_SCHEMA["properties"])
     assert len(step["joints"]["position"]) == 12 and len(step["feet"]["force"]) == 4
     assert np.array(step["substeps"]["joint_torque"]).shape == (cfg.env.decimation, 12)
+    contact = np.array(step["substeps"]["foot_contact"])
+    assert contact.shape == (cfg.env.decimation, 4) and contact.dtype == bool
+    # the policy step's contacts are those of its last physics step, and the footfalls are named from all
+    assert all(s["substeps"]["foot_contact"][-1] == s["feet"]["contact"] for s in log.topic("/env0/step"))
+    assert {r.footfall["sample_s"] for c in results.commands for r in c.runs} == {cfg.env.timestep}
     assert set(step["rewards"]) == {"lin_vel", "ang_vel", "joint_torque", "joint_speed", "foot_clearance",
                                     "foot_slip", "smoothness", "orientation", "air_time", "z_acc", "gait", "swing_height",
                                     "stray_touchdown"}

@@ -113,12 +113,21 @@ def _rows_from_mcap(job: Job, energy: str) -> list[dict]:
             "mean_forward_speed": float(np.mean([s["base"]["lin_vel"][0] for s in steps])),
             "distance_m": d, "energy_j": e, "cot": cost_of_transport(e, start["mass"], d, min_distance=min_d),
             "gait_match": float(np.mean([s["gait_match"] for s in steps])),
-            "runs_gait": classify(np.array([s["feet"]["contact"] for s in steps], dtype=bool), start["policy_dt"]).gait,
+            "runs_gait": _footfall(start, steps).gait,
             "source": job.mcap.name, "flag": row_flag, "gait": gait,
             **{f"energy_{k}_j": v for k, v in every.items()},
             **{f"cot_{k}": cost_of_transport(v, start["mass"], d, min_distance=min_d) for k, v in every.items()},
         })
     return rows
+
+
+def _footfall(start: dict, steps: list[dict]):
+    """The footfalls of one logged episode, from its physics steps' contacts where the log has them (as
+    the evaluation names them), else from its policy steps'."""
+    if all("foot_contact" in s["substeps"] for s in steps):
+        contact = np.concatenate([s["substeps"]["foot_contact"] for s in steps]).astype(bool)
+        return classify(contact, start["physics_dt"])
+    return classify(np.array([s["feet"]["contact"] for s in steps], dtype=bool), start["policy_dt"])
 
 
 def _speed_fraction(job: Job) -> float:

@@ -69,6 +69,8 @@ STEP_SCHEMA = _obj({
     "substeps": _obj({
         "joint_torque": {**_MAT, "description": "N m applied during each physics step of this policy step"},
         "joint_position": {**_MAT, "description": "rad at the end of each physics step"},
+        "foot_contact": {"type": "array", "items": {"type": "array", "items": {"type": "boolean"}},
+                         "description": "LF RF LH RH on the floor at the end of each physics step"},
     }),
     "feet": _obj({
         "contact": {"type": "array", "items": {"type": "boolean"}, "description": "LF RF LH RH"},

@@ -79,7 +79,7 @@ class StepLogger:
         self.global_step += 1
         now = self._now_ns()
         s, ids, dt = rec.signals, self.ids, self.env.dt
-        sub_tau, sub_q = rec.physics.joint_torque, rec.physics.joint_position
+        sub_tau, sub_q, sub_contact = rec.physics.joint_torque, rec.physics.joint_position, rec.physics.foot_contact
         for i in ids:
             r = rec.row(i)  # env i's row of the record
             qpos, qvel = rec.qpos[r], rec.qvel[r]
@@ -89,7 +89,8 @@ class StepLogger:
                          "lin_vel": s.base_lin_vel[r].tolist(), "ang_vel": s.base_ang_vel[r].tolist()},
                 "joints": {"position": qpos[7:].tolist(), "velocity": qvel[6:].tolist(),
                            "torque": s.joint_torque[r].tolist()},
-                "substeps": {"joint_torque": sub_tau[r].tolist(), "joint_position": sub_q[r].tolist()},
+                "substeps": {"joint_torque": sub_tau[r].tolist(), "joint_position": sub_q[r].tolist(),
+                             "foot_contact": sub_contact[r].tolist()},
                 "feet": {"contact": s.contact[r].tolist(), "force": rec.foot_force[r].tolist(),
                          "position": rec.foot_position[r].tolist()},
                 "desired_contact": s.gait_desired[r].tolist(),

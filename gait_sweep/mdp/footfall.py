@@ -27,7 +27,7 @@ Hildebrand, M. (1977). Analysis of asymmetrical gaits. Journal of Mammalogy 58, 
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
@@ -51,6 +51,7 @@ class Footfall:
     stride_s: float | None  # the median time between the reference foot's touchdowns
     phase: dict[str, float | None]  # each leg's touchdown lag behind the reference foot, fraction of a stride
     regularity: float  # the smallest phase concentration over the legs (1 = every stride alike)
+    sample_s: float | None = None  # the contact history's sampling interval: a phase is known to about this
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -115,7 +116,13 @@ def footfalls(contact: np.ndarray) -> np.ndarray:
 
 
 def classify(contacts: np.ndarray, dt: float, transient_s: float = TRANSIENT_S) -> Footfall:
-    """Classify a (T, 4) bool contact history over LEGS (LF RF LH RH) sampled every dt seconds."""
+    """Classify a (T, 4) bool contact history over LEGS (LF RF LH RH) sampled every dt seconds. Sampled
+    at the policy step, a phase is known to a step (0.067 of a 0.3 s stride, against SYNC's 0.125); at
+    the physics step, to a millisecond or so."""
+    return replace(_classify(contacts, dt, transient_s), sample_s=dt)
+
+
+def _classify(contacts: np.ndarray, dt: float, transient_s: float) -> Footfall:
     c = np.asarray(contacts, dtype=bool)[int(round(transient_s / dt)):]
     duty = float(c.mean()) if c.size else 0.0
     no_phase = {leg: None for leg in LEGS}  # no steady phase (None: JSON null in eval.json)

@@ -65,6 +65,9 @@ class _EpisodeStats:
         self.stance_steps = np.zeros((n, 4))
         self.touchdowns = np.zeros((n, 4))
         self.contacts = np.zeros((steps, n, 4), dtype=bool)
+        # every physics step's contacts, which the footfalls are named from: a touchdown's time to the step
+        self.substep_contacts = np.zeros((steps, n, env.cfg.env.decimation, 4), dtype=bool)
+        self.physics_dt = env.dt / env.cfg.env.decimation
         self.start_xy = np.array(env.host(env.qpos[:, :2]))
         self.end_xy = self.start_xy.copy()
         self.energy = np.zeros(tuple(env.energy.shape))
@@ -80,6 +83,7 @@ class _EpisodeStats:
         self.stance_steps += a[:, None] * s.contact
         self.touchdowns += a[:, None] * s.touchdown
         self.contacts[self.t] = s.contact
+        self.substep_contacts[self.t] = rec.physics.foot_contact
         self.end_xy[a] = rec.qpos[a, :2]
         self.energy[a] = rec.energy[a]
         self.t += 1
@@ -239,7 +243,7 @@ def _episode_result(stats: _EpisodeStats, i: int, dt: float, mass: float, min_di
         duty_factor=(stats.stance_steps[i] / lived).tolist(),
         # touchdowns per second, averaged over the legs: one touchdown per leg per stride
         stride_frequency_hz=float(stats.touchdowns[i].mean() / (lived * dt)),
-        footfall=classify(stats.contacts[: int(stats.alive_steps[i]), i], dt).as_dict(),
+        footfall=classify(stats.substep_contacts[: int(stats.alive_steps[i]), i].reshape(-1, 4), stats.physics_dt).as_dict(),
     )
 
 

@@ -42,11 +42,13 @@ class StepObservers:
         """What the physics sub-steps of the last policy step applied and reached (observers' view), of
         every env or of the envs `envs`."""
         qvel_at = self.qvel_slice.start + 6
-        h = self._rows_on_host(envs)
+        h, sub = self._rows_on_host(envs), self._sensor_out
         return PhysicsRecord(
-            joint_torque=h(self._sensor_out[:, :, self.layout.joint_torque]),
+            joint_torque=h(sub[:, :, self.layout.joint_torque]),
             joint_position=h(self._state_out[:, :, self.joint_qpos_slice]),
             joint_velocity=h(self._state_out[:, :, qvel_at:qvel_at + N_JOINTS]),
+            # the step's contact rule (GaitEnv._advance_trackers) at every sub-step
+            foot_contact=h(sub[:, :, self.layout.foot_contact].reshape(self.num_envs, sub.shape[1], 4, 4)[..., 0] > 0),
         )
 
     def _rows_on_host(self, envs: np.ndarray | None) -> Callable[[Array], np.ndarray]:

@@ -23,6 +23,7 @@ class PhysicsRecord:
     joint_torque: np.ndarray
     joint_position: np.ndarray  # after sub-step k
     joint_velocity: np.ndarray  # after sub-step k
+    foot_contact: np.ndarray  # (N, decimation, 4) bool, LF RF LH RH: each foot on the floor after sub-step k
 
 
 @dataclass(frozen=True)

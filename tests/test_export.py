@@ -16,6 +16,7 @@ import pytest
 import torch
 from tensordict import TensorDict
 
+from gait_sweep.mdp.footfall import GAIT_NAMES
 from gait_sweep.policy.export import export_policy, exported_policies, load_exported
 from gait_sweep.policy.replay import Replay, SidecarError, load_sidecar
 
@@ -267,6 +268,8 @@ def test_a_policy_is_animated_at_any_command_and_duration(exported, tmp_path):
     assert clip.label.startswith("{2, 0, 0}") and len(clip.time_s) >= 1
     text = caption(clip)  # in every frame: the gait commanded, the command, what the classifier saw, the speed
     assert text.startswith("trot at {2, 0, 0} | footfalls: ") and text.endswith(" m/s")
+    # named from every physics step of the clip, as eval.json names an episode, not from its frames alone
+    assert f"footfalls: {clip.named.replace('_', ' ')} |" in text and clip.named in GAIT_NAMES
     done = animate_all([(log, tmp_path / "a.mp4")], 2.0, "matplotlib", clip_s=0.5)
     assert done[tmp_path / "a.mp4"].frames == len(clip.time_s)
 

@@ -25,7 +25,7 @@ from analysis.load.sweep import Job, Sweep
 from gait_sweep.config import EvalConfig
 from gait_sweep.logs.mcap_log import logged_episodes
 from gait_sweep.mdp.energy import ENERGY_DEFINITIONS, cost_of_transport, logged_energy
-from gait_sweep.mdp.footfall import classify
+from gait_sweep.mdp.footfall import TRANSIENT_S, Footfall, classify
 from gait_sweep.run.outcome import STOOD_FRACTION, command_label, stood
 
 COLUMNS = ["mode", "action", "gait", "seed", "job", "command", "vx_cmd", "episode", "success", "aborted", "abort_reason",
@@ -113,7 +113,7 @@ def _rows_from_mcap(job: Job, energy: str) -> list[dict]:
             "mean_forward_speed": float(np.mean([s["base"]["lin_vel"][0] for s in steps])),
             "distance_m": d, "energy_j": e, "cot": cost_of_transport(e, start["mass"], d, min_distance=min_d),
             "gait_match": float(np.mean([s["gait_match"] for s in steps])),
-            "runs_gait": _footfall(start, steps).gait,
+            "runs_gait": logged_footfall(start, steps).gait,
             "source": job.mcap.name, "flag": row_flag, "gait": gait,
             **{f"energy_{k}_j": v for k, v in every.items()},
             **{f"cot_{k}": cost_of_transport(v, start["mass"], d, min_distance=min_d) for k, v in every.items()},
@@ -121,13 +121,14 @@ def _rows_from_mcap(job: Job, energy: str) -> list[dict]:
     return rows
 
 
-def _footfall(start: dict, steps: list[dict]):
-    """The footfalls of one logged episode, from its physics steps' contacts where the log has them (as
-    the evaluation names them), else from its policy steps'."""
+def logged_footfall(start: dict, steps: list[dict], transient_s: float = TRANSIENT_S) -> Footfall:
+    """The footfalls of logged steps of one episode (its gait_sweep.Episode and gait_sweep.Step
+    messages), from their physics steps' contacts where the log has them (as the evaluation names
+    them), else from their policy steps'."""
     if all("foot_contact" in s["substeps"] for s in steps):
         contact = np.concatenate([s["substeps"]["foot_contact"] for s in steps]).astype(bool)
-        return classify(contact, start["physics_dt"])
-    return classify(np.array([s["feet"]["contact"] for s in steps], dtype=bool), start["policy_dt"])
+        return classify(contact, start["physics_dt"], transient_s)
+    return classify(np.array([s["feet"]["contact"] for s in steps], dtype=bool), start["policy_dt"], transient_s)
 
 
 def _speed_fraction(job: Job) -> float:

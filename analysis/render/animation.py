@@ -31,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
+from analysis.load.results import logged_footfall
 from gait_sweep.config import DIAGRAM_LEGS, LEGS
 from gait_sweep.logs.mcap_log import McapContents, episode_at, read_mcap
 
@@ -80,12 +81,10 @@ def _with_caption(image: np.ndarray, text: str) -> np.ndarray:
 def caption(clip: "Clip") -> str:
     """What a frame says: the gait commanded and the command, what the footfall classifier names the
     clip, and the speed the base moved at over it."""
-    from gait_sweep.mdp.footfall import classify
-
     gait = json.loads(clip.config_json or "{}").get("gait", {}).get("name", "?")
     span = float(clip.time_s[-1] - clip.time_s[0]) if len(clip.time_s) > 1 else 0.0
     speed = float(np.linalg.norm(clip.qpos[-1, :2] - clip.qpos[0, :2]) / span) if span > 0 else 0.0
-    named = classify(clip.contact, clip.frame_s, transient_s=0.0).gait.replace("_", " ")
+    named = clip.named.replace("_", " ")
     command = clip.label.split(" #")[0]
     return f"{gait.replace('_', ' ')} at {command} | footfalls: {named} | {speed:.2f} m/s"
 
@@ -102,6 +101,7 @@ class Clip:
     contact: np.ndarray  # (F, 4) bool
     config_json: str
     frame_s: float  # seconds of episode per frame
+    named: str  # the gait the clip's footfalls name, every step of it (not only the frames) at the physics step
 
 
 def read_clip(mcap: Path | McapContents, speed: float = 1.0, clip_s: float = CLIP_S, gait: str | None = None) -> Clip:
@@ -132,7 +132,8 @@ def read_clip(mcap: Path | McapContents, speed: float = 1.0, clip_s: float = CLI
                 feet=np.array([s["feet"]["position"] for s in sel]),
                 contact=np.array([s["feet"]["contact"] for s in sel], dtype=bool),
                 config_json=log.metadata.get("gait_sweep.config", {}).get("json", "{}"),
-                frame_s=FRAME_STEPS * float(start["policy_dt"]))
+                frame_s=FRAME_STEPS * float(start["policy_dt"]),
+                named=logged_footfall(start, steps[keep[0]:], transient_s=0.0).gait)
 
 
 PALETTE_COLOURS = 64

@@ -221,6 +221,31 @@ def test_a_job_kept_without_its_checkpoints_acts_from_its_policy(tmp_path):
         out.unlink()
 
 
+def test_a_kits_finished_jobs_are_evaluated_from_their_export_and_a_damaged_one_costs_the_others_nothing(
+        tmp_path, capsys):
+    """A kit keeps a finished job's policy in its export/: a sweep of such jobs is evaluated from them,
+    each job's results at its own root, where a report reads them; a damaged job is one line and the
+    command's status, not the end of the others."""
+    import shutil
+
+    from gait_sweep.run import evaluate
+
+    kit = REPO / "docs/pd_clocked/kit"
+    good, bad = (f"constraints=soft,control=pd,gait.mode=clocked,gait.period_s=0.3,gait={g},seed=0,"
+                 "train.max_iterations=650" for g in ("canter", "half_bound"))
+    for job in (good, bad):
+        shutil.copytree(kit / job, tmp_path / "sweep" / job)
+    (tmp_path / "sweep" / bad / "export" / "policy.onnx").unlink()
+    with pytest.raises(SystemExit) as stop:
+        evaluate.main([str(tmp_path / "sweep"), "eval.duration_s=0.3", "eval.num_envs=1", "--no-mcap"])
+    err = capsys.readouterr().err.splitlines()
+    assert stop.value.code == 2 and len(err) == 2 and "policy.onnx is not beside it" in err[0] and bad in err[0]
+    assert err[1] == "error: 1 of 2 jobs not evaluated (see above); the others were"
+    out = tmp_path / "sweep" / good / "eval_duration_s=0.3_num_envs=1.json"
+    assert json.loads(out.read_text())["checkpoint"] == "export/policy.onnx"
+    assert not (tmp_path / "sweep" / good / "export" / out.name).exists()
+
+
 @pytest.mark.slow
 def test_the_runner_needs_neither_torch_nor_rsl_rl_nor_gait_sweep(exported):
     """Run as a copied file would be: those modules cannot even be imported."""

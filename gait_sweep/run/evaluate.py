@@ -12,7 +12,10 @@ The run's official evaluation is RUN_DIR/eval.json and eval.mcap (its chosen che
 settings); anything else writes files of its own beside them, named after what differs:
 eval_model_N.json, eval_3s.json, eval_speed_sweep.json, eval_speed_sweep_num_envs=1.json, eval_gait_bound.json
 (and .mcap).
-On a sweep, a job whose file exists is skipped, so the command resumes.
+On a sweep, a job whose file exists is skipped, so the command resumes, and a job that cannot be
+evaluated is said in one line while the others go on (the command then exits 2). A job kept without
+its checkpoints (a committed grid job, or a kit's finished job with its export/) is evaluated from its
+exported policy, its results at its own root as a report reads them.
 """
 
 from __future__ import annotations
@@ -37,12 +40,11 @@ from gait_sweep.run.rundir import (
     DONE,
     EVAL_JSON,
     EVAL_MCAP,
-    POLICY_SIDECAR,
     RunDirBusy,
     RunLock,
     chosen_checkpoint,
     evaluation_stem,
-    kept_policy,
+    kept_sidecar,
     load_run_config,
     run_dirs,
     write_eval,
@@ -115,24 +117,28 @@ def evaluate_run(run_dir: Path, cfg: Config, stem: str, checkpoint: Path | None 
     return run_dir / json_name
 
 
-def evaluate_exported(sidecars: list[Path], args) -> None:
-    """Each exported policy (gait_sweep.policy.export) under the eval overrides, its results beside its sidecar."""
+def evaluate_exported(policies: list[tuple[Path, Path]], args) -> int:
+    """Each exported policy (gait_sweep.policy.export), given as (its sidecar, where its results go), under
+    the eval overrides; returns how many could not be evaluated (each said in one line, the others go on)."""
     from gait_sweep.policy.export import load_exported
 
-    for k, side in enumerate(sidecars, start=1):
+    failed = 0
+    for k, (side, out) in enumerate(policies, start=1):
         try:
             cfg, onnx_path = load_exported(side)
             cfg = apply_eval_overrides(cfg, args.overrides, args.config_dir)
             duration = args.duration if args.duration != cfg.eval.duration_s else None
             stem = evaluation_stem(None, duration, args.overrides)
-            mcap = side.parent / f"{stem}.mcap" if cfg.eval.mcap and not args.no_mcap else None
+            mcap = out / f"{stem}.mcap" if cfg.eval.mcap and not args.no_mcap else None
             result = evaluate_checkpoint(cfg, onnx_path, duration, mcap_path=mcap)
         except (ConfigError, FileNotFoundError, OutcomeError) as exc:
             print(f"error: {exc}", file=sys.stderr)
-            sys.exit(2)
-        write_eval(side.parent / f"{stem}.json", result)
+            failed += 1
+            continue
+        write_eval(out / f"{stem}.json", result)
         print_report(result)
-        print(f"[{k}/{len(sidecars)}] {side.parent.name}: {stem}.json", flush=True)
+        print(f"[{k}/{len(policies)}] {out.name}: {stem}.json", flush=True)
+    return failed
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -149,21 +155,30 @@ def main(argv: list[str] | None = None) -> None:
     root = args.run_dir
     found = run_dirs(root) if root.is_dir() else []
     # a job kept without its checkpoints acts from its exported policy
-    kept = [d for d in found if kept_policy(d)]
+    kept = {d: side for d in found if (side := kept_sidecar(d)) is not None}
     runs = [d for d in found if d not in kept]
     single = (root / CONFIG).is_file() and not kept
-    if kept:
-        evaluate_exported([d / POLICY_SIDECAR for d in kept], args)
+    failed = evaluate_exported([(side, d) for d, side in kept.items()], args) if kept else 0
     if not found:
         from gait_sweep.policy.export import exported_policies
 
         sidecars = exported_policies(root)
         if sidecars:
-            return evaluate_exported(sidecars, args)
+            if evaluate_exported([(side, side.parent) for side in sidecars], args):
+                sys.exit(2)
+            return
         print(f"error: {root}: not a gait_sweep run or sweep directory (no {CONFIG}) nor an exported policy "
               "(no policy.json)", file=sys.stderr)
         sys.exit(2)
-    t0, done = time.time(), 0
+    failed += _evaluate_runs(runs, args, single)
+    if failed:
+        print(f"error: {failed} of {len(found)} jobs not evaluated (see above); the others were", file=sys.stderr)
+        sys.exit(2)
+
+
+def _evaluate_runs(runs: list[Path], args, single: bool) -> int:
+    """Each run evaluated from its checkpoint; how many could not be (one line each: the others go on)."""
+    t0, done, failed = time.time(), 0, 0
     for k, run in enumerate(runs, start=1):
         try:
             cfg = apply_eval_overrides(load_run_config(run), args.overrides, args.config_dir)
@@ -184,10 +199,14 @@ def main(argv: list[str] | None = None) -> None:
             continue  # a sweep's busy job (still training, or evaluated elsewhere): the others go on
         except (ConfigError, FileNotFoundError, OutcomeError, CheckpointError) as exc:
             print(f"error: {exc}", file=sys.stderr)
-            sys.exit(2)
+            if single:
+                sys.exit(2)
+            failed += 1
+            continue
         done += 1
         print(f"[{k}/{len(runs)}] {run.name}: {written.name} ({(time.time() - t0) / done:.0f} s per run so far)",
               flush=True)
+    return failed
 
 
 if __name__ == "__main__":

@@ -113,10 +113,18 @@ def checkpoints(run_dir: Path) -> list[Path]:
     return sorted(Path(run_dir).glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
 
 
+def kept_sidecar(folder: Path) -> Path | None:
+    """The exported policy of a job kept without its checkpoints: a committed grid job or student (its
+    policy.json beside its results) or a kit's finished job (in its export/); None for any other folder.
+    Whatever acts from such a job acts from its policy.onnx."""
+    if checkpoints(folder):
+        return None
+    found = [p for p in (Path(folder) / POLICY_SIDECAR, Path(folder) / EXPORT_DIR / POLICY_SIDECAR) if p.is_file()]
+    return found[0] if found else None
+
+
 def kept_policy(folder: Path) -> bool:
-    """A job kept without its checkpoints (a committed grid job or student): its config record and exported
-    policy beside its results. Whatever acts from it acts from its policy.onnx."""
-    return (Path(folder) / POLICY_SIDECAR).is_file() and not checkpoints(folder)
+    return kept_sidecar(folder) is not None
 
 
 def last_checkpoint(run_dir: Path) -> Path:

@@ -191,7 +191,9 @@ class _Trace:
         self.env = env
         self.vx = np.full((steps, n), np.nan)
         self.alive = np.zeros((steps, n), dtype=bool)
-        self.contact = np.zeros((steps, n, 4), dtype=bool)
+        # every physics step's foot contacts, which the footfalls are named from (as the evaluation does)
+        self.contact = np.zeros((steps, n, env.cfg.env.decimation, 4), dtype=bool)
+        self.physics_dt = env.dt / env.cfg.env.decimation
         self.advances = np.zeros((steps, n), dtype=np.int64)
         self.match = np.zeros((steps, n), dtype=bool)
         self.energy = np.zeros((n, len(ENERGY_DEFINITIONS)))
@@ -207,11 +209,15 @@ class _Trace:
         """(T, N): the episode was still running after step t."""
         return np.vstack([self.alive[1:], self.running[None]])
 
+    def named(self, s0: int, s1: int, i: int) -> str:
+        """The gait env i's footfalls name over policy steps s0..s1-1, from their physics steps."""
+        return classify(self.contact[s0:s1, i].reshape(-1, 4), self.physics_dt, transient_s=0.0).gait
+
     def on_step(self, rec) -> None:
         a = self.running
         self.alive[self.t] = a
         self.vx[self.t, a] = rec.signals.base_lin_vel[a, 0]
-        self.contact[self.t] = rec.signals.contact
+        self.contact[self.t] = rec.physics.foot_contact
         self.advances[self.t] = self.env.host(self.env.gait.advances)
         self.match[self.t] = rec.gait_match
         self.energy[a] = rec.energy[a]
@@ -280,7 +286,7 @@ def _result(schedule: Schedule, tr: _Trace, dt: float, mass: float, cfg: Config,
             first = first_cycle(adv, length) if length else 0
             ran = int(tr.alive[s0:s1, i].sum())
             if first is not None and ran - first > 1:
-                named[classify(tr.contact[s0 + first:s0 + ran, i], dt, transient_s=0.0).gait] += 1
+                named[tr.named(s0 + first, s0 + ran, i)] += 1
         segments.append(SegmentResult(
             start_s=e.start_s, end_s=s1 * dt, gait=e.gait, command=[float(vx_cmd[s0]), float(vx_cmd[s1 - 1])],
             alive=int(alive_end.sum()), mean_forward_speed=float(speeds.mean()) if speeds.size else None,
@@ -321,7 +327,7 @@ def windows(schedule: Schedule, tr: _Trace, dt: float, mass: float, energy: str,
             d = float(np.linalg.norm(tr.xy_t[s1 - 1, i] - xy0))
             speed.append(float(np.mean(tr.vx[s0:s1, i])))
             cot.append(float((tr.energy_t[s1 - 1, i, j] - e0) / (mass * GRAVITY * d)) if d > 1e-3 else None)
-            named.append(classify(tr.contact[s0:s1, i], dt, transient_s=0.0).gait)
+            named.append(tr.named(s0, s1, i))
         out.append(Window(start_s=s0 * dt, end_s=s1 * dt, gait=schedule.entries[entry_of[s0]].gait,
                           command=float(np.mean(vx_cmd[s0:s1])), speed=speed, cot=cot, named=named))
     return out

@@ -19,7 +19,13 @@ from hydra.types import RunMode
 from omegaconf import DictConfig
 
 from gait_sweep.config import CONF_DIR, ConfigError, register_schemas, validate
-from gait_sweep.run.stopping import Interrupted, raise_on_sigterm, stopped_sweep, sweep_stopping
+from gait_sweep.run.stopping import (
+    Interrupted,
+    ignore_forwarded_interrupt,
+    raise_on_sigterm,
+    stopped_sweep,
+    sweep_stopping,
+)
 
 register_schemas()
 
@@ -41,6 +47,7 @@ def run(dcfg: DictConfig) -> None:
         # a joblib worker must not outlive a killed sweep; the sweep's own process (one job at a time
         # runs there) must not die with the shell that started it
         resources.die_with_parent()
+        ignore_forwarded_interrupt()
     if multirun and sweep_stopping(hc.sweep.dir):  # the sweep is being stopped: this job waits for the next sitting
         _drop_if_empty(run_dir)
         return

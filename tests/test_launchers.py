@@ -112,10 +112,13 @@ def test_a_one_job_sweep_outlives_the_shell_that_started_it(tmp_path):
 
 
 @pytest.mark.slow
-def test_a_parallel_sweep_stopped_by_sigterm_checkpoints_its_running_jobs_and_resumes(tmp_path):
-    """SIGTERM to the sweep's own process goes on to its workers' jobs: each checkpoints the iteration it
-    is in and returns, no other job starts, no report is built, and the sweep ends in one line (where
-    joblib, losing a worker, had killed the others mid-iteration and printed a traceback)."""
+@pytest.mark.parametrize("stop", ["sigterm", "ctrl-c"])
+def test_a_parallel_sweep_stopped_by_sigterm_checkpoints_its_running_jobs_and_resumes(tmp_path, stop):
+    """SIGTERM to the sweep's own process, or Ctrl-C in its terminal (SIGINT to its whole process group),
+    goes on to its workers' jobs: each checkpoints the iteration it is in and returns, no other job
+    starts, no report is built, and the sweep ends in one line (where joblib, losing a worker or taking
+    the KeyboardInterrupt, had killed the others mid-iteration and printed a traceback)."""
+    import os
     import signal
     import time
 
@@ -123,16 +126,21 @@ def test_a_parallel_sweep_stopped_by_sigterm_checkpoints_its_running_jobs_and_re
     cmd = [sys.executable, "-m", "gait_sweep", "-m", "hydra/launcher=parallel", "gait=trot,pace,canter",
            "train=smoke", "train.max_iterations=3000", "train.save_interval=1000", "evaluate_after_training=false",
            f"hydra.sweep.dir={root}"]
-    p = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         start_new_session=True)  # its own process group, as a terminal's foreground job
     deadline = time.time() + 120
     while len(list(root.glob("*/model_0.pt"))) < 2 and time.time() < deadline and p.poll() is None:
         time.sleep(0.2)
     time.sleep(3.0)  # iterations past the only checkpoint the save interval makes
     assert p.poll() is None, "the sweep ended before it was signalled"
-    p.send_signal(signal.SIGTERM)
+    if stop == "sigterm":
+        p.send_signal(signal.SIGTERM)
+    else:
+        os.killpg(p.pid, signal.SIGINT)
     out, err = p.communicate(timeout=180)
-    assert p.returncode == 143, err[-2000:]
-    assert err.splitlines()[-1] == ("sweep stopped (SIGTERM): 2 running job(s) checkpointed where they were; "
+    name = "SIGTERM" if stop == "sigterm" else "SIGINT"
+    assert p.returncode == 128 + signal.Signals[name], err[-2000:]
+    assert err.splitlines()[-1] == (f"sweep stopped ({name}): 2 running job(s) checkpointed where they were; "
                                     "the same command resumes"), err[-3000:]
     assert "Traceback" not in err and "warn" not in err and err.count("interrupted (SIGTERM)") == 2, err[-3000:]
     saved = {}

@@ -87,30 +87,46 @@ class StopAtIteration:
             raise stopped_by(self.signum)
 
 
-def stop_sweep_on_sigterm(sweep_dir: Path) -> None:
-    """In the sweep's own process, whose launcher runs the jobs in workers: a SIGTERM leaves the marker
-    that no job is to start, and goes on to every running job (the holders of the job directories'
-    locks), which checkpoints its iteration and returns to the launcher. Its worker lives on, so the
-    launcher never takes it for lost and kills the others mid-iteration. The sweep then ends, and
-    `stopped_sweep` says so. A second SIGTERM, passed on as well, stops the jobs at once."""
+def stop_sweep_on_signal(sweep_dir: Path) -> None:
+    """In the sweep's own process, whose launcher runs the jobs in workers: a SIGTERM or Ctrl-C leaves
+    the marker that no job is to start, and goes on as a SIGTERM to every running job (the holders of
+    the job directories' locks), which checkpoints its iteration and returns to the launcher. Its worker
+    lives on, so the launcher never takes it for lost and kills the others mid-iteration. The sweep then
+    ends, and `stopped_sweep` says so. A second signal, passed on as well, stops the jobs at once; a
+    third leaves them to the launcher, as before this handler.
+    The workers, told by FORWARDED_ENV, leave Ctrl-C to this process (ignore_forwarded_interrupt): a
+    terminal's Ctrl-C reaches them too, and would count as the first of two signals."""
     def handler(signum, frame):
         from gait_sweep.run.rundir import lock_holder, run_dirs, write_text
 
-        if _STOPPED.get("signum") is None:
+        count = _STOPPED.get("count", 0) + 1
+        if count == 1:
             print(f"{signal.Signals(signum).name}: the sweep's running jobs checkpoint the iteration they are in "
                   "and no other job starts (again to stop them at once)", file=sys.stderr, flush=True)
-        _STOPPED.update(sweep_dir=Path(sweep_dir), signum=signum)
+        elif count > 2:  # the jobs were told twice and have not returned: the launcher's own way out
+            raise KeyboardInterrupt
+        _STOPPED.update(sweep_dir=Path(sweep_dir), signum=_STOPPED.get("signum", signum), count=count)
         write_text(Path(sweep_dir) / STOP_MARKER, f"{signum}\n")
         for pid in (lock_holder(d) for d in run_dirs(sweep_dir)):
             if pid is not None and pid > 0 and pid != os.getpid():
                 try:
-                    os.kill(pid, signum)
+                    os.kill(pid, signal.SIGTERM)
                 except ProcessLookupError:
                     pass
 
+    os.environ[FORWARDED_ENV] = "1"  # the launcher's workers, started after this, inherit it
     signal.signal(signal.SIGTERM, handler)
+    signal.signal(signal.SIGINT, handler)
 
 
+def ignore_forwarded_interrupt() -> None:
+    """In a launcher's worker whose sweep passes its signals on (stop_sweep_on_signal): Ctrl-C is the
+    sweep's to pass on, as the SIGTERM that stops this job at its iteration's end."""
+    if os.environ.get(FORWARDED_ENV) == "1":
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+FORWARDED_ENV = "GAIT_SWEEP_SIGNALS_FORWARDED"
 STOP_MARKER = "stopping"  # in a sweep directory while its stop is under way: no job of it starts
 _STOPPED: dict = {}  # this process's stopped sweep: its directory and the signal
 

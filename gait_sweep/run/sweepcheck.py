@@ -16,7 +16,7 @@ from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
 from gait_sweep.run.progress import announce_sweep
-from gait_sweep.run.stopping import STOP_MARKER, stop_sweep_on_sigterm
+from gait_sweep.run.stopping import STOP_MARKER, stop_sweep_on_signal
 
 
 def sweep_overrides(task: list[str], params: dict | None = None) -> list[list[str]]:
@@ -66,4 +66,4 @@ class ValidateSweep(Callback):
         (Path(hydra_cfg.sweep.dir) / STOP_MARKER).unlink(missing_ok=True)  # a stop whose sweep was then killed
         launcher = hydra_cfg.launcher
         if "JoblibLauncher" in str(launcher.get("_target_", "")) and launcher.get("n_jobs") != 1:
-            stop_sweep_on_sigterm(Path(hydra_cfg.sweep.dir))  # one job at a time runs here: its own handler
+            stop_sweep_on_signal(Path(hydra_cfg.sweep.dir))  # one job at a time runs here: its own handler

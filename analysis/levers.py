@@ -17,10 +17,10 @@ from pathlib import Path
 
 import pandas as pd
 
-from analysis.compute.levers import GaitTargets, regressions, seed_rows, seed_verdicts
+from analysis.compute.levers import GaitTargets, footfall_sampling, regressions, seed_rows, seed_verdicts
 from analysis.load.results import episodes, read_episodes
 from analysis.load.sweep import SweepError, load_sweep
-from analysis.render.levers import regression_table, seed_table, verdict_table
+from analysis.render.levers import regression_table, sampling_note, seed_table, verdict_table
 
 
 def lever_episodes(sources: list[str]) -> pd.DataFrame:
@@ -62,7 +62,8 @@ def main(argv: list[str] | None = None) -> int:
               file=sys.stderr)
         return 2
     verdicts = seed_verdicts(rows)
-    text = ["### Every seed", "", *seed_table(rows, verdicts), "", "### Seeds that meet each gait target",
+    text = ["### Every seed", "", sampling_note(footfall_sampling(df)), "", *seed_table(rows, verdicts), "",
+            "### Seeds that meet each gait target",
             "", *verdict_table(verdicts), ""]
     if args.baseline:
         t = GaitTargets()

@@ -66,6 +66,8 @@ def test_the_levers_command_tabulates_a_reports_episodes_and_refuses_an_empty_ch
     text = (tmp_path / "t.md").read_text()
     assert "| mine | half bound | 0 | 0.81 (half bound); ran 2/2; 0.95 m/s, CoT 1.50 |" in text
     assert "| mine | half bound | 2 | 1/2 | 1/2 | 1/2 | 1/2 | 0/2 |" in text
+    # a report from before the physics step's contacts were kept: its names are the policy step's, said so
+    assert "The named gaits come from the foot contacts at the policy step (evaluations written before" in text
     assert (tmp_path / "t.csv").is_file()
     capsys.readouterr()
     assert main([str(csv), "--gaits", "trot"]) == 2
@@ -105,3 +107,15 @@ def test_the_levers_command_names_an_unknown_baseline(tmp_path, capsys):
     df.to_csv(csv, index=False)
     assert main([f"x={csv}", "--baseline", "grid"]) == 2
     assert "--baseline: no lever labelled 'grid' (the levers: x)" in capsys.readouterr().err
+
+
+def test_the_table_says_how_finely_each_jobs_footfalls_were_sampled():
+    from analysis.compute.levers import footfall_sampling
+    from analysis.render.levers import sampling_note
+
+    eps = pd.DataFrame({"job": ["a", "a", "b", "c"], "footfall_sample_s": [0.001, 0.001, np.nan, 0.001]})
+    assert footfall_sampling(eps) == {0.001: ["a", "c"], None: ["b"]}
+    assert sampling_note(footfall_sampling(eps)) == (
+        "The named gaits come from the foot contacts every 1 ms in 2 of 3 jobs; at the policy step (evaluations "
+        "written before the physics step's were kept) in 1 of 3 jobs.")
+    assert sampling_note({0.001: ["a", "b"]}) == "The named gaits come from the foot contacts every 1 ms, in all 2 jobs."

@@ -30,7 +30,7 @@ from gait_sweep.run.outcome import STOOD_FRACTION, command_label, stood
 
 COLUMNS = ["mode", "action", "gait", "seed", "job", "command", "vx_cmd", "episode", "success", "aborted", "abort_reason",
            "abort_time_s", "time_s", "mean_forward_speed", "distance_m", "energy_j", "cot", "gait_match",
-           "runs_gait", "source", "flag", "stood", *(f"energy_{k}_j" for k in ENERGY_DEFINITIONS),
+           "runs_gait", "footfall_sample_s", "source", "flag", "stood", *(f"energy_{k}_j" for k in ENERGY_DEFINITIONS),
            *(f"cot_{k}" for k in ENERGY_DEFINITIONS)]
 
 
@@ -57,7 +57,8 @@ def _rows_from_eval(job: Job, energy: str) -> list[dict]:
                 "aborted": r.aborted, "abort_reason": r.abort_reason, "abort_time_s": r.abort_time_s,
                 "time_s": r.time_s, "mean_forward_speed": r.mean_forward_speed, "distance_m": r.distance_m,
                 "energy_j": r.energy_j[energy], "cot": r.cot[energy], "gait_match": r.gait_match,
-                "runs_gait": r.runs_gait, "source": f"{job.evaluation}.json", "flag": "", "gait": c.gait or job.gait,
+                "runs_gait": r.runs_gait, "footfall_sample_s": (r.footfall or {}).get("sample_s"),
+                "source": f"{job.evaluation}.json", "flag": "", "gait": c.gait or job.gait,
                 **{f"energy_{k}_j": r.energy_j[k] for k in ENERGY_DEFINITIONS},
                 **{f"cot_{k}": r.cot[k] for k in ENERGY_DEFINITIONS},
             })
@@ -106,6 +107,7 @@ def _rows_from_mcap(job: Job, energy: str) -> list[dict]:
             job.problem = f"{job.problem}; {cut_note}" if job.problem else cut_note
             continue
         row_flag = flag
+        footfall = logged_footfall(start, steps)
         rows.append({
             "command": label, "vx_cmd": float(cmd[0]), "episode": k, "aborted": aborted,
             "abort_reason": ",".join(steps[-1]["aborts"]) if aborted else "",
@@ -113,7 +115,7 @@ def _rows_from_mcap(job: Job, energy: str) -> list[dict]:
             "mean_forward_speed": float(np.mean([s["base"]["lin_vel"][0] for s in steps])),
             "distance_m": d, "energy_j": e, "cot": cost_of_transport(e, start["mass"], d, min_distance=min_d),
             "gait_match": float(np.mean([s["gait_match"] for s in steps])),
-            "runs_gait": logged_footfall(start, steps).gait,
+            "runs_gait": footfall.gait, "footfall_sample_s": footfall.sample_s,
             "source": job.mcap.name, "flag": row_flag, "gait": gait,
             **{f"energy_{k}_j": v for k, v in every.items()},
             **{f"cot_{k}": cost_of_transport(v, start["mass"], d, min_distance=min_d) for k, v in every.items()},
@@ -167,7 +169,7 @@ def episodes(sweep: Sweep, energy: str | None = None, success: str = "no_abort",
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
-# the columns a table needs; runs_gait and flag came later and are filled in when absent
+# the columns a table needs; runs_gait, flag and footfall_sample_s came later and are filled in when absent
 _REQUIRED = ("mode", "action", "gait", "seed", "job", "command", "vx_cmd", "episode", "success", "aborted", "cot",
              "gait_match")
 
@@ -184,7 +186,8 @@ def with_energy(df: pd.DataFrame, energy: str, where: str) -> pd.DataFrame:
 
 
 _NUMERIC = ("seed", "vx_cmd", "episode", "abort_time_s", "time_s", "mean_forward_speed", "distance_m", "energy_j", "cot",
-            "gait_match", *(f"energy_{k}_j" for k in ENERGY_DEFINITIONS), *(f"cot_{k}" for k in ENERGY_DEFINITIONS))
+            "gait_match", "footfall_sample_s", *(f"energy_{k}_j" for k in ENERGY_DEFINITIONS),
+            *(f"cot_{k}" for k in ENERGY_DEFINITIONS))
 _BOOLEAN = ("success", "aborted", "stood")
 
 
@@ -231,7 +234,7 @@ def read_episodes(paths: list[Path]) -> pd.DataFrame:
             owner[job] = path
         frames.append(df)
     out = pd.concat(frames, ignore_index=True)
-    for col in ("runs_gait", "flag"):
+    for col in ("runs_gait", "flag", "footfall_sample_s"):
         if col not in out:
             out[col] = None
     if "mean_forward_speed" in out:  # rows of older reports, which counted a run that stood as a success

@@ -11,6 +11,19 @@ from analysis.load.paper import NO_REFERENCE
 from analysis.render import markdown as md
 
 
+def sampling_note(sampling: dict[float | None, list[str]]) -> str:
+    """Which contacts the named gaits come from: a phase is known only to the interval they were sampled at."""
+    def at(sample: float | None) -> str:
+        return "at the policy step (evaluations written before the physics step's were kept)" if sample is None \
+            else f"every {sample * 1000:g} ms"
+
+    n = sum(len(jobs) for jobs in sampling.values())
+    if len(sampling) == 1:
+        return f"The named gaits come from the foot contacts {at(next(iter(sampling)))}, in all {n} jobs."
+    parts = [f"{at(s)} in {len(jobs)} of {n} jobs" for s, jobs in sorted(sampling.items(), key=lambda x: x[0] or 1.0)]
+    return "The named gaits come from the foot contacts " + "; ".join(parts) + "."
+
+
 def _cell(r) -> str:
     named = str(r.runs_gait).replace("_", " ") if isinstance(r.runs_gait, str) else "-"
     speed = f"{r.speed:.2f} m/s" if np.isfinite(r.speed) else "no full run"

@@ -182,6 +182,8 @@ def describe(job: JobState) -> str:
 
 @dataclass(frozen=True)
 class TimeLeft:
+    """What is left of a sweep, priced: an estimate from its finished jobs, said as one."""
+
     jobs: float  # whole jobs' work left
     per_job_s: float  # the median wall time of the finished jobs
     finished: int  # how many finished jobs that median is of

@@ -35,8 +35,7 @@ class GaitTargets:
 def footfall_sampling(episodes: pd.DataFrame) -> dict[float | None, list[str]]:
     """The jobs by the interval their footfalls were named at (footfall_sample_s; None: an evaluation
     from before it was recorded, named at the policy step)."""
-    per_job = episodes.groupby("job", sort=False)["footfall_sample_s"].max() if "footfall_sample_s" in episodes \
-        else pd.Series(np.nan, index=pd.unique(episodes["job"]))
+    per_job = episodes.groupby("job", sort=False)["footfall_sample_s"].max()
     out: dict[float | None, list[str]] = {}
     for job, sample in per_job.items():
         out.setdefault(None if pd.isna(sample) else float(sample), []).append(str(job))

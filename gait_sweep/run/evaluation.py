@@ -64,7 +64,6 @@ class _EpisodeStats:
         self.alive_steps = np.zeros(n)
         self.stance_steps = np.zeros((n, 4))
         self.touchdowns = np.zeros((n, 4))
-        self.contacts = np.zeros((steps, n, 4), dtype=bool)
         # every physics step's contacts, which the footfalls are named from: a touchdown's time to the step
         self.substep_contacts = np.zeros((steps, n, env.cfg.env.decimation, 4), dtype=bool)
         self.physics_dt = env.dt / env.cfg.env.decimation
@@ -74,6 +73,11 @@ class _EpisodeStats:
         self.dt = env.dt
         self.t = 0
 
+    @property
+    def contacts(self) -> np.ndarray:
+        """(steps, N, 4): each policy step's contacts, those of its last physics step."""
+        return self.substep_contacts[:, :, -1]
+
     def on_step(self, rec: StepRecord) -> None:
         a, s = self.alive, rec.signals
         self.speed_sum += a * s.base_lin_vel[:, 0]
@@ -82,7 +86,6 @@ class _EpisodeStats:
         self.alive_steps += a
         self.stance_steps += a[:, None] * s.contact
         self.touchdowns += a[:, None] * s.touchdown
-        self.contacts[self.t] = s.contact
         self.substep_contacts[self.t] = rec.physics.foot_contact
         self.end_xy[a] = rec.qpos[a, :2]
         self.energy[a] = rec.energy[a]

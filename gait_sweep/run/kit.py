@@ -76,9 +76,7 @@ def keep_sweep_record(src: Path, out: Path) -> Path:
     record = OmegaConf.load(src)
     record.hydra.pop("runtime", None)
     out.mkdir(parents=True, exist_ok=True)
-    partial = out / (src.name + ".part")
-    OmegaConf.save(record, partial)
-    partial.replace(out / src.name)
+    rundir.write_text(out / src.name, OmegaConf.to_yaml(record))
     return out / src.name
 
 

@@ -592,6 +592,17 @@ def test_a_kept_jobs_training_csv_gives_back_its_curves_and_resume_points(tmp_pa
     assert resume_points(kept) == resume_points(run) == [3]
     assert back["Loss/value"][4] == pytest.approx(2 / 5)  # the resumed sitting's value, not the first's
     assert "out of order" not in caplog.text  # the purge that keeps it is wanted, not worth a warning
+    extended = tmp_path / "extended"  # a run extended from the kept job (train.extend_from): its curves go on
+    extended.mkdir()
+    (extended / TRAINING_CSV).write_text((kept / TRAINING_CSV).read_text())
+    w = SummaryWriter(str(extended))
+    for i in range(6, 9):
+        w.add_scalar("Loss/value", 3 / (i + 1), i)
+    w.close()
+    assert scalars(extended)["Loss/value"].index.tolist() == list(range(9))
+    assert scalars(extended)["Loss/value"][5] == pytest.approx(2 / 6)  # the kept curve's, up to the events
+    assert scalars(extended)["Loss/value"][6] == pytest.approx(3 / 7)  # the events', where both have one
+    assert resume_points(extended) == [3, 6]
     (tmp_path / "silent").mkdir()  # a run that logged nothing
     assert save_training(tmp_path / "silent", kept) is None
 

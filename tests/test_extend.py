@@ -94,3 +94,27 @@ def test_a_source_that_is_no_run_is_refused_with_the_field_named(tmp_path):
 
 def test_the_source_is_not_part_of_the_config_hash(tmp_path):
     assert config_hash(compose_config([*SHORT, f"train.extend_from={tmp_path}"])) == config_hash(compose_config(SHORT))
+
+
+@pytest.mark.slow
+def test_a_kits_finished_job_with_its_last_checkpoint_is_extended_elsewhere_and_acts_from_its_export(source, tmp_path):
+    from analysis.load.trainlog import resume_points, scalars
+    from gait_sweep.run.kit import main as kit
+    from gait_sweep.run.rundir import kept_sidecar
+
+    assert kit([str(source), "--out", str(tmp_path / "kit"), "--checkpoint"]) == 0
+    kept = tmp_path / "kit" / source.name
+    assert [p.name for p in kept.glob("model_*.pt")] == ["model_3.pt"]
+    # the checkpoints it was chosen among are gone: what evaluates it acts from its exported policy
+    assert kept_sidecar(kept) == kept / "export" / "policy.json" and kept_sidecar(source) is None
+    run = tmp_path / "long"
+    proc = _run("train.max_iterations=6", f"train.extend_from={kept}", f"hydra.run.dir={run}", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "resuming from model_3.pt: iterations 4..5" in proc.stdout
+    loss, before = scalars(run)["Loss/value"], scalars(source)["Loss/value"]
+    assert loss.index.tolist() == list(range(6)) and resume_points(run) == [4]
+    assert loss[:4].to_numpy() == pytest.approx(before.to_numpy(), rel=1e-5)  # the kit's curves, then ours
+    from gait_sweep.run.train import ENV_STATE  # the curriculum's top, from the kit's training.csv
+
+    state = torch.load(run / "model_3.pt", weights_only=True)["infos"][ENV_STATE]
+    assert state["curriculum_vx_max"] == pytest.approx(float(scalars(source)["Curriculum/vx_max"][3]), rel=1e-5)

@@ -89,6 +89,10 @@ def test_a_kit_keeps_an_unfinished_jobs_last_checkpoint_and_a_finished_jobs_resu
     assert main([str(sweep), "--out", str(out), "--mcap"]) == 0
     assert _kept(out, "gait=trot") == sorted([*RECORDS, "done.json", *FINISHED, "training.csv", "eval.mcap"])
     assert (out / "gait=trot" / "export" / "policy.onnx").read_text() == "export/policy.onnx"
+    assert main([str(sweep), "--out", str(out), "--checkpoint"]) == 0  # for train.extend_from elsewhere
+    assert _kept(out, "gait=trot") == sorted([*RECORDS, "done.json", *FINISHED, "training.csv", "eval.mcap", "model_50.pt"])
+    assert main([str(sweep), "--out", str(out)]) == 0
+    assert "model_50.pt" not in _kept(out, "gait=trot")
     assert f"kept {out / 'gait=trot'} (finished)" in capsys.readouterr().out
 
 

@@ -44,46 +44,49 @@ def _event_files(run_dir: Path) -> list[Path]:
 
 
 def _kept(run_dir: Path) -> pd.DataFrame | None:
-    """A kept job's training.csv where the job has no event files, else None."""
+    """The job's training.csv: a kept job's curves, or in a run extended from a kept job (train.extend_from)
+    its source's, which its own event files go on from; None without one."""
     path = Path(run_dir) / TRAINING_CSV
-    if _event_files(run_dir) or not path.is_file():
-        return None
-    return pd.read_csv(path, index_col="iteration")
+    return pd.read_csv(path, index_col="iteration") if path.is_file() else None
 
 
 def scalars(run_dir: Path) -> dict[str, pd.Series]:
     """Every scalar of a run's TensorBoard event files, tag -> Series indexed by iteration (every event
     is kept: no reservoir down-sampling; a resumed run's repeated steps keep their last value); a kept
-    job's from its training.csv."""
+    job's from its training.csv, and a run extended from one from both, the events where they overlap."""
     kept = _kept(run_dir)
-    if kept is not None:
-        return {tag: kept[tag].dropna().rename(tag) for tag in kept.columns if tag != RESUMED}
+    out = {} if kept is None else {tag: kept[tag].dropna().rename(tag) for tag in kept.columns if tag != RESUMED}
+    if not _event_files(run_dir):
+        return out
     ea = EventAccumulator(str(run_dir), size_guidance={"scalars": 0})  # 0: keep all events
     ea.Reload()
-    out = {}
     for tag in ea.Tags().get("scalars", []):
         ev = ea.Scalars(tag)
         s = pd.Series([e.value for e in ev], index=[e.step for e in ev], name=tag)
-        out[tag] = s[~s.index.duplicated(keep="last")].sort_index()
+        s = s[~s.index.duplicated(keep="last")]
+        if tag in out:
+            s = pd.concat([out[tag][out[tag].index < s.index.min()], s])
+        out[tag] = s.sort_index()
     return out
 
 
 def resume_points(run_dir: Path) -> list[int]:
     """The iterations at which a training was resumed from a checkpoint: where each event file after the
-    first begins. Just after one, every env starts a fresh episode, so the few episodes that end in the
-    first iterations are the short ones (falls): the mean episode reward dips there."""
+    first begins (each one, after a kept job's training.csv). Just after one, every env starts a fresh
+    episode, so the few episodes that end in the first iterations are the short ones (falls): the mean
+    episode reward dips there."""
     kept = _kept(run_dir)
-    if kept is not None:
-        return [int(i) for i in kept.index[kept[RESUMED] == 1]] if RESUMED in kept else []
-    starts = []
+    starts = [int(i) for i in kept.index[kept[RESUMED] == 1]] if kept is not None and RESUMED in kept else []
+    logged = []
     for f in _event_files(run_dir):
         ea = EventAccumulator(str(f), size_guidance={"scalars": 0})
         ea.Reload()
         # a tag logged against wall time (".../time") has seconds for steps, not iterations
         steps = [e.step for tag in ea.Tags().get("scalars", []) if not tag.endswith("/time") for e in ea.Scalars(tag)]
         if steps:
-            starts.append(min(steps))
-    return sorted(set(starts))[1:]
+            logged.append(min(steps))
+    logged = sorted(set(logged))
+    return sorted(set(starts + (logged if kept is not None else logged[1:])))
 
 
 def save_training(run_dir: Path, folder: Path) -> Path | None:

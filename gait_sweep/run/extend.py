@@ -9,6 +9,8 @@ before checkpoints held it, the curriculum's top from the source's TensorBoard l
 What a run computes does not read max_iterations (a pace trained for 650 and for 975 iterations logged
 the same numbers at iteration 100), so a run extended from 650 to 975 iterations is the 975-iteration
 run up to iteration 649, then differs from it only as any resumed run does: its envs start afresh.
+The source may be a kit's finished job kept with its last checkpoint (`gait-sweep kit --checkpoint`):
+its training.csv comes along, and the run's curves read it up to where its own event files begin.
 The source is left as it was; RUN_DIR/extended_from.json records it.
 """
 
@@ -67,10 +69,12 @@ def read_source(cfg: Config) -> Source:
 def copy_source(source: Source, run_dir: Path) -> None:
     """The source's training into run_dir (checkpoints last, each whole or not at all, so that a copy
     cut short leaves a run that resumes from an earlier checkpoint), then its record."""
+    from analysis.load.trainlog import TRAINING_CSV
     from gait_sweep.run.rundir import write_text
 
     logs = [p for p in sorted(source.run_dir.glob("events.out.tfevents.*")) if not p.name.endswith(".summary")]
     logs += sorted(source.run_dir.glob("train*.mcap"))
+    logs += [p for p in [source.run_dir / TRAINING_CSV] if p.is_file()]  # a kit's job: its curves, read before ours
     curriculum = _curriculum_log(source)
     gaits = len(source.config.gait.members) if source.config.gait.is_set else 1
     for path in (*logs, *source.checkpoints):

@@ -5,10 +5,12 @@ machine, kept as one small folder per job.
   checkpoint, so the same command resumes it there.
 - A finished job (done.json): its records, its evaluations, its exported policy and its training curves
   as training.csv (about 0.5 MB for a torque job; --events keeps TensorBoard's event files instead, about
-  1.3 MB more), but no checkpoint, so the same command skips it there and the sweep's report still has
+  1.3 MB more), and no checkpoint, so the same command skips it there and the sweep's report still has
   its tables, policy and training curves. Its eval.mcap (about 35 MB), which the footfall diagrams and
   animations are drawn from, only with --mcap: a report made before the move keeps those pictures.
-  (--no-finished leaves finished jobs out.)
+  With --checkpoint its last checkpoint too (about 1.4 MB), so that `train.extend_from=DIR/JOB` trains
+  it further there without training its iterations again; its policy still acts from export/, the
+  checkpoints it was chosen among being gone. (--no-finished leaves finished jobs out.)
 
 A sweep directory's own records come too: its multirun.yaml (less hydra.runtime, which names this
 machine's paths), progress.jsonl and sittings.jsonl, so `gait-sweep status` on the kit names the jobs not
@@ -92,10 +94,11 @@ def keep(run_dir: Path, out: Path) -> Path:
     return dest / last.name
 
 
-def keep_finished(run_dir: Path, out: Path, mcap: bool = False, events: bool = False) -> Path:
+def keep_finished(run_dir: Path, out: Path, mcap: bool = False, events: bool = False, checkpoint: bool = False) -> Path:
     """A finished run_dir's kit in out/<its name>/: its records, evaluations, export and training curves
     (training.csv, or with events the event files themselves where it has them; with mcap its eval.mcap
-    too); a checkpoint, event file or training.csv kept there from before is dropped or replaced."""
+    too; with checkpoint its last checkpoint); a checkpoint, event file or training.csv kept there from
+    before is dropped or replaced."""
     from analysis.load.trainlog import TRAINING_CSV, save_training
 
     dest = out / run_dir.name
@@ -112,8 +115,12 @@ def keep_finished(run_dir: Path, out: Path, mcap: bool = False, events: bool = F
         (dest / TRAINING_CSV).unlink(missing_ok=True)  # the event files are the curves now
     else:
         save_training(run_dir, dest)  # from the events, or a kept job's own training.csv
+    last = checkpoints(run_dir)[-1:] if checkpoint else []
+    for f in last:
+        _copy(f, dest / f.name)
     for old in checkpoints(dest):
-        old.unlink()
+        if old.name not in {f.name for f in last}:
+            old.unlink()
     return dest
 
 
@@ -126,6 +133,8 @@ def main(argv: list[str] | None = None) -> int:
                                                           "instead of its training.csv")
     ap.add_argument("--mcap", action="store_true", help="keep a finished job's eval.mcap too (its footfall "
                                                         "diagrams and animations; about 35 MB a torque job)")
+    ap.add_argument("--checkpoint", action="store_true", help="keep a finished job's last checkpoint too (about "
+                    "1.4 MB), so train.extend_from can train it further elsewhere")
     args = ap.parse_args(argv)
     if args.out.exists() and not args.out.is_dir():
         print(f"error: {args.out}: not a directory, so no kit can be kept there", file=sys.stderr)
@@ -136,7 +145,7 @@ def main(argv: list[str] | None = None) -> int:
             return 2
     jobs = [(job, keep) for source in args.sources for job in unfinished(source)]
     if not args.no_finished:
-        done = functools.partial(keep_finished, mcap=args.mcap, events=args.events)
+        done = functools.partial(keep_finished, mcap=args.mcap, events=args.events, checkpoint=args.checkpoint)
         jobs += [(job, done) for source in args.sources for job in finished(source)]
     if not jobs:
         print(f"{', '.join(map(str, args.sources))}: no job with a checkpoint or done.json; nothing kept")

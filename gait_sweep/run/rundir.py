@@ -114,13 +114,25 @@ def checkpoints(run_dir: Path) -> list[Path]:
 
 
 def kept_sidecar(folder: Path) -> Path | None:
-    """The exported policy of a job kept without its checkpoints: a committed grid job or student (its
-    policy.json beside its results) or a kit's finished job (in its export/); None for any other folder.
-    Whatever acts from such a job acts from its policy.onnx."""
-    if checkpoints(folder):
-        return None
+    """The exported policy of a job kept without the checkpoints it was chosen from: a committed grid job
+    or student (its policy.json beside its results) or a kit's finished job (in its export/, perhaps with
+    its last checkpoint for train.extend_from); None for any other folder. Whatever acts from such a job
+    acts from its policy.onnx."""
     found = [p for p in (Path(folder) / POLICY_SIDECAR, Path(folder) / EXPORT_DIR / POLICY_SIDECAR) if p.is_file()]
-    return found[0] if found else None
+    if not found or (checkpoints(folder) and not _pruned(Path(folder))):
+        return None
+    return found[0]
+
+
+def _pruned(run_dir: Path) -> bool:
+    """A finished job that lacks a checkpoint its selection scored."""
+    if not (run_dir / DONE).is_file():
+        return False
+    try:
+        selection = read_selection(run_dir)
+    except (OSError, OutcomeError):
+        return False
+    return selection is not None and any(not (run_dir / c.checkpoint).is_file() for c in selection.scored)
 
 
 def kept_policy(folder: Path) -> bool:

@@ -74,18 +74,18 @@ ANIMATION_FORMATS = ("gif", "mp4")
 def _animations(sweep: Sweep, out_dir: Path, fmt: str = "gif") -> tuple[list[tuple[str, Path]], dict[str, int]]:
     """Each job's evaluation episode at each of the paper's speeds it has, animated from its eval.mcap
     (analysis.render.animation) as a GIF or an MP4; the captions and files, and how many each renderer drew."""
-    jobs = [(j, g) for j in figures.gait_order(sweep.jobs) if j.mcap is not None for g in j.gaits]
+    jobs = [(j, g, speed) for speed in ANIMATION_SPEEDS for j in figures.gait_order(sweep.jobs) if j.mcap is not None
+            for g in j.gaits]
+    items = [(j.mcap, out_dir / f"anim_{j.setting.slug}_{g}_s{j.seed}_{speed:g}ms.{fmt}", g if j.is_gait_set else None,
+              speed) for j, g, speed in jobs]
+    done = animation.animate_all(items)  # every speed at once: each log is read once
     out, renderers = [], {}
-    for speed in ANIMATION_SPEEDS:
-        items = [(j.mcap, out_dir / f"anim_{j.setting.slug}_{g}_s{j.seed}_{speed:g}ms.{fmt}", g if j.is_gait_set else None)
-                 for j, g in jobs]
-        done = animation.animate_all(items, speed)
-        for (job, gait), (_, clip, _) in zip(jobs, items):
-            a = done.get(clip)
-            if a is not None:
-                renderers[a.renderer] = renderers.get(a.renderer, 0) + 1
-                out.append((f"{GAIT_LABELS.get(gait, gait)} ({job.setting.caption}, seed {job.seed}) at "
-                            f"{speed:g} m/s, the episode's last {a.seconds:.1f} s", clip))
+    for (job, gait, speed), (_, clip, _, _) in zip(jobs, items):
+        a = done.get(clip)
+        if a is not None:
+            renderers[a.renderer] = renderers.get(a.renderer, 0) + 1
+            out.append((f"{GAIT_LABELS.get(gait, gait)} ({job.setting.caption}, seed {job.seed}) at "
+                        f"{speed:g} m/s, the episode's last {a.seconds:.1f} s", clip))
     return out, renderers
 
 

@@ -335,6 +335,35 @@ def test_a_report_can_animate_as_mp4_with_the_frames_of_its_gifs(sweep, tmp_path
 
 
 @pytest.mark.slow
+def test_clips_shared_over_two_renderer_processes_are_those_one_draws(sweep, tmp_path):
+    from analysis.render.animation import animate_all
+
+    logs = sorted(p / "eval.mcap" for p in sweep.iterdir() if (p / "eval.mcap").is_file())[:2]
+    items = [(m, tmp_path / "two" / f"{k}_{v:g}.gif", None, v) for v in (1.0, 2.0) for k, m in enumerate(logs)]
+    two = animate_all(items, workers=2)
+    one = animate_all([(m, tmp_path / "one" / out.name, g, v) for m, out, g, v in items], workers=1)
+    assert len(logs) == 2 and len(two) == len(one) == len(items)
+    for m, out, _, v in items:
+        assert two[out].frames == one[tmp_path / "one" / out.name].frames == _expected_frames(m, v)
+        assert two[out].renderer == one[tmp_path / "one" / out.name].renderer
+        assert out.read_bytes() == (tmp_path / "one" / out.name).read_bytes()
+
+
+@pytest.mark.slow
+def test_the_animation_benchmark_prints_both_ratios_measured_in_its_run(sweep, capsys):
+    import re
+
+    from gait_sweep.tools.bench import main as bench
+
+    logs = sorted(str(p / "eval.mcap") for p in sweep.iterdir() if (p / "eval.mcap").is_file())[:2]
+    bench(["--animations", *logs])
+    out = capsys.readouterr().out
+    assert re.search(r"read 2 logs: whole [\d.]+ s, for their clips [\d.]+ s: ratio [\d.]+", out)
+    assert re.search(r"6 clips \((mujoco|matplotlib)\): one renderer process per speed [\d.]+ s, every speed at once "
+                     r"over one process per CPU [\d.]+ s: ratio [\d.]+", out)
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("renderer", ["matplotlib", "mujoco"])
 def test_both_renderers_write_the_expected_frames(sweep, tmp_path, renderer):
     from PIL import Image

@@ -202,6 +202,23 @@ def test_a_truncated_file_is_read_up_to_its_last_complete_chunk(tmp_path, evalua
     assert log.messages["/env0/step"] == first[: len(log.messages["/env0/step"])]  # a clean prefix
 
 
+def test_a_log_read_for_its_clips_holds_the_envs_shown_alone_and_its_clip_is_the_whole_logs(tmp_path, evaluated):
+    from analysis.render.animation import read_clip, read_for_clips
+    from gait_sweep.logs.mcap_log import envs_at
+
+    run, _, _ = evaluated
+    whole, part = read_mcap(run / "eval.mcap"), read_for_clips(run / "eval.mcap", [(1.0, None), (0.0, None)])
+    assert envs_at(whole, 1.0) == [0, 1] and envs_at(whole, 0.0) == [2, 3] and envs_at(whole, 2.0) == []
+    assert set(part.messages) == {"/env0/episode", "/env0/step", "/env2/episode", "/env2/step"}  # no /tf
+    assert part.metadata == whole.metadata and all(part.messages[t] == whole.messages[t] for t in part.messages)
+    cut = tmp_path / "cut.mcap"  # no summary: read as a stream, the same topics kept
+    cut.write_bytes((run / "eval.mcap").read_bytes()[:-4096])
+    assert set(read_for_clips(cut, [(1.0, None)]).messages) <= {"/env0/episode", "/env0/step"}
+    a, b = read_clip(whole, 1.0, clip_s=0.5), read_clip(run / "eval.mcap", 1.0, clip_s=0.5, links=False)
+    assert a.links and not b.links
+    assert np.array_equal(a.qpos, b.qpos) and np.array_equal(a.contact, b.contact) and a.named == b.named
+
+
 def test_a_log_is_decoded_once_while_recent_and_never_every_jobs_at_once(tmp_path, evaluated):
     import shutil
 

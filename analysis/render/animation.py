@@ -16,7 +16,9 @@ strip (each leg's stance over the clip, a cursor at the frame) under the picture
     python -m analysis.render.animation RUN_DIR/eval.mcap OUT.gif [--speed 1] [--renderer mujoco|matplotlib]
     gait-sweep animate RUN_DIR_OR_POLICY OUT.mp4 --speed 2 --duration 5   # a policy, evaluated first
 
-A report animates all its jobs with one child process (`animate_all`), so MuJoCo's start-up is paid once.
+A report animates all its jobs at once (`animate_all`): a few child processes, one per CPU, each reading
+its share of the logs once for all the speeds shown, and of a log only the envs shown (read_for_clips),
+so MuJoCo's start-up and a log's reading are paid once.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -33,7 +36,7 @@ import numpy as np
 
 from analysis.load.results import logged_footfall
 from gait_sweep.config import DIAGRAM_LEGS, LEGS
-from gait_sweep.logs.mcap_log import McapContents, episode_at, read_mcap
+from gait_sweep.logs.mcap_log import McapContents, envs_at, episode_at, read_mcap
 
 CLIP_S = 2.0  # the episode's last 2 s: 2-9 strides of the steady gait, or all of it if it ran less
 FRAME_STEPS = 2  # every 2nd policy step: 25 frames/s of a 50 Hz log, played in real time
@@ -104,10 +107,24 @@ class Clip:
     named: str  # the gait the clip's footfalls name, every step of it (not only the frames) at the physics step
 
 
-def read_clip(mcap: Path | McapContents, speed: float = 1.0, clip_s: float = CLIP_S, gait: str | None = None) -> Clip:
+def read_for_clips(mcap: Path, clips: list[tuple[float, str | None]]) -> McapContents:
+    """A log read for its clips at these (speed, gait) only: its episode records, then the steps of the
+    one env each clip shows; not the link frames (/tf), which only the matplotlib renderer draws, nor the
+    other envs. A fifth of the decoding of the whole log for a grid job's three clips."""
+    episodes = read_mcap(mcap, lambda topic: topic.endswith("/episode"))
+    shown = {envs[0] for speed, gait in clips if (envs := envs_at(episodes, speed, gait))}
+    return read_mcap(mcap, {f"/env{e}/{kind}" for e in shown for kind in ("episode", "step")}.__contains__)
+
+
+def read_clip(mcap: Path | McapContents, speed: float = 1.0, clip_s: float = CLIP_S, gait: str | None = None,
+              links: bool = True) -> Clip:
     """The clip of a log (a path, or one already read): the last `clip_s` of its episode at `speed`
-    (in a gait set's log, of the env on member `gait`)."""
-    log = mcap if isinstance(mcap, McapContents) else read_mcap(mcap)
+    (in a gait set's log, of the env on member `gait`); without `links`, a path is read for this clip
+    alone (read_for_clips), and the clip has no link frames."""
+    if isinstance(mcap, McapContents):
+        log = mcap
+    else:
+        log = read_mcap(mcap) if links else read_for_clips(mcap, [(speed, gait)])
     found = episode_at(log, speed, gait)
     if found is None:
         raise ValueError(f"{log.path}: no logged episode at {speed:g} m/s" + (f" on {gait}" if gait else ""))
@@ -298,54 +315,84 @@ class Animation:
     seconds: float  # of the episode shown
 
 
-def animate_all(items: list[tuple], speed: float = 1.0, renderer: str = "mujoco",
-                clip_s: float = CLIP_S) -> dict[Path, Animation]:
-    """Write an animation per (log, out.gif) or (log, out.gif, gait set member); returns out -> what was
-    written. "mujoco" runs in one child process with an OpenGL backend; whatever it did not write (no GL,
-    any failure) is drawn by matplotlib here. A log without an episode at `speed` is left out."""
-    done: dict[Path, Animation] = {}
-    items = [(it[0], it[1], it[2] if len(it) > 2 else None) for it in items]
-    if renderer == "mujoco" and items:
-        triples = [(log.path if isinstance(log, McapContents) else Path(log), out, gait or NO_GAIT)
-                   for log, out, gait in items]
-        env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL") or "egl"}
-        args = [str(x) for triple in triples for x in triple]
+def animate_all(items: list[tuple], speed: float = 1.0, renderer: str = "mujoco", clip_s: float = CLIP_S,
+                workers: int | None = None) -> dict[Path, Animation]:
+    """Write an animation per (log, out) or (log, out, gait set member) at `speed`, or per (log, out, gait,
+    speed); returns out -> what was written. "mujoco" renders in child processes with an OpenGL backend,
+    each log read once for all its clips, the logs shared out over `workers` of them (default: one per CPU
+    this process may use); whatever they did not write (no GL, any failure) is drawn by matplotlib here.
+    A log without an episode at a clip's speed is left out."""
+    clips = [(it[0], Path(it[1]), it[2] if len(it) > 2 else None, float(it[3]) if len(it) > 3 else speed)
+             for it in items]
+    done = _render_mujoco_children(clips, clip_s, workers) if renderer == "mujoco" and clips else {}
+    read: McapContents | None = None
+    for log, out, gait, at in sorted((c for c in clips if c[1] not in done), key=lambda c: str(_log_path(c[0]))):
+        if not isinstance(log, McapContents):  # each log read once, whole: this renderer draws the link frames
+            read = read if read is not None and read.path == Path(log) else read_mcap(log)
+            log = read
         try:
-            r = subprocess.run([sys.executable, "-m", "analysis.render.animation", "--child", "--speed", str(speed),
-                                "--duration", str(clip_s), *args],
-                               env=env, capture_output=True, text=True, timeout=60 + 30 * len(items))
-            for line in r.stdout.splitlines():
-                if line.startswith("{"):
-                    rec = json.loads(line)
-                    out = Path(rec["out"])
-                    done[out] = Animation(out, "mujoco", int(rec["frames"]), float(rec["seconds"]))
+            clip = read_clip(log, at, clip_s=clip_s, gait=gait)
+        except ValueError:
+            continue
+        write_animation(render_matplotlib(clip), out, clip.frame_s)
+        done[out] = Animation(out, "matplotlib", len(clip.time_s), len(clip.time_s) * clip.frame_s)
+    return done
+
+
+def _log_path(log: Path | McapContents) -> Path:
+    return log.path if isinstance(log, McapContents) else Path(log)
+
+
+def _render_mujoco_children(clips: list[tuple], clip_s: float, workers: int | None) -> dict[Path, Animation]:
+    """The clips rendered by MuJoCo in child processes that run at once, a log's clips all in one of them."""
+    from gait_sweep.run.resources import available_cpus
+
+    by_log: dict[Path, list[tuple]] = {}
+    for log, out, gait, at in clips:
+        by_log.setdefault(_log_path(log), []).append((out, gait, at))
+    logs = list(by_log.items())
+    n = max(1, min(workers or available_cpus(), len(logs)))
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL") or "egl"}
+    children = []
+    for share in (logs[k::n] for k in range(n)):
+        args = [str(x) for path, own in share for out, gait, at in own for x in (path, out, gait or NO_GAIT, at)]
+        cmd = [sys.executable, "-m", "analysis.render.animation", "--child", "--duration", str(clip_s), *args]
+        children.append((subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True),
+                         60 + 30 * len(args) // 4))
+    done: dict[Path, Animation] = {}
+    deadline = time.monotonic() + max(limit for _, limit in children)
+    for child, _ in children:
+        try:
+            stdout, _ = child.communicate(timeout=max(1.0, deadline - time.monotonic()))
         except subprocess.TimeoutExpired:
-            pass
-    for log, out, gait in items:
-        if Path(out) not in done:
-            try:
-                clip = read_clip(log, speed, clip_s=clip_s, gait=gait)
-            except ValueError:
-                continue
-            write_animation(render_matplotlib(clip), Path(out), clip.frame_s)
-            done[Path(out)] = Animation(Path(out), "matplotlib", len(clip.time_s), len(clip.time_s) * clip.frame_s)
+            child.kill()
+            stdout, _ = child.communicate()
+        for line in stdout.splitlines():
+            if line.startswith("{"):
+                rec = json.loads(line)
+                done[Path(rec["out"])] = Animation(Path(rec["out"]), "mujoco", int(rec["frames"]), float(rec["seconds"]))
     return done
 
 
 NO_GAIT = "-"  # the child's placeholder for "the log's one gait"
 
 
-def _child(triples: list[str], speed: float, clip_s: float) -> None:
-    """In a process whose MuJoCo has an OpenGL backend: render each (mcap, out, gait) triple, one JSON
-    line each."""
-    for mcap, out, gait in zip(triples[::3], triples[1::3], triples[2::3]):
+def _child(quads: list[str], clip_s: float) -> None:
+    """In a process whose MuJoCo has an OpenGL backend: render each (mcap, out, gait, speed), a log read
+    once for the clips that follow it, one JSON line each."""
+    clips = [(Path(m), Path(o), None if g == NO_GAIT else g, float(v))
+             for m, o, g, v in zip(quads[::4], quads[1::4], quads[2::4], quads[3::4])]
+    read: McapContents | None = None
+    for mcap, out, gait, speed in clips:
         try:
-            clip = read_clip(Path(mcap), speed, clip_s=clip_s, gait=None if gait == NO_GAIT else gait)
+            if read is None or read.path != mcap:
+                read = read_for_clips(mcap, [(v, g) for m, _, g, v in clips if m == mcap])
+            clip = read_clip(read, speed, clip_s=clip_s, gait=gait)
             write_animation(render_mujoco(clip), Path(out), clip.frame_s)
         except Exception as exc:  # noqa: BLE001 - the parent draws this one with matplotlib
             print(f"{mcap}: {type(exc).__name__}: {exc}", file=sys.stderr)
             continue
-        print(json.dumps({"out": out, "frames": len(clip.time_s), "seconds": len(clip.time_s) * clip.frame_s}),
+        print(json.dumps({"out": str(out), "frames": len(clip.time_s), "seconds": len(clip.time_s) * clip.frame_s}),
               flush=True)
 
 
@@ -358,7 +405,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)  # animate_all's renderer process
     args = ap.parse_args(argv)
     if args.child:
-        _child(args.paths, args.speed, args.duration)
+        _child(args.paths, args.duration)
         return
     if len(args.paths) != 2:
         ap.error("give one MCAP file and one output .gif or .mp4")

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -194,9 +195,11 @@ class McapContents:
         return [m for _, m in self.messages.get(name, [])]
 
 
-def read_mcap(path: Path) -> McapContents:
-    """Read a gait_sweep MCAP file; an unfinished or truncated one is read as far as its complete
-    records go (a chunk cut off mid-way is lost whole), with `complete=False` and a note saying so."""
+def read_mcap(path: Path, topics: Callable[[str], bool] | None = None) -> McapContents:
+    """Read a gait_sweep MCAP file, every topic or those `topics` keeps (what is not read is not decoded:
+    most of an evaluation's messages are the link frames on /tf); an unfinished or truncated one is read
+    as far as its complete records go (a chunk cut off mid-way is lost whole), with `complete=False` and
+    a note saying so."""
     path = Path(path)
     out = McapContents(path=path, bytes_total=path.stat().st_size)
     with open(path, "rb") as f:
@@ -205,7 +208,8 @@ def read_mcap(path: Path) -> McapContents:
             summary = reader.get_summary()
             if summary is None:
                 raise ValueError("no summary section")
-            for schema, channel, message in reader.iter_messages(log_time_order=False):
+            kept = None if topics is None else [c.topic for c in summary.channels.values() if topics(c.topic)]
+            for schema, channel, message in reader.iter_messages(topics=kept, log_time_order=False):
                 _add(out, schema.name if schema else "", channel.topic, message)
             for md in reader.iter_metadata():
                 out.metadata[md.name] = dict(md.metadata)
@@ -215,7 +219,7 @@ def read_mcap(path: Path) -> McapContents:
         except Exception:  # noqa: BLE001 - any failure of the indexed path means: read it as a stream
             out.messages.clear()
             out.metadata.clear()
-    return _recover(path, out)
+    return _recover(path, out, topics)
 
 
 def is_complete(path: Path) -> bool:
@@ -233,7 +237,7 @@ def _add(out: McapContents, schema: str, topic: str, message: Message) -> None:
     out.messages.setdefault(topic, []).append((message.log_time, json.loads(message.data)))
 
 
-def _recover(path: Path, out: McapContents) -> McapContents:
+def _recover(path: Path, out: McapContents, topics: Callable[[str], bool] | None = None) -> McapContents:
     schemas: dict[int, Schema] = {}
     channels: dict[int, Channel] = {}
     out.complete = False
@@ -246,7 +250,7 @@ def _recover(path: Path, out: McapContents) -> McapContents:
                     schemas[record.id] = record
                 elif isinstance(record, Channel):
                     channels[record.id] = record
-                elif isinstance(record, Message):
+                elif isinstance(record, Message) and (topics is None or topics(channels[record.channel_id].topic)):
                     ch = channels[record.channel_id]
                     pending.append((schemas[ch.schema_id].name if ch.schema_id in schemas else "", ch.topic, record))
                 elif isinstance(record, Metadata):
@@ -279,14 +283,25 @@ def episode_at(contents: McapContents, vx: float, gait: str | None = None) -> tu
     """The first logged env whose first episode ran at forward command `vx` (and, in a gait set's log,
     followed member `gait`: its env label starts with the gait's name): (env, its Episode message, its
     steps), or None."""
+    for env in envs_at(contents, vx, gait):
+        found = logged_episodes(contents, env)
+        if found:
+            return env, *found[0]
+    return None
+
+
+def envs_at(contents: McapContents, vx: float, gait: str | None = None) -> list[int]:
+    """The logged envs whose first episode ran at forward command `vx` (on member `gait`), in log order,
+    from their Episode messages alone: a log read for those topics only says which envs' steps to read."""
+    out = []
     for name, label in contents.metadata.get("gait_sweep.envs", {}).items():
         if gait is not None and not label.startswith(f"{gait} "):
             continue
         env = int(name[3:])
-        found = logged_episodes(contents, env)
-        if found and abs(float(found[0][0]["command"][0]) - vx) < 1e-9:
-            return env, *found[0]
-    return None
+        starts = contents.topic(f"/env{env}/episode")
+        if starts and abs(float(starts[0]["command"][0]) - vx) < 1e-9:
+            out.append(env)
+    return out
 
 
 KILLED_SUFFIX = ".killed"  # a .part being finalised (finalize_part); picked up again if that is killed too

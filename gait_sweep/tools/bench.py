@@ -14,6 +14,8 @@
    `gait-sweep bench --backend warp --threads 16 device=cuda`);
 --onnx-spinning: a distillation's iterations with its teachers' onnxruntime threads asleep when idle
    against spinning (onnxruntime's default), as a ratio;
+--animations MCAP...: a report's animations of these logs, one renderer process per speed against every
+   speed at once over one process per CPU, and a log read whole against for its clips alone, as ratios;
 --learn-variants: training under each way of computing the PPO update (torch.compile, bfloat16), as a
    ratio against the plain fp32 update; --profile: where one iteration's time goes (gait_sweep.tools.profiling);
 5. side by side (--side-by-side K): K trainings at once, first with every job at --threads (what each job
@@ -345,6 +347,40 @@ def print_training(cfg, num_envs: int, iterations: int, log_envs: int) -> None:
               f"time is {100 * share:.1f}% of each iteration")
 
 
+def print_animations(mcaps: list[Path], workers: int | None) -> None:
+    """A report's animations of these evaluation logs at 1, 2 and 3 m/s: one renderer process per speed
+    (how a report drew them before) against one call for every speed over `workers` processes
+    (animate_all's default: one per CPU), and a log read whole against read for its clips alone, each as
+    a ratio."""
+    import tempfile
+
+    from analysis.render.animation import animate_all, read_for_clips
+    from analysis.report import ANIMATION_SPEEDS
+    from gait_sweep.logs.mcap_log import read_mcap
+
+    t0 = time.perf_counter()
+    for m in mcaps:
+        read_mcap(m)
+    whole = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    for m in mcaps:
+        read_for_clips(m, [(v, None) for v in ANIMATION_SPEEDS])
+    clip = time.perf_counter() - t0
+    print(f"read {len(mcaps)} logs: whole {whole:.1f} s, for their clips {clip:.1f} s: ratio {whole / clip:.2f}")
+    with tempfile.TemporaryDirectory() as tmp:
+        items = [(m, Path(tmp) / f"{k}_{v:g}.mp4", None, v) for v in ANIMATION_SPEEDS for k, m in enumerate(mcaps)]
+        t0 = time.perf_counter()
+        for v in ANIMATION_SPEEDS:
+            animate_all([it for it in items if it[3] == v], workers=1)
+        per_speed = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        done = animate_all(items, workers=workers)
+        at_once = time.perf_counter() - t0
+    drawn = sorted({a.renderer for a in done.values()})
+    print(f"{len(items)} clips ({', '.join(drawn)}): one renderer process per speed {per_speed:.1f} s, every speed "
+          f"at once over {workers or 'one process per CPU'} {at_once:.1f} s: ratio {per_speed / at_once:.2f}")
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="gait-sweep bench", description="throughput benchmark")
     ap.add_argument("--num-envs", type=int, default=1024)
@@ -365,8 +401,14 @@ def main(argv: list[str] | None = None) -> None:
                     help="only compare this physics backend with mujoco: raw physics, env and training at each "
                          "--backend-envs N (on a GPU: device=cuda, and --threads = the CPU cores for mujoco's pool)")
     ap.add_argument("--backend-envs", default="1024,4096,16384", help="the N of the backend comparison")
+    ap.add_argument("--animations", type=Path, nargs="+", metavar="MCAP",
+                    help="only a report's animations of these eval.mcap logs: per speed against all at once")
+    ap.add_argument("--workers", type=int, default=None, help="--animations: renderer processes (default: one per CPU)")
     ap.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. control=torque")
     args = ap.parse_args(argv)
+    if args.animations:
+        print_animations(args.animations, args.workers)
+        return
     overrides = args.overrides + [f"train.num_envs={args.num_envs}", f"env.nthread={args.threads}",
                                   f"torch_threads={args.threads}"]
     cfg = compose_config(overrides)

@@ -101,6 +101,7 @@ def test_a_kits_finished_job_with_its_last_checkpoint_is_extended_elsewhere_and_
     from analysis.load.trainlog import resume_points, scalars
     from gait_sweep.run.kit import main as kit
     from gait_sweep.run.rundir import kept_sidecar
+    from gait_sweep.run.train import ENV_STATE
 
     assert kit([str(source), "--out", str(tmp_path / "kit"), "--checkpoint"]) == 0
     kept = tmp_path / "kit" / source.name
@@ -114,7 +115,6 @@ def test_a_kits_finished_job_with_its_last_checkpoint_is_extended_elsewhere_and_
     loss, before = scalars(run)["Loss/value"], scalars(source)["Loss/value"]
     assert loss.index.tolist() == list(range(6)) and resume_points(run) == [4]
     assert loss[:4].to_numpy() == pytest.approx(before.to_numpy(), rel=1e-5)  # the kit's curves, then ours
-    from gait_sweep.run.train import ENV_STATE  # the curriculum's top, from the kit's training.csv
-
+    # the curriculum's top, from the kit's training.csv: the fixture's checkpoint does not hold it
     state = torch.load(run / "model_3.pt", weights_only=True)["infos"][ENV_STATE]
     assert state["curriculum_vx_max"] == pytest.approx(float(scalars(source)["Curriculum/vx_max"][3]), rel=1e-5)

@@ -214,7 +214,7 @@ def test_a_log_read_for_its_clips_holds_the_envs_shown_alone_and_its_clip_is_the
     cut = tmp_path / "cut.mcap"  # no summary: read as a stream, the same topics kept
     cut.write_bytes((run / "eval.mcap").read_bytes()[:-4096])
     assert set(read_for_clips(cut, [(1.0, None)]).messages) <= {"/env0/episode", "/env0/step"}
-    a, b = read_clip(whole, 1.0, clip_s=0.5), read_clip(run / "eval.mcap", 1.0, clip_s=0.5, links=False)
+    a, b = read_clip(whole, 1.0, clip_s=0.5), read_clip(read_for_clips(run / "eval.mcap", [(1.0, None)]), 1.0, clip_s=0.5)
     assert a.links and not b.links
     assert np.array_equal(a.qpos, b.qpos) and np.array_equal(a.contact, b.contact) and a.named == b.named
 

@@ -116,15 +116,11 @@ def read_for_clips(mcap: Path, clips: list[tuple[float, str | None]]) -> McapCon
     return read_mcap(mcap, {f"/env{e}/{kind}" for e in shown for kind in ("episode", "step")}.__contains__)
 
 
-def read_clip(mcap: Path | McapContents, speed: float = 1.0, clip_s: float = CLIP_S, gait: str | None = None,
-              links: bool = True) -> Clip:
+def read_clip(mcap: Path | McapContents, speed: float = 1.0, clip_s: float = CLIP_S, gait: str | None = None) -> Clip:
     """The clip of a log (a path, or one already read): the last `clip_s` of its episode at `speed`
-    (in a gait set's log, of the env on member `gait`); without `links`, a path is read for this clip
-    alone (read_for_clips), and the clip has no link frames."""
-    if isinstance(mcap, McapContents):
-        log = mcap
-    else:
-        log = read_mcap(mcap) if links else read_for_clips(mcap, [(speed, gait)])
+    (in a gait set's log, of the env on member `gait`); a log read for its clips (read_for_clips) gives
+    a clip without link frames."""
+    log = mcap if isinstance(mcap, McapContents) else read_mcap(mcap)
     found = episode_at(log, speed, gait)
     if found is None:
         raise ValueError(f"{log.path}: no logged episode at {speed:g} m/s" + (f" on {gait}" if gait else ""))

@@ -119,7 +119,7 @@ def keep_finished(run_dir: Path, out: Path, mcap: bool = False, events: bool = F
     for f in last:
         _copy(f, dest / f.name)
     for old in checkpoints(dest):
-        if old.name not in {f.name for f in last}:
+        if old.name not in (f.name for f in last):
             old.unlink()
     return dest
 

@@ -349,9 +349,9 @@ def print_training(cfg, num_envs: int, iterations: int, log_envs: int) -> None:
 
 def print_animations(mcaps: list[Path], workers: int | None) -> None:
     """A report's animations of these evaluation logs at 1, 2 and 3 m/s: one renderer process per speed
-    (how a report drew them before) against one call for every speed over `workers` processes
-    (animate_all's default: one per CPU), and a log read whole against read for its clips alone, each as
-    a ratio."""
+    (how a report called the renderer before, each log now read for its clips) against one call for every
+    speed over `workers` processes (animate_all's default: one per CPU), and a log read whole (as each
+    clip read it before) against read for its clips alone, each as a ratio."""
     import tempfile
 
     from analysis.render.animation import animate_all, read_for_clips

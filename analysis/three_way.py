@@ -4,7 +4,7 @@ paper's gap that torque output closes.
     python -m analysis.three_way PD TORQUE [--out FILE.md] [--per-gait-only]
 
 PD and TORQUE are sweep directories or a report's episodes.csv (the PD grid's is
-docs/example_report/episodes.csv); PD must hold PD-target runs only and TORQUE torque runs only, and
+docs/pd_clocked/report/episodes.csv); PD must hold PD-target runs only and TORQUE torque runs only, and
 a gait set's runs ("one policy for all gaits") are left out unless asked for, so that the two kinds
 of policy never share a cell. A cell is (constraints, gait row, command). Each side gives the CoT
 (the episodes' own energy definition, the paper's signed one by default) as the mean over the

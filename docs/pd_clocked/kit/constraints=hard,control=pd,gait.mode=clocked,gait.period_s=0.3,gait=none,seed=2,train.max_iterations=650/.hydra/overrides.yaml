@@ -1,8 +1,8 @@
-- gait=none
-- constraints=hard
-- seed=2
 - +experiment=laptop
 - control=pd
 - gait.mode=clocked
 - gait.period_s=0.3
 - train.max_iterations=650
+- constraints=hard
+- gait=none
+- seed=2

@@ -157,3 +157,34 @@ def test_a_parallel_sweep_stopped_by_sigterm_checkpoints_its_running_jobs_and_re
     again.send_signal(signal.SIGTERM)
     again.communicate(timeout=180)
     assert all(f"resuming from model_{it}.pt" in seen for it in saved.values()), seen[-2000:]
+
+
+LOKY_SCRIPT = """
+import sys, time
+from joblib import Parallel, delayed
+if sys.argv[1] == "sweep":
+    from gait_sweep.run.resources import expect_worker_replacement
+    expect_worker_replacement()
+
+def job(i):
+    if not hasattr(sys, "_calls"):  # a worker's first task: loky measures its memory after it
+        sys._calls = []
+        return i
+    sys._calls.append(bytearray(b"x") * 400_000_000)  # kept, as a training job's buffers are
+    time.sleep(1.2)  # past loky's second between two memory checks
+    return i
+
+print(sum(Parallel(n_jobs=2, backend="loky")(delayed(job)(i) for i in range(8))))
+"""
+
+
+@pytest.mark.slow
+def test_a_worker_replaced_after_a_job_that_grew_is_no_warning_in_a_sweep():
+    """loky ends a worker whose memory grew by 300 MB over a task and warns that a worker stopped;
+    every job still runs. A joblib sweep's own process expects it and keeps the warning out."""
+    runs = {mode: subprocess.run([sys.executable, "-c", LOKY_SCRIPT, mode], capture_output=True, text=True,
+                                 timeout=180) for mode in ("plain", "sweep")}
+    for r in runs.values():
+        assert r.returncode == 0 and r.stdout.split() == ["28"], r.stderr[-2000:]
+    assert "A worker stopped while some jobs were given" in runs["plain"].stderr
+    assert "A worker stopped" not in runs["sweep"].stderr, runs["sweep"].stderr[-2000:]

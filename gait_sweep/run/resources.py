@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import warnings
 from pathlib import Path
 
 import psutil
@@ -81,6 +82,16 @@ def concurrent_jobs(launcher: dict, multirun: bool) -> int:
         # all of the sweep's jobs start at once and see every CPU
         return int(os.environ.get(SWEEP_JOBS_ENV, "1"))
     return 1
+
+
+# loky (joblib's executor) ends a worker whose memory grew by more than 300 MB over a task, as a
+# training job's does, starts another and warns; the jobs still to run go to the new worker
+LOKY_WORKER_REPLACED = "A worker stopped while some jobs were given to the executor"
+
+
+def expect_worker_replacement() -> None:
+    """In a joblib sweep's own process: a worker replaced after its job is no fault, so no warning."""
+    warnings.filterwarnings("ignore", message=LOKY_WORKER_REPLACED, category=UserWarning)
 
 
 def with_threads(cfg: Config, parallel_jobs: int = 1) -> Config:

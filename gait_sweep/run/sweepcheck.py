@@ -16,6 +16,7 @@ from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
 from gait_sweep.run.progress import announce_sweep
+from gait_sweep.run.resources import expect_worker_replacement
 from gait_sweep.run.stopping import STOP_MARKER, stop_sweep_on_signal
 
 
@@ -67,3 +68,4 @@ class ValidateSweep(Callback):
         launcher = hydra_cfg.launcher
         if "JoblibLauncher" in str(launcher.get("_target_", "")) and launcher.get("n_jobs") != 1:
             stop_sweep_on_signal(Path(hydra_cfg.sweep.dir))  # one job at a time runs here: its own handler
+            expect_worker_replacement()

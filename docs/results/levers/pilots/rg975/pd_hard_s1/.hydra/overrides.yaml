@@ -1,0 +1,11 @@
+- +experiment=laptop
+- control=pd
+- gait.mode=clocked
+- gait.period_s=0.3
+- constraints=hard
+- gait=rotary_gallop
+- train.max_iterations=975
+- torch_threads=1
+- env.nthread=1
+- seed=1
+- train.extend_from='docs/pd_clocked/kit/constraints=hard,control=pd,gait.mode=clocked,gait.period_s=0.3,gait=rotary_gallop,seed=1,train.max_iterations=650'

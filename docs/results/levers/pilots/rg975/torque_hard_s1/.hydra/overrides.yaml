@@ -1,0 +1,8 @@
+- +experiment=laptop
+- control=torque
+- constraints=hard
+- gait=rotary_gallop
+- train.max_iterations=975
+- torch_threads=1
+- env.nthread=1
+- seed=1

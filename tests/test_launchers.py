@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from gait_sweep.logs.mcap_log import read_mcap
-from gait_sweep.run.resources import cpu_share
+from gait_sweep.run.resources import LOKY_WORKER_REPLACED, cpu_share
 
 
 @pytest.mark.slow
@@ -186,5 +186,5 @@ def test_a_worker_replaced_after_a_job_that_grew_is_no_warning_in_a_sweep():
                                  timeout=180) for mode in ("plain", "sweep")}
     for r in runs.values():
         assert r.returncode == 0 and r.stdout.split() == ["28"], r.stderr[-2000:]
-    assert "A worker stopped while some jobs were given" in runs["plain"].stderr
+    assert LOKY_WORKER_REPLACED in runs["plain"].stderr  # loky's own words, which the filter names
     assert "A worker stopped" not in runs["sweep"].stderr, runs["sweep"].stderr[-2000:]
